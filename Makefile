@@ -1,0 +1,41 @@
+# One venv, made on first use. Every target installs what it needs itself.
+PY      ?= python3.11
+VENV    := .venv
+BIN     := $(VENV)/bin
+STAMP   := $(VENV)/.installed
+export MPLBACKEND := Agg
+
+.PHONY: install test lint typecheck pytest demo bench soak clean
+
+$(BIN)/python:
+	$(PY) -m venv $(VENV) || python3 -m venv $(VENV)
+	$(BIN)/pip install -q --upgrade pip
+
+$(STAMP): pyproject.toml | $(BIN)/python
+	$(BIN)/pip install -q -e '.[test,dev,bench]'
+	touch $(STAMP)
+
+install: $(STAMP)
+
+lint: install
+	$(BIN)/ruff check src tests benchmarks
+
+typecheck: install
+	$(BIN)/mypy
+
+pytest: install
+	$(BIN)/pytest -m "not slow"
+
+test: lint typecheck pytest
+
+demo: install
+	$(BIN)/episodic-air demo --out runs/demo
+
+bench: install
+	$(BIN)/python -m benchmarks.run
+
+soak: install
+	$(BIN)/pytest -m slow
+
+clean:
+	rm -rf $(VENV) build *.egg-info src/*.egg-info .pytest_cache .mypy_cache .ruff_cache

@@ -1,0 +1,7 @@
+"""episodic-air: AIR, episodic-memory-based anticipatory robot control (Endo & Arkin, ICRA 2008)."""
+
+from episodic_air.config import AIRConfig, ConfigError, load_config, paper_config, save_config
+
+__version__ = "0.1.0"
+
+__all__ = ["AIRConfig", "ConfigError", "__version__", "load_config", "paper_config", "save_config"]

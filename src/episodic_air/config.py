@@ -1,0 +1,329 @@
+"""Every constant of the paper in one typed, documented place.
+
+Each field names its unit and the equation of Endo & Arkin (ICRA 2008) it feeds. The
+configuration is a tree of frozen dataclasses; :func:`load_config` / :func:`save_config` read and
+write TOML, rejecting unknown keys and out-of-range values with an error that names the key.
+
+Two named presets exist: ``paper`` (the text as written) and ``default`` (our departures where
+the text is fragile; each departure is a field whose docstring says what it changes).
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import asdict, dataclass, field, fields, is_dataclass, replace
+from pathlib import Path
+from typing import Any, Literal, get_args, get_origin, get_type_hints
+
+import tomli_w
+
+__all__ = [
+    "AIRConfig",
+    "ConfigError",
+    "GoalConfig",
+    "LikelihoodConfig",
+    "MatchingConfig",
+    "RecollectionConfig",
+    "RewardConfig",
+    "SamplingConfig",
+    "SelectionConfig",
+    "config_from_dict",
+    "load_config",
+    "paper_config",
+    "save_config",
+]
+
+TransitionsMode = Literal["limited", "full"]
+HistoryMode = Literal["capped", "full"]
+Aggregation = Literal["sum", "mean"]
+
+
+class ConfigError(ValueError):
+    """A configuration value or key is wrong; the message names the key."""
+
+
+def _check(key: str, ok: bool, expected: str, got: object) -> None:
+    if not ok:
+        raise ConfigError(f"config key '{key}': expected {expected}, got {got!r}")
+
+
+@dataclass(frozen=True)
+class SamplingConfig:
+    """Event sampling (Eq 6-8): TD(lambda) prediction of each reading, RMS-error peaks."""
+
+    alpha: float = 0.3
+    """TD(lambda) learning rate alpha of Eq 7 (dimensionless, readings scaled to [0, 1])."""
+    lam: float = 0.5
+    """Eligibility-trace factor lambda of Eq 7, in [0, 1)."""
+    sensor_max: tuple[float, ...] = (5.0,)
+    """Full-scale reading per sensor (units of the reading, e.g. m); readings are divided by it so
+    that TD(lambda) runs on [0, 1]. One value is broadcast to all m sensors."""
+    sensors: tuple[int, ...] = ()
+    """Departure: indices of the sensors whose prediction error drives Eq 8 (empty = all, as the
+    paper). The default uses the side sonars, so that events mark places, not the robot's weaving."""
+    median_window: int = 1
+    """Departure: odd window of a running median on each reading before TD(lambda) (1 = off)."""
+    rms_floor: float = 0.0
+    """Departure: an RMS peak below this value (scaled units) samples no event (0 = paper)."""
+    heartbeat_ticks: int = 0
+    """Departure: force an event after this many ticks without one (0 = off, as the paper)."""
+
+    def validate(self, prefix: str = "sampling") -> None:
+        _check(f"{prefix}.alpha", 0.0 < self.alpha <= 1.0, "a number in (0, 1]", self.alpha)
+        _check(f"{prefix}.lam", 0.0 <= self.lam < 1.0, "a number in [0, 1)", self.lam)
+        _check(
+            f"{prefix}.sensor_max",
+            len(self.sensor_max) >= 1 and all(v > 0 and math.isfinite(v) for v in self.sensor_max),
+            "a non-empty list of positive numbers",
+            self.sensor_max,
+        )
+        _check(f"{prefix}.sensors", all(i >= 0 for i in self.sensors), "non-negative indices", self.sensors)
+        _check(
+            f"{prefix}.median_window",
+            self.median_window >= 1 and self.median_window % 2 == 1,
+            "an odd integer >= 1",
+            self.median_window,
+        )
+        _check(f"{prefix}.rms_floor", self.rms_floor >= 0.0, "a number >= 0", self.rms_floor)
+        _check(f"{prefix}.heartbeat_ticks", self.heartbeat_ticks >= 0, "an integer >= 0", self.heartbeat_ticks)
+
+
+@dataclass(frozen=True)
+class LikelihoodConfig:
+    """The Gaussian likelihood f_L used by Eq 9, 12 and 22."""
+
+    sigma: tuple[float, ...] = (0.5,)
+    """Per-sensor standard deviation of f_L (units of the reading, e.g. m for sonar). One value is
+    broadcast to all m sensors; otherwise the length must equal m."""
+
+    def validate(self, prefix: str = "likelihood") -> None:
+        _check(
+            f"{prefix}.sigma",
+            len(self.sigma) >= 1 and all(v > 0 and math.isfinite(v) for v in self.sigma),
+            "a non-empty list of positive numbers",
+            self.sigma,
+        )
+
+
+@dataclass(frozen=True)
+class RecollectionConfig:
+    """Episode recollection (Eq 9-10)."""
+
+    theta_rho: float = 0.5
+    """Similarity threshold theta_rho of Eq 10, in [0, 1] (rho is the per-sensor mean form of f_L)."""
+    k: int = 5
+    """Cap K on the number of recalled episodes (Eq 10), the K latest relevant ones."""
+    history: HistoryMode = "capped"
+    """``capped``: the K latest relevant episodes; ``full``: every relevant episode (Section IV.C)."""
+
+    def validate(self, prefix: str = "recollection") -> None:
+        _check(f"{prefix}.theta_rho", 0.0 <= self.theta_rho <= 1.0, "a number in [0, 1]", self.theta_rho)
+        _check(f"{prefix}.k", self.k >= 1, "an integer >= 1", self.k)
+        _check(f"{prefix}.history", self.history in get_args(HistoryMode), "'capped' or 'full'", self.history)
+
+
+@dataclass(frozen=True)
+class MatchingConfig:
+    """Event matching (Eq 11-17): the recursive Bayes filter and the novelty test."""
+
+    d_bar: float = 1.0
+    """Mean forward advance d-bar of the Poisson motion model, events per cycle (Eq 14)."""
+    window: int = 5
+    """Forward events evaluated by the ``limited`` motion model (Section III.B.3: 5)."""
+    transitions: TransitionsMode = "limited"
+    """``limited``: d = 1..window, O(n); ``full``: all n x n terms, O(n^2) (Section IV.B)."""
+    kappa_m: float = 0.5
+    """Discount kappa_m of Eq 13 when the behavior stored in e_q differs from the executed one."""
+    epsilon_m: float = 1e-3
+    """Floor epsilon_m of Eq 13 added to every transition (0 in the utilities, footnote of Eq 19)."""
+    stay_weight: float = 0.0
+    """Departure: weight of a d = 0 "stay" term (relative to Poisson(0; d_bar)); 0 = the paper."""
+    aggregation: Aggregation = "sum"
+    """Sensor model log f_L over sensors: ``sum`` (the paper's product of Gaussians) or ``mean``
+    (departure: a per-sensor mean, so that 32 sensors do not make the filter overconfident)."""
+    temperature: float = 1.0
+    """Departure: the sensor log-likelihood is divided by this (1 = the paper)."""
+    theta_h: float = 0.9
+    """Novelty threshold theta_H of Eq 16 on the *normalised* entropy H / log2(n), in [0, 1]."""
+
+    def validate(self, prefix: str = "matching") -> None:
+        _check(f"{prefix}.d_bar", 0.0 < self.d_bar <= 10.0, "a number in (0, 10]", self.d_bar)
+        _check(f"{prefix}.window", 1 <= self.window <= 64, "an integer in [1, 64]", self.window)
+        _check(
+            f"{prefix}.transitions",
+            self.transitions in get_args(TransitionsMode),
+            "'limited' or 'full'",
+            self.transitions,
+        )
+        _check(f"{prefix}.kappa_m", 0.0 <= self.kappa_m <= 1.0, "a number in [0, 1]", self.kappa_m)
+        _check(f"{prefix}.epsilon_m", 0.0 <= self.epsilon_m < 1.0, "a number in [0, 1)", self.epsilon_m)
+        _check(f"{prefix}.stay_weight", 0.0 <= self.stay_weight <= 10.0, "a number in [0, 10]", self.stay_weight)
+        _check(
+            f"{prefix}.aggregation", self.aggregation in get_args(Aggregation), "'sum' or 'mean'", self.aggregation
+        )
+        _check(f"{prefix}.temperature", 0.0 < self.temperature <= 1e3, "a number in (0, 1000]", self.temperature)
+        _check(f"{prefix}.theta_h", 0.0 <= self.theta_h <= 1.0, "a number in [0, 1]", self.theta_h)
+
+
+@dataclass(frozen=True)
+class SelectionConfig:
+    """Behavior selection (Eq 18-20)."""
+
+    utility_window: int = 0
+    """Forward events summed by the Bellman backup of Eq 18 (0 = all, as Eq 18 reads)."""
+    fallback_behavior: int = 0
+    """Behavior id executed when Gamma+(b) is empty for every b (a novel state); recorded as usual."""
+
+    def validate(self, prefix: str = "selection") -> None:
+        _check(f"{prefix}.utility_window", self.utility_window >= 0, "an integer >= 0", self.utility_window)
+        _check(
+            f"{prefix}.fallback_behavior", self.fallback_behavior >= 0, "an integer >= 0", self.fallback_behavior
+        )
+
+
+@dataclass(frozen=True)
+class RewardConfig:
+    """The reward signal (Eq 22)."""
+
+    kappa_g: float = 0.0
+    """Weight kappa_g of the goal similarity f_L(g_cur, o)."""
+    kappa_o: float = 0.0
+    """Weight kappa_o of the prediction similarity max f_L(o'', o) (Eq 23)."""
+    kappa_omega: tuple[float, ...] = ()
+    """Weights kappa_omega of the innate rewarding states Omega, one per state (may be negative)."""
+
+    def validate(self, prefix: str = "reward") -> None:
+        for name in ("kappa_g", "kappa_o"):
+            v = getattr(self, name)
+            _check(f"{prefix}.{name}", math.isfinite(v), "a finite number", v)
+        _check(
+            f"{prefix}.kappa_omega",
+            all(math.isfinite(v) for v in self.kappa_omega),
+            "a list of finite numbers",
+            self.kappa_omega,
+        )
+
+
+@dataclass(frozen=True)
+class GoalConfig:
+    """Goals (Eq 21) and when an episode ends."""
+
+    theta_goal: float = 1.01
+    """An episode closes as *reached* when the goal similarity f_L(g_cur, o) >= theta_goal
+    (> 1 = never by perception; the caller then says when the goal is reached)."""
+    goal_reward: float = 1.0
+    """Reward stored in the last event when the goal is reached (the paper's "reward upon arriving")."""
+
+    def validate(self, prefix: str = "goals") -> None:
+        _check(f"{prefix}.theta_goal", 0.0 <= self.theta_goal, "a number >= 0", self.theta_goal)
+        _check(f"{prefix}.goal_reward", math.isfinite(self.goal_reward), "a finite number", self.goal_reward)
+
+
+@dataclass(frozen=True)
+class AIRConfig:
+    """The whole episodic subsystem's configuration."""
+
+    sampling: SamplingConfig = field(default_factory=SamplingConfig)
+    likelihood: LikelihoodConfig = field(default_factory=LikelihoodConfig)
+    recollection: RecollectionConfig = field(default_factory=RecollectionConfig)
+    matching: MatchingConfig = field(default_factory=MatchingConfig)
+    selection: SelectionConfig = field(default_factory=SelectionConfig)
+    reward: RewardConfig = field(default_factory=RewardConfig)
+    goals: GoalConfig = field(default_factory=GoalConfig)
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            getattr(self, f.name).validate(f.name)
+
+    def with_(self, **sections: Any) -> AIRConfig:
+        """A copy with whole sections or ``section__field=value`` entries replaced."""
+        updates: dict[str, Any] = {}
+        for key, value in sections.items():
+            if "__" in key:
+                sec, fld = key.split("__", 1)
+                base = updates.get(sec, getattr(self, sec))
+                updates[sec] = replace(base, **{fld: value})
+            else:
+                updates[key] = value
+        return replace(self, **updates)
+
+
+def paper_config() -> AIRConfig:
+    """The configuration that follows the text of the paper (no departures)."""
+    return AIRConfig()
+
+
+# ---------------------------------------------------------------- TOML I/O
+
+
+def _coerce(key: str, tp: Any, value: Any) -> Any:
+    origin = get_origin(tp)
+    if origin is Literal:
+        _check(key, value in get_args(tp), " or ".join(repr(a) for a in get_args(tp)), value)
+        return value
+    if origin is tuple:
+        inner = get_args(tp)[0]
+        if isinstance(value, int | float) and not isinstance(value, bool):
+            value = [value]
+        _check(key, isinstance(value, list), "a list", value)
+        return tuple(_coerce(f"{key}[{i}]", inner, v) for i, v in enumerate(value))
+    if tp is float:
+        _check(key, isinstance(value, int | float) and not isinstance(value, bool), "a number", value)
+        return float(value)
+    if tp is int:
+        _check(key, isinstance(value, int) and not isinstance(value, bool), "an integer", value)
+        return int(value)
+    if tp is str:
+        _check(key, isinstance(value, str), "a string", value)
+        return value
+    raise ConfigError(f"config key '{key}': unsupported type {tp}")  # pragma: no cover
+
+
+def _build(cls: Any, data: Any, prefix: str) -> Any:
+    _check(prefix or "<root>", isinstance(data, dict), "a table", data)
+    hints = get_type_hints(cls)
+    names = {f.name for f in fields(cls)}
+    unknown = sorted(set(data) - names)
+    if unknown:
+        where = f"{prefix}." if prefix else ""
+        raise ConfigError(f"config key '{where}{unknown[0]}': unknown key (known: {', '.join(sorted(names))})")
+    kwargs: dict[str, Any] = {}
+    for name, value in data.items():
+        key = f"{prefix}.{name}" if prefix else name
+        tp = hints[name]
+        if is_dataclass(tp):
+            kwargs[name] = _build(tp, value, key)
+        else:
+            kwargs[name] = _coerce(key, tp, value)
+    if prefix:
+        obj = cls(**kwargs)
+        obj.validate(prefix)
+        return obj
+    return cls(**kwargs)
+
+
+def config_from_dict(data: dict[str, Any]) -> AIRConfig:
+    """Build a validated :class:`AIRConfig` from nested dicts (missing keys take defaults)."""
+    cfg: AIRConfig = _build(AIRConfig, data, "")
+    return cfg
+
+
+def load_config(path: str | Path) -> AIRConfig:
+    """Read a TOML file; errors name the file and the key."""
+    p = Path(path)
+    try:
+        data = tomllib.loads(p.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ConfigError(f"{p}: config file not found") from None
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise ConfigError(f"{p}: not valid TOML ({exc})") from None
+    try:
+        return config_from_dict(data)
+    except ConfigError as exc:
+        raise ConfigError(f"{p}: {exc}") from None
+
+
+def save_config(config: AIRConfig, path: str | Path) -> None:
+    """Write a TOML file that :func:`load_config` reads back to an equal config."""
+    Path(path).write_text(tomli_w.dumps(asdict(config)), encoding="utf-8")
