@@ -1,0 +1,28 @@
+"""The two error types of the memory layer.
+
+Both subclass :class:`ValueError`, so a caller that only wants "bad input" can catch that; each
+message is one line that names what is wrong (the field, or the file) and, where it applies, what
+was expected and what was found.
+"""
+
+from __future__ import annotations
+
+__all__ = ["MemoryFileError", "MemoryFormatError"]
+
+
+class MemoryFormatError(ValueError):
+    """An :class:`~episodic_air.memory.event.Event` or
+    :class:`~episodic_air.memory.episode.Episode` is malformed (Eq 1-5).
+
+    The message names the field and the expected vs. actual value, e.g.
+    ``"Event.observation: expected finite values, got nan at index 3"``.
+    """
+
+
+class MemoryFileError(ValueError):
+    """A memory file cannot be opened, read or written.
+
+    The message is one line naming the path and the problem, e.g.
+    ``"/tmp/m.air: not an episodic-air memory (SQLite application_id 0, expected 0x41495231)"``.
+    A file that raised this on open was not modified.
+    """

@@ -1,0 +1,416 @@
+"""The SQLite layer of the episodic memory: one file holds every episode (Eq 1) and the behavior registry.
+
+File format (schema version :data:`SCHEMA_VERSION`):
+
+- ``PRAGMA application_id`` = :data:`APPLICATION_ID` (``"AIR1"``) marks our files; ``PRAGMA
+  user_version`` = the schema version; ``PRAGMA journal_mode=WAL``, so readers see consistent
+  snapshots while a writer records.
+- ``meta(key TEXT PRIMARY KEY, value TEXT)``: ``format``, ``m`` (the observation length of Eq 3),
+  ``schema_version`` (for people; the header's user_version is what is checked).
+- ``episodes(id INTEGER PRIMARY KEY, goal BLOB, goal_name TEXT, reached INT, n_events INT, m INT,
+  observations BLOB, behaviors BLOB, rewards BLOB, created REAL)``: one row per episode E =
+  {(e_1..e_n), g}; blobs are little-endian float64 (goal, observations in C order, rewards) and
+  int32 (behaviors), so restoring is bit-exact. ``id`` is the episode's stable id.
+- ``behaviors(id INTEGER PRIMARY KEY, spec TEXT UNIQUE)``: the registry of behaviors b (Eq 4), a
+  canonical description per id 0, 1, 2, ...
+
+Opening an existing file first checks its 100-byte header with plain file reads, then its tables
+through a ``mode=ro`` connection: a file that is empty, not SQLite, another program's SQLite file,
+another schema version, truncated or corrupt raises :class:`MemoryFileError` and is left
+byte-for-byte unmodified. Each episode is written in one transaction (``BEGIN IMMEDIATE`` ...
+``COMMIT``), rolled back on any error.
+"""
+
+from __future__ import annotations
+
+import os
+import sqlite3
+import time
+import urllib.parse
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from episodic_air.memory.episode import Episode
+from episodic_air.memory.errors import MemoryFileError
+
+__all__ = ["APPLICATION_ID", "SCHEMA_VERSION", "EpisodeBlock", "SQLiteStore", "inspect_memory"]
+
+APPLICATION_ID = 0x41495231
+"""``PRAGMA application_id`` of an episodic-air memory file (the bytes ``b"AIR1"``)."""
+SCHEMA_VERSION = 1
+"""``PRAGMA user_version`` of the current schema; files of any other version are refused."""
+FORMAT_NAME = "episodic-air memory"
+
+_SQLITE_MAGIC = b"SQLite format 3\x00"
+_TABLES: dict[str, tuple[str, ...]] = {
+    "meta": ("key", "value"),
+    "episodes": (
+        "id",
+        "goal",
+        "goal_name",
+        "reached",
+        "n_events",
+        "m",
+        "observations",
+        "behaviors",
+        "rewards",
+        "created",
+    ),
+    "behaviors": ("id", "spec"),
+}
+_SCHEMA = """
+CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT NOT NULL);
+CREATE TABLE episodes(
+    id INTEGER PRIMARY KEY,
+    goal BLOB NOT NULL,
+    goal_name TEXT NOT NULL,
+    reached INTEGER NOT NULL,
+    n_events INTEGER NOT NULL,
+    m INTEGER NOT NULL,
+    observations BLOB NOT NULL,
+    behaviors BLOB NOT NULL,
+    rewards BLOB NOT NULL,
+    created REAL NOT NULL
+);
+CREATE TABLE behaviors(id INTEGER PRIMARY KEY, spec TEXT NOT NULL UNIQUE);
+"""
+
+
+@dataclass
+class EpisodeBlock:
+    """Episodes read in one snapshot, already concatenated column-wise (k episodes, N events)."""
+
+    m: int
+    ids: npt.NDArray[np.int64]
+    lengths: npt.NDArray[np.int64]
+    goals: npt.NDArray[np.float64]
+    goal_names: list[str]
+    reached: npt.NDArray[np.bool_]
+    observations: npt.NDArray[np.float64]
+    behaviors: npt.NDArray[np.int32]
+    rewards: npt.NDArray[np.float64]
+    behaviors_table: dict[int, str] = field(default_factory=dict)
+
+
+def _f8(a: npt.NDArray[Any]) -> bytes:
+    return np.ascontiguousarray(a, dtype="<f8").tobytes()
+
+
+def _i4(a: npt.NDArray[Any]) -> bytes:
+    return np.ascontiguousarray(a, dtype="<i4").tobytes()
+
+
+def _uri(path: Path, mode: str) -> str:
+    return f"file:{urllib.parse.quote(str(path.absolute()))}?mode={mode}"
+
+
+def _check_header(path: Path) -> None:
+    """Refuse, by plain reads of the 100-byte SQLite header, anything that is not our file."""
+    size = path.stat().st_size
+    if size == 0:
+        raise MemoryFileError(f"{path}: empty file (0 bytes); refusing to take it over as a memory")
+    with path.open("rb") as fh:
+        head = fh.read(100)
+    if not head.startswith(_SQLITE_MAGIC):
+        raise MemoryFileError(f"{path}: not an episodic-air memory (not an SQLite database)")
+    if len(head) < 100:
+        raise MemoryFileError(f"{path}: truncated SQLite file ({size} bytes, shorter than its 100-byte header)")
+    app_id = int.from_bytes(head[68:72], "big")
+    if app_id != APPLICATION_ID:
+        raise MemoryFileError(
+            f"{path}: not an episodic-air memory (SQLite application_id {app_id:#x}, expected {APPLICATION_ID:#x})"
+        )
+    version = int.from_bytes(head[60:64], "big")
+    if version != SCHEMA_VERSION:
+        raise MemoryFileError(
+            f"{path}: memory schema version {version}; this episodic-air reads version {SCHEMA_VERSION}"
+        )
+    page_size = int.from_bytes(head[16:18], "big")
+    page_size = 65536 if page_size == 1 else page_size
+    n_pages = int.from_bytes(head[28:32], "big")
+    size_valid = head[24:28] == head[92:96] and n_pages > 0  # the header's page count is trustworthy
+    if size_valid and size < n_pages * page_size:
+        raise MemoryFileError(
+            f"{path}: truncated or corrupt memory file ({size} bytes; its header says {n_pages * page_size})"
+        )
+
+
+class SQLiteStore:
+    """One open memory file: its observation length ``m``, its connection, reads and atomic writes.
+
+    Use :meth:`open`; the constructor is internal.
+    """
+
+    def __init__(self, path: Path, m: int, conn: sqlite3.Connection, readonly: bool) -> None:
+        self.path = path
+        self.m = m
+        self.readonly = readonly
+        self._conn: sqlite3.Connection | None = conn
+
+    # ------------------------------------------------------------------ opening
+    @classmethod
+    def open(cls, path: str | Path, m: int | None = None, *, readonly: bool = False) -> SQLiteStore:
+        """Open the memory at ``path``, or create it (with ``m`` sensors) when it does not exist.
+
+        ``m`` given and different from the file's raises; ``readonly=True`` opens with ``mode=ro``
+        and never writes (a non-existent path then raises). Every failure is a
+        :class:`MemoryFileError` naming the path, and leaves an existing file unmodified.
+        """
+        p = Path(path)
+        if m is not None and (isinstance(m, bool) or not isinstance(m, int) or m < 1):
+            raise MemoryFileError(f"{p}: expected m (observation length) a positive int, got {m!r}")
+        if p.is_dir():
+            raise MemoryFileError(f"{p}: is a directory, not a memory file")
+        if not p.exists():
+            if readonly:
+                raise MemoryFileError(f"{p}: no such memory file (cannot create one read-only)")
+            if m is None:
+                raise MemoryFileError(f"{p}: no such memory file; pass m to create a new one")
+            return cls._create(p, m)
+        try:
+            _check_header(p)
+        except OSError as exc:
+            raise MemoryFileError(f"{p}: cannot read ({exc.strerror or exc})") from None
+        file_m = cls._check_tables(p)
+        if m is not None and m != file_m:
+            raise MemoryFileError(f"{p}: memory has observation length m = {file_m}, but m = {m} was requested")
+        conn = cls._connect(p, "ro" if readonly else "rw")
+        if readonly:
+            conn.execute("PRAGMA query_only = ON")
+        return cls(p, file_m, conn, readonly)
+
+    @staticmethod
+    def _connect(path: Path, mode: str) -> sqlite3.Connection:
+        try:
+            return sqlite3.connect(_uri(path, mode), uri=True, isolation_level=None, timeout=10.0)
+        except sqlite3.Error as exc:
+            raise MemoryFileError(f"{path}: cannot open as SQLite ({exc})") from None
+
+    @classmethod
+    def _check_tables(cls, path: Path) -> int:
+        """Check tables and meta through a read-only connection; return m."""
+        conn = cls._connect(path, "ro")
+        try:
+            conn.execute("BEGIN")
+            for table, columns in _TABLES.items():
+                got = tuple(row[1] for row in conn.execute(f"PRAGMA table_info({table})"))
+                if got != columns:
+                    what = "missing" if not got else f"has columns {got}"
+                    raise MemoryFileError(f"{path}: not an episodic-air memory (table '{table}' {what})")
+            meta = dict(conn.execute("SELECT key, value FROM meta").fetchall())
+            conn.execute("COMMIT")
+        except sqlite3.Error as exc:
+            raise MemoryFileError(f"{path}: corrupt memory file ({exc})") from None
+        finally:
+            conn.close()
+        if meta.get("format") != FORMAT_NAME:
+            raise MemoryFileError(f"{path}: not an episodic-air memory (meta format {meta.get('format')!r})")
+        try:
+            m = int(meta["m"])
+        except (KeyError, ValueError):
+            raise MemoryFileError(f"{path}: corrupt memory file (meta m = {meta.get('m')!r})") from None
+        if m < 1:
+            raise MemoryFileError(f"{path}: corrupt memory file (meta m = {m})")
+        return m
+
+    @classmethod
+    def _create(cls, path: Path, m: int) -> SQLiteStore:
+        if not path.parent.is_dir():
+            raise MemoryFileError(f"{path}: cannot create a memory file (no directory {path.parent})")
+        conn = cls._connect(path, "rwc")
+        try:
+            conn.execute("PRAGMA journal_mode = WAL")
+            conn.execute("BEGIN IMMEDIATE")
+            for stmt in _SCHEMA.split(";"):
+                if stmt.strip():
+                    conn.execute(stmt)
+            conn.executemany(
+                "INSERT INTO meta(key, value) VALUES (?, ?)",
+                [("format", FORMAT_NAME), ("m", str(m)), ("schema_version", str(SCHEMA_VERSION))],
+            )
+            conn.execute(f"PRAGMA application_id = {APPLICATION_ID}")
+            conn.execute(f"PRAGMA user_version = {SCHEMA_VERSION}")
+            conn.execute("COMMIT")
+        except sqlite3.Error as exc:
+            conn.close()
+            for suffix in ("", "-wal", "-shm", "-journal"):  # we created it: leave nothing behind
+                Path(str(path) + suffix).unlink(missing_ok=True)
+            raise MemoryFileError(f"{path}: cannot create a memory file ({exc})") from None
+        return cls(path, m, conn, readonly=False)
+
+    # ------------------------------------------------------------------ reading
+    @property
+    def conn(self) -> sqlite3.Connection:
+        if self._conn is None:
+            raise MemoryFileError(f"{self.path}: memory file is closed")
+        return self._conn
+
+    def load(self, after_id: int = 0) -> EpisodeBlock:
+        """All episodes with id > ``after_id`` (ascending) and the full behavior registry, read in
+        one transaction, so the result is one consistent snapshot even while a writer appends."""
+        conn, m = self.conn, self.m
+        try:
+            conn.execute("BEGIN")
+            try:
+                table = {int(i): str(s) for i, s in conn.execute("SELECT id, spec FROM behaviors ORDER BY id")}
+                k, total, obs_bytes = conn.execute(
+                    "SELECT COUNT(*), COALESCE(SUM(n_events), 0), COALESCE(SUM(length(observations)), 0) "
+                    "FROM episodes WHERE id > ?",
+                    (after_id,),
+                ).fetchone()
+                if obs_bytes != total * m * 8:
+                    raise MemoryFileError(
+                        f"{self.path}: corrupt memory file ({obs_bytes} observation bytes for {total} events, m = {m})"
+                    )
+                block = EpisodeBlock(
+                    m=m,
+                    ids=np.empty(k, np.int64),
+                    lengths=np.empty(k, np.int64),
+                    goals=np.empty((k, m), np.float64),
+                    goal_names=[],
+                    reached=np.empty(k, np.bool_),
+                    observations=np.empty((total, m), np.float64),
+                    behaviors=np.empty(total, np.int32),
+                    rewards=np.empty(total, np.float64),
+                    behaviors_table=table,
+                )
+                rows = conn.execute(
+                    "SELECT id, goal, goal_name, reached, n_events, m, observations, behaviors, rewards "
+                    "FROM episodes WHERE id > ? ORDER BY id",
+                    (after_id,),
+                )
+                start = 0
+                for i, row in enumerate(rows):
+                    start = self._decode_row(row, block, i, start)
+            finally:
+                conn.execute("COMMIT")
+        except sqlite3.Error as exc:
+            raise MemoryFileError(f"{self.path}: corrupt memory file ({exc})") from None
+        if sorted(table) != list(range(len(table))):
+            raise MemoryFileError(f"{self.path}: corrupt memory file (behavior ids {sorted(table)} not 0..n-1)")
+        if not (np.isfinite(block.observations).all() and np.isfinite(block.rewards).all()):
+            raise MemoryFileError(f"{self.path}: corrupt memory file (non-finite observation or reward)")
+        if not np.isfinite(block.goals).all() or (block.behaviors < 0).any():
+            raise MemoryFileError(f"{self.path}: corrupt memory file (non-finite goal or negative behavior id)")
+        return block
+
+    def _decode_row(self, row: tuple[Any, ...], block: EpisodeBlock, i: int, start: int) -> int:
+        ep_id, goal, goal_name, reached, n, m, obs, beh, rew = row
+        expect = {
+            "goal": (goal, m * 8),
+            "observations": (obs, n * m * 8),
+            "behaviors": (beh, n * 4),
+            "rewards": (rew, n * 8),
+        }
+        if m != self.m or n < 1 or any(not isinstance(b, bytes) or len(b) != size for b, size in expect.values()):
+            raise MemoryFileError(f"{self.path}: corrupt memory file (episode id {ep_id}: blob sizes, n={n}, m={m})")
+        stop = start + n
+        if stop > block.observations.shape[0]:
+            raise MemoryFileError(f"{self.path}: corrupt memory file (episode id {ep_id}: event count)")
+        block.ids[i] = ep_id
+        block.lengths[i] = n
+        block.goals[i] = np.frombuffer(goal, "<f8")
+        block.goal_names.append(str(goal_name))
+        block.reached[i] = bool(reached)
+        block.observations[start:stop] = np.frombuffer(obs, "<f8").reshape(n, m)
+        block.behaviors[start:stop] = np.frombuffer(beh, "<i4")
+        block.rewards[start:stop] = np.frombuffer(rew, "<f8")
+        return stop
+
+    # ------------------------------------------------------------------ writing
+    def _writable(self) -> sqlite3.Connection:
+        if self.readonly:
+            raise MemoryFileError(f"{self.path}: memory opened read-only; cannot write")
+        return self.conn
+
+    def insert_episode(self, episode: Episode) -> int:
+        """Write one episode E (Eq 1) in one transaction and return its id; on any error roll back
+        and raise :class:`MemoryFileError` (the file is as before)."""
+        conn = self._writable()
+        row = (
+            _f8(episode.goal),
+            episode.goal_name,
+            int(episode.reached),
+            len(episode),
+            episode.m,
+            _f8(episode.observations),
+            _i4(episode.behaviors),
+            _f8(episode.rewards),
+            time.time(),
+        )
+        try:
+            conn.execute("BEGIN IMMEDIATE")
+            try:
+                ep_id = self._insert_row(conn, row)
+                conn.execute("COMMIT")
+            except BaseException:
+                if conn.in_transaction:
+                    conn.execute("ROLLBACK")
+                raise
+        except sqlite3.Error as exc:
+            raise MemoryFileError(f"{self.path}: cannot append the episode ({exc})") from None
+        return ep_id
+
+    @staticmethod
+    def _insert_row(conn: sqlite3.Connection, row: tuple[Any, ...]) -> int:
+        cur = conn.execute(
+            "INSERT INTO episodes(goal, goal_name, reached, n_events, m, observations, behaviors, rewards, created) "
+            "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)",
+            row,
+        )
+        assert cur.lastrowid is not None
+        return int(cur.lastrowid)
+
+    def insert_behavior(self, behavior_id: int, spec: str) -> None:
+        """Register ``spec`` under ``behavior_id`` in one transaction (raises if the id or spec is taken)."""
+        conn = self._writable()
+        try:
+            conn.execute("BEGIN IMMEDIATE")
+            try:
+                conn.execute("INSERT INTO behaviors(id, spec) VALUES (?, ?)", (behavior_id, spec))
+                conn.execute("COMMIT")
+            except BaseException:
+                if conn.in_transaction:
+                    conn.execute("ROLLBACK")
+                raise
+        except sqlite3.Error as exc:
+            raise MemoryFileError(f"{self.path}: cannot register behavior {behavior_id} ({exc})") from None
+
+    def close(self) -> None:
+        """Close the connection (idempotent)."""
+        if self._conn is not None:
+            self._conn.close()
+            self._conn = None
+
+
+def inspect_memory(path: str | Path) -> dict[str, Any]:
+    """A JSON-ready summary of a memory file, opened read-only (for ``inspect --json``).
+
+    Returns ``{"path", "m", "episodes": [{"id", "goal_name", "goal", "events", "reached",
+    "behaviors_used", "total_reward"}], "behaviors": {id: spec}}``.
+    """
+    store = SQLiteStore.open(path, readonly=True)
+    try:
+        block = store.load()
+    finally:
+        store.close()
+    offsets = np.concatenate([[0], np.cumsum(block.lengths)])
+    episodes = []
+    for i in range(len(block.ids)):
+        sl = slice(int(offsets[i]), int(offsets[i + 1]))
+        episodes.append(
+            {
+                "id": int(block.ids[i]),
+                "goal_name": block.goal_names[i],
+                "goal": [float(v) for v in block.goals[i]],
+                "events": int(block.lengths[i]),
+                "reached": bool(block.reached[i]),
+                "behaviors_used": [int(b) for b in np.unique(block.behaviors[sl])],
+                "total_reward": float(block.rewards[sl].sum()),
+            }
+        )
+    return {"path": os.fspath(path), "m": block.m, "episodes": episodes, "behaviors": dict(block.behaviors_table)}
