@@ -7,7 +7,7 @@ or raises :class:`MemoryFormatError` with a message ``"<field>: expected <what>,
 from __future__ import annotations
 
 import numbers
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 import numpy.typing as npt
@@ -19,7 +19,14 @@ __all__ = ["INT32_MAX", "behavior_array", "behavior_int", "finite_float", "float
 INT32_MAX = int(np.iinfo(np.int32).max)
 """Largest behavior id: behaviors are stored as int32 (Eq 2's b, by id)."""
 
+_T = TypeVar("_T", bound=np.generic)
 _REAL_KINDS = "biuf"  # bool, signed, unsigned, float: the dtypes a sensor reading may arrive in
+
+
+def _frozen(a: npt.NDArray[_T]) -> npt.NDArray[_T]:
+    """A view of ``a`` whose base is read-only, so the view cannot be made writeable again."""
+    a.flags.writeable = False
+    return a.view()
 
 
 def _fail(field: str, expected: str, got: str) -> MemoryFormatError:
@@ -57,8 +64,7 @@ def float_array(value: Any, field: str, shape: tuple[int | None, ...]) -> npt.ND
     out = np.array(arr, dtype=np.float64, order="C", copy=True)
     if not np.isfinite(out).all():
         raise _fail(field, "finite values", _first_bad(out))
-    out.flags.writeable = False
-    return out
+    return _frozen(out)
 
 
 def behavior_int(value: Any, field: str) -> int:
@@ -83,8 +89,7 @@ def behavior_array(value: Any, field: str, length: int) -> npt.NDArray[np.int32]
     if bad.size:
         raise _fail(field, "non-negative int32 ids", f"{int(wide[bad[0]])} at index {int(bad[0])}")
     out = wide.astype(np.int32)
-    out.flags.writeable = False
-    return out
+    return _frozen(out)
 
 
 def finite_float(value: Any, field: str) -> float:
