@@ -1,0 +1,256 @@
+"""Event matching (Eq 11-17): a recursive Bayes filter over each recalled episode, batched.
+
+For every recalled episode E the belief over its events follows Eq 11,
+
+    p(e_q | o^tau, b^tau) = eta p(o_tau | e_q) sum_j p(e_q | b_tau, e_j) p(e_j | o^{tau-1}, b^{tau-1}),
+
+with the sensor model of Eq 12 (:class:`~episodic_air.episodic.likelihood.SensorModel`) and the
+Poisson motion model of Eq 13-14: ``d = q - j``; for ``q > j`` the weight is Poisson(d; d_bar),
+discounted by kappa_m when the behavior stored in e_q is not the executed b_tau; epsilon_m is added
+to every pair.
+
+Two transition modes (Section IV.B):
+
+* ``limited`` evaluates d = 1..window only (a band) and adds the epsilon_m floor as
+  ``epsilon_m * sum(belief)`` -- O(n) per episode. All recalled episodes live in one flat array,
+  each block preceded by ``window`` zeros, so one set of shifted adds serves every episode at once
+  and no shift crosses from one episode into the next.
+* ``full`` builds the (n+1) x (n+1) transition matrix every update and multiplies -- the O(n^2)
+  baseline of a naive implementation.
+
+Initial belief (the paper is silent): each episode has a *virtual event 0* before e_1 holding all
+the mass when the episode is first recalled, so the first update lands on e_1 with Poisson(1).
+The virtual event is a source only (no transition ends on it).
+
+Novelty (Eq 15-16): the entropy of a uniform belief is log2(n), so the test compares the
+*normalised* entropy H / log2(n) with theta_H; the matched event is the argmax (Eq 16) and the
+matched set M^_rel (Eq 17) is the episodes that pass.
+
+Numerics: the update is computed in log space and normalised with a per-episode log-sum-exp, so a
+belief is never NaN, negative or all-zero. If the prediction of an episode is all zero (epsilon_m = 0
+and all mass at the end of the chain) the prediction is taken as uniform -- the filter relocalises
+by the sensor model alone -- and the event is counted in ``relocalisations``.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.special import gammaln
+
+from episodic_air.config import MatchingConfig
+from episodic_air.episodic.likelihood import SensorModel
+
+__all__ = ["Chain", "EventMatcher", "Match", "normalised_entropy", "poisson_pmf"]
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+
+
+def poisson_pmf(d: NDArray[np.int64] | NDArray[np.float64] | int, d_bar: float) -> FloatArray:
+    """f_p of Eq 14: exp(-d_bar) d_bar^d / d!, evaluated in log space (valid for large d)."""
+    dd = np.asarray(d, dtype=np.float64)
+    out: FloatArray = np.exp(-d_bar + dd * np.log(d_bar) - gammaln(dd + 1.0))
+    return out
+
+
+def normalised_entropy(belief: FloatArray) -> float:
+    """H(E) / log2(n) of Eq 15, in [0, 1]; 0 for a single-event episode."""
+    n = belief.shape[0]
+    if n <= 1:
+        return 0.0
+    p = belief[belief > 0]
+    h = float(-np.sum(p * np.log2(p)))
+    return min(max(h / np.log2(n), 0.0), 1.0)
+
+
+@dataclass(frozen=True)
+class Chain:
+    """One recalled episode as the matcher sees it: views into the memory's columnar arrays."""
+
+    episode_id: int
+    observations: FloatArray  # (n, m)
+    behaviors: NDArray[np.int32]  # (n,)
+
+
+@dataclass(frozen=True)
+class Match:
+    """The outcome of one update for one episode (Eq 15-17)."""
+
+    episode_id: int
+    event: int  # index of the matched event e^_[E] in the episode (0-based), -1 if novel
+    argmax: int  # index of the most probable event, matched or not
+    entropy: float  # H(E) / log2(n)
+    peak: float  # the highest posterior probability
+
+    @property
+    def matched(self) -> bool:
+        return self.event >= 0
+
+
+class EventMatcher:
+    """Beliefs over the recalled episodes, carried from one event-matching cycle to the next."""
+
+    def __init__(self, config: MatchingConfig, sigma: FloatArray) -> None:
+        self.config = config
+        self.sigma = np.asarray(sigma, dtype=np.float64)
+        self.window = config.window
+        # Band weights Poisson(d; d_bar) for d = 0..window; d = 0 is the (departure) stay term.
+        self._band = poisson_pmf(np.arange(self.window + 1), config.d_bar)
+        self._chains: list[Chain] = []
+        self._models: list[SensorModel] = []
+        self.relocalisations = 0
+        self.last_sensor_s = 0.0
+        self.last_motion_s = 0.0
+        self._layout(())
+
+    # ------------------------------------------------------------ layout
+
+    def _layout(self, chains: Sequence[Chain], carried: dict[int, FloatArray] | None = None) -> None:
+        w = self.window
+        sizes = np.array([c.observations.shape[0] for c in chains], dtype=np.int64)
+        block = sizes + 1 + w  # w pads, the virtual event 0, n events
+        self._starts = np.concatenate(([0], np.cumsum(block)[:-1])).astype(np.int64)
+        self._virtual = self._starts + w  # flat position of each episode's virtual event
+        total = int(block.sum())
+        self._belief = np.zeros(total)
+        self._behaviors = np.full(total, -1, dtype=np.int64)
+        self._is_event = np.zeros(total, dtype=bool)
+        self._episode_of = np.zeros(total, dtype=np.int64)
+        for i, c in enumerate(chains):
+            v, n = int(self._virtual[i]), int(sizes[i])
+            self._behaviors[v + 1 : v + 1 + n] = c.behaviors
+            self._is_event[v + 1 : v + 1 + n] = True
+            self._episode_of[self._starts[i] : v + 1 + n] = i
+            prior = None if carried is None else carried.get(c.episode_id)
+            if prior is not None and prior.shape[0] == n + 1:
+                self._belief[v : v + 1 + n] = prior
+            else:
+                self._belief[v] = 1.0
+        self._sizes = sizes
+        self._loglik = np.zeros(total)
+
+    def track(self, chains: Sequence[Chain]) -> None:
+        """Set the recalled episodes; beliefs of episodes tracked before are carried over."""
+        ids = [c.episode_id for c in chains]
+        if ids == [c.episode_id for c in self._chains] and all(
+            a.observations.shape == b.observations.shape for a, b in zip(chains, self._chains, strict=True)
+        ):
+            return
+        carried = {c.episode_id: self.belief(i) for i, c in enumerate(self._chains)}
+        self._chains = list(chains)
+        self._models = [
+            SensorModel(c.observations, self.sigma, self.config.aggregation, self.config.temperature)
+            for c in self._chains
+        ]
+        self._layout(self._chains, carried)
+
+    def reset(self) -> None:
+        """Forget every belief (a new run): all mass back on each virtual event 0."""
+        self._layout(self._chains)
+
+    @property
+    def episode_ids(self) -> list[int]:
+        return [c.episode_id for c in self._chains]
+
+    def belief(self, i: int) -> FloatArray:
+        """Belief of the i-th tracked episode over (virtual event 0, e_1..e_n): a copy."""
+        v = int(self._virtual[i])
+        return self._belief[v : v + 1 + int(self._sizes[i])].copy()
+
+    # ------------------------------------------------------------ the filter
+
+    def _predict_limited(self, executed: int) -> FloatArray:
+        """sum_j p(e_q | b_tau, e_j) bel(e_j) with d = 1..window (Eq 13, limited), all episodes."""
+        b = self._belief
+        pred = np.zeros_like(b)
+        for d in range(1, self.window + 1):
+            pred[d:] += self._band[d] * b[:-d]
+        if self.config.stay_weight > 0.0:
+            # Departure: a d = 0 "stay" term, so the belief can wait while events repeat.
+            pred += (self.config.stay_weight * self._band[0]) * b
+        weight = np.where(self._behaviors == executed, 1.0, self.config.kappa_m)  # kappa_m of Eq 13
+        pred *= weight
+        if self.config.epsilon_m > 0.0:
+            mass = np.add.reduceat(b, self._starts) if b.size else b
+            pred += self.config.epsilon_m * mass[self._episode_of]
+        pred *= self._is_event  # no transition ends on a pad or on the virtual event
+        return pred
+
+    def _transition_matrix(self, behaviors: NDArray[np.int32], executed: int) -> FloatArray:
+        """The (n+1) x (n+1) motion model of Eq 13-14, built in full (the naive O(n^2) form)."""
+        n = behaviors.shape[0]
+        idx = np.arange(n + 1)
+        d = idx[None, :] - idx[:, None]  # d = q - j, rows j (incl. virtual 0), columns q
+        pois = poisson_pmf(np.maximum(d, 0), self.config.d_bar)
+        weight = np.ones(n + 1)
+        weight[1:] = np.where(behaviors == executed, 1.0, self.config.kappa_m)
+        forward = np.where(d > 0, pois, 0.0)
+        if self.config.stay_weight > 0.0:
+            forward = forward + np.where(d == 0, self.config.stay_weight * pois, 0.0)
+        t = forward * weight[None, :] + self.config.epsilon_m
+        t[:, 0] = 0.0  # the virtual event is a source only
+        return t
+
+    def _predict_full(self, executed: int) -> FloatArray:
+        pred = np.zeros_like(self._belief)
+        for i, c in enumerate(self._chains):
+            v, n = int(self._virtual[i]), int(self._sizes[i])
+            t = self._transition_matrix(c.behaviors, executed)
+            pred[v : v + 1 + n] = self._belief[v : v + 1 + n] @ t
+        return pred
+
+    def update(self, observation: FloatArray, executed_behavior: int) -> list[Match]:
+        """One event-matching cycle over every tracked episode (Eq 11-17)."""
+        if not self._chains:
+            return []
+        t0 = time.perf_counter()
+        for i, model in enumerate(self._models):  # sensor model, Eq 12
+            v = int(self._virtual[i])
+            model.log_likelihood(observation, out=self._loglik[v + 1 : v + 1 + int(self._sizes[i])])
+        t1 = time.perf_counter()
+        if self.config.transitions == "limited":
+            pred = self._predict_limited(executed_behavior)
+        else:
+            pred = self._predict_full(executed_behavior)
+        t2 = time.perf_counter()
+        self._posterior(pred)
+        self.last_sensor_s = t1 - t0
+        self.last_motion_s = t2 - t1
+        return self.matches()
+
+    def _posterior(self, pred: FloatArray) -> None:
+        """eta p(o|e_q) pred(e_q), normalised per episode in log space (Eq 11)."""
+        for i in range(len(self._chains)):
+            v, n = int(self._virtual[i]), int(self._sizes[i])
+            p = pred[v + 1 : v + 1 + n]
+            ll = self._loglik[v + 1 : v + 1 + n]
+            if not np.any(p > 0.0):
+                # Nothing can move forward (epsilon_m = 0, mass at the end): relocalise on the sensor model.
+                p = np.ones(n)
+                self.relocalisations += 1
+            with np.errstate(divide="ignore"):
+                logpost = np.log(p) + ll
+            post = np.exp(logpost - logpost.max())
+            post /= post.sum()
+            self._belief[v] = 0.0
+            self._belief[v + 1 : v + 1 + n] = post
+
+    def matches(self) -> list[Match]:
+        """Eq 15-17 on the current beliefs: the matched event of each episode, or -1 if novel."""
+        out = []
+        for i, c in enumerate(self._chains):
+            v, n = int(self._virtual[i]), int(self._sizes[i])
+            if self._belief[v] > 0.0:  # not updated yet: still on the virtual event 0
+                out.append(Match(c.episode_id, -1, -1, 1.0, 0.0))
+                continue
+            post = self._belief[v + 1 : v + 1 + n]
+            h = normalised_entropy(post)
+            k = int(np.argmax(post))
+            event = k if h <= self.config.theta_h else -1  # Eq 16
+            out.append(Match(c.episode_id, event, k, h, float(post[k])))
+        return out

@@ -1,0 +1,118 @@
+"""Event sampling (Eq 6-8): a streaming TD(lambda) predictor per sensor and the RMS-peak rule.
+
+Each reading is predicted from the previous one, ``z'_t = w_t z_{t-1}`` (Eq 6); the weight follows
+TD(lambda) (Eq 7) with the eligibility trace ``e_t = lambda e_{t-1} + z_{t-1}`` (the gradient of
+Eq 6 is ``z_{t-1}``, footnote of Eq 7), so ``w_{t+1} = w_t + alpha (z_t - z'_t) e_t``. Readings are
+divided by their full scale so that TD(lambda) runs on [0, 1].
+
+Eq 8 samples an event at t when the RMS prediction error at t is a peak: ``>=`` the one before and
+``>`` the one after. The error after t is known only when o_{t+1} arrives, so :meth:`update` at
+tick t reports a peak at t - 1 and returns the observation *of t - 1*; the caller stores
+``(o_{t-1}, b_{t-1}, r_{t-1})``.
+
+Choices where the paper is silent: the weights start at 1 (predict "no change"), the trace at 0,
+and the first tick has zero error (nothing to predict from).
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from episodic_air.config import SamplingConfig
+
+__all__ = ["EventSampler", "SampledObservation"]
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class SampledObservation:
+    """An event sampled by Eq 8: the tick it belongs to and its raw observation."""
+
+    tick: int
+    observation: FloatArray
+    rms: float
+    reason: str  # "peak" (Eq 8), "heartbeat" or "forced" (departures)
+
+
+class EventSampler:
+    """Streaming TD(lambda) over m sensors; :meth:`update` once per control tick (Eq 6-8)."""
+
+    def __init__(self, config: SamplingConfig, m: int) -> None:
+        self.config = config
+        self.m = m
+        scale = np.asarray(config.sensor_max, dtype=np.float64)
+        if scale.size not in (1, m):
+            raise ValueError(f"sampling.sensor_max: expected 1 or m={m} values, got {scale.size}")
+        self._inv_scale = 1.0 / np.broadcast_to(scale, (m,))
+        sensors = np.asarray(config.sensors, dtype=np.int64)
+        if sensors.size and (sensors.max() >= m):
+            raise ValueError(f"sampling.sensors: index {int(sensors.max())} out of range for m={m}")
+        self._sensors = sensors if sensors.size else np.arange(m)
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the stream (a new run): weights back to 1, trace and errors to 0."""
+        self.w: FloatArray = np.ones(self.m)
+        self.trace: FloatArray = np.zeros(self.m)
+        self._prev_z: FloatArray | None = None
+        self._prev_raw: FloatArray | None = None
+        self._rms_prev2 = 0.0  # f_rms at t-2
+        self._rms_prev = 0.0  # f_rms at t-1
+        self._window: deque[FloatArray] = deque(maxlen=self.config.median_window)
+        self.tick = -1
+        self._last_event_tick = -1
+        self.last_rms = 0.0
+
+    def _filtered(self, z: FloatArray) -> FloatArray:
+        if self.config.median_window == 1:
+            return z
+        # Departure: a running median rejects single-tick sonar spikes and dropouts.
+        self._window.append(z)
+        return np.asarray(np.median(np.stack(self._window), axis=0))
+
+    def predict(self) -> FloatArray:
+        """z'_t = w_t z_{t-1} (Eq 6), in scaled units; zeros before the first reading."""
+        if self._prev_z is None:
+            return np.zeros(self.m)
+        out: FloatArray = self.w * self._prev_z
+        return out
+
+    def update(self, observation: FloatArray, *, force: bool = False) -> SampledObservation | None:
+        """Feed o_t; return the observation of t-1 if Eq 8 finds a peak there (or one is forced).
+
+        ``force=True`` samples o_{t-1} regardless (e.g. an operator's behavior switch).
+        """
+        self.tick += 1
+        z = self._filtered(observation * self._inv_scale)
+        if self._prev_z is None:
+            rms = 0.0
+        else:
+            delta = z - self.w * self._prev_z  # z_t - z'_t (Eq 6)
+            sel = delta[self._sensors]
+            rms = float(np.sqrt(np.mean(sel * sel)))  # f_rms of Eq 8
+            self.trace = self.config.lam * self.trace + self._prev_z  # eligibility, gradient z_{t-1}
+            self.w = self.w + self.config.alpha * delta * self.trace  # Eq 7
+        # Eq 8 for the previous tick: f(t-1) >= f(t-2) and f(t-1) > f(t).
+        peak = self.tick >= 2 and self._rms_prev >= self._rms_prev2 and self._rms_prev > rms
+        if peak and self._rms_prev < self.config.rms_floor:
+            peak = False  # departure: peaks of pure noise are ignored
+        reason = "peak"
+        hb = self.config.heartbeat_ticks
+        if not peak and hb and self.tick - 1 - self._last_event_tick >= hb:
+            peak, reason = True, "heartbeat"  # departure: no stretch of route goes unsampled
+        if force and self._prev_raw is not None:
+            peak, reason = True, "forced"
+        result = None
+        if peak and self._prev_raw is not None:
+            result = SampledObservation(self.tick - 1, self._prev_raw, self._rms_prev, reason)
+            self._last_event_tick = self.tick - 1
+        self._rms_prev2, self._rms_prev = self._rms_prev, rms
+        self.last_rms = rms
+        self._prev_z = z
+        self._prev_raw = np.array(observation, dtype=np.float64)
+        return result

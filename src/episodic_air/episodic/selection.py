@@ -1,0 +1,141 @@
+"""Behavior selection (Eq 18-20): utilities along the chain, Gamma+(b), and the argmax.
+
+Eq 18 as printed reads ``U(e_i) = r_i - sum ...``; the minus is a typesetting slip (the Bellman
+equation adds the expected utility of the successors). We compute
+
+    U(e_i) = r_i + sum_{d >= 1} Poisson(d; d_bar) w_{i,d} U(e_{i+d}),
+    w_{i,d} = 1 if b_{i+d} = b_{i+1} else kappa_m,
+
+the transition of Eq 13 with the behavior b_{i+1} stored in the next event and epsilon_m = 0
+(footnote of Eq 19). The chain is unidirectional, so one backward pass from the last event gives
+every utility without value iteration; the Poisson mass over d >= 1 is 1 - e^-d_bar < 1, so the
+recursion contracts with no discount factor.
+
+"All successors" (``utility_window = 0``) is truncated where Poisson(d; d_bar) drops below
+1e-18 of its peak -- terms that cannot change a float64 sum -- so the pass is O(n) even for
+10^6 events; the test checks it against a direct linear solve of the full system.
+
+Gamma+(b) (Eq 19) is the set of matched episodes whose event after the matched one stores b;
+Eq 20 averages the expected utility ``sum_{e'} p(e' | b, e^_[E]) U(e')`` over Gamma+(b) and takes
+the argmax. With no matched episode at all the configured fallback behavior is returned.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from episodic_air.config import MatchingConfig, SelectionConfig
+from episodic_air.episodic.matching import Match, poisson_pmf
+
+__all__ = ["Selection", "UtilityCache", "expected_utility", "select_behavior", "utilities", "utility_horizon"]
+
+FloatArray = NDArray[np.float64]
+
+
+def utility_horizon(d_bar: float, window: int = 0, cap: int = 1 << 30) -> int:
+    """Forward events the Bellman backup sums over: ``window``, or where the pmf is negligible."""
+    if window > 0:
+        return min(window, cap)
+    d = np.arange(1, 200)
+    pmf = poisson_pmf(d, d_bar)
+    keep = np.flatnonzero(pmf >= 1e-18 * pmf.max())
+    return int(min(int(d[keep[-1]]), cap))
+
+
+def utilities(
+    rewards: FloatArray,
+    behaviors: NDArray[np.int32],
+    matching: MatchingConfig,
+    window: int = 0,
+) -> FloatArray:
+    """U(e_i) for every event of one episode (Eq 18), one backward pass."""
+    n = rewards.shape[0]
+    horizon = utility_horizon(matching.d_bar, window, cap=max(n - 1, 1))
+    pmf = poisson_pmf(np.arange(horizon + 1), matching.d_bar)
+    u = np.zeros(n)
+    for i in range(n - 1, -1, -1):
+        hi = min(n, i + 1 + horizon)
+        if i + 1 < hi:
+            succ = behaviors[i + 1 : hi]
+            w = np.where(succ == behaviors[i + 1], 1.0, matching.kappa_m)
+            u[i] = rewards[i] + float(np.dot(pmf[1 : hi - i] * w, u[i + 1 : hi]))
+        else:
+            u[i] = rewards[i]
+    return u
+
+
+def expected_utility(
+    u: FloatArray, behaviors: NDArray[np.int32], event: int, behavior: int, matching: MatchingConfig, window: int = 0
+) -> float:
+    """sum_{e'} p(e' | b, e^_[E]) U(e') of Eq 20 from the matched event ``event``, epsilon_m = 0."""
+    n = u.shape[0]
+    horizon = utility_horizon(matching.d_bar, window, cap=max(n - 1, 1))
+    hi = min(n, event + 1 + horizon)
+    if event + 1 >= hi:
+        return 0.0
+    pmf = poisson_pmf(np.arange(1, hi - event), matching.d_bar)
+    w = np.where(behaviors[event + 1 : hi] == behavior, 1.0, matching.kappa_m)
+    return float(np.dot(pmf * w, u[event + 1 : hi]))
+
+
+class UtilityCache:
+    """Utilities per episode id, computed once (episodes are immutable once stored)."""
+
+    def __init__(self, matching: MatchingConfig, window: int = 0) -> None:
+        self.matching = matching
+        self.window = window
+        self._cache: dict[int, FloatArray] = {}
+
+    def get(self, episode_id: int, rewards: FloatArray, behaviors: NDArray[np.int32]) -> FloatArray:
+        u = self._cache.get(episode_id)
+        if u is None or u.shape[0] != rewards.shape[0]:
+            u = utilities(rewards, behaviors, self.matching, self.window)
+            self._cache[episode_id] = u
+        return u
+
+    def __len__(self) -> int:
+        return len(self._cache)
+
+
+@dataclass(frozen=True)
+class Selection:
+    """The result of Eq 19-20."""
+
+    behavior: int
+    scores: dict[int, float] = field(default_factory=dict)  # b -> mean expected utility over Gamma+(b)
+    support: dict[int, list[int]] = field(default_factory=dict)  # Gamma+(b) as episode ids
+    fallback: bool = False  # True when Gamma+(b) was empty for every b
+
+
+def select_behavior(
+    matches: Sequence[Match],
+    episodes: dict[int, tuple[FloatArray, NDArray[np.int32]]],
+    cache: UtilityCache,
+    config: SelectionConfig,
+) -> Selection:
+    """b* = argmax_b mean_{E in Gamma+(b)} sum_{e'} p(e' | b, e^_[E]) U(e')  (Eq 19-20).
+
+    ``episodes`` maps episode id -> (rewards, behaviors) for every matched episode.
+    Ties go to the behavior with more supporting episodes, then the smaller id.
+    """
+    values: dict[int, list[float]] = {}
+    support: dict[int, list[int]] = {}
+    for m in matches:
+        if not m.matched:
+            continue
+        rewards, behaviors = episodes[m.episode_id]
+        if m.event + 1 >= behaviors.shape[0]:
+            continue  # the matched event is the last one: no e_{i+1}, not in any Gamma+(b)
+        b = int(behaviors[m.event + 1])  # Eq 19: the behavior stored in the next event
+        u = cache.get(m.episode_id, rewards, behaviors)
+        values.setdefault(b, []).append(expected_utility(u, behaviors, m.event, b, cache.matching, cache.window))
+        support.setdefault(b, []).append(m.episode_id)
+    if not values:
+        return Selection(config.fallback_behavior, fallback=True)
+    scores = {b: float(np.mean(v)) for b, v in values.items()}
+    best = max(scores, key=lambda b: (scores[b], len(support[b]), -b))
+    return Selection(best, scores, support)

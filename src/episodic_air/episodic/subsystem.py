@@ -1,0 +1,240 @@
+"""The episodic subsystem: one cycle of Figure 1, read top to bottom in :meth:`EpisodicSubsystem.step`.
+
+    goal (Eq 21) -> event sampling (Eq 6-8) -> [no event: keep the current behavior]
+    -> reward (Eq 22-23) and the event appended to the open episode
+    -> episode recollection (Eq 9-10) -> event matching (Eq 11-17) -> behavior selection (Eq 18-20)
+
+Episodes (Eq 1): one opens when the robot starts pursuing a goal; it closes when the goal changes,
+is reached (``goal_reached=True``, or the goal similarity passes ``goals.theta_goal``), or the
+caller gives up (:meth:`close_episode`). A closed episode is appended to the memory atomically.
+The open episode is never recalled; only closed ones are.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from episodic_air.config import AIRConfig
+from episodic_air.episodic.goals import Goal, GoalRegistry, Motivation, RewardFunction, choose_goal, drive_motivation
+from episodic_air.episodic.likelihood import sigma_vector, similarity
+from episodic_air.episodic.matching import Chain, EventMatcher, Match
+from episodic_air.episodic.recollection import recall
+from episodic_air.episodic.sampling import EventSampler, SampledObservation
+from episodic_air.episodic.selection import Selection, UtilityCache, select_behavior
+from episodic_air.memory import Episode, EpisodicMemory
+
+__all__ = ["Decision", "EpisodicSubsystem", "ObservationError"]
+
+FloatArray = NDArray[np.float64]
+
+
+class ObservationError(ValueError):
+    """An observation handed to the subsystem is malformed; the message says how."""
+
+
+@dataclass(frozen=True)
+class Decision:
+    """What one call of :meth:`EpisodicSubsystem.step` decided."""
+
+    behavior: int
+    goal: str
+    event: SampledObservation | None = None
+    reward: float = 0.0
+    recalled: list[int] = field(default_factory=list)
+    matches: list[Match] = field(default_factory=list)
+    selection: Selection | None = None
+    closed_episode: int | None = None  # id of the episode stored by this step, if any
+
+
+@dataclass
+class _OpenEpisode:
+    goal: Goal
+    observations: list[FloatArray] = field(default_factory=list)
+    behaviors: list[int] = field(default_factory=list)
+    rewards: list[float] = field(default_factory=list)
+
+
+class EpisodicSubsystem:
+    """AIR's deliberative layer over an :class:`EpisodicMemory` (Figure 1).
+
+    Parameters
+    ----------
+    config: the constants of Eq 6-23.
+    memory: where closed episodes go and where recollection looks.
+    goals: the goal set G; ``mu`` (the internal state of Eq 21) picks among them.
+    innate: the innate rewarding states Omega of Eq 22 (one per ``reward.kappa_omega``).
+    """
+
+    def __init__(
+        self,
+        config: AIRConfig,
+        memory: EpisodicMemory,
+        goals: GoalRegistry,
+        *,
+        mu: dict[str, float] | None = None,
+        motivation: Motivation = drive_motivation,
+        innate: tuple[ArrayLike, ...] = (),
+    ) -> None:
+        if goals.m != memory.m:
+            raise ValueError(f"goals have m={goals.m} readings but the memory stores m={memory.m}")
+        self.config = config
+        self.memory = memory
+        self.goals = goals
+        self.m = memory.m
+        self.mu: dict[str, float] = dict(mu or {})
+        self.motivation = motivation
+        self.sigma = sigma_vector(config.likelihood.sigma, self.m)
+        self._inv_sigma = 1.0 / self.sigma
+        self.sampler = EventSampler(config.sampling, self.m)
+        self.matcher = EventMatcher(config.matching, self.sigma)
+        self.utilities = UtilityCache(config.matching, config.selection.utility_window)
+        self.reward_fn = RewardFunction(config.reward, self.sigma, innate)
+        self.behavior = config.selection.fallback_behavior  # the behavior currently selected
+        self._open: _OpenEpisode | None = None
+        self._prev_behavior: int | None = None  # b_{t-1}, stored with the sampled o_{t-1}
+        self._predicted: list[FloatArray] = []  # o''_[E] for E in Gamma+(b') (Eq 23)
+        self._slices: dict[int, slice] = {}  # recalled episode id -> its rows in the memory
+
+    # ------------------------------------------------------------ the cycle (Figure 1)
+
+    def step(
+        self,
+        observation: ArrayLike,
+        executed_behavior: int,
+        *,
+        goal_reached: bool = False,
+        force_event: bool = False,
+        select: bool = True,
+    ) -> Decision:
+        """One control cycle. ``executed_behavior`` is the behavior that ran during this tick.
+
+        ``select=False`` records without matching (a demonstration: the operator decides).
+        ``force_event`` samples the previous observation whatever Eq 8 says (e.g. at an
+        operator's switch). ``goal_reached`` closes the episode with this observation as its
+        last, rewarded event.
+        """
+        o = self._validated(observation)
+        b_exec = self._validated_behavior(executed_behavior)
+
+        goal = self._goal(o)  # Eq 21 (may close the episode of a goal given up)
+        closed: int | None = None
+
+        sampled = self.sampler.update(o, force=force_event)  # Eq 6-8
+        event_behavior = self._prev_behavior if self._prev_behavior is not None else b_exec
+        self._prev_behavior = b_exec
+        reached = goal_reached or float(similarity(goal.vector, o, self.sigma)) >= self.config.goals.theta_goal
+        if sampled is None and not reached:
+            return Decision(self.behavior, goal.name)  # no new event: keep executing
+
+        reward = 0.0
+        if sampled is not None:
+            reward = self.reward_fn(goal, sampled.observation, self._predicted)  # Eq 22-23
+            self._append(sampled.observation, event_behavior, reward)
+        if reached:
+            # The arrival is the last event, rewarded (the paper's reward "upon arriving").
+            reward = self.reward_fn(goal, o, self._predicted) + self.config.goals.goal_reward
+            self._append(o, b_exec, reward)
+            closed = self.close_episode(reached=True)
+            return Decision(self.behavior, goal.name, sampled, reward, closed_episode=closed)
+        if not select:
+            return Decision(self.behavior, goal.name, sampled, reward)
+
+        recalled = self._recollect(goal)  # Eq 9-10
+        executed = event_behavior  # b_tau: what ran up to this event
+        matches = self.matcher.update(sampled.observation if sampled else o, executed)  # Eq 11-17
+        selection = self._select(matches)  # Eq 18-20
+        self.behavior = selection.behavior
+        return Decision(self.behavior, goal.name, sampled, reward, recalled, matches, selection)
+
+    # ------------------------------------------------------------ steps
+
+    def _goal(self, o: FloatArray) -> Goal:
+        goal = choose_goal(self.goals, o, self.mu, self.motivation)
+        if self._open is not None and self._open.goal.name != goal.name:
+            self.close_episode(reached=False)  # a new goal: the old episode ends
+        if self._open is None:
+            self._open = _OpenEpisode(goal)
+            self.sampler.reset()
+            self.matcher.reset()
+            self._predicted = []
+        return goal
+
+    def _recollect(self, goal: Goal) -> list[int]:
+        mem = self.memory
+        positions = recall(goal.vector, mem.goals, self._inv_sigma, self.config.recollection)
+        chains = []
+        self._slices = {}
+        for p in positions:
+            sl = mem.episode_slice(int(p))
+            eid = int(mem.episode_ids[p])
+            self._slices[eid] = sl
+            chains.append(Chain(eid, mem.observations[sl], mem.behaviors[sl]))
+        self.matcher.track(chains)
+        return [c.episode_id for c in chains]
+
+    def _select(self, matches: list[Match]) -> Selection:
+        mem = self.memory
+        data = {}
+        for m in matches:
+            if m.matched:
+                sl = self._slices[m.episode_id]
+                data[m.episode_id] = (mem.rewards[sl], mem.behaviors[sl])
+        selection = select_behavior(matches, data, self.utilities, self.config.selection)
+        # Eq 23: remember o''_[E] for the episodes that back the chosen behavior.
+        self._predicted = []
+        for eid in selection.support.get(selection.behavior, []):
+            m = next(x for x in matches if x.episode_id == eid)
+            sl = self._slices[eid]
+            self._predicted.append(mem.observations[sl][m.event + 1])
+        return selection
+
+    # ------------------------------------------------------------ episodes
+
+    def _append(self, o: FloatArray, b: int, r: float) -> None:
+        assert self._open is not None
+        self._open.observations.append(np.array(o, dtype=np.float64))
+        self._open.behaviors.append(int(b))
+        self._open.rewards.append(float(r))
+
+    @property
+    def open_events(self) -> int:
+        """Events recorded so far in the open episode."""
+        return 0 if self._open is None else len(self._open.behaviors)
+
+    def close_episode(self, *, reached: bool = False, store: bool = True) -> int | None:
+        """End the open episode; store it (atomically) if it has events. Returns its id."""
+        ep, self._open = self._open, None
+        self._prev_behavior = None
+        self.sampler.reset()
+        self.matcher.reset()
+        if ep is None or not ep.behaviors or not store:
+            return None
+        episode = Episode(
+            observations=np.stack(ep.observations),
+            behaviors=np.asarray(ep.behaviors, dtype=np.int32),
+            rewards=np.asarray(ep.rewards, dtype=np.float64),
+            goal=ep.goal.vector,
+            goal_name=ep.goal.name,
+            reached=reached,
+        )
+        return self.memory.append_episode(episode)
+
+    # ------------------------------------------------------------ validation
+
+    def _validated(self, observation: ArrayLike) -> FloatArray:
+        o = np.asarray(observation, dtype=np.float64)
+        if o.shape != (self.m,):
+            raise ObservationError(f"observation: expected {self.m} readings, got shape {o.shape}")
+        bad = np.flatnonzero(~np.isfinite(o))
+        if bad.size:
+            raise ObservationError(f"observation: reading {int(bad[0])} is {o[bad[0]]}, expected a finite number")
+        return o
+
+    @staticmethod
+    def _validated_behavior(b: int) -> int:
+        if isinstance(b, bool) or not isinstance(b, int | np.integer) or b < 0:
+            raise ObservationError(f"executed_behavior: expected a behavior id >= 0, got {b!r}")
+        return int(b)

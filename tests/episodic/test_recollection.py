@@ -1,0 +1,42 @@
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from episodic_air.config import RecollectionConfig
+from episodic_air.episodic.likelihood import similarity
+from episodic_air.episodic.recollection import goal_similarities, recall
+
+
+def test_similarities_match_f_l(rng: np.random.Generator) -> None:
+    goals = rng.uniform(0, 5, (30, 32))
+    g = rng.uniform(0, 5, 32)
+    sigma = np.full(32, 1.5)
+    expected = [similarity(g, row, sigma) for row in goals]
+    np.testing.assert_allclose(goal_similarities(g, goals, 1 / sigma), expected, rtol=1e-12)
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.integers(0, 40),
+    st.integers(1, 8),
+    st.floats(0.0, 1.0),
+    st.sampled_from(["capped", "full"]),
+    st.integers(0, 2**31),
+)
+def test_recall_contract(k_stored: int, cap: int, theta: float, history: str, seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    goals = rng.choice([0.0, 1.0, 3.0], size=(k_stored, 4)) + rng.normal(0, 0.1, (k_stored, 4))
+    g = np.zeros(4)
+    inv_sigma = np.full(4, 1.0)
+    cfg = RecollectionConfig(theta_rho=theta, k=cap, history=history)  # type: ignore[arg-type]
+    got = recall(g, goals, inv_sigma, cfg)
+    # Naive reference: scan newest to oldest, keep relevant ones, stop at K when capped.
+    ref = []
+    for i in range(k_stored - 1, -1, -1):
+        if similarity(g, goals[i], 1 / inv_sigma) >= theta:
+            ref.append(i)
+    if history == "capped":
+        ref = ref[:cap]
+        assert len(got) <= cap
+    assert list(got) == ref
+    assert all(np.diff(got) < 0)  # newest first

@@ -1,0 +1,77 @@
+import numpy as np
+
+from episodic_air.config import SamplingConfig
+from episodic_air.episodic.sampling import EventSampler
+
+
+def stream_with_steps(length: int, steps: list[int], m: int = 4) -> np.ndarray:
+    z = np.full((length, m), 1.0)
+    level = 1.0
+    for t in range(length):
+        if t in steps:
+            level = 4.0 if level == 1.0 else 1.0
+        z[t] = level
+    return z
+
+
+def run(sampler: EventSampler, stream: np.ndarray) -> list[int]:
+    return [ev.tick for o in stream if (ev := sampler.update(o)) is not None]
+
+
+def test_events_at_steps_none_on_flat() -> None:
+    steps = [20, 45, 80]
+    ticks = run(EventSampler(SamplingConfig(alpha=0.3, lam=0.5), 4), stream_with_steps(120, steps))
+    assert ticks == steps  # the RMS error peaks exactly where the reading jumps
+
+
+def test_td_lambda_update_by_hand() -> None:
+    cfg = SamplingConfig(alpha=0.5, lam=0.5, sensor_max=(1.0,))
+    s = EventSampler(cfg, 1)
+    s.update(np.array([0.5]))  # t=0: nothing to predict from
+    assert s.w[0] == 1.0
+    s.update(np.array([0.25]))  # z'=1*0.5, delta=-0.25, trace=0.5, w=1+0.5*-0.25*0.5
+    np.testing.assert_allclose(s.w, [0.9375])
+    np.testing.assert_allclose(s.trace, [0.5])
+    s.update(np.array([0.25]))  # z'=0.9375*0.25, delta=0.015625, trace=0.25+0.25
+    np.testing.assert_allclose(s.trace, [0.5])
+    np.testing.assert_allclose(s.w, [0.9375 + 0.5 * (0.25 - 0.234375) * 0.5])
+    np.testing.assert_allclose(s.last_rms, 0.015625)
+
+
+def test_peak_rule_matches_eq8_on_the_error_series(rng: np.random.Generator) -> None:
+    s = EventSampler(SamplingConfig(), 6)
+    stream = rng.uniform(0, 5, (300, 6))
+    stream[::3] = stream[::3].round(0)  # plateaus and ties in the error series
+    ticks, errors = [], []
+    for o in stream:
+        ev = s.update(o)
+        errors.append(s.last_rms)
+        if ev is not None:
+            ticks.append(ev.tick)
+    f = errors
+    ref = [t for t in range(1, len(f) - 1) if f[t] >= f[t - 1] and f[t] > f[t + 1]]
+    assert ticks == ref
+
+
+def test_sensor_subset_ignores_other_sensors() -> None:
+    stream = stream_with_steps(60, [30], m=2)
+    stream[:, 1] = 1.0
+    stream[10, 1] = 5.0  # a spike on sensor 1 only
+    cfg = SamplingConfig(sensors=(0,), sensor_max=(5.0,))
+    assert run(EventSampler(cfg, 2), stream) == [30]
+
+
+def test_heartbeat_and_floor() -> None:
+    flat = np.full((50, 3), 2.0)
+    cfg = SamplingConfig(heartbeat_ticks=10, rms_floor=0.05)
+    ticks = run(EventSampler(cfg, 3), flat)
+    assert ticks == [9, 19, 29, 39]
+    assert np.all(np.diff(ticks) == 10)
+
+
+def test_forced_event_returns_previous_observation() -> None:
+    s = EventSampler(SamplingConfig(), 2)
+    s.update(np.array([1.0, 2.0]))
+    ev = s.update(np.array([1.0, 2.0]), force=True)
+    assert ev is not None and ev.tick == 0 and ev.reason == "forced"
+    np.testing.assert_array_equal(ev.observation, [1.0, 2.0])

@@ -1,0 +1,96 @@
+"""The whole cycle on a synthetic world: a corridor of places, each with its own reading."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from episodic_air.config import AIRConfig, SamplingConfig
+from episodic_air.episodic.goals import Goal, GoalRegistry
+from episodic_air.episodic.subsystem import EpisodicSubsystem, ObservationError
+from episodic_air.memory import EpisodicMemory
+
+M = 4
+# A route of 12 places; the right behavior changes along it (0 = forward, 1 = turn, 2 = enter).
+PLACES = np.array([[1, 1, 4, 1], [1, 3, 4, 1], [1, 1, 3, 1], [3, 1, 3, 3], [1, 1, 2, 1], [1, 3, 2, 1],
+                   [3, 3, 2, 1], [1, 1, 1.5, 3], [1, 3, 1, 1], [3, 1, 1, 3], [1, 1, 0.5, 1], [3, 3, 0.5, 3]], float)
+RIGHT = [0, 0, 0, 1, 1, 0, 0, 2, 2, 0, 0, 2]
+TICKS_PER_PLACE = 6
+
+
+def world_stream(rng: np.random.Generator) -> list[np.ndarray]:
+    out = []
+    for p in PLACES:
+        for _ in range(TICKS_PER_PLACE):
+            out.append(p + rng.normal(0, 0.02, M))
+    return out
+
+
+def make(memory: EpisodicMemory) -> EpisodicSubsystem:
+    cfg = AIRConfig().with_(sampling=SamplingConfig(sensor_max=(5.0,)), likelihood__sigma=(0.3,),
+                            recollection__theta_rho=0.9)
+    goals = GoalRegistry(M, [Goal("end", PLACES[-1])])
+    return EpisodicSubsystem(cfg, memory, goals, mu={"end": 1.0})
+
+
+def demonstrate(sub: EpisodicSubsystem, rng: np.random.Generator) -> int:
+    stream = world_stream(rng)
+    for t, o in enumerate(stream):
+        last = t == len(stream) - 1
+        d = sub.step(o, RIGHT[t // TICKS_PER_PLACE], goal_reached=last, select=False)
+    assert d.closed_episode is not None
+    return d.closed_episode
+
+
+def test_demonstrate_then_drive() -> None:
+    rng = np.random.default_rng(5)
+    mem = EpisodicMemory(M)
+    sub = make(mem)
+    eid = demonstrate(sub, rng)
+    assert len(mem) == 1 and mem.reached[0]
+    n = int(mem.offsets[1])
+    assert 10 <= n <= 40  # about one event per place change
+    assert mem.rewards[n - 1] == pytest.approx(1.0) and np.all(mem.rewards[: n - 1] == 0.0)
+
+    # Drive: the world advances with the robot whatever it does; count how often AIR chose right.
+    stream = world_stream(rng)
+    chosen, executed, decisions = [], 0, 0
+    for o in stream:
+        d = sub.step(o, executed)
+        executed = d.behavior
+        if d.selection is not None:
+            decisions += 1
+            assert eid in d.recalled
+        chosen.append(executed)
+    assert decisions >= 8
+    # After a decision AIR should run the behavior of the *next* stretch of the demonstration.
+    agree = np.mean([c == RIGHT[t // TICKS_PER_PLACE] for t, c in enumerate(chosen)][TICKS_PER_PLACE:])
+    assert agree >= 0.7
+
+
+def test_goal_change_closes_episode_and_bad_input() -> None:
+    mem = EpisodicMemory(M)
+    sub = make(mem)
+    sub.goals.register(Goal("other", np.zeros(M)))
+    rng = np.random.default_rng(0)
+    for o in world_stream(rng)[:30]:
+        sub.step(o, 0, select=False)
+    assert sub.open_events > 0
+    sub.mu = {"other": 2.0}
+    sub.step(PLACES[0], 0)  # the goal changes: the episode ends, not reached
+    assert len(mem) == 1 and not mem.reached[0] and mem.goal_names == ["end"]
+    before = (mem.n_events, len(mem))
+    with pytest.raises(ObservationError, match="expected 4 readings"):
+        sub.step(np.zeros(5), 0)
+    with pytest.raises(ObservationError, match="reading 2 is nan"):
+        sub.step(np.array([1.0, 1.0, np.nan, 1.0]), 0)
+    with pytest.raises(ObservationError, match="behavior id"):
+        sub.step(PLACES[0], -1)
+    assert (mem.n_events, len(mem)) == before
+
+
+def test_empty_memory_falls_back() -> None:
+    sub = make(EpisodicMemory(M))
+    fallbacks = [d.selection.fallback for o in world_stream(np.random.default_rng(1))
+                 if (d := sub.step(o, 0)).selection is not None]
+    assert fallbacks and all(fallbacks)
