@@ -9,6 +9,7 @@ the reward r is the value of the reward signal at that instant (Section III.C, E
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -18,7 +19,7 @@ from episodic_air.memory._validation import behavior_int, finite_float, float_ar
 __all__ = ["Event"]
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, init=False)
 class Event:
     """An event e = {o, b, r} of Eq 2.
 
@@ -42,11 +43,13 @@ class Event:
     behavior: int
     reward: float
 
-    def __post_init__(self) -> None:
+    def __init__(
+        self, observation: npt.ArrayLike, behavior: int | np.integer[Any], reward: float | np.floating[Any]
+    ) -> None:
         # frozen: assign the validated copies through object.__setattr__
-        object.__setattr__(self, "observation", float_array(self.observation, "Event.observation", (None,)))
-        object.__setattr__(self, "behavior", behavior_int(self.behavior, "Event.behavior"))
-        object.__setattr__(self, "reward", finite_float(self.reward, "Event.reward"))
+        object.__setattr__(self, "observation", float_array(observation, "Event.observation", (None,)))
+        object.__setattr__(self, "behavior", behavior_int(behavior, "Event.behavior"))
+        object.__setattr__(self, "reward", finite_float(reward, "Event.reward"))
 
     @property
     def m(self) -> int:
@@ -73,7 +76,7 @@ class Event:
     ) -> Event:
         """A copy with some fields replaced (validated again)."""
         return Event(
-            observation=self.observation if observation is None else observation,  # type: ignore[arg-type]
+            observation=self.observation if observation is None else observation,
             behavior=self.behavior if behavior is None else behavior,
             reward=self.reward if reward is None else reward,
         )

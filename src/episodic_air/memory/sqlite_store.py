@@ -109,7 +109,12 @@ def _uri(path: Path, mode: str) -> str:
 
 
 def _check_header(path: Path) -> None:
-    """Refuse, by plain reads of the 100-byte SQLite header, anything that is not our file."""
+    """Refuse anything that is not our file, by plain reads of the 100-byte SQLite header.
+
+    In WAL mode the main file's header can be stale while a non-empty ``-wal`` file holds newer
+    pages (e.g. after a crash before the first checkpoint); only then are application_id and
+    user_version read through a read-only connection instead, which still writes nothing to the file.
+    """
     size = path.stat().st_size
     if size == 0:
         raise MemoryFileError(f"{path}: empty file (0 bytes); refusing to take it over as a memory")
@@ -119,12 +124,16 @@ def _check_header(path: Path) -> None:
         raise MemoryFileError(f"{path}: not an episodic-air memory (not an SQLite database)")
     if len(head) < 100:
         raise MemoryFileError(f"{path}: truncated SQLite file ({size} bytes, shorter than its 100-byte header)")
-    app_id = int.from_bytes(head[68:72], "big")
+    wal = Path(f"{path}-wal")
+    live_wal = head[18] == 2 and wal.exists() and wal.stat().st_size > 0
+    if live_wal:
+        app_id, version = _pragmas_read_only(path)
+    else:
+        app_id, version = int.from_bytes(head[68:72], "big"), int.from_bytes(head[60:64], "big")
     if app_id != APPLICATION_ID:
         raise MemoryFileError(
             f"{path}: not an episodic-air memory (SQLite application_id {app_id:#x}, expected {APPLICATION_ID:#x})"
         )
-    version = int.from_bytes(head[60:64], "big")
     if version != SCHEMA_VERSION:
         raise MemoryFileError(
             f"{path}: memory schema version {version}; this episodic-air reads version {SCHEMA_VERSION}"
@@ -133,10 +142,23 @@ def _check_header(path: Path) -> None:
     page_size = 65536 if page_size == 1 else page_size
     n_pages = int.from_bytes(head[28:32], "big")
     size_valid = head[24:28] == head[92:96] and n_pages > 0  # the header's page count is trustworthy
-    if size_valid and size < n_pages * page_size:
+    if not live_wal and size_valid and size < n_pages * page_size:
         raise MemoryFileError(
             f"{path}: truncated or corrupt memory file ({size} bytes; its header says {n_pages * page_size})"
         )
+
+
+def _pragmas_read_only(path: Path) -> tuple[int, int]:
+    """(application_id, user_version) through a ``mode=ro`` connection (WAL-aware)."""
+    conn = SQLiteStore._connect(path, "ro")
+    try:
+        app_id = int(conn.execute("PRAGMA application_id").fetchone()[0])
+        version = int(conn.execute("PRAGMA user_version").fetchone()[0])
+    except sqlite3.Error as exc:
+        raise MemoryFileError(f"{path}: corrupt memory file ({exc})") from None
+    finally:
+        conn.close()
+    return app_id, version
 
 
 class SQLiteStore:
@@ -235,6 +257,8 @@ class SQLiteStore:
             conn.execute(f"PRAGMA application_id = {APPLICATION_ID}")
             conn.execute(f"PRAGMA user_version = {SCHEMA_VERSION}")
             conn.execute("COMMIT")
+            # put the header (application_id, user_version) into the main file, where _check_header reads it
+            conn.execute("PRAGMA wal_checkpoint(TRUNCATE)")
         except sqlite3.Error as exc:
             conn.close()
             for suffix in ("", "-wal", "-shm", "-journal"):  # we created it: leave nothing behind
