@@ -79,7 +79,7 @@ def draw_robot(ax: Axes, pose: Pose, sonar: np.ndarray | None = None, color: str
         hit = sonar < SONAR_MAX_RANGE - 1e-9
         ax.add_collection(
             LineCollection(
-                segs,
+                list(segs),
                 colors=np.where(hit[:, None], [[1.0, 0.55, 0.0, 0.8]], [[0.6, 0.6, 0.6, 0.5]]),
                 linewidths=0.8,
                 zorder=4,
@@ -114,7 +114,7 @@ def draw_path(
     index = {k: i for i, k in enumerate(kinds)}
     segs = np.stack([pts[:-1], pts[1:]], axis=1)
     cols = [palette[index[lab]] for lab in labels[:-1]]
-    ax.add_collection(LineCollection(segs, colors=cols, linewidths=linewidth, zorder=4))
+    ax.add_collection(LineCollection(list(segs), colors=cols, linewidths=linewidth, zorder=4))
     handles = [Line2D([0], [0], color=palette[i], linewidth=linewidth, label=str(k)) for i, k in enumerate(kinds)]
     ax.legend(handles=handles, loc="lower right", fontsize=8)
 
