@@ -433,3 +433,20 @@ def test_foreign_file_with_a_live_wal_is_refused_unmodified(tmp_path: Path) -> N
         assert sha256(path) == digest
     finally:
         conn.close()
+
+
+def test_second_writer_must_refresh_before_appending(tmp_path: Path) -> None:
+    path = tmp_path / "m.air"
+    a = EpisodicMemory(2, path)
+    b = EpisodicMemory.open(path)
+    a.append_episode(make_episode(2, seed=0))
+    before = snapshot(b)
+    with pytest.raises(MemoryFileError, match="refresh"):
+        b.append_episode(make_episode(2, seed=1))
+    assert_same(before, snapshot(b))
+    assert b.refresh() == 1
+    b.append_episode(make_episode(2, seed=1))
+    a.close()
+    b.close()
+    with EpisodicMemory.open(path, readonly=True) as ro:
+        assert list(ro) == [make_episode(2, seed=0), make_episode(2, seed=1)]

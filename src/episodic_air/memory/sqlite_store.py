@@ -161,6 +161,10 @@ def _pragmas_read_only(path: Path) -> tuple[int, int]:
     return app_id, version
 
 
+class _StaleWriter(Exception):
+    """Internal: the file has episodes this connection has not loaded."""
+
+
 class SQLiteStore:
     """One open memory file: its observation length ``m``, its connection, reads and atomic writes.
 
@@ -351,9 +355,13 @@ class SQLiteStore:
             raise MemoryFileError(f"{self.path}: memory opened read-only; cannot write")
         return self.conn
 
-    def insert_episode(self, episode: Episode) -> int:
+    def insert_episode(self, episode: Episode, last_id: int | None = None) -> int:
         """Write one episode E (Eq 1) in one transaction and return its id; on any error roll back
-        and raise :class:`MemoryFileError` (the file is as before)."""
+        and raise :class:`MemoryFileError` (the file is as before).
+
+        ``last_id``, if given, is the newest episode id the caller holds (0 for none); if the file's
+        newest differs, another connection has appended and the write is refused.
+        """
         conn = self._writable()
         row = (
             _f8(episode.goal),
@@ -369,12 +377,21 @@ class SQLiteStore:
         try:
             conn.execute("BEGIN IMMEDIATE")
             try:
+                if last_id is not None:
+                    newest = int(conn.execute("SELECT COALESCE(MAX(id), 0) FROM episodes").fetchone()[0])
+                    if newest != last_id:
+                        raise _StaleWriter(newest)
                 ep_id = self._insert_row(conn, row)
                 conn.execute("COMMIT")
             except BaseException:
                 if conn.in_transaction:
                     conn.execute("ROLLBACK")
                 raise
+        except _StaleWriter as exc:
+            raise MemoryFileError(
+                f"{self.path}: another connection appended episodes (newest id {exc.args[0]}, this memory holds "
+                f"up to {last_id}); call refresh() before appending"
+            ) from None
         except sqlite3.Error as exc:
             raise MemoryFileError(f"{self.path}: cannot append the episode ({exc})") from None
         return ep_id

@@ -177,7 +177,9 @@ class EpisodicMemory:
         Atomic: the episode is validated (its m must equal the memory's), written to the file in
         one transaction, and only then added to the arrays. If the write fails,
         :class:`MemoryFileError` names the file and the arrays and the file are as before.
-        Behavior ids need not be registered (see the module docstring).
+        Behavior ids need not be registered (see the module docstring). If another connection
+        appended to the same file since this memory last read it, the append is refused
+        (:class:`MemoryFileError`); call :meth:`refresh` first, so positions and ids stay aligned.
         """
         self._check_open()
         if not isinstance(episode, Episode):
@@ -190,7 +192,8 @@ class EpisodicMemory:
             raise MemoryFileError(f"{self._store.path}: memory opened read-only; cannot append an episode")
         self._reserve(len(episode), 1)  # may allocate; nothing visible changes yet
         if self._store is not None:
-            ep_id = self._store.insert_episode(episode)
+            last = int(self._ids[self._k - 1]) if self._k else 0
+            ep_id = self._store.insert_episode(episode, last_id=last)
         else:
             ep_id = int(self._ids[self._k - 1]) + 1 if self._k else 1  # as SQLite's rowids
         self._extend(
