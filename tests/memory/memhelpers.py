@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import hashlib
+import sqlite3
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-from episodic_air.memory import Episode
+from episodic_air.memory import Episode, EpisodicMemory
 
 
 def random_episode(rng: np.random.Generator, m: int, n: int | None = None, name: str = "") -> Episode:
@@ -32,3 +34,37 @@ def sha256(path: Path) -> str:
 def make_episode(m: int, n: int | None = None, seed: int = 0) -> Episode:
     """A reproducible random episode."""
     return random_episode(np.random.default_rng(seed), m, n)
+
+
+ARRAYS = ("observations", "behaviors", "rewards", "offsets", "goals", "episode_ids", "reached")
+
+
+def bits(a: np.ndarray) -> bytes:
+    """The exact bytes of an array (bit-for-bit comparison, -0.0 and subnormals included)."""
+    return np.ascontiguousarray(a).tobytes()
+
+
+def snapshot(mem: EpisodicMemory) -> dict[str, Any]:
+    """Copies of everything an EpisodicMemory exposes."""
+    out: dict[str, Any] = {name: getattr(mem, name).copy() for name in ARRAYS}
+    out.update(goal_names=mem.goal_names, table=mem.behaviors_table(), version=mem.version, k=len(mem))
+    return out
+
+
+def assert_same(a: dict[str, Any], b: dict[str, Any]) -> None:
+    """Two snapshots are equal, arrays bit for bit."""
+    assert a.keys() == b.keys()
+    for key in a:
+        if isinstance(a[key], np.ndarray):
+            assert a[key].dtype == b[key].dtype and bits(a[key]) == bits(b[key]), key
+        else:
+            assert a[key] == b[key], key
+
+
+def dump(path: Path) -> list[str]:
+    """The file's logical content, read through an independent read-only connection."""
+    conn = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
+    try:
+        return list(conn.iterdump())
+    finally:
+        conn.close()

@@ -26,7 +26,6 @@ from __future__ import annotations
 import os
 import sqlite3
 import time
-import urllib.parse
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -36,48 +35,17 @@ import numpy.typing as npt
 
 from episodic_air.memory.episode import Episode
 from episodic_air.memory.errors import MemoryFileError
+from episodic_air.memory.file_format import (
+    APPLICATION_ID,
+    FORMAT_NAME,
+    SCHEMA,
+    SCHEMA_VERSION,
+    check_header,
+    check_tables,
+    connect,
+)
 
 __all__ = ["APPLICATION_ID", "SCHEMA_VERSION", "EpisodeBlock", "SQLiteStore", "inspect_memory"]
-
-APPLICATION_ID = 0x41495231
-"""``PRAGMA application_id`` of an episodic-air memory file (the bytes ``b"AIR1"``)."""
-SCHEMA_VERSION = 1
-"""``PRAGMA user_version`` of the current schema; files of any other version are refused."""
-FORMAT_NAME = "episodic-air memory"
-
-_SQLITE_MAGIC = b"SQLite format 3\x00"
-_TABLES: dict[str, tuple[str, ...]] = {
-    "meta": ("key", "value"),
-    "episodes": (
-        "id",
-        "goal",
-        "goal_name",
-        "reached",
-        "n_events",
-        "m",
-        "observations",
-        "behaviors",
-        "rewards",
-        "created",
-    ),
-    "behaviors": ("id", "spec"),
-}
-_SCHEMA = """
-CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT NOT NULL);
-CREATE TABLE episodes(
-    id INTEGER PRIMARY KEY,
-    goal BLOB NOT NULL,
-    goal_name TEXT NOT NULL,
-    reached INTEGER NOT NULL,
-    n_events INTEGER NOT NULL,
-    m INTEGER NOT NULL,
-    observations BLOB NOT NULL,
-    behaviors BLOB NOT NULL,
-    rewards BLOB NOT NULL,
-    created REAL NOT NULL
-);
-CREATE TABLE behaviors(id INTEGER PRIMARY KEY, spec TEXT NOT NULL UNIQUE);
-"""
 
 
 @dataclass
@@ -102,63 +70,6 @@ def _f8(a: npt.NDArray[Any]) -> bytes:
 
 def _i4(a: npt.NDArray[Any]) -> bytes:
     return np.ascontiguousarray(a, dtype="<i4").tobytes()
-
-
-def _uri(path: Path, mode: str) -> str:
-    return f"file:{urllib.parse.quote(str(path.absolute()))}?mode={mode}"
-
-
-def _check_header(path: Path) -> None:
-    """Refuse anything that is not our file, by plain reads of the 100-byte SQLite header.
-
-    In WAL mode the main file's header can be stale while a non-empty ``-wal`` file holds newer
-    pages (e.g. after a crash before the first checkpoint); only then are application_id and
-    user_version read through a read-only connection instead, which still writes nothing to the file.
-    """
-    size = path.stat().st_size
-    if size == 0:
-        raise MemoryFileError(f"{path}: empty file (0 bytes); refusing to take it over as a memory")
-    with path.open("rb") as fh:
-        head = fh.read(100)
-    if not head.startswith(_SQLITE_MAGIC):
-        raise MemoryFileError(f"{path}: not an episodic-air memory (not an SQLite database)")
-    if len(head) < 100:
-        raise MemoryFileError(f"{path}: truncated SQLite file ({size} bytes, shorter than its 100-byte header)")
-    wal = Path(f"{path}-wal")
-    live_wal = head[18] == 2 and wal.exists() and wal.stat().st_size > 0
-    if live_wal:
-        app_id, version = _pragmas_read_only(path)
-    else:
-        app_id, version = int.from_bytes(head[68:72], "big"), int.from_bytes(head[60:64], "big")
-    if app_id != APPLICATION_ID:
-        raise MemoryFileError(
-            f"{path}: not an episodic-air memory (SQLite application_id {app_id:#x}, expected {APPLICATION_ID:#x})"
-        )
-    if version != SCHEMA_VERSION:
-        raise MemoryFileError(
-            f"{path}: memory schema version {version}; this episodic-air reads version {SCHEMA_VERSION}"
-        )
-    page_size = int.from_bytes(head[16:18], "big")
-    page_size = 65536 if page_size == 1 else page_size
-    n_pages = int.from_bytes(head[28:32], "big")
-    size_valid = head[24:28] == head[92:96] and n_pages > 0  # the header's page count is trustworthy
-    if not live_wal and size_valid and size < n_pages * page_size:
-        raise MemoryFileError(
-            f"{path}: truncated or corrupt memory file ({size} bytes; its header says {n_pages * page_size})"
-        )
-
-
-def _pragmas_read_only(path: Path) -> tuple[int, int]:
-    """(application_id, user_version) through a ``mode=ro`` connection (WAL-aware)."""
-    conn = SQLiteStore._connect(path, "ro")
-    try:
-        app_id = int(conn.execute("PRAGMA application_id").fetchone()[0])
-        version = int(conn.execute("PRAGMA user_version").fetchone()[0])
-    except sqlite3.Error as exc:
-        raise MemoryFileError(f"{path}: corrupt memory file ({exc})") from None
-    finally:
-        conn.close()
-    return app_id, version
 
 
 class _StaleWriter(Exception):
@@ -198,60 +109,26 @@ class SQLiteStore:
                 raise MemoryFileError(f"{p}: no such memory file; pass m to create a new one")
             return cls._create(p, m)
         try:
-            _check_header(p)
+            check_header(p)
         except OSError as exc:
             raise MemoryFileError(f"{p}: cannot read ({exc.strerror or exc})") from None
-        file_m = cls._check_tables(p)
+        file_m = check_tables(p)
         if m is not None and m != file_m:
             raise MemoryFileError(f"{p}: memory has observation length m = {file_m}, but m = {m} was requested")
-        conn = cls._connect(p, "ro" if readonly else "rw")
+        conn = connect(p, "ro" if readonly else "rw")
         if readonly:
             conn.execute("PRAGMA query_only = ON")
         return cls(p, file_m, conn, readonly)
-
-    @staticmethod
-    def _connect(path: Path, mode: str) -> sqlite3.Connection:
-        try:
-            return sqlite3.connect(_uri(path, mode), uri=True, isolation_level=None, timeout=10.0)
-        except sqlite3.Error as exc:
-            raise MemoryFileError(f"{path}: cannot open as SQLite ({exc})") from None
-
-    @classmethod
-    def _check_tables(cls, path: Path) -> int:
-        """Check tables and meta through a read-only connection; return m."""
-        conn = cls._connect(path, "ro")
-        try:
-            conn.execute("BEGIN")
-            for table, columns in _TABLES.items():
-                got = tuple(row[1] for row in conn.execute(f"PRAGMA table_info({table})"))
-                if got != columns:
-                    what = "missing" if not got else f"has columns {got}"
-                    raise MemoryFileError(f"{path}: not an episodic-air memory (table '{table}' {what})")
-            meta = dict(conn.execute("SELECT key, value FROM meta").fetchall())
-            conn.execute("COMMIT")
-        except sqlite3.Error as exc:
-            raise MemoryFileError(f"{path}: corrupt memory file ({exc})") from None
-        finally:
-            conn.close()
-        if meta.get("format") != FORMAT_NAME:
-            raise MemoryFileError(f"{path}: not an episodic-air memory (meta format {meta.get('format')!r})")
-        try:
-            m = int(meta["m"])
-        except (KeyError, ValueError):
-            raise MemoryFileError(f"{path}: corrupt memory file (meta m = {meta.get('m')!r})") from None
-        if m < 1:
-            raise MemoryFileError(f"{path}: corrupt memory file (meta m = {m})")
-        return m
 
     @classmethod
     def _create(cls, path: Path, m: int) -> SQLiteStore:
         if not path.parent.is_dir():
             raise MemoryFileError(f"{path}: cannot create a memory file (no directory {path.parent})")
-        conn = cls._connect(path, "rwc")
+        conn = connect(path, "rwc")
         try:
             conn.execute("PRAGMA journal_mode = WAL")
             conn.execute("BEGIN IMMEDIATE")
-            for stmt in _SCHEMA.split(";"):
+            for stmt in SCHEMA.split(";"):
                 if stmt.strip():
                     conn.execute(stmt)
             conn.executemany(

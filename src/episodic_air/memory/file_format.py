@@ -1,0 +1,157 @@
+"""The memory file format: identity (application_id, schema version), tables, and the checks on open.
+
+Everything here reads only: a file is checked by plain reads of its 100-byte SQLite header and,
+if that passes, through a ``mode=ro`` connection, so a refused file is never modified.
+"""
+
+from __future__ import annotations
+
+import sqlite3
+import urllib.parse
+from pathlib import Path
+
+from episodic_air.memory.errors import MemoryFileError
+
+__all__ = [
+    "APPLICATION_ID",
+    "FORMAT_NAME",
+    "SCHEMA",
+    "SCHEMA_VERSION",
+    "TABLES",
+    "check_header",
+    "check_tables",
+    "connect",
+    "pragmas_read_only",
+]
+
+APPLICATION_ID = 0x41495231
+"""``PRAGMA application_id`` of an episodic-air memory file (the bytes ``b"AIR1"``)."""
+SCHEMA_VERSION = 1
+"""``PRAGMA user_version`` of the current schema; files of any other version are refused."""
+FORMAT_NAME = "episodic-air memory"
+
+_SQLITE_MAGIC = b"SQLite format 3\x00"
+TABLES: dict[str, tuple[str, ...]] = {
+    "meta": ("key", "value"),
+    "episodes": (
+        "id",
+        "goal",
+        "goal_name",
+        "reached",
+        "n_events",
+        "m",
+        "observations",
+        "behaviors",
+        "rewards",
+        "created",
+    ),
+    "behaviors": ("id", "spec"),
+}
+SCHEMA = """
+CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT NOT NULL);
+CREATE TABLE episodes(
+    id INTEGER PRIMARY KEY,
+    goal BLOB NOT NULL,
+    goal_name TEXT NOT NULL,
+    reached INTEGER NOT NULL,
+    n_events INTEGER NOT NULL,
+    m INTEGER NOT NULL,
+    observations BLOB NOT NULL,
+    behaviors BLOB NOT NULL,
+    rewards BLOB NOT NULL,
+    created REAL NOT NULL
+);
+CREATE TABLE behaviors(id INTEGER PRIMARY KEY, spec TEXT NOT NULL UNIQUE);
+"""
+
+
+def connect(path: Path, mode: str) -> sqlite3.Connection:
+    """An autocommit connection (explicit BEGIN/COMMIT) with ``mode`` ro, rw or rwc."""
+    try:
+        return sqlite3.connect(_uri(path, mode), uri=True, isolation_level=None, timeout=10.0)
+    except sqlite3.Error as exc:
+        raise MemoryFileError(f"{path}: cannot open as SQLite ({exc})") from None
+
+
+def _uri(path: Path, mode: str) -> str:
+    return f"file:{urllib.parse.quote(str(path.absolute()))}?mode={mode}"
+
+
+def check_header(path: Path) -> None:
+    """Refuse anything that is not our file, by plain reads of the 100-byte SQLite header.
+
+    In WAL mode the main file's header can be stale while a non-empty ``-wal`` file holds newer
+    pages (e.g. after a crash before the first checkpoint); only then are application_id and
+    user_version read through a read-only connection instead, which still writes nothing to the file.
+    """
+    size = path.stat().st_size
+    if size == 0:
+        raise MemoryFileError(f"{path}: empty file (0 bytes); refusing to take it over as a memory")
+    with path.open("rb") as fh:
+        head = fh.read(100)
+    if not head.startswith(_SQLITE_MAGIC):
+        raise MemoryFileError(f"{path}: not an episodic-air memory (not an SQLite database)")
+    if len(head) < 100:
+        raise MemoryFileError(f"{path}: truncated SQLite file ({size} bytes, shorter than its 100-byte header)")
+    wal = Path(f"{path}-wal")
+    live_wal = head[18] == 2 and wal.exists() and wal.stat().st_size > 0
+    if live_wal:
+        app_id, version = pragmas_read_only(path)
+    else:
+        app_id, version = int.from_bytes(head[68:72], "big"), int.from_bytes(head[60:64], "big")
+    if app_id != APPLICATION_ID:
+        raise MemoryFileError(
+            f"{path}: not an episodic-air memory (SQLite application_id {app_id:#x}, expected {APPLICATION_ID:#x})"
+        )
+    if version != SCHEMA_VERSION:
+        raise MemoryFileError(
+            f"{path}: memory schema version {version}; this episodic-air reads version {SCHEMA_VERSION}"
+        )
+    page_size = int.from_bytes(head[16:18], "big")
+    page_size = 65536 if page_size == 1 else page_size
+    n_pages = int.from_bytes(head[28:32], "big")
+    size_valid = head[24:28] == head[92:96] and n_pages > 0  # the header's page count is trustworthy
+    if not live_wal and size_valid and size < n_pages * page_size:
+        raise MemoryFileError(
+            f"{path}: truncated or corrupt memory file ({size} bytes; its header says {n_pages * page_size})"
+        )
+
+
+def pragmas_read_only(path: Path) -> tuple[int, int]:
+    """(application_id, user_version) through a ``mode=ro`` connection (WAL-aware)."""
+    conn = connect(path, "ro")
+    try:
+        app_id = int(conn.execute("PRAGMA application_id").fetchone()[0])
+        version = int(conn.execute("PRAGMA user_version").fetchone()[0])
+    except sqlite3.Error as exc:
+        raise MemoryFileError(f"{path}: corrupt memory file ({exc})") from None
+    finally:
+        conn.close()
+    return app_id, version
+
+
+def check_tables(path: Path) -> int:
+    """Check tables and meta through a read-only connection; return m."""
+    conn = connect(path, "ro")
+    try:
+        conn.execute("BEGIN")
+        for table, columns in TABLES.items():
+            got = tuple(row[1] for row in conn.execute(f"PRAGMA table_info({table})"))
+            if got != columns:
+                what = "missing" if not got else f"has columns {got}"
+                raise MemoryFileError(f"{path}: not an episodic-air memory (table '{table}' {what})")
+        meta = dict(conn.execute("SELECT key, value FROM meta").fetchall())
+        conn.execute("COMMIT")
+    except sqlite3.Error as exc:
+        raise MemoryFileError(f"{path}: corrupt memory file ({exc})") from None
+    finally:
+        conn.close()
+    if meta.get("format") != FORMAT_NAME:
+        raise MemoryFileError(f"{path}: not an episodic-air memory (meta format {meta.get('format')!r})")
+    try:
+        m = int(meta["m"])
+    except (KeyError, ValueError):
+        raise MemoryFileError(f"{path}: corrupt memory file (meta m = {meta.get('m')!r})") from None
+    if m < 1:
+        raise MemoryFileError(f"{path}: corrupt memory file (meta m = {m})")
+    return m
