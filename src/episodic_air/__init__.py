@@ -1,5 +1,6 @@
 """episodic-air: AIR, episodic-memory-based anticipatory robot control (Endo & Arkin, ICRA 2008)."""
 
+import episodic_air.envs  # noqa: F401  (registers the Gymnasium id episodic_air/Office-v0)
 from episodic_air.config import AIRConfig, ConfigError, load_config, paper_config, save_config
 
 __version__ = "0.1.0"

@@ -1,1 +1,21 @@
-"""envs"""
+"""Gymnasium registration: ``episodic_air/Office-v0`` (see :mod:`episodic_air.envs.office_env`).
+
+Importing :mod:`episodic_air` registers the id; registering twice is a no-op.
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+
+__all__ = ["ENV_ID", "register_envs"]
+
+ENV_ID = "episodic_air/Office-v0"
+
+
+def register_envs() -> None:
+    """Register ``episodic_air/Office-v0`` with Gymnasium unless it is registered already."""
+    if ENV_ID not in gym.registry:
+        gym.register(id=ENV_ID, entry_point="episodic_air.envs.office_env:OfficeEnv")
+
+
+register_envs()
