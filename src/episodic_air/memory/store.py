@@ -58,7 +58,12 @@ class EpisodicMemory:
         if isinstance(m, bool) or not isinstance(m, int | np.integer) or m < 1:
             raise MemoryFormatError(f"EpisodicMemory.m: expected a positive int, got {m!r}")
         store = SQLiteStore.open(path, int(m)) if path is not None else None
-        self._setup(int(m), store)
+        try:
+            self._setup(int(m), store)
+        except BaseException:
+            if store is not None:
+                store.close()
+            raise
 
     @classmethod
     def open(cls, path: str | Path, m: int | None = None, *, readonly: bool = False) -> EpisodicMemory:
