@@ -1,0 +1,91 @@
+import math
+
+import numpy as np
+import pytest
+
+from episodic_air.behavior.schemata import SONAR_ANGLES, SchemaError, make_schema
+from episodic_air.behavior.subsystem import Behavior, BehaviorSubsystem, default_library
+
+FREE = np.full(16, 5.0)
+NO_BUMP = np.zeros(16)
+
+
+def test_constant_schemata() -> None:
+    np.testing.assert_allclose(make_schema("MoveForward", gain=2.0)(FREE, NO_BUMP), [2.0, 0.0])
+    np.testing.assert_allclose(make_schema("TurnLeft")(FREE, NO_BUMP), [0.0, 1.0])
+    np.testing.assert_allclose(make_schema("TurnRight", gain=0.5)(FREE, NO_BUMP), [0.0, -0.5])
+
+
+def test_avoid_pushes_away_linearly() -> None:
+    sonar = FREE.copy()
+    sonar[3] = 0.5  # the +10 deg sonar sees something at 0.5 m; influence 0.9, safety 0.3
+    vec = make_schema("AvoidObstacle", gain=1.0, safety=0.3, influence=0.9)(sonar, NO_BUMP)
+    mag = (0.9 - 0.5) / (0.9 - 0.3)
+    np.testing.assert_allclose(vec, [-mag * math.cos(SONAR_ANGLES[3]), -mag * math.sin(SONAR_ANGLES[3])])
+    assert np.all(make_schema("AvoidObstacle")(FREE, NO_BUMP) == 0.0)
+
+
+def test_avoid_bumper_pushes_back() -> None:
+    bump = NO_BUMP.copy()
+    bump[0] = 1.0  # the front sector
+    np.testing.assert_allclose(make_schema("AvoidObstacle")(FREE, bump), [-2.0, 0.0], atol=1e-12)
+
+
+def test_diagonal_sector_centres_between_walls() -> None:
+    sonar = FREE.copy()
+    sonar[[1, 2]] = 1.0  # closer on the left diagonals
+    sonar[[5, 6]] = 1.6
+    vec = make_schema("AvoidObstacle", gain=1.0, influence=2.0, safety=0.3, sector="diagonal")(sonar, NO_BUMP)
+    assert vec[1] < 0  # pushed right, away from the nearer wall
+    sonar[0] = 0.2  # the side sonar is ignored by the diagonal sector
+    vec2 = make_schema("AvoidObstacle", gain=1.0, influence=2.0, safety=0.3, sector="diagonal")(sonar, NO_BUMP)
+    np.testing.assert_allclose(vec, vec2)
+
+
+def test_enter_opening_points_at_the_gap_on_its_side_only() -> None:
+    sonar = np.full(16, 1.0)
+    sonar[7] = 4.0  # a door on the right (-90 deg)
+    vec = make_schema("EnterOpening", side="right", depth=1.0)(sonar, NO_BUMP)
+    np.testing.assert_allclose(vec, [0.0, -1.0], atol=1e-12)
+    sonar_hall = np.full(16, 1.0)
+    sonar_hall[[3, 4]] = 5.0  # the view down the hallway ahead is not a door on the right
+    assert np.all(make_schema("EnterOpening", side="right")(sonar_hall, NO_BUMP) == 0.0)
+    front = make_schema("EnterOpening", side="front")(sonar_hall, NO_BUMP)
+    np.testing.assert_allclose(front, [1.0, 0.0], atol=1e-12)
+
+
+def test_swirl_is_tangential() -> None:
+    sonar = FREE.copy()
+    sonar[3] = 0.6
+    sonar[[6, 7]] = 0.5  # right side closed: swirl to the left
+    vec = make_schema("SwirlObstacle", gain=1.0, influence=1.2)(sonar, NO_BUMP)
+    a = SONAR_ANGLES[3] + math.pi / 2
+    np.testing.assert_allclose(vec, 0.5 * np.array([math.cos(a), math.sin(a)]))
+
+
+def test_blending_sums_vectors_into_wheels() -> None:
+    b = Behavior.from_spec("b", [["MoveForward", {"gain": 1.0}], ["TurnLeft", {"gain": 1.0}]])
+    np.testing.assert_allclose(b.vector(FREE, NO_BUMP), [1.0, 1.0])
+    bs = BehaviorSubsystem(k_omega=1.0)
+    v, w = bs.command(b, np.concatenate([FREE, NO_BUMP]))
+    assert w == pytest.approx(math.pi / 4)
+    assert v == pytest.approx(0.5 * math.cos(math.pi / 4))
+    v, w = bs.blend(np.array([0.0, -3.0]))  # pure sideways: turn in place, clipped
+    assert v == pytest.approx(0.0, abs=1e-12) and w == pytest.approx(-math.pi / 2 * 1.0)
+    assert bs.blend(np.zeros(2)) == (0.0, 0.0)
+
+
+def test_behavior_spec_is_canonical_and_errors_named() -> None:
+    a = Behavior.from_spec("a", [["MoveForward", {"gain": 1.0}], ["TurnLeft", {}]])
+    b = Behavior.from_spec("b", [["TurnLeft", {}], ["MoveForward", {"gain": 1.0}]])
+    assert a.spec == b.spec
+    with pytest.raises(SchemaError, match="unknown schema 'Fly'"):
+        make_schema("Fly")
+    with pytest.raises(SchemaError, match="'gain'"):
+        make_schema("MoveForward", gain=-1.0)
+    with pytest.raises(SchemaError, match="'side'"):
+        make_schema("EnterOpening", side="up")
+    lib = default_library()
+    with pytest.raises(SchemaError, match="already registered"):
+        lib.register(lib["wander"])
+    assert len({x.spec for x in lib}) == len(lib.names()) - 1  # exit_room and enter_room share a set
