@@ -84,7 +84,8 @@ def _route_from_dict(data: dict[str, Any], source: str, library: BehaviorLibrary
         if not isinstance(leg, dict) or set(leg) != {"behavior", "until"}:
             raise fail(where, "expected a table with exactly 'behavior' and 'until'")
         if library is not None and leg["behavior"] not in library:
-            raise fail(f"{where}.behavior", f"unknown behavior {leg['behavior']!r} (known: {', '.join(library.names())})")
+            known = ", ".join(library.names())
+            raise fail(f"{where}.behavior", f"unknown behavior {leg['behavior']!r} (known: {known})")
         until = leg["until"]
         if not isinstance(until, dict) or not until:
             raise fail(f"{where}.until", "expected a non-empty table of conditions")

@@ -31,9 +31,11 @@ __all__ = [
 FloatArray = NDArray[np.float64]
 
 # Sonar headings (rad) of the ARIA p2dx ring, robot frame; index = reading index.
-SONAR_ANGLES: FloatArray = np.radians([90, 50, 30, 10, -10, -30, -50, -90, -90, -130, -150, -170, 170, 150, 130, 90])
+SONAR_ANGLES: FloatArray = np.radians(
+    np.array([90, 50, 30, 10, -10, -30, -50, -90, -90, -130, -150, -170, 170, 150, 130, 90], dtype=np.float64)
+)
 # Bumper sector centres: 16 sectors around the hull, sector 0 straight ahead, counter-clockwise.
-BUMPER_ANGLES: FloatArray = np.arange(16) * (2 * np.pi / 16)
+BUMPER_ANGLES: FloatArray = np.arange(16, dtype=np.float64) * (2.0 * np.pi / 16.0)
 N_SONARS = 16
 _UNIT = np.stack([np.cos(SONAR_ANGLES), np.sin(SONAR_ANGLES)], axis=1)
 _BUMP_UNIT = np.stack([np.cos(BUMPER_ANGLES), np.sin(BUMPER_ANGLES)], axis=1)

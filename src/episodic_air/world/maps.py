@@ -276,12 +276,15 @@ def _pair(ctx: _Ctx, key: str, v: object, increasing: bool = False) -> tuple[flo
 def _table(ctx: _Ctx, key: str, v: object, allowed: set[str], required: Iterable[str]) -> dict[str, Any]:
     if not isinstance(v, dict):
         raise ctx.fail(key, f"expected a table, got {type(v).__name__}")
+    def sub(k: str) -> str:
+        return k if key == "<top>" else f"{key}.{k}"
+
     for k in v:
         if k not in allowed:
-            raise ctx.fail(f"{key}.{k}", f"unknown key (allowed: {', '.join(sorted(allowed))})")
+            raise ctx.fail(sub(k), f"unknown key (allowed: {', '.join(sorted(allowed))})")
     for k in required:
         if k not in v:
-            raise ctx.fail(f"{key}.{k}", "missing")
+            raise ctx.fail(sub(k), "missing")
     return v
 
 
