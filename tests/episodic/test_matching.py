@@ -83,8 +83,10 @@ def test_limited_close_to_full_on_200_events(rng: np.random.Generator) -> None:
     These synthetic readings alias heavily (doors every 7 and 11 events, flat walls between). One
     update from the same prior differs by at most 0.99e-3 to 1.03e-3 depending on the noise seed;
     over a whole drive the differences compound through the aliased stretches (up to ~3e-3). The
-    bounds below are those measurements with margin; the < 1e-3 check on simulator readings
-    lives in the world tests.
+    bounds below are those measurements with margin. On simulator readings (two demonstrations of
+    Room 8 -> Room 2, ~250 events each, the paper config) the two modes differ by up to 0.06: when
+    the second run's events fall out of step with the first, the sharp sensor model prefers an event
+    6+ ahead, which only the full mode's Poisson tail reaches (see the issue note).
     """
     sigma = np.full(32, 0.5)
     chain = one_chain(200, rng)
