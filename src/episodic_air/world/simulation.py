@@ -107,6 +107,8 @@ class OfficeSimulation:
         self._flags_off = self._flags_on | int(mujoco.mjtDisableBit.mjDSBL_SENSOR)
         self.model.opt.disableflags = self._flags_off  # no sensors inside the physics steps
         self._obs = np.zeros(OBS_DIM)
+        self._sonar = self._obs[:N_SONARS]  # views into _obs
+        self._bump = self._obs[N_SONARS:]
         self._distance = 0.0
         self._collisions = 0
         self._bumped = False
@@ -125,7 +127,7 @@ class OfficeSimulation:
         self._collisions = 0
         self._bumped = False
         self._sense()
-        self._bumped = bool(self._obs[N_SONARS:].any())
+        self._bumped = bool(self._bump.any())
         return self.observation
 
     def step(self, v: float, omega: float) -> np.ndarray:
@@ -141,7 +143,7 @@ class OfficeSimulation:
         self._distance += math.hypot(d.qpos[0] - x0, d.qpos[1] - y0)
         was = self._bumped
         self._sense()
-        self._bumped = bool(self._obs[N_SONARS:].any())
+        self._bumped = bool(self._bump.any())
         if self._bumped and not was:
             self._collisions += 1
         return self.observation
@@ -155,17 +157,17 @@ class OfficeSimulation:
         mujoco.mj_kinematics(m, d)
         mujoco.mj_sensorPos(m, d)
         m.opt.disableflags = self._flags_off
-        obs = self._obs
+        sonar, bump = self._sonar, self._bump
         rays = d.sensordata.reshape(N_SONARS, SONAR_RAYS)
         # -1 = no hit within the cutoff: max range
-        obs[:N_SONARS] = np.where(rays < 0.0, SONAR_MAX_RANGE, rays).min(axis=1)
+        np.min(np.where(rays < 0.0, SONAR_MAX_RANGE, rays), axis=1, out=sonar)
         if self.sonar_noise_sigma > 0.0:
-            obs[:N_SONARS] += self.rng.normal(0.0, self.sonar_noise_sigma, N_SONARS)
+            sonar += self.rng.normal(0.0, self.sonar_noise_sigma, N_SONARS)
+            np.maximum(sonar, 0.0, out=sonar)  # (np.clip is slower on 16 numbers)
+            np.minimum(sonar, SONAR_MAX_RANGE, out=sonar)
         if self.dropout_prob > 0.0:
-            obs[:N_SONARS][self.rng.random(N_SONARS) < self.dropout_prob] = SONAR_MAX_RANGE
-        np.clip(obs[:N_SONARS], 0.0, SONAR_MAX_RANGE, out=obs[:N_SONARS])
-        bump = obs[N_SONARS:]
-        bump[:] = 0.0
+            sonar[self.rng.random(N_SONARS) < self.dropout_prob] = SONAR_MAX_RANGE
+        bump.fill(0.0)
         if d.ncon:
             x, y, yaw = d.qpos[0], d.qpos[1], d.qpos[2]
             geom = d.contact.geom

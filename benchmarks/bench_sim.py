@@ -1,0 +1,44 @@
+"""Simulator speed: 10 Hz control ticks per second, headless, all 32 sensors read every tick.
+
+One tick = 10 physics steps of 10 ms (one ``mj_step(..., nstep=10)`` call) + the 80 sonar rays
+(rangefinders evaluated once per tick) + the bumper contacts. The robot drives the Room 8 -> Room 2
+hallway with sonar noise and dropouts on, weaving so that it also meets walls.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from episodic_air.world.maps import load_map
+from episodic_air.world.simulation import OfficeSimulation
+
+__all__ = ["run"]
+
+
+def run(ticks: int = 20_000) -> dict[str, float]:
+    """Measure and return ``{"sim_ticks_per_s": ..., "sim_physics_steps_per_s": ...}``."""
+    office = load_map("office")
+    sim = OfficeSimulation(office, seed=0, sonar_noise_sigma=0.05, dropout_prob=0.02)
+    rng = np.random.default_rng(0)
+    cmds = np.stack([rng.uniform(0.0, 0.5, ticks), rng.uniform(-1.0, 1.0, ticks)], axis=1)
+    sim.reset((30.0, 0.0, math.pi))
+    for v, w in cmds[:200]:  # warm-up
+        sim.step(v, w)
+    sim.reset((30.0, 0.0, math.pi))
+    t0 = time.perf_counter()
+    for k in range(ticks):
+        sim.step(cmds[k, 0], cmds[k, 1])
+    dt = time.perf_counter() - t0
+    rate = ticks / dt
+    print(
+        f"{ticks} ticks in {dt:.2f} s: {rate:,.0f} ticks/s ({rate * 10:,.0f} physics steps/s), "
+        f"{sim.truth.collisions} collisions, {sim.truth.distance:.0f} m driven"
+    )
+    return {"sim_ticks_per_s": rate, "sim_physics_steps_per_s": rate * 10}
+
+
+if __name__ == "__main__":
+    run()
