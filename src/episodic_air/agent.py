@@ -111,6 +111,7 @@ class AIRAgent:
                 rec.events += 1
                 rec.event_poses.append((sim.truth.x, sim.truth.y))
             if d.closed_episode is not None:
+                rec.events += 1  # the arrival itself is the episode's last, rewarded event
                 rec.episode_id = d.closed_episode
                 rec.success = True
                 break
