@@ -178,3 +178,24 @@ def render_rgb(
     assert isinstance(canvas, FigureCanvasAgg)
     canvas.draw()
     return np.asarray(canvas.buffer_rgba())[..., :3].copy()
+
+
+def _main() -> None:  # python -m episodic_air.world.render [out.png]: the README's docs/office.png
+    import sys
+
+    from episodic_air.world.maps import load_map
+    from episodic_air.world.shortest_path import shortest_path
+
+    office = load_map("office")
+    path = shortest_path(office, 8, 2)
+    out = render_png(
+        sys.argv[1] if len(sys.argv) > 1 else "docs/office.png",
+        office,
+        paths=[path.polyline],
+        title=f"office: Room 8 -> Room 2, shortest collision-free path {path.length:.2f} m (robot radius 0.25 m)",
+    )
+    print(out)
+
+
+if __name__ == "__main__":
+    _main()
