@@ -209,3 +209,31 @@ def test_geometry_helpers() -> None:
     np.testing.assert_allclose(o[0], [0.069, 0.136])
     np.testing.assert_allclose(d[0, 2], [0.0, 1.0], atol=1e-12)
     np.testing.assert_allclose(np.linalg.norm(d, axis=2), 1.0)
+
+
+def test_a_waypoint_follower_on_ground_truth_drives_room_8_to_room_2(office: OfficeMap) -> None:
+    """The world is drivable: centre -> door -> hallway centre line -> door -> centre, no bumps."""
+    s = OfficeSimulation(office, seed=0, sonar_noise_sigma=0.05, dropout_prob=0.02)
+    s.reset(start_pose(office, 8, np.random.default_rng(0)))
+    d8, d2 = office.door_of(8), office.door_of(2)
+    route = [
+        d8.inside(0.6),
+        d8.outside(0.2),
+        office.hallway_point(8),
+        office.hallway_point(2),
+        d2.outside(0.2),
+        d2.inside(0.6),
+        office.rooms[2].center,
+    ]
+    k = 0
+    while k < len(route) and s.time < 120.0:
+        x, y, yaw = s.pose
+        gx, gy = route[k]
+        if math.hypot(gx - x, gy - y) < 0.15:
+            k += 1
+            continue
+        err = (math.atan2(gy - y, gx - x) - yaw + math.pi) % (2 * math.pi) - math.pi
+        s.step(MAX_V * max(0.0, math.cos(err)) ** 4, 3.0 * err)
+    t = s.truth
+    assert t.room == 2 and t.collisions == 0
+    assert 26.0 < t.distance < 32.0 and t.time < 80.0
