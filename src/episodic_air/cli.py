@@ -7,8 +7,6 @@ import json
 import sys
 from pathlib import Path
 
-from episodic_air.config import AIRConfig
-
 __all__ = ["main"]
 
 
@@ -17,7 +15,7 @@ def _demo(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from episodic_air.agent import AIRAgent
-    from episodic_air.config import load_config
+    from episodic_air.config import default_config, load_config
     from episodic_air.demonstration import load_route
     from episodic_air.memory import EpisodicMemory
     from episodic_air.world.maps import load_map
@@ -29,7 +27,7 @@ def _demo(args: argparse.Namespace) -> int:
     out.mkdir(parents=True, exist_ok=True)
     office = load_map("office")
     route = load_route("room8_to_room2")
-    config = load_config(args.config) if args.config else provisional_config()
+    config = load_config(args.config) if args.config else default_config()
     mem_path = out / "memory.sqlite"
     if mem_path.exists():
         mem_path.unlink()
@@ -53,7 +51,7 @@ def _demo(args: argparse.Namespace) -> int:
             "events_per_demonstration": [d.events for d in demos],
             "demonstrations_succeeded": sum(d.success for d in demos),
             "episodes_in_memory": len(memory),
-            "config": "provisional departures" if not args.config else str(args.config),
+            "config": "default" if not args.config else str(args.config),
         }
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     fig, ax = new_figure(office)
@@ -71,20 +69,6 @@ def _demo(args: argparse.Namespace) -> int:
     return 0 if run.success else 1
 
 
-def provisional_config() -> AIRConfig:
-    """The DESIGN.md prototype's departures (side-sonar events, no eps floor, a stay term, mean
-    log-likelihood at temperature 0.1); the robust default proper is the evaluate issue's work."""
-    return AIRConfig().with_(
-        sampling__sensors=(0, 7, 8, 15),
-        sampling__median_window=3,
-        sampling__heartbeat_ticks=5,
-        matching__epsilon_m=0.0,
-        matching__stay_weight=1.0,
-        matching__aggregation="mean",
-        matching__temperature=0.1,
-    )
-
-
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="episodic-air", description=__doc__)
     sub = parser.add_subparsers(dest="command")
@@ -92,7 +76,7 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--out", default="runs/demo", help="output folder (default runs/demo)")
     demo.add_argument("--demos", type=int, default=5, help="number of demonstrations (default 5)")
     demo.add_argument("--seed", type=int, default=0, help="seed of AIR's run; demonstrations derive theirs")
-    demo.add_argument("--config", default=None, help="an AIR config TOML (default: provisional departures)")
+    demo.add_argument("--config", default=None, help="an AIR config TOML (default: the default preset)")
     demo.set_defaults(func=_demo)
     return parser
 

@@ -28,7 +28,9 @@ __all__ = [
     "RewardConfig",
     "SamplingConfig",
     "SelectionConfig",
+    "PRESETS",
     "config_from_dict",
+    "default_config",
     "load_config",
     "paper_config",
     "save_config",
@@ -68,6 +70,9 @@ class SamplingConfig:
     """Departure: an RMS peak below this value (scaled units) samples no event (0 = paper)."""
     heartbeat_ticks: int = 0
     """Departure: force an event after this many ticks without one (0 = off, as the paper)."""
+    min_gap_ticks: int = 0
+    """Departure: a peak closer than this many ticks to the previous event samples nothing
+    (0 = off, as the paper); keeps episodes at the paper's 20-200 events on a noisy sonar."""
 
     def validate(self, prefix: str = "sampling") -> None:
         _check(f"{prefix}.alpha", 0.0 < self.alpha <= 1.0, "a number in (0, 1]", self.alpha)
@@ -87,6 +92,7 @@ class SamplingConfig:
         )
         _check(f"{prefix}.rms_floor", self.rms_floor >= 0.0, "a number >= 0", self.rms_floor)
         _check(f"{prefix}.heartbeat_ticks", self.heartbeat_ticks >= 0, "an integer >= 0", self.heartbeat_ticks)
+        _check(f"{prefix}.min_gap_ticks", self.min_gap_ticks >= 0, "an integer >= 0", self.min_gap_ticks)
 
 
 @dataclass(frozen=True)
@@ -252,6 +258,30 @@ class AIRConfig:
 def paper_config() -> AIRConfig:
     """The configuration that follows the text of the paper (no departures)."""
     return AIRConfig()
+
+
+def default_config() -> AIRConfig:
+    """Our default: the paper plus the departures measured in DESIGN.md and the issue notes.
+
+    * events on the four side sonars (+-90 deg), median of 3, a refractory gap of 5 ticks and a
+      heartbeat after 5 ticks without an event (Eq 8): events mark places and the route is sampled
+      evenly (~180 events per Room 8 -> Room 2 demonstration, inside the paper's 20-200);
+    * epsilon_m = 0 and a d = 0 stay term (Eq 13): no teleporting between look-alike doors;
+    * the sensor model as the mean per-sensor log-likelihood at temperature 0.1 (Eq 12).
+    """
+    return AIRConfig().with_(
+        sampling__sensors=(0, 7, 8, 15),
+        sampling__median_window=3,
+        sampling__heartbeat_ticks=5,
+        sampling__min_gap_ticks=5,
+        matching__epsilon_m=0.0,
+        matching__stay_weight=1.0,
+        matching__aggregation="mean",
+        matching__temperature=0.1,
+    )
+
+
+PRESETS = {"paper": paper_config, "default": default_config}
 
 
 # ---------------------------------------------------------------- TOML I/O

@@ -75,3 +75,9 @@ def test_forced_event_returns_previous_observation() -> None:
     ev = s.update(np.array([1.0, 2.0]), force=True)
     assert ev is not None and ev.tick == 0 and ev.reason == "forced"
     np.testing.assert_array_equal(ev.observation, [1.0, 2.0])
+
+
+def test_min_gap_drops_close_peaks() -> None:
+    steps = [20, 22, 45]
+    ticks = run(EventSampler(SamplingConfig(min_gap_ticks=5), 4), stream_with_steps(80, steps))
+    assert ticks == [20, 45]  # the step at 22 falls in the refractory gap after 20

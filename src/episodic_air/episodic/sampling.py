@@ -101,6 +101,8 @@ class EventSampler:
         peak = self.tick >= 2 and self._rms_prev >= self._rms_prev2 and self._rms_prev > rms
         if peak and self._rms_prev < self.config.rms_floor:
             peak = False  # departure: peaks of pure noise are ignored
+        if peak and self._last_event_tick >= 0 and self.tick - 1 - self._last_event_tick < self.config.min_gap_ticks:
+            peak = False  # departure: a refractory gap after each event
         reason = "peak"
         hb = self.config.heartbeat_ticks
         if not peak and hb and self.tick - 1 - self._last_event_tick >= hb:
