@@ -26,6 +26,11 @@ Novelty (Eq 15-16): the entropy of a uniform belief is log2(n), so the test comp
 *normalised* entropy H / log2(n) with theta_H; the matched event is the argmax (Eq 16) and the
 matched set M^_rel (Eq 17) is the episodes that pass.
 
+Backends: ``backend="numba"`` (the default) runs the limited update as one compiled kernel per
+group of episodes sharing a readings buffer (:func:`episodic_air.episodic.kernels.limited_update`:
+sensor model, band, posterior and entropy in one pass over the readings); ``backend="numpy"`` is the
+vectorised reference above, kept for the tests. The full mode is numpy in both (the O(n^2) baseline).
+
 Numerics: the update is computed in log space and normalised with a per-episode log-sum-exp, so a
 belief is never NaN, negative or all-zero. If the prediction of an episode is all zero (epsilon_m = 0
 and all mass at the end of the chain) the prediction is taken as uniform -- the filter relocalises
@@ -37,15 +42,19 @@ from __future__ import annotations
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 from numpy.typing import NDArray
 from scipy.special import gammaln
 
 from episodic_air.config import MatchingConfig
+from episodic_air.episodic.kernels import limited_update
 from episodic_air.episodic.likelihood import SensorModel
 
-__all__ = ["Chain", "EventMatcher", "Match", "normalised_entropy", "poisson_pmf"]
+__all__ = ["Backend", "Chain", "EventMatcher", "Match", "normalised_entropy", "poisson_pmf"]
+
+Backend = Literal["numba", "numpy"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -77,7 +86,7 @@ class Chain:
     behaviors: NDArray[np.int32]  # (n,)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Match:
     """The outcome of one update for one episode (Eq 15-17)."""
 
@@ -95,14 +104,23 @@ class Match:
 class EventMatcher:
     """Beliefs over the recalled episodes, carried from one event-matching cycle to the next."""
 
-    def __init__(self, config: MatchingConfig, sigma: FloatArray) -> None:
+    def __init__(self, config: MatchingConfig, sigma: FloatArray, backend: Backend = "numba") -> None:
+        if backend not in ("numba", "numpy"):
+            raise ValueError(f"EventMatcher.backend: expected 'numba' or 'numpy', got {backend!r}")
         self.config = config
+        self.backend: Backend = backend
         self.sigma = np.asarray(sigma, dtype=np.float64)
         self.window = config.window
         # Band weights Poisson(d; d_bar) for d = 0..window; d = 0 is the (departure) stay term.
         self._band = poisson_pmf(np.arange(self.window + 1), config.d_bar)
+        self._weights = 1.0 / (self.sigma * self.sigma)
+        m = self.sigma.shape[0]
+        self._factor = -0.5 / ((m if config.aggregation == "mean" else 1) * config.temperature)
+        self._stay = config.stay_weight * float(self._band[0])
         self._chains: list[Chain] = []
         self._models: list[SensorModel] = []
+        self._groups: list[tuple[FloatArray, IntArray]] = []  # (readings buffer, episode indices)
+        self._rows = np.zeros(0, dtype=np.int64)
         self.relocalisations = 0
         self.last_sensor_s = 0.0
         self.last_motion_s = 0.0
@@ -119,20 +137,30 @@ class EventMatcher:
         total = int(block.sum())
         self._belief = np.zeros(total)
         self._behaviors = np.full(total, -1, dtype=np.int64)
-        self._is_event = np.zeros(total, dtype=bool)
-        self._episode_of = np.zeros(total, dtype=np.int64)
+        reference = self.backend == "numpy"
+        # Only the numpy reference needs the per-position masks (the kernel walks episode by episode).
+        self._is_event = np.zeros(total if reference else 0, dtype=bool)
+        self._episode_of = np.zeros(total if reference else 0, dtype=np.int64)
         for i, c in enumerate(chains):
             v, n = int(self._virtual[i]), int(sizes[i])
             self._behaviors[v + 1 : v + 1 + n] = c.behaviors
-            self._is_event[v + 1 : v + 1 + n] = True
-            self._episode_of[self._starts[i] : v + 1 + n] = i
+            if reference:
+                self._is_event[v + 1 : v + 1 + n] = True
+                self._episode_of[self._starts[i] : v + 1 + n] = i
             prior = None if carried is None else carried.get(c.episode_id)
             if prior is not None and prior.shape[0] == n + 1:
                 self._belief[v : v + 1 + n] = prior
             else:
                 self._belief[v] = 1.0
         self._sizes = sizes
+        # numpy: the log-likelihoods; numba: the kernel's scratch (log posterior, then exp).
         self._loglik = np.zeros(total)
+        k = len(chains)
+        self._entropy = np.zeros(k)
+        self._argmax = np.zeros(k, dtype=np.int64)
+        self._peak = np.zeros(k)
+        self._ids = [c.episode_id for c in chains]
+        self._groups, self._rows = _reading_groups(chains, self.sigma.shape[0])
 
     def track(self, chains: Sequence[Chain]) -> None:
         """Set the recalled episodes; beliefs of episodes tracked before are carried over."""
@@ -143,10 +171,12 @@ class EventMatcher:
             return
         carried = {c.episode_id: self.belief(i) for i, c in enumerate(self._chains)}
         self._chains = list(chains)
-        self._models = [
-            SensorModel(c.observations, self.sigma, self.config.aggregation, self.config.temperature)
-            for c in self._chains
-        ]
+        self._models = []
+        if self.backend == "numpy" or self.config.transitions == "full":
+            self._models = [
+                SensorModel(c.observations, self.sigma, self.config.aggregation, self.config.temperature)
+                for c in self._chains
+            ]
         self._layout(self._chains, carried)
 
     def reset(self) -> None:
@@ -208,6 +238,8 @@ class EventMatcher:
         """One event-matching cycle over every tracked episode (Eq 11-17)."""
         if not self._chains:
             return []
+        if self.backend == "numba" and self.config.transitions == "limited":
+            return self._update_kernel(np.ascontiguousarray(observation, dtype=np.float64), int(executed_behavior))
         t0 = time.perf_counter()
         for i, model in enumerate(self._models):  # sensor model, Eq 12
             v = int(self._virtual[i])
@@ -222,6 +254,26 @@ class EventMatcher:
         self.last_sensor_s = t1 - t0
         self.last_motion_s = t2 - t1
         return self.matches()
+
+    def _update_kernel(self, o: FloatArray, executed: int) -> list[Match]:
+        """The numba path: one kernel call per readings buffer (one for a memory's episodes)."""
+        t0 = time.perf_counter()
+        cfg = self.config
+        for obs, episodes in self._groups:
+            self.relocalisations += limited_update(
+                obs, episodes, self._rows, self._sizes, self._virtual, self._belief, self._behaviors, self._loglik,
+                o, self._weights, self._factor, self._band, self._stay, executed, cfg.kappa_m, cfg.epsilon_m,
+                self._entropy, self._argmax, self._peak,
+            )
+        self.last_sensor_s = time.perf_counter() - t0  # sensor model and motion model are fused
+        self.last_motion_s = 0.0
+        theta = cfg.theta_h
+        return [
+            Match(eid, k if h <= theta else -1, k, h, pk)  # Eq 16
+            for eid, h, k, pk in zip(
+                self._ids, self._entropy.tolist(), self._argmax.tolist(), self._peak.tolist(), strict=True
+            )
+        ]
 
     def _posterior(self, pred: FloatArray) -> None:
         """eta p(o|e_q) pred(e_q), normalised per episode in log space (Eq 11)."""
@@ -254,3 +306,38 @@ class EventMatcher:
             event = k if h <= self.config.theta_h else -1  # Eq 16
             out.append(Match(c.episode_id, event, k, h, float(post[k])))
         return out
+
+
+def _buffer_rows(a: FloatArray, m: int) -> tuple[FloatArray, int] | None:
+    """(the C-contiguous (N, m) array ``a`` is a row slice of, first row) or None."""
+    root = a
+    while isinstance(root.base, np.ndarray):
+        root = root.base
+    if root.ndim != 2 or root.shape[1] != m or root.dtype != np.float64 or not root.flags.c_contiguous:
+        return None
+    if a.shape[0] and a.strides != root.strides:
+        return None
+    delta = a.__array_interface__["data"][0] - root.__array_interface__["data"][0]
+    row, rest = divmod(delta, root.strides[0])
+    if rest or row < 0 or row + a.shape[0] > root.shape[0]:
+        return None
+    return root, int(row)
+
+
+def _reading_groups(chains: Sequence[Chain], m: int) -> tuple[list[tuple[FloatArray, IntArray]], IntArray]:
+    """Group the episodes by the buffer their readings are rows of: no copy of a memory's readings.
+
+    The episodes of an :class:`~episodic_air.memory.EpisodicMemory` are row slices of one array, so
+    they form one group and one kernel call serves them all; readings that are not such a slice
+    (another layout, another dtype) are made C-contiguous on their own.
+    """
+    groups: dict[int, tuple[FloatArray, list[int]]] = {}
+    rows = np.zeros(len(chains), dtype=np.int64)
+    for i, c in enumerate(chains):
+        found = _buffer_rows(c.observations, m)
+        if found is None:
+            own = np.ascontiguousarray(c.observations, dtype=np.float64).reshape(-1, m)
+            found = (own, 0)
+        root, rows[i] = found
+        groups.setdefault(id(root), (root, []))[1].append(i)
+    return [(root, np.asarray(ix, dtype=np.int64)) for root, ix in groups.values()], rows

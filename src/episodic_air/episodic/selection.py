@@ -29,6 +29,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from episodic_air.config import MatchingConfig, SelectionConfig
+from episodic_air.episodic.kernels import utilities_backward
 from episodic_air.episodic.matching import Match, poisson_pmf
 
 __all__ = ["Selection", "UtilityCache", "expected_utility", "select_behavior", "utilities", "utility_horizon"]
@@ -51,11 +52,25 @@ def utilities(
     behaviors: NDArray[np.int32],
     matching: MatchingConfig,
     window: int = 0,
+    backend: str = "numba",
 ) -> FloatArray:
-    """U(e_i) for every event of one episode (Eq 18), one backward pass."""
+    """U(e_i) for every event of one episode (Eq 18), one backward pass.
+
+    ``backend="numba"`` runs :func:`~episodic_air.episodic.kernels.utilities_backward`;
+    ``"numpy"`` is the reference loop below (the same sums in the same order).
+    """
     n = rewards.shape[0]
     horizon = utility_horizon(matching.d_bar, window, cap=max(n - 1, 1))
     pmf = poisson_pmf(np.arange(horizon + 1), matching.d_bar)
+    if backend == "numba":
+        out: FloatArray = utilities_backward(
+            np.ascontiguousarray(rewards, dtype=np.float64),
+            np.ascontiguousarray(behaviors, dtype=np.int64),
+            pmf,
+            horizon,
+            float(matching.kappa_m),
+        )
+        return out
     u = np.zeros(n)
     for i in range(n - 1, -1, -1):
         hi = min(n, i + 1 + horizon)

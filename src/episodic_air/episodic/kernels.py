@@ -1,0 +1,269 @@
+"""Numba kernels of the hot paths: the limited-mode Bayes update (Eq 11-16) and the utilities (Eq 18).
+
+Every kernel has a numpy reference it must equal to ~1e-12 (``tests/episodic/test_kernels.py``):
+
+* :func:`limited_update` -- :meth:`EventMatcher.update <episodic_air.episodic.matching.EventMatcher.update>`
+  with ``backend="numpy"``;
+* :func:`utilities_backward` -- :func:`episodic_air.episodic.selection.utilities` (the Python loop).
+
+:func:`limited_update` does, per recalled episode, the sensor model (Eq 12), the banded prediction
+(Eq 13-14, limited), the log-space posterior (Eq 11) and the entropy (Eq 15) in three passes, of
+which only the first reads the (n, m) readings:
+
+1. for each event q: ``d2 = sum_s w_s (x_qs - o_s)^2`` (straight from the stored readings -- no copy,
+   no cached norms), the band ``sum_{d=1..w} Poisson(d) bel(q - d)`` (+ the optional stay term),
+   the kappa_m weight and the epsilon_m floor, then ``x_q = log pred_q + log p(o | e_q)`` and its max;
+2. ``e_q = exp(x_q - max)``, ``S = sum e_q`` and ``T = sum e_q (x_q - max)``;
+3. ``bel_q = e_q / S`` and its argmax. The entropy needs no third log:
+   ``H = -sum p ln p = ln S - T / S`` (nats), divided by ``ln n`` (Eq 15, normalised).
+
+The prediction sums in the same order as the numpy reference, so it is bitwise the same; the sensor
+model sums the squared differences directly (the numpy reference expands the square, which is one
+BLAS gemv but loses ~1e-16 * ||x||^2 of accuracy), so the two agree to the rounding of the expansion.
+
+Episodes of at least ``PARALLEL_MIN_EVENTS`` events run pass 1 and 2 over ``chunks`` in parallel
+(``prange``); each chunk keeps its own max and sums, merged exactly as a log-sum-exp.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+__all__ = ["PARALLEL_MIN_EVENTS", "limited_update", "utilities_backward"]
+
+PARALLEL_MIN_EVENTS = 50_000
+"""Episodes at least this long are updated with one thread per chunk (numba ``prange``)."""
+
+_CHUNK = 16_384
+
+
+_FAST = {"reassoc", "contract"}  # lets the compiler reassociate sums into SIMD lanes; no finite-math assumption
+
+
+@njit(cache=True, fastmath=_FAST)
+def _pass1(
+    obs: np.ndarray, row0: int, v: int, lo: int, hi: int, belief: np.ndarray, behaviors: np.ndarray,
+    scratch: np.ndarray, o: np.ndarray, weights: np.ndarray, factor: float, band: np.ndarray, stay: float,
+    executed: int, kappa: float, floor: float,
+) -> tuple[float, bool]:
+    """x_q = log pred_q + log p(o | e_q) into scratch for events q in [lo, hi); returns (max, any pred > 0)."""
+    m = obs.shape[1]
+    window = band.shape[0] - 1
+    top = -np.inf
+    any_pos = False
+    for q in range(lo, hi):
+        p = v + q
+        acc = 0.0
+        for d in range(1, window + 1):  # pads before the virtual event are 0: same sum as the reference
+            acc += band[d] * belief[p - d]
+        if stay > 0.0:
+            acc += stay * belief[p]
+        acc *= 1.0 if behaviors[p] == executed else kappa
+        acc += floor
+        row = row0 + q - 1
+        d2 = 0.0
+        for s in range(m):
+            dx = obs[row, s] - o[s]
+            d2 += weights[s] * dx * dx
+        if acc > 0.0:
+            any_pos = True
+            x = math.log(acc) + factor * d2
+        else:
+            x = -np.inf
+        scratch[p] = x
+        if x > top:
+            top = x
+    return top, any_pos
+
+
+@njit(cache=True, fastmath=_FAST)
+def _pass1_sensor_only(
+    obs: np.ndarray, row0: int, v: int, lo: int, hi: int, scratch: np.ndarray, o: np.ndarray,
+    weights: np.ndarray, factor: float,
+) -> float:
+    """Relocalisation (uniform prediction): x_q = log p(o | e_q); returns the max."""
+    m = obs.shape[1]
+    top = -np.inf
+    for q in range(lo, hi):
+        row = row0 + q - 1
+        d2 = 0.0
+        for s in range(m):
+            dx = obs[row, s] - o[s]
+            d2 += weights[s] * dx * dx
+        x = factor * d2
+        scratch[v + q] = x
+        if x > top:
+            top = x
+    return top
+
+
+@njit(cache=True)
+def _pass2(scratch: np.ndarray, lo: int, hi: int, top: float) -> tuple[float, float]:
+    """e = exp(x - max) in place over flat positions [lo, hi); returns (sum e, sum e (x - max))."""
+    s_sum = 0.0
+    t_sum = 0.0
+    for p in range(lo, hi):
+        y = scratch[p] - top
+        if y > -746.0:  # below, exp is exactly 0 in float64
+            e = math.exp(y)
+            s_sum += e
+            t_sum += e * y
+        else:
+            e = 0.0
+        scratch[p] = e
+    return s_sum, t_sum
+
+
+@njit(cache=True)
+def _episode_serial(
+    obs: np.ndarray, row0: int, n: int, v: int, belief: np.ndarray, behaviors: np.ndarray, scratch: np.ndarray,
+    o: np.ndarray, weights: np.ndarray, factor: float, band: np.ndarray, stay: float,
+    executed: int, kappa: float, eps: float,
+) -> tuple[float, float, float, bool]:
+    """Pass 1 and 2 over one episode: returns (max, S, T, relocalised); exp(x_q - max) left in scratch."""
+    mass = 0.0
+    for p in range(v, v + 1 + n):
+        mass += belief[p]
+    top, any_pos = _pass1(
+        obs, row0, v, 1, n + 1, belief, behaviors, scratch, o, weights, factor, band, stay, executed, kappa,
+        eps * mass,
+    )
+    if not any_pos:  # nothing can move forward: the prediction is uniform, the sensor model decides
+        top = _pass1_sensor_only(obs, row0, v, 1, n + 1, scratch, o, weights, factor)
+    s_sum, t_sum = _pass2(scratch, v + 1, v + 1 + n, top)
+    return top, s_sum, t_sum, not any_pos
+
+
+@njit(cache=True, parallel=True)
+def _episode_parallel(
+    obs: np.ndarray, row0: int, n: int, v: int, belief: np.ndarray, behaviors: np.ndarray, scratch: np.ndarray,
+    o: np.ndarray, weights: np.ndarray, factor: float, band: np.ndarray, stay: float,
+    executed: int, kappa: float, eps: float,
+) -> tuple[float, float, float, bool]:
+    """:func:`_episode_serial` with each pass split over chunks of events, one thread per chunk."""
+    nchunks = (n + _CHUNK - 1) // _CHUNK
+    part = np.zeros(nchunks)
+    for c in prange(nchunks):
+        lo = v + c * _CHUNK
+        hi = min(v + 1 + n, lo + _CHUNK)
+        acc = 0.0
+        for p in range(lo, hi):
+            acc += belief[p]
+        part[c] = acc
+    floor = eps * part.sum()
+    tops = np.full(nchunks, -np.inf)
+    pos = np.zeros(nchunks, dtype=np.bool_)
+    for c in prange(nchunks):
+        lo = 1 + c * _CHUNK
+        hi = min(n + 1, lo + _CHUNK)
+        t, a = _pass1(
+            obs, row0, v, lo, hi, belief, behaviors, scratch, o, weights, factor, band, stay, executed, kappa, floor
+        )
+        tops[c] = t
+        pos[c] = a
+    reloc = not np.any(pos)
+    if reloc:
+        for c in prange(nchunks):
+            lo = 1 + c * _CHUNK
+            hi = min(n + 1, lo + _CHUNK)
+            tops[c] = _pass1_sensor_only(obs, row0, v, lo, hi, scratch, o, weights, factor)
+    top = tops.max()
+    ssum = np.zeros(nchunks)
+    tsum = np.zeros(nchunks)
+    for c in prange(nchunks):
+        lo = v + 1 + c * _CHUNK
+        hi = min(v + 1 + n, lo + _CHUNK)
+        s_c, t_c = _pass2(scratch, lo, hi, top)
+        ssum[c] = s_c
+        tsum[c] = t_c
+    return top, ssum.sum(), tsum.sum(), reloc
+
+
+@njit(cache=True)
+def limited_update(
+    obs: np.ndarray,
+    episodes: np.ndarray,
+    rows: np.ndarray,
+    sizes: np.ndarray,
+    virtual: np.ndarray,
+    belief: np.ndarray,
+    behaviors: np.ndarray,
+    scratch: np.ndarray,
+    o: np.ndarray,
+    weights: np.ndarray,
+    factor: float,
+    band: np.ndarray,
+    stay: float,
+    executed: int,
+    kappa: float,
+    eps: float,
+    entropy: np.ndarray,
+    argmax: np.ndarray,
+    peak: np.ndarray,
+) -> int:
+    """One limited-mode update of the episodes ``episodes`` whose readings are rows of ``obs``.
+
+    Episode ``e`` has ``sizes[e]`` events in ``obs[rows[e]:rows[e] + sizes[e]]``; its belief is
+    ``belief[virtual[e]:virtual[e] + 1 + sizes[e]]`` (virtual event first, ``window`` zero pads
+    before it), the behaviors stored in its events are ``behaviors`` at the same flat positions.
+    ``band[d]`` is Poisson(d; d_bar) for d = 0..window; ``stay`` is stay_weight * Poisson(0).
+    Writes the new beliefs, and per episode the normalised entropy, argmax and peak; returns the
+    number of relocalisations (episodes whose prediction was all zero).
+    """
+    relocs = 0
+    for i in range(episodes.shape[0]):
+        e = episodes[i]
+        n = sizes[e]
+        v = virtual[e]
+        if n >= PARALLEL_MIN_EVENTS:
+            top, s_sum, t_sum, reloc = _episode_parallel(
+                obs, rows[e], n, v, belief, behaviors, scratch, o, weights, factor, band, stay, executed, kappa, eps,
+            )
+        else:
+            top, s_sum, t_sum, reloc = _episode_serial(
+                obs, rows[e], n, v, belief, behaviors, scratch, o, weights, factor, band, stay, executed, kappa, eps,
+            )
+        if reloc:
+            relocs += 1
+        belief[v] = 0.0
+        best = -1.0
+        k = 0
+        for q in range(n):
+            p = v + 1 + q
+            val = scratch[p] / s_sum
+            belief[p] = val
+            if val > best:
+                best = val
+                k = q
+        argmax[e] = k
+        peak[e] = best
+        if n <= 1:
+            entropy[e] = 0.0
+        else:
+            h = (math.log(s_sum) - t_sum / s_sum) / math.log(n)
+            entropy[e] = min(max(h, 0.0), 1.0)
+    return relocs
+
+
+@njit(cache=True)
+def utilities_backward(
+    rewards: np.ndarray, behaviors: np.ndarray, pmf: np.ndarray, horizon: int, kappa: float
+) -> np.ndarray:
+    """U(e_i) of Eq 18 in one backward pass; ``pmf[d]`` is Poisson(d; d_bar) for d = 0..horizon."""
+    n = rewards.shape[0]
+    u = np.zeros(n)
+    for i in range(n - 1, -1, -1):
+        hi = min(n, i + 1 + horizon)
+        if i + 1 < hi:
+            nxt = behaviors[i + 1]
+            acc = 0.0
+            for k in range(i + 1, hi):
+                w = 1.0 if behaviors[k] == nxt else kappa
+                acc += pmf[k - i] * w * u[k]
+            u[i] = rewards[i] + acc
+        else:
+            u[i] = rewards[i]
+    return u
