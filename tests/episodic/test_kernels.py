@@ -1,0 +1,140 @@
+"""Every numba fast path equals its numpy reference (and the naive loop where there is one)."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from episodic_air.config import MatchingConfig
+from episodic_air.episodic import kernels
+from episodic_air.episodic.matching import Chain, EventMatcher, normalised_entropy
+from episodic_air.episodic.selection import utilities
+from episodic_air.memory import Episode, EpisodicMemory
+from tests.episodic.synthetic import corridor_readings
+from tests.episodic.test_matching import naive_update
+
+
+def pair(cfg: MatchingConfig, sigma: np.ndarray, chains: list[Chain]) -> tuple[EventMatcher, EventMatcher]:
+    fast, ref = EventMatcher(cfg, sigma, backend="numba"), EventMatcher(cfg, sigma, backend="numpy")
+    fast.track(chains)
+    ref.track(chains)
+    return fast, ref
+
+
+def assert_same(fast: EventMatcher, ref: EventMatcher, got: list, want: list, rtol: float = 1e-12) -> None:
+    for i in range(len(fast.episode_ids)):
+        np.testing.assert_allclose(fast.belief(i), ref.belief(i), rtol=rtol, atol=1e-14)
+    for a, b in zip(got, want, strict=True):
+        assert (a.episode_id, a.event, a.argmax) == (b.episode_id, b.event, b.argmax)
+        assert a.entropy == pytest.approx(b.entropy, rel=rtol, abs=1e-13)
+        assert a.peak == pytest.approx(b.peak, rel=rtol, abs=1e-14)
+
+
+@pytest.mark.parametrize("stay", [0.0, 1.0])
+@pytest.mark.parametrize("agg", ["sum", "mean"])
+def test_kernel_equals_numpy_and_naive(rng: np.random.Generator, stay: float, agg: str) -> None:
+    cfg = MatchingConfig(epsilon_m=1e-3, kappa_m=0.4, stay_weight=stay, aggregation=agg)  # type: ignore[arg-type]
+    sigma = rng.uniform(0.3, 0.8, 32)
+    obs = corridor_readings(40, 32, rng)
+    chain = Chain(3, obs, (np.arange(40) // 5 % 3).astype(np.int32))
+    fast, ref = pair(cfg, sigma, [chain])
+    belief = fast.belief(0)
+    for tau in range(10):
+        o = obs[min(2 * tau, 39)] + rng.normal(0, 0.05, 32)
+        b = int(chain.behaviors[min(2 * tau, 39)])
+        got, want = fast.update(o, b), ref.update(o, b)
+        assert_same(fast, ref, got, want)
+        belief = naive_update(belief, obs, chain.behaviors, o, b, sigma, cfg, window=cfg.window)
+        np.testing.assert_allclose(fast.belief(0), belief, rtol=1e-12, atol=1e-14)
+
+
+def test_kernel_over_memory_views_is_one_group(rng: np.random.Generator) -> None:
+    """Episodes of one memory share a buffer: one kernel call, no copy; same as the reference."""
+    mem = EpisodicMemory(32)
+    for n in (1, 2, 17, 60, 5):
+        obs = corridor_readings(n, 32, rng)
+        beh = rng.integers(0, 3, n).astype(np.int32)
+        mem.append_episode(Episode(observations=obs, behaviors=beh, rewards=np.zeros(n), goal=obs[-1]))
+    chains = []
+    for p in range(len(mem)):
+        sl = mem.episode_slice(p)
+        chains.append(Chain(int(mem.episode_ids[p]), mem.observations[sl], mem.behaviors[sl]))
+    fast, ref = pair(MatchingConfig(), np.full(32, 0.5), chains[::-1])
+    assert len(fast._groups) == 1
+    assert np.shares_memory(fast._groups[0][0], mem.observations)
+    for _ in range(8):
+        o = rng.uniform(0, 5, 32)
+        assert_same(fast, ref, fast.update(o, 1), ref.update(o, 1))
+
+
+def test_kernel_relocalises_like_numpy() -> None:
+    cfg = MatchingConfig(epsilon_m=0.0)
+    obs = np.arange(5, dtype=float)[:, None]
+    fast, ref = pair(cfg, np.ones(1), [Chain(0, obs, np.zeros(5, np.int32))])
+    for q in range(8):
+        assert_same(fast, ref, fast.update(obs[min(q, 4)], 0), ref.update(obs[min(q, 4)], 0))
+    assert fast.relocalisations == ref.relocalisations > 0
+
+
+def test_parallel_path_equals_serial(rng: np.random.Generator, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A long episode takes the prange path; it must give the serial (and numpy) result."""
+    n = kernels.PARALLEL_MIN_EVENTS + 1234
+    obs = np.repeat(corridor_readings(200, 4, rng), n // 200 + 1, axis=0)[:n] + rng.normal(0, 0.05, (n, 4))
+    chain = Chain(1, obs, rng.integers(0, 3, n).astype(np.int32))
+    cfg = MatchingConfig(aggregation="mean", temperature=0.2)
+    fast, ref = pair(cfg, np.full(4, 0.5), [chain])
+    for tau in range(3):
+        o = obs[7 * tau]
+        assert_same(fast, ref, fast.update(o, 1), ref.update(o, 1), rtol=1e-10)
+
+
+def test_utilities_kernel_equals_reference(rng: np.random.Generator) -> None:
+    for n, window in [(1, 0), (2, 0), (50, 0), (300, 3)]:
+        rewards = rng.normal(0, 1, n)
+        behaviors = rng.integers(0, 3, n).astype(np.int32)
+        cfg = MatchingConfig(kappa_m=0.3, d_bar=1.7)
+        np.testing.assert_allclose(
+            utilities(rewards, behaviors, cfg, window),
+            utilities(rewards, behaviors, cfg, window, backend="numpy"),
+            rtol=1e-12,
+            atol=1e-15,
+        )
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    st.lists(st.integers(1, 40), min_size=1, max_size=4),
+    st.integers(0, 2**31),
+    st.sampled_from([0.0, 1e-3]),
+    st.sampled_from(["sum", "mean"]),
+    st.sampled_from([0.05, 0.5]),
+    st.sampled_from([0.0, 1.0]),
+)
+def test_kernel_invariants_and_reference(
+    sizes: list[int], seed: int, eps: float, agg: str, sigma: float, stay: float
+) -> None:
+    rng = np.random.default_rng(seed)
+    chains = [
+        Chain(i, rng.choice([0.0, 0.2, 5.0], size=(n, 32)) + rng.uniform(0, 0.01, (n, 32)),
+              rng.integers(0, 3, n).astype(np.int32))
+        for i, n in enumerate(sizes)
+    ]
+    cfg = MatchingConfig(epsilon_m=eps, aggregation=agg, stay_weight=stay)  # type: ignore[arg-type]
+    fast, ref = pair(cfg, np.full(32, sigma), chains)
+    for _ in range(5):
+        o = rng.choice([0.0, 0.2, 5.0], size=32) + rng.uniform(0, 0.01, 32)
+        b = int(rng.integers(0, 3))
+        got, want = fast.update(o, b), ref.update(o, b)
+        # sigma = 0.05 gives log-likelihoods of -10^5 nats: the numpy reference expands the square,
+        # which costs ~1e-16 * ||x||^2 of accuracy, so compare to that rounding.
+        assert_same(fast, ref, got, want, rtol=1e-12 if sigma > 0.1 else 1e-8)
+        for i, c in enumerate(chains):
+            bel = fast.belief(i)[1:]
+            assert np.all(np.isfinite(bel)) and np.all(bel >= 0.0)
+            assert bel.sum() == pytest.approx(1.0, abs=1e-12)
+            assert got[i].entropy == pytest.approx(normalised_entropy(bel), abs=1e-12)
+            assert 0.0 <= got[i].entropy <= 1.0
+            assert 0 <= got[i].argmax < c.observations.shape[0]
+            assert math.isclose(got[i].peak, float(bel.max()), rel_tol=1e-15)
