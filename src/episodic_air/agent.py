@@ -56,6 +56,7 @@ class RunRecord:
     behaviors: list[int] = field(default_factory=list)
     event_poses: list[tuple[float, float]] = field(default_factory=list)
     matching_s: list[float] = field(default_factory=list)
+    observations: list[FloatArray] = field(default_factory=list)
 
 
 class AIRAgent:
@@ -120,6 +121,7 @@ class AIRAgent:
             t = sim.truth
             rec.poses.append((t.x, t.y, t.yaw))
             rec.behaviors.append(executed)
+            rec.observations.append(obs)
         else:
             rec.episode_id = self.episodic.close_episode(reached=False)
         t = sim.truth
