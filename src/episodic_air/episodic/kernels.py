@@ -14,15 +14,16 @@ which only the first reads the (n, m) readings:
    no cached norms), the band ``sum_{d=1..w} Poisson(d) bel(q - d)`` (+ the optional stay term),
    the kappa_m weight and the epsilon_m floor, then ``x_q = log pred_q + log p(o | e_q)`` and its max;
 2. ``e_q = exp(x_q - max)``, ``S = sum e_q`` and ``T = sum e_q (x_q - max)``;
-3. ``bel_q = e_q / S`` and its argmax. The entropy needs no third log:
+3. ``bel_q = e_q / S`` and its argmax (terms under ``exp(-700)`` are flushed to 0, see :func:`_pass2`). The entropy needs no third log:
    ``H = -sum p ln p = ln S - T / S`` (nats), divided by ``ln n`` (Eq 15, normalised).
 
 The prediction sums in the same order as the numpy reference, so it is bitwise the same; the sensor
 model sums the squared differences directly (the numpy reference expands the square, which is one
 BLAS gemv but loses ~1e-16 * ||x||^2 of accuracy), so the two agree to the rounding of the expansion.
 
-Episodes of at least ``PARALLEL_MIN_EVENTS`` events run pass 1 and 2 over ``chunks`` in parallel
-(``prange``); each chunk keeps its own max and sums, merged exactly as a log-sum-exp.
+Episodes of at least ``parallel_min`` events (default :data:`PARALLEL_MIN_EVENTS`) run each pass over
+chunks in parallel (``prange``); each chunk keeps its own max and sums, merged as a log-sum-exp.
+On a loaded machine a parallel region waits for its slowest thread, so the threshold is a knob.
 """
 
 from __future__ import annotations
@@ -107,7 +108,9 @@ def _pass2(scratch: np.ndarray, lo: int, hi: int, top: float) -> tuple[float, fl
     t_sum = 0.0
     for p in range(lo, hi):
         y = scratch[p] - top
-        if y > -746.0:  # below, exp is exactly 0 in float64
+        # Below -700 the term is < 1e-304 of the peak: flushed to 0 so that no belief goes subnormal
+        # (subnormal arithmetic is ~100x slower; the numpy reference keeps them, a 1e-304 difference).
+        if y > -700.0:
             e = math.exp(y)
             s_sum += e
             t_sum += e * y
@@ -203,6 +206,7 @@ def limited_update(
     entropy: np.ndarray,
     argmax: np.ndarray,
     peak: np.ndarray,
+    parallel_min: int,
 ) -> int:
     """One limited-mode update of the episodes ``episodes`` whose readings are rows of ``obs``.
 
@@ -211,14 +215,15 @@ def limited_update(
     before it), the behaviors stored in its events are ``behaviors`` at the same flat positions.
     ``band[d]`` is Poisson(d; d_bar) for d = 0..window; ``stay`` is stay_weight * Poisson(0).
     Writes the new beliefs, and per episode the normalised entropy, argmax and peak; returns the
-    number of relocalisations (episodes whose prediction was all zero).
+    number of relocalisations (episodes whose prediction was all zero). Episodes of at least
+    ``parallel_min`` events use the ``prange`` path (e.g. :data:`PARALLEL_MIN_EVENTS`).
     """
     relocs = 0
     for i in range(episodes.shape[0]):
         e = episodes[i]
         n = sizes[e]
         v = virtual[e]
-        if n >= PARALLEL_MIN_EVENTS:
+        if n >= parallel_min:
             top, s_sum, t_sum, reloc = _episode_parallel(
                 obs, rows[e], n, v, belief, behaviors, scratch, o, weights, factor, band, stay, executed, kappa, eps,
             )

@@ -49,7 +49,7 @@ from numpy.typing import NDArray
 from scipy.special import gammaln
 
 from episodic_air.config import MatchingConfig
-from episodic_air.episodic.kernels import limited_update
+from episodic_air.episodic.kernels import PARALLEL_MIN_EVENTS, limited_update
 from episodic_air.episodic.likelihood import SensorModel
 
 __all__ = ["Backend", "Chain", "EventMatcher", "Match", "normalised_entropy", "poisson_pmf"]
@@ -109,6 +109,8 @@ class EventMatcher:
             raise ValueError(f"EventMatcher.backend: expected 'numba' or 'numpy', got {backend!r}")
         self.config = config
         self.backend: Backend = backend
+        # Episodes at least this long are updated on all numba threads (a knob: see kernels).
+        self.parallel_min_events = PARALLEL_MIN_EVENTS
         self.sigma = np.asarray(sigma, dtype=np.float64)
         self.window = config.window
         # Band weights Poisson(d; d_bar) for d = 0..window; d = 0 is the (departure) stay term.
@@ -263,7 +265,7 @@ class EventMatcher:
             self.relocalisations += limited_update(
                 obs, episodes, self._rows, self._sizes, self._virtual, self._belief, self._behaviors, self._loglik,
                 o, self._weights, self._factor, self._band, self._stay, executed, cfg.kappa_m, cfg.epsilon_m,
-                self._entropy, self._argmax, self._peak,
+                self._entropy, self._argmax, self._peak, self.parallel_min_events,
             )
         self.last_sensor_s = time.perf_counter() - t0  # sensor model and motion model are fused
         self.last_motion_s = 0.0

@@ -1,0 +1,146 @@
+"""Event matching speed (issue 7): the limited update against its floor, hmmlearn and the full mode.
+
+* ``matching_k5_n200_us``: one ``EventMatcher.update`` (limited, numba) over K = 5 recalled
+  episodes of 200 events, m = 32, the episodes living in one ``EpisodicMemory``;
+* ``speedup_vs_hmmlearn_n1000``: hmmlearn's ``_hmmc.forward_scaling`` on a dense 1000-state chain,
+  per time step (T = 50 steps in one call, divided by T), over our limited update of one
+  1000-event episode; the emission probabilities are given to hmmlearn for free (we compute ours);
+* ``slope_limited_1e3_1e6``: log-log slope of the limited update, one episode of 10^3..10^6 events,
+  m = 32; ``floor_ratio_1e6``: its time at 10^6 over ``obs.sum()`` of the same (10^6, 32) readings;
+* ``slope_full``: the full mode (the O(n^2) baseline), 100..2000 events.
+
+All figures are medians, measured in this one process.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+from episodic_air.config import MatchingConfig
+from episodic_air.episodic.matching import Chain, EventMatcher
+from episodic_air.memory import Episode, EpisodicMemory
+
+__all__ = ["run", "median_time", "readings"]
+
+M = 32
+
+
+def median_time(fn: Callable[[], object], repeats: int, warmup: int = 3) -> float:
+    for _ in range(warmup):
+        fn()
+    ts = np.empty(repeats)
+    for i in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        ts[i] = time.perf_counter() - t0
+    return float(np.median(ts))
+
+
+def readings(n: int, rng: np.random.Generator, m: int = M) -> np.ndarray:
+    """Corridor-like sonar readings with look-alike doors (vectorised ``tests/episodic/synthetic``)."""
+    i = np.arange(n)[:, None]
+    obs = np.ones((n, m))
+    q = m // 8
+    obs[:, :q] = np.where(i % 7 == 3, 3.0, 1.0)
+    obs[:, q : 2 * q] = np.maximum(5.0 - 0.02 * (i % 250), 0.3)
+    obs[:, 2 * q : 3 * q] = np.where(i % 11 == 5, 3.0, 1.0)
+    obs[:, : m // 2] += rng.normal(0.0, 0.05, (n, m // 2))
+    obs[:, m // 2 :] = 0.0  # bumpers
+    return np.clip(obs, 0.0, 5.0)
+
+
+def memory_chains(sizes: list[int], rng: np.random.Generator) -> tuple[EpisodicMemory, list[Chain]]:
+    mem = EpisodicMemory(M)
+    for n in sizes:
+        obs = readings(n, rng)
+        beh = (np.arange(n) // 9 % 3).astype(np.int32)
+        mem.append_episode(Episode(observations=obs, behaviors=beh, rewards=np.zeros(n), goal=obs[-1]))
+    chains = []
+    for p in range(len(mem) - 1, -1, -1):
+        sl = mem.episode_slice(p)
+        chains.append(Chain(int(mem.episode_ids[p]), mem.observations[sl], mem.behaviors[sl]))
+    return mem, chains
+
+
+class _Drive:
+    """Observations of a second run along the first episode, fed to the matcher one per call."""
+
+    def __init__(self, matcher: EventMatcher, obs: np.ndarray, behaviors: np.ndarray, rng: np.random.Generator):
+        k = min(obs.shape[0], 400)
+        self.obs = obs[:k] + rng.normal(0.0, 0.05, (k, obs.shape[1]))
+        self.beh = [int(b) for b in behaviors[:k]]
+        self.matcher = matcher
+        self.t = 0
+
+    def __call__(self) -> object:
+        t = self.t % self.obs.shape[0]
+        self.t += 1
+        return self.matcher.update(self.obs[t], self.beh[t])
+
+
+def _update_time(
+    sizes: list[int], mode: str, rng: np.random.Generator, repeats: int, parallel_min: int | None = None
+) -> float:
+    _, chains = memory_chains(sizes, rng)
+    mt = EventMatcher(MatchingConfig(transitions=mode), np.full(M, 0.5))  # type: ignore[arg-type]
+    if parallel_min is not None:
+        mt.parallel_min_events = parallel_min
+    mt.track(chains)
+    return median_time(_Drive(mt, chains[0].observations, chains[0].behaviors, rng), repeats)
+
+
+def _slope(sizes: list[int], times: list[float]) -> float:
+    return float(np.polyfit(np.log(sizes), np.log(times), 1)[0])
+
+
+def _hmmlearn_step(n: int, rng: np.random.Generator, steps: int = 50) -> float:
+    from hmmlearn import _hmmc
+
+    trans = rng.uniform(0.0, 1.0, (n, n))
+    trans /= trans.sum(axis=1, keepdims=True)
+    start = np.full(n, 1.0 / n)
+    frames = rng.uniform(0.01, 1.0, (steps, n))
+    return median_time(lambda: _hmmc.forward_scaling(start, trans, frames), 20) / steps
+
+
+def run() -> dict[str, float]:
+    rng = np.random.default_rng(0)
+    out: dict[str, float] = {}
+    out["matching_k5_n200_us"] = _update_time([200] * 5, "limited", rng, 5000) * 1e6
+    print(f"limited update, K=5 x n=200, m={M}: {out['matching_k5_n200_us']:.1f} us")
+
+    ours = _update_time([1000], "limited", rng, 3000)
+    hmm = _hmmlearn_step(1000, rng)
+    out["hmmlearn_step_n1000_us"] = hmm * 1e6
+    out["limited_n1000_us"] = ours * 1e6
+    out["speedup_vs_hmmlearn_n1000"] = hmm / ours
+    print(f"n=1000: hmmlearn forward step {hmm * 1e6:.1f} us, ours {ours * 1e6:.1f} us: {hmm / ours:.0f}x")
+
+    sizes = [1_000, 10_000, 100_000, 1_000_000]
+    times = []
+    for n in sizes:
+        times.append(_update_time([n], "limited", rng, max(10, min(2000, 20_000_000 // (n * 10)))))
+        print(f"limited n={n:>9,}: {times[-1] * 1e3:9.3f} ms")
+    out["limited_1e6_serial_ms"] = _update_time([sizes[-1]], "limited", rng, 10, parallel_min=1 << 62) * 1e3
+    print(f"limited n=1,000,000 on one thread: {out['limited_1e6_serial_ms']:.3f} ms")
+    obs = readings(sizes[-1], rng)
+    floor = median_time(lambda: obs.sum(), 20)
+    out["slope_limited_1e3_1e6"] = _slope(sizes, times)
+    out["limited_1e6_ms"] = times[-1] * 1e3
+    out["obs_sum_1e6_ms"] = floor * 1e3
+    out["floor_ratio_1e6"] = times[-1] / floor
+    print(f"slope {out['slope_limited_1e3_1e6']:.3f}; 1e6: {times[-1] * 1e3:.2f} ms vs obs.sum() {floor * 1e3:.2f} ms")
+
+    fsizes = [100, 200, 500, 1000, 2000]
+    ftimes = [_update_time([n], "full", rng, max(5, 20_000 // n)) for n in fsizes]
+    out["slope_full"] = _slope(fsizes, ftimes)
+    out["full_n2000_ms"] = ftimes[-1] * 1e3
+    print(f"full mode slope {out['slope_full']:.3f} (n=2000: {ftimes[-1] * 1e3:.1f} ms)")
+    return out
+
+
+if __name__ == "__main__":
+    print(run())
