@@ -24,6 +24,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import numpy as np
 from numpy.typing import NDArray
@@ -41,10 +42,24 @@ def utility_horizon(d_bar: float, window: int = 0, cap: int = 1 << 30) -> int:
     """Forward events the Bellman backup sums over: ``window``, or where the pmf is negligible."""
     if window > 0:
         return min(window, cap)
+    return min(_negligible_after(float(d_bar)), cap)
+
+
+@lru_cache(maxsize=64)
+def _negligible_after(d_bar: float) -> int:
+    """The last d >= 1 with Poisson(d; d_bar) >= 1e-18 of the peak (memoised: it runs every cycle)."""
     d = np.arange(1, 200)
     pmf = poisson_pmf(d, d_bar)
     keep = np.flatnonzero(pmf >= 1e-18 * pmf.max())
-    return int(min(int(d[keep[-1]]), cap))
+    return int(d[keep[-1]])
+
+
+@lru_cache(maxsize=64)
+def _pmf_table(d_bar: float, horizon: int) -> FloatArray:
+    """Poisson(d; d_bar) for d = 0..horizon, read-only (memoised)."""
+    pmf = poisson_pmf(np.arange(horizon + 1), d_bar)
+    pmf.flags.writeable = False
+    return pmf
 
 
 def utilities(
@@ -92,7 +107,7 @@ def expected_utility(
     hi = min(n, event + 1 + horizon)
     if event + 1 >= hi:
         return 0.0
-    pmf = poisson_pmf(np.arange(1, hi - event), matching.d_bar)
+    pmf = _pmf_table(float(matching.d_bar), horizon)[1 : hi - event]
     w = np.where(behaviors[event + 1 : hi] == behavior, 1.0, matching.kappa_m)
     return float(np.dot(pmf * w, u[event + 1 : hi]))
 
