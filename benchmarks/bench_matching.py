@@ -7,6 +7,7 @@
   1000-event episode; the emission probabilities are given to hmmlearn for free (we compute ours);
 * ``slope_limited_1e3_1e6``: log-log slope of the limited update, one episode of 10^3..10^6 events,
   m = 32; ``floor_ratio_1e6``: its time at 10^6 over ``obs.sum()`` of the same (10^6, 32) readings;
+  (the default one-thread kernel; ``limited_1e6_parallel_ms`` is the prange path, beside);
 * ``slope_full``: the full mode (the O(n^2) baseline), 100..2000 events.
 
 All figures are medians, measured in this one process.
@@ -124,8 +125,8 @@ def run() -> dict[str, float]:
     for n in sizes:
         times.append(_update_time([n], "limited", rng, max(10, min(2000, 20_000_000 // (n * 10)))))
         print(f"limited n={n:>9,}: {times[-1] * 1e3:9.3f} ms")
-    out["limited_1e6_serial_ms"] = _update_time([sizes[-1]], "limited", rng, 10, parallel_min=1 << 62) * 1e3
-    print(f"limited n=1,000,000 on one thread: {out['limited_1e6_serial_ms']:.3f} ms")
+    out["limited_1e6_parallel_ms"] = _update_time([sizes[-1]], "limited", rng, 10, parallel_min=50_000) * 1e3
+    print(f"limited n=1,000,000 on all numba threads: {out['limited_1e6_parallel_ms']:.3f} ms")
     obs = readings(sizes[-1], rng)
     floor = median_time(lambda: obs.sum(), 20)
     out["slope_limited_1e3_1e6"] = _slope(sizes, times)

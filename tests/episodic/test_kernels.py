@@ -8,7 +8,6 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from episodic_air.config import MatchingConfig
-from episodic_air.episodic import kernels
 from episodic_air.episodic.matching import Chain, EventMatcher, normalised_entropy
 from episodic_air.episodic.selection import utilities
 from episodic_air.memory import Episode, EpisodicMemory
@@ -78,13 +77,14 @@ def test_kernel_relocalises_like_numpy() -> None:
     assert fast.relocalisations == ref.relocalisations > 0
 
 
-def test_parallel_path_equals_serial(rng: np.random.Generator, monkeypatch: pytest.MonkeyPatch) -> None:
+def test_parallel_path_equals_serial(rng: np.random.Generator) -> None:
     """A long episode takes the prange path; it must give the serial (and numpy) result."""
-    n = kernels.PARALLEL_MIN_EVENTS + 1234
+    n = 50_000 + 1234
     obs = np.repeat(corridor_readings(200, 4, rng), n // 200 + 1, axis=0)[:n] + rng.normal(0, 0.05, (n, 4))
     chain = Chain(1, obs, rng.integers(0, 3, n).astype(np.int32))
     cfg = MatchingConfig(aggregation="mean", temperature=0.2)
     fast, ref = pair(cfg, np.full(4, 0.5), [chain])
+    fast.parallel_min_events = 50_000
     for tau in range(3):
         o = obs[7 * tau]
         assert_same(fast, ref, fast.update(o, 1), ref.update(o, 1), rtol=1e-10)

@@ -14,7 +14,8 @@ which only the first reads the (n, m) readings:
    no cached norms), the band ``sum_{d=1..w} Poisson(d) bel(q - d)`` (+ the optional stay term),
    the kappa_m weight and the epsilon_m floor, then ``x_q = log pred_q + log p(o | e_q)`` and its max;
 2. ``e_q = exp(x_q - max)``, ``S = sum e_q`` and ``T = sum e_q (x_q - max)``;
-3. ``bel_q = e_q / S`` and its argmax (terms under ``exp(-700)`` are flushed to 0, see :func:`_pass2`). The entropy needs no third log:
+3. ``bel_q = e_q / S`` and its argmax (terms under ``exp(-700)`` are flushed to 0, see :func:`_pass2`).
+   The entropy needs no third log:
    ``H = -sum p ln p = ln S - T / S`` (nats), divided by ``ln n`` (Eq 15, normalised).
 
 The prediction sums in the same order as the numpy reference, so it is bitwise the same; the sensor
@@ -35,8 +36,10 @@ from numba import njit, prange
 
 __all__ = ["PARALLEL_MIN_EVENTS", "limited_update", "utilities_backward"]
 
-PARALLEL_MIN_EVENTS = 50_000
-"""Episodes at least this long are updated with one thread per chunk (numba ``prange``)."""
+PARALLEL_MIN_EVENTS = 1 << 62
+"""Default threshold of the ``prange`` path: off. On the shared 2-core box a parallel region waits for
+a thread descheduled by other work (10^6 events: 13 ms idle, 66 ms loaded, vs 24 ms on one thread);
+set ``EventMatcher.parallel_min_events`` (e.g. 50_000) on a dedicated machine."""
 
 _CHUNK = 16_384
 
