@@ -1,0 +1,184 @@
+"""`episodic-air evaluate`: every controller on the same seeds, under `nominal` and `perturbed`.
+
+Writes ``evaluation.json``::
+
+    {"settings": {...}, "conditions": {COND: {"controllers": {NAME: {"success_rate", "success_ci95",
+      "path_ratio_mean", "path_ratio_ci95", "time_s_mean", "time_s_ci95", "matching_us_median",
+      "trials"}}}}, "trials": [...]}
+
+and ``evaluation.png``. Path ratio = ground-truth path length over the shortest collision-free path
+(successful trials only); time = simulated seconds to the goal (successful trials only);
+matching time = the median over all event-matching cycles of the trials.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+from collections.abc import Sequence
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+from typing import Any
+
+from episodic_air.config import AIRConfig, load_config
+from episodic_air.demonstration import load_route
+from episodic_air.evaluation.conditions import CONDITIONS, NOISE_DROPOUT, NOISE_SIGMA
+from episodic_air.evaluation.controllers import CONTROLLERS, run_controller
+from episodic_air.evaluation.stats import mean_ci95, wilson_ci95
+from episodic_air.world.maps import load_map
+from episodic_air.world.shortest_path import shortest_path
+
+__all__ = ["add_parser", "evaluate", "summarise"]
+
+
+def _unit(args: tuple[str, str, int, tuple[str, ...], int, float, AIRConfig | None]) -> list[dict[str, Any]]:
+    name, route_name, seed, conditions, demos, limit, config = args
+    route = load_route(route_name)
+    office = load_map(route.map)
+    return [r.as_dict() for r in run_controller(name, office, route, seed, conditions, demos=demos,
+                                                time_limit_s=limit, config=config)]
+
+
+def summarise(trials: Sequence[dict[str, Any]], floor_m: float) -> dict[str, Any]:
+    """The per-condition, per-controller figures of ``evaluation.json``."""
+    out: dict[str, Any] = {}
+    for cond in dict.fromkeys(t["condition"] for t in trials):
+        ctl: dict[str, Any] = {}
+        for name in dict.fromkeys(t["controller"] for t in trials):
+            rows = [t for t in trials if t["condition"] == cond and t["controller"] == name]
+            if not rows:
+                continue
+            ok = [t for t in rows if t["success"]]
+            ratio_m, ratio_ci = mean_ci95([t["path_length_m"] / floor_m for t in ok])
+            time_m, time_ci = mean_ci95([t["time_s"] for t in ok])
+            match = [t["matching_us_median"] for t in rows if t["matching_us_median"] is not None]
+            ctl[name] = {
+                "trials": len(rows),
+                "success_rate": len(ok) / len(rows),
+                "success_ci95": list(wilson_ci95(len(ok), len(rows))),
+                "path_ratio_mean": ratio_m,
+                "path_ratio_ci95": list(ratio_ci) if ratio_ci else None,
+                "time_s_mean": time_m,
+                "time_s_ci95": list(time_ci) if time_ci else None,
+                "matching_us_median": statistics.median(match) if match else None,
+            }
+        out[cond] = {"controllers": ctl}
+    return out
+
+
+def evaluate(
+    trials: int,
+    out: Path,
+    *,
+    controllers: Sequence[str] = tuple(CONTROLLERS),
+    conditions: Sequence[str] = CONDITIONS,
+    first_seed: int = 0,
+    demos: int = 5,
+    route_name: str = "room8_to_room2",
+    config: AIRConfig | None = None,
+    workers: int = 2,
+    time_limit_s: float = 300.0,
+    progress: bool = True,
+) -> dict[str, Any]:
+    """Run the comparison and write ``evaluation.json`` and ``evaluation.png`` into ``out``."""
+    from tqdm import tqdm
+
+    for c in controllers:
+        if c not in CONTROLLERS:
+            raise ValueError(f"--controllers: unknown controller {c!r} (known: {', '.join(CONTROLLERS)})")
+    for c in conditions:
+        if c not in CONDITIONS:
+            raise ValueError(f"--conditions: unknown condition {c!r} (known: {', '.join(CONDITIONS)})")
+    route = load_route(route_name)
+    office = load_map(route.map)
+    floor = shortest_path(office, route.start_room, route.goal_room).length
+    units = [(c, route_name, s, tuple(conditions), demos, time_limit_s, config)
+             for s in range(first_seed, first_seed + trials) for c in controllers]
+    rows: list[dict[str, Any]] = []
+    bar = tqdm(total=len(units), desc="evaluate", disable=not progress or None)
+    if workers <= 1:
+        for u in units:
+            rows.extend(_unit(u))
+            bar.update()
+    else:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            for res in pool.map(_unit, units):
+                rows.extend(res)
+                bar.update()
+    bar.close()
+    result = {
+        "settings": {"trials": trials, "first_seed": first_seed, "demonstrations": demos, "route": route_name,
+                     "shortest_path_m": floor, "sonar_noise_sigma_m": NOISE_SIGMA, "dropout_prob": NOISE_DROPOUT,
+                     "start_jitter": "+-0.3 m, +-15 deg", "perturbed": "0.4 m box in the hallway, speed x0.7-1.3",
+                     "time_limit_s": time_limit_s, "config": "default" if config is None else "from --config"},
+        "conditions": summarise(rows, floor),
+        "trials": rows,
+    }
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "evaluation.json").write_text(json.dumps(result, indent=2) + "\n")
+    plot(result, out / "evaluation.png")
+    return result
+
+
+def plot(result: dict[str, Any], path: Path) -> None:
+    """Success rates and path ratios (95 % CIs) per controller, one panel pair per condition."""
+    from matplotlib.figure import Figure
+
+    conds = list(result["conditions"])
+    fig = Figure(figsize=(5.5 * len(conds), 6.5))
+    for j, cond in enumerate(conds):
+        ctl = result["conditions"][cond]["controllers"]
+        names = list(ctl)
+        ax = fig.add_subplot(2, len(conds), j + 1)
+        rates = [ctl[n]["success_rate"] for n in names]
+        err = [[r - ctl[n]["success_ci95"][0] for n, r in zip(names, rates, strict=True)],
+               [ctl[n]["success_ci95"][1] - r for n, r in zip(names, rates, strict=True)]]
+        ax.bar(names, rates, yerr=err, color="#4a7ab5", capsize=3)
+        ax.set_ylim(0, 1.05)
+        ax.set_title(f"{cond}: success rate (95% Wilson CI)")
+        ax.tick_params(axis="x", rotation=30)
+        ax2 = fig.add_subplot(2, len(conds), len(conds) + j + 1)
+        for i, n in enumerate(names):
+            m, ci = ctl[n]["path_ratio_mean"], ctl[n]["path_ratio_ci95"]
+            if m is not None and ci is not None:
+                ax2.errorbar([i], [m], yerr=[[m - ci[0]], [ci[1] - m]], fmt="o", color="#b5524a", capsize=3)
+        ax2.set_xticks(range(len(names)), names, rotation=30)
+        ax2.axhline(1.0, color="grey", linewidth=0.8)
+        ax2.set_title(f"{cond}: path / shortest path (successes, 95% CI)")
+    fig.tight_layout()
+    fig.savefig(path)
+
+
+def add_parser(sub: Any) -> None:
+    """Register ``evaluate`` on the CLI's subparsers."""
+    p = sub.add_parser("evaluate", help="compare AIR with its peers on the same seeds (nominal and perturbed)")
+    p.add_argument("--trials", type=int, default=20, help="trials (seeds) per controller and condition")
+    p.add_argument("--out", default="runs/evaluate", help="output folder (default runs/evaluate)")
+    p.add_argument("--config", default=None, help="AIR config TOML for the 'air' and 'air-full' controllers")
+    p.add_argument("--first-seed", type=int, default=0, help="the first trial seed (default 0)")
+    p.add_argument("--demos", type=int, default=5, help="demonstrations per trial (default 5)")
+    p.add_argument("--controllers", default=",".join(CONTROLLERS), help="comma-separated subset")
+    p.add_argument("--conditions", default=",".join(CONDITIONS), help="comma-separated subset")
+    p.add_argument("--workers", type=int, default=2, help="worker processes (default 2; 1 = in-process)")
+    p.add_argument("--route", default="room8_to_room2", help="a shipped route name or a route TOML")
+    p.set_defaults(func=_main)
+
+
+def _main(args: argparse.Namespace) -> int:
+    if args.trials < 1:
+        raise ValueError(f"--trials: expected an integer >= 1, got {args.trials}")
+    config = load_config(args.config) if args.config else None
+    res = evaluate(args.trials, Path(args.out), controllers=args.controllers.split(","),
+                   conditions=args.conditions.split(","), first_seed=args.first_seed, demos=args.demos,
+                   route_name=args.route, config=config, workers=args.workers)
+    for cond, block in res["conditions"].items():
+        print(f"\n{cond}")
+        print(f"  {'controller':11s} {'success':>8s} {'path ratio':>11s} {'time s':>8s} {'match us':>9s}")
+        for name, r in block["controllers"].items():
+            pr = "-" if r["path_ratio_mean"] is None else f"{r['path_ratio_mean']:.2f}"
+            ts = "-" if r["time_s_mean"] is None else f"{r['time_s_mean']:.0f}"
+            mu = "-" if r["matching_us_median"] is None else f"{r['matching_us_median']:.0f}"
+            print(f"  {name:11s} {r['success_rate']:8.0%} {pr:>11s} {ts:>8s} {mu:>9s}")
+    print(f"\nwrote {Path(args.out) / 'evaluation.json'}, {Path(args.out) / 'evaluation.png'}")
+    return 0
