@@ -6,6 +6,7 @@ if that passes, through a ``mode=ro`` connection, so a refused file is never mod
 
 from __future__ import annotations
 
+import os
 import sqlite3
 import urllib.parse
 from pathlib import Path
@@ -22,6 +23,7 @@ __all__ = [
     "check_tables",
     "connect",
     "pragmas_read_only",
+    "writable",
 ]
 
 APPLICATION_ID = 0x41495231
@@ -66,11 +68,34 @@ CREATE TABLE behaviors(id INTEGER PRIMARY KEY, spec TEXT NOT NULL UNIQUE);
 
 
 def connect(path: Path, mode: str) -> sqlite3.Connection:
-    """An autocommit connection (explicit BEGIN/COMMIT) with ``mode`` ro, rw or rwc."""
+    """An autocommit connection (explicit BEGIN/COMMIT) with ``mode`` ro, rw or rwc.
+
+    A WAL file needs its ``-shm`` index to be read; on a read-only filesystem (or directory) where
+    SQLite cannot create it, a cleanly closed file (no ``-wal`` left) is opened ``immutable`` instead,
+    which reads the main file as it is and writes nothing.
+    """
     try:
-        return sqlite3.connect(_uri(path, mode), uri=True, isolation_level=None, timeout=10.0)
+        conn = sqlite3.connect(_uri(path, mode), uri=True, isolation_level=None, timeout=10.0)
+        if mode == "ro" and _needs_immutable(path):
+            conn.close()
+            conn = sqlite3.connect(_uri(path, mode) + "&immutable=1", uri=True, isolation_level=None)
+        return conn
     except sqlite3.Error as exc:
         raise MemoryFileError(f"{path}: cannot open as SQLite ({exc})") from None
+
+
+def writable(path: Path) -> bool:
+    """Whether ``path`` (an existing file, or one to create) and its directory can be written.
+
+    ``os.access`` reports a read-only filesystem (EROFS) even to root, who ignores permission bits.
+    """
+    parent = path.absolute().parent
+    return os.access(parent, os.W_OK) and (not path.exists() or os.access(path, os.W_OK))
+
+
+def _needs_immutable(path: Path) -> bool:
+    shm, wal = Path(f"{path}-shm"), Path(f"{path}-wal")
+    return not shm.exists() and not wal.exists() and not os.access(path.absolute().parent, os.W_OK)
 
 
 def _uri(path: Path, mode: str) -> str:

@@ -43,6 +43,7 @@ from episodic_air.memory.file_format import (
     check_header,
     check_tables,
     connect,
+    writable,
 )
 
 __all__ = ["APPLICATION_ID", "SCHEMA_VERSION", "EpisodeBlock", "SQLiteStore", "inspect_memory"]
@@ -115,6 +116,10 @@ class SQLiteStore:
         file_m = check_tables(p)
         if m is not None and m != file_m:
             raise MemoryFileError(f"{p}: memory has observation length m = {file_m}, but m = {m} was requested")
+        if not readonly and not writable(p):
+            raise MemoryFileError(
+                f"{p}: memory file is read-only (file or directory not writable); it can only be opened readonly"
+            )
         conn = connect(p, "ro" if readonly else "rw")
         if readonly:
             conn.execute("PRAGMA query_only = ON")
@@ -124,6 +129,8 @@ class SQLiteStore:
     def _create(cls, path: Path, m: int) -> SQLiteStore:
         if not path.parent.is_dir():
             raise MemoryFileError(f"{path}: cannot create a memory file (no directory {path.parent})")
+        if not writable(path):
+            raise MemoryFileError(f"{path}: cannot create a memory file (directory {path.parent} is read-only)")
         conn = connect(path, "rwc")
         try:
             conn.execute("PRAGMA journal_mode = WAL")
