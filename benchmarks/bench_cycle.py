@@ -3,7 +3,9 @@
 * ``air_cycle_k5_n200_us``: ``EpisodicSubsystem.step`` on an event-sampling tick (``force_event``:
   goal, sampling, reward, recollection, matching, selection) with K = 5 recalled episodes of 200
   events, m = 32, numba matcher, utilities cached (episodes are immutable);
-* ``recollection_1e5_ms``: ``recall`` (Eq 9-10) over 10^5 stored episode goals, m = 32.
+* ``recollection_1e5_ms``: ``recall`` (Eq 9-10) over 10^5 stored episode goals, m = 32 (a cold pass);
+* ``recollection_1e5_cycle_ms``: the subsystem's incremental :class:`Recollector` at 10^5 episodes,
+  one episode appended per call (what a cycle pays).
 """
 
 from __future__ import annotations
@@ -13,7 +15,7 @@ import numpy as np
 from benchmarks.bench_matching import M, median_time, readings
 from episodic_air.config import AIRConfig, RecollectionConfig
 from episodic_air.episodic.goals import Goal, GoalRegistry
-from episodic_air.episodic.recollection import recall
+from episodic_air.episodic.recollection import Recollector, recall
 from episodic_air.episodic.subsystem import EpisodicSubsystem
 from episodic_air.memory import Episode, EpisodicMemory
 
@@ -51,7 +53,21 @@ def run() -> dict[str, float]:
     inv_sigma = np.full(M, 2.0)
     cfg = RecollectionConfig(theta_rho=0.5)
     out["recollection_1e5_ms"] = median_time(lambda: recall(goals[-1], goals, inv_sigma, cfg), 50) * 1e3
-    print(f"recollection over 1e5 episodes: {out['recollection_1e5_ms']:.2f} ms")
+    print(f"recollection over 1e5 episodes: {out['recollection_1e5_ms']:.2f} ms (one cold pass, stateless recall)")
+    # What a cycle pays in the subsystem: the Recollector keeps rho for the current goal and only
+    # scores episodes appended since the last cycle (here: one new episode per call).
+    more = np.concatenate([goals, rng.uniform(0.0, 5.0, (2_000, M))])
+    rec = Recollector(cfg, inv_sigma)
+    rec(goals[-1], more[:100_000])
+    state2 = {"k": 100_000}
+
+    def cycle() -> object:
+        state2["k"] += 1
+        return rec(goals[-1], more[: state2["k"]])
+
+    out["recollection_1e5_cycle_ms"] = median_time(cycle, 1_000) * 1e3
+    cyc = out["recollection_1e5_cycle_ms"]
+    print(f"recollection per cycle at 1e5 episodes (incremental, +1 episode): {cyc:.4f} ms")
     return out
 
 

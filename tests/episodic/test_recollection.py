@@ -4,7 +4,7 @@ from hypothesis import strategies as st
 
 from episodic_air.config import RecollectionConfig
 from episodic_air.episodic.likelihood import similarity
-from episodic_air.episodic.recollection import goal_similarities, recall
+from episodic_air.episodic.recollection import Recollector, goal_similarities, recall
 
 
 def test_similarities_match_f_l(rng: np.random.Generator) -> None:
@@ -40,3 +40,18 @@ def test_recall_contract(k_stored: int, cap: int, theta: float, history: str, se
         assert len(got) <= cap
     assert list(got) == ref
     assert all(np.diff(got) < 0)  # newest first
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.integers(0, 2**31), st.integers(1, 6), st.sampled_from(["capped", "full"]))
+def test_recollector_equals_recall_as_memory_grows(seed: int, cap: int, history: str) -> None:
+    rng = np.random.default_rng(seed)
+    goals = rng.choice([0.0, 1.0, 3.0], size=(60, 4))
+    cfg = RecollectionConfig(theta_rho=0.6, k=cap, history=history)  # type: ignore[arg-type]
+    inv_sigma = np.ones(4)
+    rec = Recollector(cfg, inv_sigma)
+    g = goals[0].copy()
+    for k in list(range(0, 60, 7)) + [60, 60]:
+        if k == 35:
+            g = goals[1].copy()  # the goal changes: everything is recomputed
+        np.testing.assert_array_equal(rec(g, goals[:k]), recall(g, goals[:k], inv_sigma, cfg))

@@ -90,3 +90,18 @@ def test_cache_computes_once() -> None:
     a = cache.get(1, *eps[1])
     b = cache.get(1, *eps[1])
     assert a is b and len(cache) == 1
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.integers(2, 60), st.integers(0, 2**31), st.floats(0.0, 1.0))
+def test_cached_q_equals_expected_utility(n: int, seed: int, kappa: float) -> None:
+    rng = np.random.default_rng(seed)
+    rewards = rng.normal(0, 1, n)
+    behaviors = rng.integers(0, 3, n).astype(np.int32)
+    cfg = MatchingConfig(kappa_m=kappa)
+    cache = UtilityCache(cfg)
+    q = cache.q(1, rewards, behaviors)
+    u = cache.get(1, rewards, behaviors)
+    for i in range(n - 1):
+        ref = expected_utility(u, behaviors, i, int(behaviors[i + 1]), cfg)
+        assert q[i] == pytest.approx(ref, rel=1e-9, abs=1e-12)

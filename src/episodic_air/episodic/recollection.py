@@ -8,26 +8,42 @@ With ``history = "full"`` the cap is lifted (the full-history condition of Secti
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 from numpy.typing import NDArray
 
 from episodic_air.config import RecollectionConfig
 
-__all__ = ["goal_similarities", "recall"]
+__all__ = ["Recollector", "goal_similarities", "recall"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
 
+@njit(cache=True, fastmath={"reassoc", "contract"})
+def _mean_sq_dist(goals: FloatArray, goal: FloatArray, w: FloatArray) -> FloatArray:
+    """sum_s w_s (G_is - g_s)^2 / m for every row, one fused pass (no (k, m) temporaries)."""
+    k, m = goals.shape
+    out = np.empty(k)
+    for i in range(k):
+        acc = 0.0
+        for s in range(m):
+            d = goals[i, s] - goal[s]
+            acc += w[s] * d * d
+        out[i] = acc / m
+    return out
+
+
 def goal_similarities(goal: FloatArray, goals: FloatArray, inv_sigma: FloatArray) -> FloatArray:
     """rho_E = f_L(g_cur, g_[E]) for all k stored goals at once (Eq 9), in [0, 1].
 
-    Computed as exp of the per-sensor mean log-kernel, as :func:`likelihood.similarity`, but with
-    a precomputed 1/sigma so that 10^5 goals cost one pass.
+    exp of the per-sensor mean log-kernel, as :func:`likelihood.similarity`, fused into one pass
+    over the (k, m) goals, so that 10^5 goals cost one read of the array.
     """
     if goals.shape[0] == 0:
         return np.zeros(0)
-    d = (goals - goal) * inv_sigma
-    out: FloatArray = np.exp(-0.5 * np.einsum("ij,ij->i", d, d) / goals.shape[1])
+    g = np.ascontiguousarray(goals, dtype=np.float64)
+    out: FloatArray = np.exp(-0.5 * _mean_sq_dist(g, np.ascontiguousarray(goal, dtype=np.float64),
+                                                  np.ascontiguousarray(inv_sigma * inv_sigma)))
     return out
 
 
@@ -49,3 +65,33 @@ def recall(
     if config.history == "capped":
         relevant = relevant[: config.k]
     return relevant.astype(np.int64)
+
+
+class Recollector:
+    """Eq 9-10 cycle after cycle, incrementally.
+
+    The memory only grows (episodes are appended, never changed), and the goal rarely changes, so
+    rho_E is kept for the current goal and computed only for episodes appended since the last call;
+    the relevant positions are kept in storage order, so the K latest are its tail. A new goal
+    recomputes everything (one pass over the goals). The result equals :func:`recall` exactly.
+    """
+
+    def __init__(self, config: RecollectionConfig, inv_sigma: FloatArray) -> None:
+        self.config = config
+        self.inv_sigma = inv_sigma
+        self._goal: FloatArray | None = None
+        self._seen = 0
+        self._relevant: list[int] = []
+
+    def __call__(self, goal: FloatArray, goals: FloatArray) -> IntArray:
+        """Positions of M_rel, newest first (as :func:`recall`)."""
+        if goal.shape != (goals.shape[1],):
+            raise ValueError(f"recall: expected a goal of length m={goals.shape[1]}, got shape {goal.shape}")
+        if self._goal is None or not np.array_equal(goal, self._goal) or goals.shape[0] < self._seen:
+            self._goal, self._seen, self._relevant = goal.copy(), 0, []
+        if goals.shape[0] > self._seen:
+            rho = goal_similarities(goal, goals[self._seen :], self.inv_sigma)
+            self._relevant.extend((self._seen + np.flatnonzero(rho >= self.config.theta_rho)).tolist())
+            self._seen = goals.shape[0]
+        rel = self._relevant[-self.config.k :] if self.config.history == "capped" else self._relevant
+        return np.asarray(rel[::-1], dtype=np.int64)

@@ -113,19 +113,32 @@ def expected_utility(
 
 
 class UtilityCache:
-    """Utilities per episode id, computed once (episodes are immutable once stored)."""
+    """Utilities per episode id, computed once (episodes are immutable once stored).
+
+    Alongside U it keeps the per-event expected utility of Eq 20 for the behavior stored in the
+    next event, ``Q_i = sum_{e'} p(e' | b_{i+1}, e_i) U(e') = U_i - r_i``: Eq 18 with b = b_{i+1} is
+    exactly the Eq 20 term, so selection reads Q at the matched event in O(1) (the test checks
+    Q against :func:`expected_utility`).
+    """
 
     def __init__(self, matching: MatchingConfig, window: int = 0) -> None:
         self.matching = matching
         self.window = window
         self._cache: dict[int, FloatArray] = {}
+        self._q: dict[int, list[float]] = {}
 
     def get(self, episode_id: int, rewards: FloatArray, behaviors: NDArray[np.int32]) -> FloatArray:
         u = self._cache.get(episode_id)
         if u is None or u.shape[0] != rewards.shape[0]:
             u = utilities(rewards, behaviors, self.matching, self.window)
             self._cache[episode_id] = u
+            self._q[episode_id] = (u - rewards).tolist()
         return u
+
+    def q(self, episode_id: int, rewards: FloatArray, behaviors: NDArray[np.int32]) -> list[float]:
+        """Q_i = U_i - r_i for every event of the episode (the Eq 20 term for b = b_{i+1})."""
+        self.get(episode_id, rewards, behaviors)
+        return self._q[episode_id]
 
     def __len__(self) -> int:
         return len(self._cache)
@@ -161,11 +174,10 @@ def select_behavior(
         if m.event + 1 >= behaviors.shape[0]:
             continue  # the matched event is the last one: no e_{i+1}, not in any Gamma+(b)
         b = int(behaviors[m.event + 1])  # Eq 19: the behavior stored in the next event
-        u = cache.get(m.episode_id, rewards, behaviors)
-        values.setdefault(b, []).append(expected_utility(u, behaviors, m.event, b, cache.matching, cache.window))
+        values.setdefault(b, []).append(cache.q(m.episode_id, rewards, behaviors)[m.event])  # Eq 20 term
         support.setdefault(b, []).append(m.episode_id)
     if not values:
         return Selection(config.fallback_behavior, fallback=True)
-    scores = {b: float(np.mean(v)) for b, v in values.items()}
+    scores = {b: sum(v) / len(v) for b, v in values.items()}
     best = max(scores, key=lambda b: (scores[b], len(support[b]), -b))
     return Selection(best, scores, support)

@@ -21,7 +21,7 @@ from episodic_air.config import AIRConfig
 from episodic_air.episodic.goals import Goal, GoalRegistry, Motivation, RewardFunction, choose_goal, drive_motivation
 from episodic_air.episodic.likelihood import sigma_vector, similarity
 from episodic_air.episodic.matching import Chain, EventMatcher, Match
-from episodic_air.episodic.recollection import recall
+from episodic_air.episodic.recollection import Recollector
 from episodic_air.episodic.sampling import EventSampler, SampledObservation
 from episodic_air.episodic.selection import Selection, UtilityCache, select_behavior
 from episodic_air.memory import Episode, EpisodicMemory
@@ -97,6 +97,9 @@ class EpisodicSubsystem:
         self._prev_behavior: int | None = None  # b_{t-1}, stored with the sampled o_{t-1}
         self._predicted: list[FloatArray] = []  # o''_[E] for E in Gamma+(b') (Eq 23)
         self._slices: dict[int, slice] = {}  # recalled episode id -> its rows in the memory
+        self.recollector = Recollector(config.recollection, self._inv_sigma)
+        self._recalled_key: tuple[int, bytes] | None = None
+        self._recalled: list[int] = []
 
     # ------------------------------------------------------------ the cycle (Figure 1)
 
@@ -125,7 +128,9 @@ class EpisodicSubsystem:
         sampled = self.sampler.update(o, force=force_event)  # Eq 6-8
         event_behavior = self._prev_behavior if self._prev_behavior is not None else b_exec
         self._prev_behavior = b_exec
-        reached = goal_reached or float(similarity(goal.vector, o, self.sigma)) >= self.config.goals.theta_goal
+        theta_goal = self.config.goals.theta_goal
+        # A similarity never exceeds 1: with theta_goal > 1 only the caller can say "reached".
+        reached = goal_reached or (theta_goal <= 1.0 and float(similarity(goal.vector, o, self.sigma)) >= theta_goal)
         if sampled is None and not reached:
             return Decision(self.behavior, goal.name)  # no new event: keep executing
 
@@ -164,7 +169,10 @@ class EpisodicSubsystem:
 
     def _recollect(self, goal: Goal) -> list[int]:
         mem = self.memory
-        positions = recall(goal.vector, mem.goals, self._inv_sigma, self.config.recollection)
+        positions = self.recollector(goal.vector, mem.goals)
+        key = (mem.version, positions.tobytes())
+        if key == self._recalled_key:  # same memory, same M_rel: the matcher already tracks it
+            return self._recalled
         chains = []
         self._slices = {}
         for p in positions:
@@ -173,7 +181,8 @@ class EpisodicSubsystem:
             self._slices[eid] = sl
             chains.append(Chain(eid, mem.observations[sl], mem.behaviors[sl]))
         self.matcher.track(chains)
-        return [c.episode_id for c in chains]
+        self._recalled_key, self._recalled = key, [c.episode_id for c in chains]
+        return self._recalled
 
     def _select(self, matches: list[Match]) -> Selection:
         mem = self.memory
