@@ -1,0 +1,66 @@
+"""What each departure from the paper buys: ``air`` under cumulative configurations.
+
+``python -m episodic_air.experiments.ablation --trials 20 --out runs/ablation`` runs
+``evaluate`` with the ``air`` controller only, once per configuration file of ``configs/`` (each
+adds one group of departures to the previous one, ending at the default), on the same seeds, and
+prints a Markdown table of success rates and path ratios per condition.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from episodic_air.config import load_config
+from episodic_air.evaluation.evaluate import evaluate
+
+__all__ = ["ablation"]
+
+STEPS = {
+    "1_paper": "the paper as written",
+    "2_place_events": "+ events on the side sonars, median 3, gap 5, heartbeat 5 (Eq 8)",
+    "3_no_teleport": "+ epsilon_m = 0 and a stay term (Eq 13)",
+    "4_default": "+ mean log-likelihood at temperature 0.1 (Eq 12) = default",
+}
+
+
+def ablation(configs: Path, out: Path, trials: int, first_seed: int, workers: int) -> dict[str, dict[str, object]]:
+    """Run ``evaluate`` for each step's config; returns {step: {condition: figures}}."""
+    table: dict[str, dict[str, object]] = {}
+    for step in STEPS:
+        cfg = load_config(configs / f"{step}.toml")
+        res = evaluate(trials, out / step, controllers=["air"], first_seed=first_seed, config=cfg,
+                       workers=workers, progress=False)
+        table[step] = {c: v["controllers"]["air"] for c, v in res["conditions"].items()}
+    (out / "ablation.json").write_text(json.dumps(table, indent=2) + "\n")
+    return table
+
+
+def markdown(table: dict[str, dict[str, object]]) -> str:
+    rows = ["| configuration | nominal success | nominal path ratio | perturbed success | perturbed path ratio |",
+            "|---|---|---|---|---|"]
+    for step, conds in table.items():
+        cells = []
+        for c in ("nominal", "perturbed"):
+            r: dict[str, object] = conds[c]  # type: ignore[assignment]
+            pr = r["path_ratio_mean"]
+            cells += [f"{float(r['success_rate']):.0%}", "-" if pr is None else f"{float(pr):.2f}"]  # type: ignore[arg-type]
+        rows.append(f"| {STEPS[step]} | " + " | ".join(cells) + " |")
+    return "\n".join(rows)
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__)
+    p.add_argument("--trials", type=int, default=20)
+    p.add_argument("--first-seed", type=int, default=0)
+    p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--configs", default="configs")
+    p.add_argument("--out", default="runs/ablation")
+    a = p.parse_args()
+    table = ablation(Path(a.configs), Path(a.out), a.trials, a.first_seed, a.workers)
+    print(markdown(table))
+
+
+if __name__ == "__main__":
+    main()
