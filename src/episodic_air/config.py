@@ -317,7 +317,8 @@ def _build(cls: Any, data: Any, prefix: str) -> Any:
     unknown = sorted(set(data) - names)
     if unknown:
         where = f"{prefix}." if prefix else ""
-        raise ConfigError(f"config key '{where}{unknown[0]}': unknown key (known: {', '.join(sorted(names))})")
+        shown = unknown[0] if unknown[0].isprintable() else repr(unknown[0])[1:-1]  # the message stays one line
+        raise ConfigError(f"config key '{where}{shown}': unknown key (known: {', '.join(sorted(names))})")
     kwargs: dict[str, Any] = {}
     for name, value in data.items():
         key = f"{prefix}.{name}" if prefix else name
@@ -348,6 +349,8 @@ def load_config(path: str | Path) -> AIRConfig:
         raise ConfigError(f"{p}: config file not found") from None
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise ConfigError(f"{p}: not valid TOML ({exc})") from None
+    except OSError as exc:  # a directory, no permission, ...
+        raise ConfigError(f"{p}: cannot read the config file ({exc.strerror or exc})") from None
     try:
         return config_from_dict(data)
     except ConfigError as exc:

@@ -65,7 +65,8 @@ class Route:
 
 def _route_from_dict(data: dict[str, Any], source: str, library: BehaviorLibrary | None) -> Route:
     def fail(key: str, problem: str) -> RouteError:
-        return RouteError(f"{source}: route key '{key}': {problem}")
+        shown = key if key.isprintable() else repr(key)[1:-1]  # the message stays one line
+        return RouteError(f"{source}: route key '{shown}': {problem}")
 
     unknown = sorted(set(data) - _ROUTE_KEYS)
     if unknown:
@@ -73,6 +74,9 @@ def _route_from_dict(data: dict[str, Any], source: str, library: BehaviorLibrary
     for key in ("name", "start_room", "goal_room", "legs"):
         if key not in data:
             raise fail(key, "missing")
+    for key in ("name", "map"):
+        if key in data and not isinstance(data[key], str):
+            raise fail(key, f"expected a string, got {data[key]!r}")
     for key in ("start_room", "goal_room"):
         if not isinstance(data[key], int) or isinstance(data[key], bool):
             raise fail(key, f"expected a room number, got {data[key]!r}")
@@ -83,6 +87,8 @@ def _route_from_dict(data: dict[str, Any], source: str, library: BehaviorLibrary
         where = f"legs[{i}]"
         if not isinstance(leg, dict) or set(leg) != {"behavior", "until"}:
             raise fail(where, "expected a table with exactly 'behavior' and 'until'")
+        if not isinstance(leg["behavior"], str):
+            raise fail(f"{where}.behavior", f"expected a behavior name (a string), got {leg['behavior']!r}")
         if library is not None and leg["behavior"] not in library:
             known = ", ".join(library.names())
             raise fail(f"{where}.behavior", f"unknown behavior {leg['behavior']!r} (known: {known})")
@@ -125,6 +131,10 @@ def load_route(name_or_path: str | Path, library: BehaviorLibrary | None = None)
             text = p.read_text(encoding="utf-8")
         except (FileNotFoundError, IsADirectoryError):
             raise RouteError(f"{p}: route file not found (shipped routes: {', '.join(shipped_routes())})") from None
+        except UnicodeDecodeError as exc:
+            raise RouteError(f"{p}: not valid TOML ({exc})") from None
+        except OSError as exc:  # no permission, ...
+            raise RouteError(f"{p}: cannot read the route file ({exc.strerror or exc})") from None
         source = str(p)
     try:
         data = tomllib.loads(text)

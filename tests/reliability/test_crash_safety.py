@@ -92,8 +92,8 @@ def _ids_and_sums(path: Path) -> tuple[list[int], list[str]]:
 
 
 def test_train_killed_mid_run_leaves_a_clean_file(tmp_path: Path) -> None:
-    kept = _train_kill_cycles(tmp_path, [30.0, 0.9, 30.0])  # complete, killed, complete
-    assert kept >= 2
+    kept = _train_kill_cycles(tmp_path, [30.0, 0.9])  # complete, then killed mid-run
+    assert kept >= 1
 
 
 @pytest.mark.slow

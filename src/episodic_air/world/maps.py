@@ -253,7 +253,8 @@ class _Ctx:
         self.source = source
 
     def fail(self, key: str, problem: str) -> MapError:
-        return MapError(f"map file {self.source}: key '{key}': {problem}")
+        shown = key if key.isprintable() else repr(key)[1:-1]  # the message stays one line
+        return MapError(f"map file {self.source}: key '{shown}': {problem}")
 
 
 def _number(ctx: _Ctx, key: str, v: object, positive: bool = False) -> float:
@@ -510,8 +511,10 @@ def _load_file(path: Path) -> OfficeMap:
         raise MapError(f"map file {path}: key '<file>': no such file")
     try:
         data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as exc:
-        raise MapError(f"map file {path}: key '<toml>': not valid TOML ({exc})") from exc
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise MapError(f"map file {path}: key '<toml>': not valid TOML ({exc})") from None
+    except OSError as exc:  # no permission, ...
+        raise MapError(f"map file {path}: key '<file>': cannot read ({exc.strerror or exc})") from None
     return map_from_dict(data, str(path))
 
 
