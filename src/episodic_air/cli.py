@@ -194,6 +194,10 @@ def build_parser() -> argparse.ArgumentParser:
     insp.add_argument("--json", action="store_true", help="print JSON")
     insp.set_defaults(func=_inspect)
 
+    from episodic_air.experiments.reproduce import add_parser as add_reproduce
+
+    add_reproduce(sub)
+
     from episodic_air.evaluation.evaluate import add_parser as add_evaluate
 
     add_evaluate(sub)

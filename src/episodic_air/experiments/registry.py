@@ -1,0 +1,92 @@
+"""The registry of reproduced figures: ``episodic-air reproduce`` enumerates it.
+
+Each figure module registers one :class:`Experiment` under its name (``fig2``, ``fig3``, ...)
+when imported; :func:`load_all` imports the shipped modules. A second registration under the same
+name raises :class:`DuplicateExperimentError` (dm_control's habit: a name means one thing).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from importlib import import_module
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # pragma: no cover
+    from episodic_air.experiments.common import Context, FigureResult
+
+__all__ = ["DuplicateExperimentError", "Experiment", "ExperimentRegistry", "REGISTRY", "load_all", "register"]
+
+SHIPPED = ("fig2", "fig3", "fig7", "fig8", "fig9", "fig10")
+"""The figure modules of :mod:`episodic_air.experiments`, in the order the report lists them."""
+
+
+class DuplicateExperimentError(ValueError):
+    """Two experiments were registered under one name."""
+
+
+@dataclass(frozen=True)
+class Experiment:
+    """One reproduced figure: ``run(ctx)`` measures it and returns data, claims and a picture."""
+
+    name: str
+    title: str
+    run: Callable[[Context], FigureResult]
+    timing: bool = False
+    """True when the figure measures wall-clock time (run in-process, one measurement at a time)."""
+
+
+class ExperimentRegistry:
+    """Experiments by name, in registration order; duplicates raise."""
+
+    def __init__(self) -> None:
+        self._items: dict[str, Experiment] = {}
+
+    def add(self, experiment: Experiment) -> Experiment:
+        """Register ``experiment``; raises :class:`DuplicateExperimentError` if its name is taken."""
+        if experiment.name in self._items:
+            raise DuplicateExperimentError(f"experiment '{experiment.name}' is already registered")
+        self._items[experiment.name] = experiment
+        return experiment
+
+    def __getitem__(self, name: str) -> Experiment:
+        try:
+            return self._items[name]
+        except KeyError:
+            known = ", ".join(self._items) or "none"
+            raise KeyError(f"unknown figure '{name}' (known: {known})") from None
+
+    def __contains__(self, name: object) -> bool:
+        return name in self._items
+
+    def __iter__(self) -> Iterator[Experiment]:
+        return iter(self._items.values())
+
+    def __len__(self) -> int:
+        return len(self._items)
+
+    def names(self) -> list[str]:
+        """Registered names in registration order."""
+        return list(self._items)
+
+
+REGISTRY = ExperimentRegistry()
+
+
+def register(
+    name: str, title: str, *, timing: bool = False
+) -> Callable[[Callable[[Context], FigureResult]], Callable[[Context], FigureResult]]:
+    """Decorator: register ``run`` as experiment ``name`` in :data:`REGISTRY`."""
+
+    def deco(run: Callable[[Context], FigureResult]) -> Callable[[Context], FigureResult]:
+        REGISTRY.add(Experiment(name, title, run, timing))
+        return run
+
+    return deco
+
+
+def load_all() -> ExperimentRegistry:
+    """Import every shipped figure module (each registers itself once) and return the registry."""
+    for name in SHIPPED:
+        import_module(f"episodic_air.experiments.{name}")
+    return REGISTRY

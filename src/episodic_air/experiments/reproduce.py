@@ -1,0 +1,204 @@
+"""``episodic-air reproduce FIG... | all [--quick] --out DIR``: the paper's figures, measured here.
+
+For each figure asked for, the registered experiment runs and writes ``DIR/figN.png`` and
+``DIR/figN.json`` (raw data, settings, seed, package version, fitted numbers, claims); then
+``DIR/REPORT.md`` sets each of the paper's claims beside our measurement and says whether it holds.
+
+Repetitions run on a local process pool (``--workers N``, default 2) or on Ray
+(``--ray-address auto|HOST:PORT|local``); each is a pure function of its seed and settings, so the
+results are the same whichever runs them. The timing figures (7, 8) time their measurements in
+this process, one at a time, whatever the runner.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import platform
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from episodic_air.experiments.common import Context, FigureResult, Profile
+from episodic_air.experiments.registry import REGISTRY, load_all
+from episodic_air.experiments.runner import RayRunner, Runner, make_runner
+
+__all__ = ["add_parser", "reproduce", "resolve_names", "write_report"]
+
+
+def resolve_names(names: Sequence[str]) -> list[str]:
+    """Figure names in report order; ``all`` means every registered figure. Unknown names raise."""
+    registry = load_all()
+    known = registry.names()
+    if "all" in names:
+        return known
+    bad = [n for n in names if n not in registry]
+    if bad:
+        raise ValueError(f"unknown figure '{bad[0]}' (known: {', '.join(known)}, all)")
+    return [n for n in known if n in names]
+
+
+def _clean(x: Any) -> Any:
+    """JSON-able: numpy scalars and arrays to Python, NaN and inf to None."""
+    if isinstance(x, dict):
+        return {str(k): _clean(v) for k, v in x.items()}
+    if isinstance(x, list | tuple):
+        return [_clean(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return _clean(x.tolist())
+    if isinstance(x, np.bool_ | bool):
+        return bool(x)
+    if isinstance(x, np.integer):
+        return int(x)
+    if isinstance(x, float | np.floating):
+        v = float(x)
+        return v if math.isfinite(v) else None
+    return x
+
+
+def _version() -> str:
+    from episodic_air import __version__
+
+    return __version__
+
+
+def _write_figure(out: Path, res: FigureResult, meta: dict[str, Any], elapsed: float) -> None:
+    res.figure.savefig(out / f"{res.name}.png")
+    doc: dict[str, Any] = {
+        "figure": res.name,
+        "title": res.title,
+        "package_version": _version(),
+        **meta,
+        "elapsed_s": round(elapsed, 2),
+        "settings": res.settings,
+        **res.fitted,
+        "claims": [c.to_json() for c in res.claims],
+        "notes": res.notes,
+        "data": res.data,
+    }
+    (out / f"{res.name}.json").write_text(json.dumps(_clean(doc), indent=1) + "\n")
+
+
+def reproduce(
+    names: Sequence[str],
+    out: str | Path,
+    *,
+    profile: Profile = "full",
+    seed: int = 0,
+    runner: Runner | None = None,
+    log: Any = None,
+) -> dict[str, Any]:
+    """Run the figures, write their PNG and JSON and ``REPORT.md`` into ``out``; return a summary."""
+    chosen = resolve_names(names)
+    outdir = Path(out)
+    outdir.mkdir(parents=True, exist_ok=True)
+    ctx = Context(profile=profile, seed=seed, runner=runner or make_runner(2))
+    meta = {"profile": profile, "seed": seed, "runner": ctx.runner.describe()}
+    results: list[tuple[FigureResult, float]] = []
+    t_all = time.perf_counter()
+    for name in chosen:
+        t0 = time.perf_counter()
+        res = REGISTRY[name].run(ctx)
+        elapsed = time.perf_counter() - t0
+        _write_figure(outdir, res, meta, elapsed)
+        results.append((res, elapsed))
+        if log is not None:
+            verdicts = ", ".join(c.verdict for c in res.claims)
+            print(f"{name}: {elapsed:.1f} s ({verdicts})", file=log, flush=True)
+    total = time.perf_counter() - t_all
+    write_report(outdir / "REPORT.md", results, {**meta, "total_s": total})
+    return {"figures": chosen, "total_s": total, "out": str(outdir),
+            "verdicts": {r.name: [c.verdict for c in r.claims] for r, _ in results}}
+
+
+def _cell(s: str) -> str:
+    return s.replace("|", "\\|").replace("\n", " ")
+
+
+def write_report(path: Path, results: list[tuple[FigureResult, float]], meta: dict[str, Any]) -> None:
+    """``REPORT.md``: the verdict table, then per figure its picture, claims, method and settings."""
+    import episodic_air.experiments as pkg
+
+    cmd = "episodic-air reproduce " + " ".join(r.name for r, _ in results)
+    if len(results) == len(REGISTRY):
+        cmd = "episodic-air reproduce all"
+    if meta["profile"] == "quick":
+        cmd += " --quick"
+    lines = [
+        "# Reproducing Endo & Arkin (ICRA 2008): the figures, measured",
+        "",
+        f"Generated by `{cmd} --out {path.parent}` (profile `{meta['profile']}`, seed {meta['seed']}, "
+        f"episodic-air {_version()}, repetitions on {meta['runner']}); {meta['total_s'] / 60:.1f} min wall time on "
+        f"a {platform.machine()} machine with 2 cores shared with other work (Python {platform.python_version()}). "
+        "Timings are medians of many cycles measured in-process, one at a time; absolute values are this "
+        "machine's, the slopes are what carries over. Each figure's JSON holds its raw data, settings, seeds and "
+        f"fitted numbers. `{pkg.__name__}` has one module per figure; its docstring is the method below.",
+        "",
+        "## Verdicts",
+        "",
+        "| figure | the paper's claim | measured here | verdict |",
+        "|---|---|---|---|",
+    ]
+    for res, _ in results:
+        for c in res.claims:
+            verdict = f"**{c.verdict}**" + (f" ({c.reason})" if c.reason else "")
+            lines.append(f"| [{res.name}](#{res.name}) | {_cell(c.paper)} | {_cell(c.measured)} | {_cell(verdict)} |")
+    for res, elapsed in results:
+        module = sys.modules[REGISTRY[res.name].run.__module__]
+        lines += ["", f"## {res.name}", "",
+                  f"**{res.title}** ({elapsed:.1f} s; data: [{res.name}.json]({res.name}.json))",
+                  "", f"![{res.name}]({res.name}.png)", ""]
+        for c in res.claims:
+            lines.append(f"- *{c.paper}*: {c.measured}. **{c.verdict}**" + (f" -- {c.reason}." if c.reason else "."))
+        for n in res.notes:
+            lines.append(f"- {n}")
+        doc = (module.__doc__ or "").strip()
+        if doc:
+            lines += ["", "Method (from `" + module.__name__ + "`):", ""] + ["> " + ln if ln else ">"
+                                                                           for ln in doc.splitlines()]
+        keys = {k: v for k, v in res.settings.items() if not isinstance(v, list | dict) or len(str(v)) < 200}
+        lines += ["", "Settings: " + ", ".join(f"`{k}` = {_cell(json.dumps(_clean(v)))}" for k, v in keys.items())]
+    path.write_text("\n".join(lines) + "\n")
+
+
+def _main(args: argparse.Namespace) -> int:
+    profile: Profile = "quick" if args.quick else "full"
+    runner = make_runner(args.workers, args.ray_address)
+    try:
+        summary = reproduce(args.figures, args.out, profile=profile, seed=args.seed, runner=runner, log=sys.stderr)
+    finally:
+        if isinstance(runner, RayRunner):
+            runner.shutdown()
+    print(json.dumps(_clean(summary), indent=2))
+    return 0
+
+
+def add_parser(sub: Any) -> argparse.ArgumentParser:
+    """Register ``reproduce`` on the CLI's subparsers (``episodic-air reproduce --help``)."""
+    p: argparse.ArgumentParser = sub.add_parser(
+        "reproduce", help="reproduce the paper's figures (2, 3, 7-10): PNG + JSON + REPORT.md",
+        description=__doc__.split("\n\n")[0] if __doc__ else None)
+    p.add_argument("figures", nargs="+", metavar="FIG", help="fig2 fig3 fig7 fig8 fig9 fig10, or all")
+    p.add_argument("--out", default="runs/reproduce", help="output folder (default runs/reproduce)")
+    p.add_argument("--quick", action="store_true", help="fewer repeats and sizes, same shapes (minutes)")
+    p.add_argument("--workers", type=_positive, default=2, help="local worker processes (default 2; 1 = in-process)")
+    p.add_argument("--ray-address", default=None,
+                   help="run repetitions on Ray: auto, HOST:PORT, or local (a private instance; needs .[ray])")
+    p.add_argument("--seed", type=int, default=0, help="base seed; every repetition derives its own")
+    p.set_defaults(func=_main)
+    return p
+
+
+def _positive(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}") from None
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}")
+    return v
