@@ -36,6 +36,7 @@ bench: install
 
 soak: install
 	$(BIN)/pytest -m slow
+	$(BIN)/python -m benchmarks.soak
 
 clean:
 	rm -rf $(VENV) build *.egg-info src/*.egg-info .pytest_cache .mypy_cache .ruff_cache
