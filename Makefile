@@ -40,3 +40,9 @@ soak: install
 
 clean:
 	rm -rf $(VENV) build *.egg-info src/*.egg-info .pytest_cache .mypy_cache .ruff_cache
+
+# The Ray runner on a private local 2-CPU Ray (installs the optional extra .[ray]).
+.PHONY: test-ray
+test-ray: install
+	$(BIN)/pip install -q -e '.[ray]'
+	EPISODIC_AIR_TEST_RAY=1 $(BIN)/pytest tests/experiments/test_ray.py

@@ -169,7 +169,7 @@ def run(ctx: Context) -> FigureResult:
         fitted[key] = {"all_events": _pooled(rows, "all"), "peak_events": _pooled(rows, "peak")}
 
     claims = []
-    for key, f in fitted.items():
+    for (_c, noisy), (key, f) in zip(CONDITIONS, fitted.items(), strict=True):
         a = f["all_events"]
         holds = bool(a["event_fraction_near"] > a["path_fraction_near"] and a["p_binomial_greater"] < 0.05)
         pk = f["peak_events"]
@@ -179,7 +179,9 @@ def run(ctx: Context) -> FigureResult:
             f"{a['path_fraction_near']:.2f} of the path (x{a['enrichment']:.2f}, one-sided binomial "
             f"p = {a['p_binomial_greater']:.2g}); Eq 8 peaks alone: {pk['event_fraction_near']:.2f} of {pk['events']}",
             holds,
-            "" if holds else "events are not significantly more frequent near doors than the path is",
+            "" if holds else "events are not significantly more frequent near doors than the path is"
+            + (f"; {1 - pk['events'] / a['events']:.0%} of them are heartbeat events (a clock: every 6 ticks)"
+               if pk["events"] < a["events"] else "; sonar noise fires Eq 8 peaks everywhere" if noisy else ""),
         ))
     fig = _figure(results, seeds, office, pts)
     return FigureResult(

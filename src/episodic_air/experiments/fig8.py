@@ -42,7 +42,7 @@ def run(ctx: Context) -> FigureResult:
             t = replay_timings(rep, sizes, backend, max_cycles)  # type: ignore[arg-type]
             acc = pooled.setdefault((rep.task.history, backend), {})
             for h, parts in t.items():
-                slot = acc.setdefault(h, {"total": [], "sensor": [], "motion": [], "recalled": []})
+                slot = acc.setdefault(h, {k: [] for k in ("total", "sensor", "motion", "recalled", "recalled_events")})
                 for k, v in parts.items():
                     slot[k].extend(v)
     points: list[dict[str, Any]] = []
@@ -59,6 +59,7 @@ def run(ctx: Context) -> FigureResult:
                 p[f"{tag}_total_mean"] = float(np.mean(slot["total"]))
                 p[f"{tag}_cycles"] = len(slot["total"])
                 p[f"{LABEL[cond]}_recalled"] = float(np.mean(slot["recalled"]))
+                p[f"{LABEL[cond]}_recalled_events"] = float(np.mean(slot["recalled_events"]))
                 if backend == "numpy":
                     p[f"{tag}_sensor"] = float(np.median(slot["sensor"]))
                     p[f"{tag}_motion"] = float(np.median(slot["motion"]))
@@ -75,12 +76,19 @@ def run(ctx: Context) -> FigureResult:
     slopes_paper = {k: fit(N_DEMOS, hi_paper, k) for k in keys}
     slopes = {"limited_total": slopes_all["limited_total"], "full_total": slopes_all["full_total"]}
     full_ok = 0.7 <= slopes["full_total"] <= 1.3
+    capped_ok = abs(slopes["limited_total"]) <= 0.2
+    ev_slope = fit(N_DEMOS, max_h, "limited_recalled_events")
+    first, last = points[0], points[-1]
+    capped_reason = "" if capped_ok else (
+        f"the cap bounds episodes, not events: the K = 5 latest episodes grew from "
+        f"{first['limited_recalled_events']:.0f} to {last['limited_recalled_events']:.0f} events in all "
+        f"(AIR's own runs, failed ones up to the 300 s limit; log-log slope {ev_slope:.2f}) -- the paper's footnote")
     claims = [
         Claim("capped history (K = 5): matching time stays constant as memory grows",
               f"slope {slopes['limited_total']:.2f} over {N_DEMOS}..{max_h} episodes "
               f"({slopes_paper['limited_total']:.2f} over {N_DEMOS}..{hi_paper}); numpy reference "
               f"{slopes_all['limited_numpy_total']:.2f}",
-              bool(abs(slopes["limited_total"]) <= 0.2)),
+              bool(capped_ok), capped_reason),
         Claim("full history: matching time grows linearly with the episodes",
               f"slope {slopes['full_total']:.2f} over {N_DEMOS}..{max_h} "
               f"({slopes_paper['full_total']:.2f} over {N_DEMOS}..{hi_paper}); numpy reference "
@@ -97,6 +105,8 @@ def run(ctx: Context) -> FigureResult:
     ]
     fitted = {"slopes": slopes, "slope_fit_range": [N_DEMOS, max_h], "slopes_all": slopes_all,
               "slopes_paper_range": slopes_paper, "slope_paper_fit_range": [N_DEMOS, hi_paper],
+              "limited_recalled_events_slope": ev_slope,
+              "full_recalled_events_slope": fit(N_DEMOS, max_h, "full_recalled_events"),
               "normalisation": "slope of log(median time per cycle) against log(episodes in memory)"}
     return FigureResult(
         name="fig8",

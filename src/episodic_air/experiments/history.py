@@ -107,7 +107,7 @@ def history_runs(ctx: Context) -> list[HistoryRepetition]:
     key = "history_runs"
     if key not in ctx.cache:
         repeats = ctx.pick(4, 2, 1)
-        max_history = ctx.pick(100, 30, 7)
+        max_history = ctx.pick(100, 30, 6)
         tasks = [HistoryTask(r, h, max_history, ctx.seed) for r in range(repeats) for h in CONDITIONS]
         ctx.cache[key] = ctx.runner.map(history_repetition, tasks)
     runs: list[HistoryRepetition] = ctx.cache[key]
@@ -145,7 +145,8 @@ def replay_timings(
                 n = min(n, max_cycles)
             matcher.update(stream.observations[0], int(stream.behaviors[0]))  # warm-up
             matcher.reset()
-            t: dict[str, list[float]] = {"total": [], "sensor": [], "motion": [], "recalled": [float(len(chains))]}
+            t: dict[str, list[float]] = {"total": [], "sensor": [], "motion": [], "recalled": [float(len(chains))],
+                                         "recalled_events": [float(sum(c.behaviors.size for c in chains))]}
             for i in range(n):
                 t0 = time.perf_counter()
                 matcher.update(stream.observations[i], int(stream.behaviors[i]))

@@ -1,0 +1,25 @@
+"""The Ray runner on a private local 2-CPU instance: same results as in-process (``make test-ray``)."""
+
+from __future__ import annotations
+
+import os
+
+import pytest
+
+from episodic_air.experiments.common import derive_seed
+from episodic_air.experiments.fig2 import PassTask, corridor_pass
+from episodic_air.experiments.runner import InProcessRunner, RayRunner
+
+pytestmark = pytest.mark.skipif(os.environ.get("EPISODIC_AIR_TEST_RAY") != "1",
+                                reason="Ray tests run with make test-ray (EPISODIC_AIR_TEST_RAY=1)")
+
+
+def test_ray_and_in_process_give_identical_results() -> None:
+    pytest.importorskip("ray")
+    tasks = [PassTask("default", True, derive_seed(5, k), time_limit_s=8.0) for k in range(3)]
+    runner = RayRunner("local", num_cpus=2)
+    try:
+        got = runner.map(corridor_pass, tasks)
+    finally:
+        runner.shutdown()
+    assert got == InProcessRunner().map(corridor_pass, tasks)
