@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -19,13 +20,25 @@ from episodic_air.demonstration import Demonstrator, Route
 from episodic_air.episodic.goals import Goal, GoalRegistry
 from episodic_air.episodic.subsystem import EpisodicSubsystem
 from episodic_air.memory import EpisodicMemory
+from episodic_air.validation import validate_pioneer_observation
 from episodic_air.world.maps import OfficeMap
 from episodic_air.world.pioneer import OBS_DIM
-from episodic_air.world.simulation import OfficeSimulation
+from episodic_air.world.simulation import GroundTruth, OfficeSimulation
 
-__all__ = ["AIRAgent", "RunRecord", "air_config_for_pioneer", "goal_for_room"]
+__all__ = ["AIRAgent", "RunRecord", "Simulation", "air_config_for_pioneer", "goal_for_room"]
 
 FloatArray = NDArray[np.float64]
+
+
+class Simulation(Protocol):
+    """What the agent needs of a world: :class:`OfficeSimulation` or a wrapper of it (faults)."""
+
+    def reset(self, pose: Any = ..., seed: int | None = None) -> FloatArray: ...
+
+    def step(self, v: float, omega: float) -> FloatArray: ...
+
+    @property
+    def truth(self) -> GroundTruth: ...
 
 
 def air_config_for_pioneer(base: AIRConfig | None = None) -> AIRConfig:
@@ -87,13 +100,13 @@ class AIRAgent:
 
     def _run(
         self,
-        sim: OfficeSimulation,
+        sim: Simulation,
         pose: tuple[float, float, float],
         arrived: Callable[[], bool],
         choose: Callable[[int], tuple[int, bool] | None],
         time_limit_s: float,
     ) -> RunRecord:
-        obs = sim.reset(pose)
+        obs = validate_pioneer_observation(sim.reset(pose))
         executed = self.episodic.config.selection.fallback_behavior
         rec = RunRecord(False, 0.0, 0.0, 0, 0, None)
         ticks = int(round(time_limit_s / 0.1))
@@ -117,7 +130,7 @@ class AIRAgent:
                 rec.success = True
                 break
             v, w = self.behavior.command(self.by_id[executed], obs)
-            obs = sim.step(v, w)
+            obs = validate_pioneer_observation(sim.step(v, w))  # a broken sensor stream stops here, named
             t = sim.truth
             rec.poses.append((t.x, t.y, t.yaw))
             rec.behaviors.append(executed)
@@ -129,7 +142,7 @@ class AIRAgent:
         return rec
 
     def demonstrate(
-        self, sim: OfficeSimulation, route: Route, pose: tuple[float, float, float], time_limit_s: float = 300.0
+        self, sim: Simulation, route: Route, pose: tuple[float, float, float], time_limit_s: float = 300.0
     ) -> RunRecord:
         """One training run: the demonstrator switches behaviors by ground truth; AIR records."""
         dem = Demonstrator(route, self.map)
@@ -140,7 +153,7 @@ class AIRAgent:
 
         return self._run(sim, pose, lambda: dem.arrived(sim.truth), choose, time_limit_s)
 
-    def drive(self, sim: OfficeSimulation, pose: tuple[float, float, float], time_limit_s: float = 300.0) -> RunRecord:
+    def drive(self, sim: Simulation, pose: tuple[float, float, float], time_limit_s: float = 300.0) -> RunRecord:
         """AIR drives on its own from the readings; the run is remembered as an episode."""
         room = self.map.rooms[self.goal_room]
         return self._run(sim, pose, lambda: room.contains(sim.truth.x, sim.truth.y, 1.0), lambda _: None, time_limit_s)

@@ -73,3 +73,14 @@ def test_evaluate_two_trials_every_field(tmp_path: Path) -> None:
     # The schemata alone reach the goal on this short route.
     assert data["conditions"]["nominal"]["controllers"]["switching"]["success_rate"] == 1.0
     assert (tmp_path / "evaluation.png").stat().st_size > 1000
+
+
+def test_fault_conditions_corrupt_only_the_readings() -> None:
+    office = load_map("office")
+    t = make_trial(office, 8, 2, 4, "fault-stuck_bumper")
+    assert t.fault == "stuck_bumper" and t.obstacles == () and t.speed_scale == 1.0
+    assert t.pose == make_trial(office, 8, 2, 4, "nominal").pose
+    sim = t.simulation(office)
+    obs = sim.reset(t.pose)
+    assert obs[16:].sum() == 1.0  # one bumper sector pressed, in open space
+    assert not sim.truth.bumped

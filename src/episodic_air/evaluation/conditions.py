@@ -13,12 +13,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from episodic_air.world.faults import FAULTS, FaultySimulation, make_fault
 from episodic_air.world.maps import Obstacle, OfficeMap
 from episodic_air.world.simulation import OfficeSimulation, start_pose
 
-__all__ = ["CONDITIONS", "NOISE_DROPOUT", "NOISE_SIGMA", "Trial", "make_trial"]
+__all__ = ["CONDITIONS", "FAULT_CONDITIONS", "NOISE_DROPOUT", "NOISE_SIGMA", "Trial", "make_trial"]
 
 CONDITIONS = ("nominal", "perturbed")
+FAULT_CONDITIONS = tuple(f"fault-{name}" for name in FAULTS)
+"""The nominal world seen through one faulty sensor each (``evaluate --faults``)."""
 NOISE_SIGMA = 0.05  # m
 NOISE_DROPOUT = 0.02
 
@@ -32,9 +35,10 @@ class Trial:
     pose: tuple[float, float, float]
     speed_scale: float
     obstacles: tuple[Obstacle, ...]
+    fault: str | None = None
 
-    def simulation(self, office_map: OfficeMap) -> OfficeSimulation:
-        return OfficeSimulation(
+    def simulation(self, office_map: OfficeMap) -> OfficeSimulation | FaultySimulation:
+        sim = OfficeSimulation(
             office_map,
             seed=self.seed,
             sonar_noise_sigma=NOISE_SIGMA,
@@ -42,6 +46,9 @@ class Trial:
             speed_scale=self.speed_scale,
             extra_obstacles=self.obstacles,
         )
+        if self.fault is None:
+            return sim
+        return FaultySimulation(sim, [make_fault(self.fault)], np.random.default_rng([self.seed, 2]))
 
 
 def _hallway_box(office_map: OfficeMap, start_room: int, goal_room: int, rng: np.random.Generator) -> Obstacle:
@@ -62,11 +69,13 @@ def _hallway_box(office_map: OfficeMap, start_room: int, goal_room: int, rng: np
 
 def make_trial(office_map: OfficeMap, start_room: int, goal_room: int, seed: int, condition: str) -> Trial:
     """Draw the trial of ``seed`` under ``condition``; the start pose does not depend on the condition."""
-    if condition not in CONDITIONS:
-        raise ValueError(f"condition: expected one of {CONDITIONS}, got {condition!r}")
+    if condition not in CONDITIONS + FAULT_CONDITIONS:
+        raise ValueError(f"condition: expected one of {CONDITIONS + FAULT_CONDITIONS}, got {condition!r}")
     pose = start_pose(office_map, start_room, np.random.default_rng([seed, 0]))
     if condition == "nominal":
         return Trial(seed, condition, pose, 1.0, ())
+    if condition in FAULT_CONDITIONS:
+        return Trial(seed, condition, pose, 1.0, (), condition.removeprefix("fault-"))
     rng = np.random.default_rng([seed, 1])
     box = _hallway_box(office_map, start_room, goal_room, rng)
     return Trial(seed, condition, pose, float(rng.uniform(0.7, 1.3)), (box,))

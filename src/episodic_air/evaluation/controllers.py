@@ -27,8 +27,11 @@ from episodic_air.config import AIRConfig, default_config, paper_config
 from episodic_air.demonstration import Demonstrator, Route
 from episodic_air.evaluation.conditions import NOISE_DROPOUT, NOISE_SIGMA, Trial, make_trial
 from episodic_air.memory import Episode, EpisodicMemory
+from episodic_air.world.faults import FaultySimulation
 from episodic_air.world.maps import OfficeMap
 from episodic_air.world.simulation import OfficeSimulation, start_pose
+
+Sim = OfficeSimulation | FaultySimulation
 
 __all__ = ["CONTROLLERS", "TrialResult", "register_controller", "run_controller"]
 
@@ -90,7 +93,7 @@ def _copy(memory: EpisodicMemory) -> EpisodicMemory:
     return out
 
 
-def _result(name: str, trial: Trial, success: bool, sim: OfficeSimulation, events: int,
+def _result(name: str, trial: Trial, success: bool, sim: Sim, events: int,
             matching: Sequence[float]) -> TrialResult:
     t = sim.truth
     med = statistics.median(matching) * 1e6 if matching else None
@@ -113,7 +116,7 @@ def _air(name: str, config: AIRConfig) -> Callable[..., list[TrialResult]]:
     return run
 
 
-def _reactive(name: str, pick: Callable[[OfficeMap, Route, int], Callable[[OfficeSimulation, int], str]]
+def _reactive(name: str, pick: Callable[[OfficeMap, Route, int], Callable[[Sim, int], str]]
               ) -> Callable[..., list[TrialResult]]:
     library = default_library()
     behavior = BehaviorSubsystem()
@@ -139,7 +142,7 @@ def _reactive(name: str, pick: Callable[[OfficeMap, Route, int], Callable[[Offic
     return run
 
 
-def _replay_picker(office: OfficeMap, route: Route, seed: int) -> Callable[[OfficeSimulation, int], str]:
+def _replay_picker(office: OfficeMap, route: Route, seed: int) -> Callable[[Sim, int], str]:
     """The first demonstration's behavior at each tick, recorded in the nominal world."""
     library = default_library()
     behavior = BehaviorSubsystem()
@@ -155,7 +158,7 @@ def _replay_picker(office: OfficeMap, route: Route, seed: int) -> Callable[[Offi
     return lambda _sim, tick: names[min(tick, len(names) - 1)]
 
 
-def _switching_picker(office: OfficeMap, route: Route, seed: int) -> Callable[[OfficeSimulation, int], str]:
+def _switching_picker(office: OfficeMap, route: Route, seed: int) -> Callable[[Sim, int], str]:
     dem = Demonstrator(route, office)
     return lambda sim, _tick: dem.behavior(sim.truth)[0]
 

@@ -23,7 +23,7 @@ from typing import Any
 
 from episodic_air.config import AIRConfig, load_config
 from episodic_air.demonstration import load_route
-from episodic_air.evaluation.conditions import CONDITIONS, NOISE_DROPOUT, NOISE_SIGMA
+from episodic_air.evaluation.conditions import CONDITIONS, FAULT_CONDITIONS, NOISE_DROPOUT, NOISE_SIGMA
 from episodic_air.evaluation.controllers import CONTROLLERS, run_controller
 from episodic_air.evaluation.stats import mean_ci95, wilson_ci95
 from episodic_air.world.maps import load_map
@@ -88,8 +88,9 @@ def evaluate(
         if c not in CONTROLLERS:
             raise ValueError(f"--controllers: unknown controller {c!r} (known: {', '.join(CONTROLLERS)})")
     for c in conditions:
-        if c not in CONDITIONS:
-            raise ValueError(f"--conditions: unknown condition {c!r} (known: {', '.join(CONDITIONS)})")
+        if c not in CONDITIONS + FAULT_CONDITIONS:
+            known = ", ".join(CONDITIONS + FAULT_CONDITIONS)
+            raise ValueError(f"--conditions: unknown condition {c!r} (known: {known})")
     route = load_route(route_name)
     office = load_map(route.map)
     floor = shortest_path(office, route.start_room, route.goal_room).length
@@ -126,7 +127,7 @@ def plot(result: dict[str, Any], path: Path) -> None:
     from matplotlib.figure import Figure
 
     conds = list(result["conditions"])
-    fig = Figure(figsize=(5.5 * len(conds), 6.5))
+    fig = Figure(figsize=(4.5 * len(conds), 6.5))
     for j, cond in enumerate(conds):
         ctl = result["conditions"][cond]["controllers"]
         names = list(ctl)
@@ -160,6 +161,8 @@ def add_parser(sub: Any) -> None:
     p.add_argument("--demos", type=int, default=5, help="demonstrations per trial (default 5)")
     p.add_argument("--controllers", default=",".join(CONTROLLERS), help="comma-separated subset")
     p.add_argument("--conditions", default=",".join(CONDITIONS), help="comma-separated subset")
+    p.add_argument("--faults", action="store_true",
+                   help=f"also run the nominal world under each sensor fault ({', '.join(FAULT_CONDITIONS)})")
     p.add_argument("--workers", type=int, default=2, help="worker processes (default 2; 1 = in-process)")
     p.add_argument("--route", default="room8_to_room2", help="a shipped route name or a route TOML")
     p.set_defaults(func=_main)
@@ -169,8 +172,9 @@ def _main(args: argparse.Namespace) -> int:
     if args.trials < 1:
         raise ValueError(f"--trials: expected an integer >= 1, got {args.trials}")
     config = load_config(args.config) if args.config else None
+    conditions = args.conditions.split(",") + (list(FAULT_CONDITIONS) if args.faults else [])
     res = evaluate(args.trials, Path(args.out), controllers=args.controllers.split(","),
-                   conditions=args.conditions.split(","), first_seed=args.first_seed, demos=args.demos,
+                   conditions=conditions, first_seed=args.first_seed, demos=args.demos,
                    route_name=args.route, config=config, workers=args.workers)
     for cond, block in res["conditions"].items():
         print(f"\n{cond}")
