@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import json
 import os
 import re
 import shutil
@@ -126,7 +127,7 @@ def test_readers_in_other_processes_see_consistent_snapshots(tmp_path: Path) -> 
     try:
         assert writer.stdout is not None
         assert writer.stdout.readline().startswith("open")
-        reader = subprocess.run([PYTHON, "-c", READER, str(path), "1.0"], capture_output=True, text=True,
+        reader = subprocess.run([PYTHON, "-c", READER, str(path), "0.6"], capture_output=True, text=True,
                                 env=ENV, cwd=ROOT, timeout=60)
         assert reader.returncode == 0, reader.stderr
         n_snapshots, first, last = map(int, reader.stdout.split())
@@ -182,7 +183,8 @@ def test_read_only_bind_mount_gives_a_clear_error_and_loses_nothing(
             (ro / "probe").write_text("x")  # really read-only, even for root
         mem_path = ro / "m.sqlite"
         # reading works (the CLI's inspect), writing fails with one line naming the file
-        assert check_inspect_snapshot(inspect_json(mem_path)) == 3
+        assert main(["inspect", str(mem_path), "--json"]) == 0
+        assert check_inspect_snapshot(json.loads(capsys.readouterr().out)) == 3
         code = main(["train", "--memory", str(mem_path), "--seed", "1", *TINY])
         err = capsys.readouterr().err.strip()
         assert code == 2, err

@@ -13,6 +13,7 @@ import pytest
 
 from episodic_air.agent import AIRAgent
 from episodic_air.cli import main
+from episodic_air.config import default_config
 from episodic_air.demonstration import load_route
 from episodic_air.memory import EpisodicMemory
 from episodic_air.world.maps import load_map
@@ -30,7 +31,7 @@ def record_and_drive(path: str, seed: int) -> list[tuple[float, float, float]]:
     route = load_route("tiny_room1_to_room2")
     office = load_map(route.map)
     with EpisodicMemory.open(path) as mem:
-        agent = AIRAgent(mem, office, route.goal_room)
+        agent = AIRAgent(mem, office, route.goal_room, default_config())
         sim = OfficeSimulation(office, seed=seed, sonar_noise_sigma=0.05, dropout_prob=0.02)
         run = agent.drive(sim, start_pose(office, route.start_room, np.random.default_rng(seed)), time_limit_s=60.0)
     return run.poses
@@ -50,9 +51,11 @@ def _assert_same(a: dict[str, Any], b: dict[str, Any]) -> None:
         assert a[key] == b[key], key
 
 
-def test_same_seed_same_trajectory_and_memory_in_process_and_in_a_spawned_pool(tmp_path: Path) -> None:
+@pytest.mark.parametrize("start", [pytest.param("fork"), pytest.param("spawn", marks=pytest.mark.slow)])
+def test_same_seed_same_trajectory_and_memory_in_process_and_in_a_pool(tmp_path: Path, start: str) -> None:
+    """A forked worker (fast suite) or a spawned one, which imports everything afresh (slow suite)."""
     here = record_and_drive(str(tmp_path / "here.sqlite"), 3)
-    with multiprocessing.get_context("spawn").Pool(1) as pool:
+    with multiprocessing.get_context(start).Pool(1) as pool:
         there = pool.apply(record_and_drive, (str(tmp_path / "there.sqlite"), 3))
     assert len(here) > 50 and here == there  # bit-identical floats
     a, b = contents(tmp_path / "here.sqlite"), contents(tmp_path / "there.sqlite")

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from episodic_air.agent import AIRAgent
+from episodic_air.config import default_config
 from episodic_air.demonstration import load_route
 from episodic_air.memory import EpisodicMemory
 from episodic_air.world.faults import (
@@ -154,7 +155,7 @@ def tiny_memory(tmp_path_factory: pytest.TempPathFactory) -> Path:
     route = load_route("tiny_room1_to_room2")
     office = load_map(route.map)
     with EpisodicMemory.open(path, 32) as mem:
-        agent = AIRAgent(mem, office, route.goal_room)
+        agent = AIRAgent(mem, office, route.goal_room, default_config())
         sim = OfficeSimulation(office, seed=1, sonar_noise_sigma=0.05, dropout_prob=0.02)
         assert agent.demonstrate(sim, route, start_pose(office, route.start_room, np.random.default_rng(1))).success
     return path
@@ -168,7 +169,7 @@ def test_air_keeps_driving_under_each_fault(tiny_memory: Path, tmp_path: Path, n
     office = load_map(route.map)
     limit = 60.0
     with EpisodicMemory.open(path) as mem:
-        agent = AIRAgent(mem, office, route.goal_room)
+        agent = AIRAgent(mem, office, route.goal_room, default_config())
         sim = OfficeSimulation(office, seed=7, sonar_noise_sigma=0.05, dropout_prob=0.02)
         faulty = FaultySimulation(sim, [make_fault(name)], np.random.default_rng(7))
         run = agent.drive(faulty, start_pose(office, route.start_room, np.random.default_rng(7)),  # type: ignore[arg-type]
