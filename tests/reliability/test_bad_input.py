@@ -270,7 +270,19 @@ def _other_m(path: Path) -> None:
                                    goal=np.ones(8)))
 
 
+def _malformed_schema(path: Path) -> None:
+    """The stored CREATE TABLE of 'episodes' broken: SQLite's error then quotes it over several lines."""
+    _memory(path)
+    conn = sqlite3.connect(path)
+    conn.execute("PRAGMA writable_schema = ON")
+    conn.execute("UPDATE sqlite_master SET sql = 'CREATE TABLE episodes(id INTEGER,\n  \"broken NOT NULL\n)' "
+                 "WHERE name = 'episodes'")
+    conn.commit()
+    conn.close()
+
+
 MEMORY_CASES = {
+    "malformed schema": (_malformed_schema, "malformed database schema"),
     "other schema version": (_other_version, "schema version 7"),
     "another program's SQLite": (_foreign, "not an episodic-air memory"),
     "truncated": (_truncated, "truncated"),

@@ -7,6 +7,8 @@ was expected and what was found.
 
 from __future__ import annotations
 
+import re
+
 __all__ = ["MemoryFileError", "MemoryFormatError"]
 
 
@@ -26,3 +28,7 @@ class MemoryFileError(ValueError):
     ``"/tmp/m.air: not an episodic-air memory (SQLite application_id 0, expected 0x41495231)"``.
     A file that raised this on open was not modified.
     """
+
+    def __init__(self, message: str) -> None:
+        # SQLite's own messages can span lines (e.g. a malformed schema quotes its CREATE TABLE)
+        super().__init__(re.sub(r"\s*\n\s*", " ", str(message)))
