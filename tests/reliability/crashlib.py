@@ -79,6 +79,9 @@ def kill_recorder_repeatedly(path: Path, kills: int, rng: np.random.Generator, m
                 continue
             ep_id, pos, digest = line.split()
             log.acknowledged[int(ep_id)] = (int(pos), digest)
+        if not path.exists():  # killed before the memory file was created
+            assert not log.acknowledged
+            continue
         ids, sums = file_checksums(path)
         with EpisodicMemory.open(path, readonly=True) as mem:
             table = set(mem.behaviors_table().values())

@@ -131,7 +131,12 @@ class SQLiteStore:
             raise MemoryFileError(f"{path}: cannot create a memory file (no directory {path.parent})")
         if not writable(path):
             raise MemoryFileError(f"{path}: cannot create a memory file (directory {path.parent} is read-only)")
-        conn = connect(path, "rwc")
+        # Built under a temporary name and linked into place only when complete: a process killed
+        # while creating leaves no half-made file at ``path`` (only a stray temporary, never opened).
+        tmp = path.with_name(f".{path.name}.creating-{os.getpid()}")
+        for suffix in ("", "-wal", "-shm", "-journal"):
+            Path(str(tmp) + suffix).unlink(missing_ok=True)
+        conn = connect(tmp, "rwc")
         try:
             conn.execute("PRAGMA journal_mode = WAL")
             conn.execute("BEGIN IMMEDIATE")
@@ -147,12 +152,29 @@ class SQLiteStore:
             conn.execute("COMMIT")
             # put the header (application_id, user_version) into the main file, where _check_header reads it
             conn.execute("PRAGMA wal_checkpoint(TRUNCATE)")
+            conn.close()
         except sqlite3.Error as exc:
             conn.close()
             for suffix in ("", "-wal", "-shm", "-journal"):  # we created it: leave nothing behind
-                Path(str(path) + suffix).unlink(missing_ok=True)
+                Path(str(tmp) + suffix).unlink(missing_ok=True)
             raise MemoryFileError(f"{path}: cannot create a memory file ({exc})") from None
-        return cls(path, m, conn, readonly=False)
+        try:
+            os.link(tmp, path)  # atomic, and never replaces a file another process created meanwhile
+        except FileExistsError:
+            pass  # created concurrently: open that one
+        except OSError as exc:
+            if not path.exists():  # a filesystem without hard links: a rename is atomic too
+                try:
+                    os.replace(tmp, path)
+                except OSError:
+                    pass
+                else:
+                    return cls.open(path, m)
+            raise MemoryFileError(f"{path}: cannot create a memory file ({exc.strerror or exc})") from None
+        finally:
+            for suffix in ("", "-wal", "-shm", "-journal"):
+                Path(str(tmp) + suffix).unlink(missing_ok=True)
+        return cls.open(path, m)
 
     # ------------------------------------------------------------------ reading
     @property
