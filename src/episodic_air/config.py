@@ -180,12 +180,17 @@ class SelectionConfig:
     """Forward events summed by the Bellman backup of Eq 18 (0 = all, as Eq 18 reads)."""
     fallback_behavior: int = 0
     """Behavior id executed when Gamma+(b) is empty for every b (a novel state); recorded as usual."""
+    combine: Literal["gamma", "matched"] = "gamma"
+    """How Eq 20 combines episodes: ``gamma`` divides by |Gamma+(b)| (the paper); ``matched``
+    (departure) divides by the number of matched episodes, so a behavior backed by one
+    demonstration does not outvote one backed by four with a slightly lower utility."""
 
     def validate(self, prefix: str = "selection") -> None:
         _check(f"{prefix}.utility_window", self.utility_window >= 0, "an integer >= 0", self.utility_window)
         _check(
             f"{prefix}.fallback_behavior", self.fallback_behavior >= 0, "an integer >= 0", self.fallback_behavior
         )
+        _check(f"{prefix}.combine", self.combine in ("gamma", "matched"), "'gamma' or 'matched'", self.combine)
 
 
 @dataclass(frozen=True)

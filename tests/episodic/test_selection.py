@@ -105,3 +105,16 @@ def test_cached_q_equals_expected_utility(n: int, seed: int, kappa: float) -> No
     for i in range(n - 1):
         ref = expected_utility(u, behaviors, i, int(behaviors[i + 1]), cfg)
         assert q[i] == pytest.approx(ref, rel=1e-9, abs=1e-12)
+
+
+def test_combine_matched_weights_by_votes() -> None:
+    eps = episodes_fixture()
+    cache = UtilityCache(MatchingConfig())
+    # Episodes 1 and 3 back behavior 1 (3 has no reward), episode 2 backs behavior 2.
+    ms = [Match(1, 3, 3, 0.1, 0.9), Match(3, 3, 3, 0.1, 0.9), Match(2, 3, 3, 0.1, 0.9)]
+    q1 = cache.q(1, *eps[1])[3]
+    q2 = cache.q(2, *eps[2])[3]
+    gamma = select_behavior(ms, eps, cache, SelectionConfig(combine="gamma"))
+    matched = select_behavior(ms, eps, cache, SelectionConfig(combine="matched"))
+    assert gamma.scores == pytest.approx({1: q1 / 2, 2: q2})
+    assert matched.scores == pytest.approx({1: q1 / 3, 2: q2 / 3})

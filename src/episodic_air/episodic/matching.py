@@ -289,7 +289,10 @@ class EventMatcher:
                 self.relocalisations += 1
             with np.errstate(divide="ignore"):
                 logpost = np.log(p) + ll
-            post = np.exp(logpost - logpost.max())
+            y = logpost - logpost.max()
+            # Terms under exp(-700) (< 1e-304 of the peak) are 0, as in the numba kernel: no belief
+            # goes subnormal, and both backends agree on which events keep any mass at all.
+            post = np.where(y > -700.0, np.exp(np.maximum(y, -700.0)), 0.0)
             post /= post.sum()
             self._belief[v] = 0.0
             self._belief[v + 1 : v + 1 + n] = post

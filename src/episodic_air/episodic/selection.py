@@ -178,6 +178,11 @@ def select_behavior(
         support.setdefault(b, []).append(m.episode_id)
     if not values:
         return Selection(config.fallback_behavior, fallback=True)
-    scores = {b: sum(v) / len(v) for b, v in values.items()}
+    if config.combine == "gamma":
+        scores = {b: sum(v) / len(v) for b, v in values.items()}  # Eq 20: mean over Gamma+(b)
+    else:
+        # Departure: the expected utility over every matched episode, 0 for those that do not back b.
+        voters = sum(len(v) for v in values.values())
+        scores = {b: sum(v) / voters for b, v in values.items()}
     best = max(scores, key=lambda b: (scores[b], len(support[b]), -b))
     return Selection(best, scores, support)
