@@ -15,7 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from episodic_air.behavior.subsystem import Behavior, BehaviorLibrary, BehaviorSubsystem, default_library
-from episodic_air.config import AIRConfig
+from episodic_air.config import AIRConfig, default_config
 from episodic_air.demonstration import Demonstrator, Route
 from episodic_air.episodic.goals import Goal, GoalRegistry
 from episodic_air.episodic.subsystem import EpisodicSubsystem
@@ -43,7 +43,7 @@ class Simulation(Protocol):
 
 def air_config_for_pioneer(base: AIRConfig | None = None) -> AIRConfig:
     """Scale the config to the Pioneer's readings: sonar in [0, 5] m, bumpers in {0, 1}."""
-    cfg = base or AIRConfig()
+    cfg = base or default_config()
     return cfg.with_(sampling__sensor_max=(5.0,) * 16 + (1.0,) * 16)
 
 
@@ -86,12 +86,15 @@ class AIRAgent:
     ) -> None:
         if memory.m != OBS_DIM:
             raise ValueError(f"memory stores m={memory.m} readings; the Pioneer gives {OBS_DIM}")
+        if goal_room not in office_map.rooms:
+            known = ", ".join(str(n) for n in sorted(office_map.rooms))
+            raise ValueError(f"goal room {goal_room} is not on map '{office_map.name}' (rooms: {known})")
         self.library = library or default_library()
         self.ids: dict[str, int] = {b.name: memory.behavior_id(b.spec) for b in self.library}
         self.by_id: dict[int, Behavior] = {}
         for b in self.library:
             self.by_id.setdefault(self.ids[b.name], b)
-        cfg = air_config_for_pioneer(config).with_(selection__fallback_behavior=self.ids[fallback])
+        cfg = air_config_for_pioneer(config or default_config()).with_(selection__fallback_behavior=self.ids[fallback])
         self.goal = goal_for_room(office_map, goal_room)
         self.episodic = EpisodicSubsystem(cfg, memory, GoalRegistry(OBS_DIM, [self.goal]), mu={self.goal.name: 1.0})
         self.behavior = BehaviorSubsystem()

@@ -42,15 +42,31 @@ def _pose(office: Any, room: int, seed: int) -> Any:
     return start_pose(office, room, np.random.default_rng(seed))
 
 
-def _setup(memory: Any, route_name: str, config: str | None) -> tuple[Any, Any, Any]:
-    from episodic_air.agent import AIRAgent
-    from episodic_air.demonstration import load_route
+def _out_dir(path: str) -> Path:
+    out = Path(path)
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"--out: {out} exists and is not a folder")
+    out.mkdir(parents=True, exist_ok=True)
+    return out
+
+
+def _plan(route_name: str, config: str | None) -> tuple[Any, Any, Any]:
+    """Route, map and config, all checked before any file is opened or created."""
+    from episodic_air.behavior.subsystem import default_library
+    from episodic_air.demonstration import Demonstrator, load_route
     from episodic_air.world.maps import load_map
 
-    route = load_route(route_name)
+    route = load_route(route_name, default_library())
     office = load_map(route.map)
-    agent = AIRAgent(memory, office, route.goal_room, _config(config))
-    return agent, route, office
+    Demonstrator(route, office)  # raises if the route's rooms are not on its map
+    return route, office, _config(config)
+
+
+def _setup(memory: Any, plan: tuple[Any, Any, Any]) -> tuple[Any, Any, Any]:
+    from episodic_air.agent import AIRAgent
+
+    route, office, cfg = plan
+    return AIRAgent(memory, office, route.goal_room, cfg), route, office
 
 
 def _summary(run: Any, office: Any, route: Any, memory: Any, demos: list[Any]) -> dict[str, Any]:
@@ -93,13 +109,13 @@ def _demo(args: argparse.Namespace) -> int:
 
     from episodic_air.memory import EpisodicMemory
 
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    plan = _plan(args.route, args.config)
+    out = _out_dir(args.out)
     mem_path = out / "memory.sqlite"
     for suffix in ("", "-wal", "-shm"):
         Path(str(mem_path) + suffix).unlink(missing_ok=True)
     with EpisodicMemory.open(mem_path, 32) as memory:
-        agent, route, office = _setup(memory, args.route, args.config)
+        agent, route, office = _setup(memory, plan)
         demos = []
         for k in tqdm(range(args.demos), desc="demonstrations", disable=None):
             seed = args.seed * 1000 + k + 1  # each demonstration has its own noise seed
@@ -115,8 +131,9 @@ def _demo(args: argparse.Namespace) -> int:
 def _train(args: argparse.Namespace) -> int:
     from episodic_air.memory import EpisodicMemory
 
+    plan = _plan(args.route, args.config)
     with EpisodicMemory.open(args.memory, 32) as memory:
-        agent, route, office = _setup(memory, args.route, args.config)
+        agent, route, office = _setup(memory, plan)
         rec = agent.demonstrate(_sim(office, args.seed), route, _pose(office, route.start_room, args.seed))
         verdict = "reached" if rec.success else "not reached"
         print(f"recorded episode {rec.episode_id}: {rec.events} events, goal {verdict} in {rec.time_s:.1f} s; "
@@ -129,14 +146,14 @@ def _run(args: argparse.Namespace) -> int:
 
     if not Path(args.memory).exists():
         raise MemoryFileError(f"{args.memory}: no such memory file (record one with 'episodic-air train')")
+    plan = _plan(args.route, args.config)
+    out = _out_dir(args.out)
     with EpisodicMemory.open(args.memory) as memory:
         if memory.m != 32:
             raise MemoryFileError(f"{args.memory}: stores m={memory.m} readings, the Pioneer gives 32")
-        agent, route, office = _setup(memory, args.route, args.config)
+        agent, route, office = _setup(memory, plan)
         run = agent.drive(_sim(office, args.seed), _pose(office, route.start_room, args.seed))
         summary = _summary(run, office, route, memory, [])
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
     files = _write_outputs(out, summary, agent, office, run, [], gif=args.gif)
     print(json.dumps(summary, indent=2))
     print("wrote " + ", ".join(str(f) for f in files))
@@ -213,6 +230,10 @@ def main(argv: list[str] | None = None) -> int:
     if getattr(args, "demos", 1) < 1:
         parser.error("--demos: expected an integer >= 1")
     try:
+        for opt in ("seed", "first_seed"):
+            value = getattr(args, opt, 0)
+            if value < 0:
+                raise ValueError(f"--{opt.replace('_', '-')}: expected an integer >= 0, got {value}")
         return int(args.func(args))
     except (ValueError, OSError) as exc:
         print(f"episodic-air: error: {exc}", file=sys.stderr)

@@ -387,21 +387,21 @@ def _route_file(tmp_path: Path, goal_room: int, behavior: str) -> Path:
     return route
 
 
-@pytest.mark.xfail(strict=True, reason="reported: cli._setup/AIRAgent look up the goal room unchecked (KeyError)")
+
 def test_cli_route_with_a_goal_room_not_on_the_map(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     route = _route_file(tmp_path, 99, "wander")
     assert main(["train", "--memory", str(tmp_path / "m.sqlite"), "--route", str(route)]) == 2
     assert "99" in capsys.readouterr().err
 
 
-@pytest.mark.xfail(strict=True, reason="reported: cli._setup loads the route without the behavior library (KeyError)")
+
 def test_cli_route_with_an_unknown_behavior(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     route = _route_file(tmp_path, 2, "fly")
     assert main(["train", "--memory", str(tmp_path / "m.sqlite"), "--route", str(route)]) == 2
     assert "fly" in capsys.readouterr().err
 
 
-@pytest.mark.xfail(strict=True, reason="reported: a negative --seed says 'expected non-negative integer', not which")
+
 def test_cli_negative_seed_names_the_option(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["train", "--memory", str(tmp_path / "m.sqlite"), "--seed", "-1", *TINY]) == 2
     assert "seed" in capsys.readouterr().err
