@@ -110,6 +110,7 @@ class AIRAgent:
         time_limit_s: float,
     ) -> RunRecord:
         obs = validate_pioneer_observation(sim.reset(pose))
+        self.behavior.reset()
         executed = self.episodic.config.selection.fallback_behavior
         rec = RunRecord(False, 0.0, 0.0, 0, 0, None)
         ticks = int(round(time_limit_s / 0.1))

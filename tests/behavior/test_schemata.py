@@ -89,3 +89,25 @@ def test_behavior_spec_is_canonical_and_errors_named() -> None:
     with pytest.raises(SchemaError, match="already registered"):
         lib.register(lib["wander"])
     assert len({x.spec for x in lib}) == len(lib.names()) - 1  # exit_room and enter_room share a set
+
+
+def test_stuck_bumper_is_masked_only_when_nothing_is_near() -> None:
+    bs = BehaviorSubsystem(stuck_ticks=3)
+    bump = NO_BUMP.copy()
+    bump[0] = 1.0  # the front sector reads pressed
+    fwd = Behavior.from_spec("f", [["MoveForward", {"gain": 1.0}], ["AvoidObstacle", {}]])
+    free = np.concatenate([FREE, bump])
+    cmds = [bs.command(fwd, free) for _ in range(5)]
+    assert cmds[0][0] == 0.0  # believed at first: the avoid push (-2, 0) beats forward (1, 0)
+    assert bs.masked[0] and cmds[-1][0] > 0.4  # after 3 ticks with open sonar ahead: masked, drives on
+    wall = FREE.copy()
+    wall[[3, 4]] = 0.2  # a real wall ahead: the bumper is plausible and is never masked
+    bs.reset()
+    for _ in range(5):
+        bs.command(fwd, np.concatenate([wall, bump]))
+    assert not bs.masked.any()
+    bs2 = BehaviorSubsystem(stuck_ticks=3)
+    for _ in range(4):
+        bs2.command(fwd, free)
+    bs2.command(fwd, np.concatenate([FREE, NO_BUMP]))  # released: the mask clears
+    assert not bs2.masked.any()

@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from episodic_air.behavior.schemata import N_SONARS, Schema, SchemaError, make_schema
+from episodic_air.behavior.schemata import BUMPER_ANGLES, N_SONARS, SONAR_ANGLES, Schema, SchemaError, make_schema
 
 __all__ = ["Behavior", "BehaviorLibrary", "BehaviorSubsystem", "default_library"]
 
@@ -116,18 +116,59 @@ def default_library() -> BehaviorLibrary:
     return BehaviorLibrary(Behavior.from_spec(name, s) for name, s in spec.items())
 
 
-class BehaviorSubsystem:
-    """Executes one behavior: readings in, (v, omega) out."""
+def _bumper_neighbours() -> NDArray[np.bool_]:
+    """(16 bumpers, 16 sonars): the sonars whose heading is within 35 deg of a bumper sector."""
+    diff = np.angle(np.exp(1j * (BUMPER_ANGLES[:, None] - SONAR_ANGLES[None, :])))
+    out: NDArray[np.bool_] = np.abs(diff) <= np.radians(35.0)
+    return out
 
-    def __init__(self, k_omega: float = 0.8, max_v: float = MAX_V, max_omega: float = MAX_OMEGA) -> None:
+
+class BehaviorSubsystem:
+    """Executes one behavior: readings in, (v, omega) out.
+
+    One piece of state: a bumper plausibility check. A bumper that stays pressed for
+    ``stuck_ticks`` control ticks while every sonar facing its sector reads farther than
+    ``stuck_clearance`` (m) cannot be touching anything: it is masked (read as 0) until it
+    releases. Without it a stuck bumper makes AvoidObstacle push away from nothing forever.
+    Call :meth:`reset` at the start of each run.
+    """
+
+    def __init__(
+        self,
+        k_omega: float = 0.8,
+        max_v: float = MAX_V,
+        max_omega: float = MAX_OMEGA,
+        stuck_ticks: int = 10,
+        stuck_clearance: float = 0.6,
+    ) -> None:
         self.k_omega = k_omega
         self.max_v = max_v
         self.max_omega = max_omega
+        self.stuck_ticks = stuck_ticks
+        self.stuck_clearance = stuck_clearance
+        self._neighbours = _bumper_neighbours()
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the bumper history (a new run)."""
+        self._implausible = np.zeros(N_SONARS, dtype=np.int64)
+        self.masked = np.zeros(N_SONARS, dtype=bool)
+
+    def plausible_bumpers(self, sonar: FloatArray, bumpers: FloatArray) -> FloatArray:
+        """The bumper readings with stuck sectors masked (see the class docstring)."""
+        pressed = bumpers > 0.5
+        clear = ~np.any(self._neighbours & (sonar[None, :] < self.stuck_clearance), axis=1)
+        self._implausible = np.where(pressed & clear, self._implausible + 1, 0)
+        self.masked = (self.masked & pressed) | (self._implausible >= self.stuck_ticks)
+        if not self.masked.any():
+            return bumpers
+        out: FloatArray = np.where(self.masked, 0.0, bumpers)
+        return out
 
     def command(self, behavior: Behavior, observation: FloatArray) -> tuple[float, float]:
         """(v, omega) for ``behavior`` on the 32 readings (16 sonar, 16 bumpers)."""
         sonar = observation[:N_SONARS]
-        bumpers = observation[N_SONARS : 2 * N_SONARS]
+        bumpers = self.plausible_bumpers(sonar, observation[N_SONARS : 2 * N_SONARS])
         return self.blend(behavior.vector(sonar, bumpers))
 
     def blend(self, vec: FloatArray) -> tuple[float, float]:

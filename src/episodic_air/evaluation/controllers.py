@@ -129,6 +129,7 @@ def _reactive(name: str, pick: Callable[[OfficeMap, Route, int], Callable[[Sim, 
             trial = make_trial(office, route.start_room, route.goal_room, seed, cond)
             sim = trial.simulation(office)
             obs = sim.reset(trial.pose)
+            behavior.reset()
             choose = pick(office, route, seed)
             success = False
             for tick in range(int(round(time_limit_s / 0.1))):

@@ -133,8 +133,8 @@ def plot(result: dict[str, Any], path: Path) -> None:
         names = list(ctl)
         ax = fig.add_subplot(2, len(conds), j + 1)
         rates = [ctl[n]["success_rate"] for n in names]
-        err = [[r - ctl[n]["success_ci95"][0] for n, r in zip(names, rates, strict=True)],
-               [ctl[n]["success_ci95"][1] - r for n, r in zip(names, rates, strict=True)]]
+        err = [[max(0.0, r - ctl[n]["success_ci95"][0]) for n, r in zip(names, rates, strict=True)],
+               [max(0.0, ctl[n]["success_ci95"][1] - r) for n, r in zip(names, rates, strict=True)]]
         ax.bar(names, rates, yerr=err, color="#4a7ab5", capsize=3)
         ax.set_ylim(0, 1.05)
         ax.set_title(f"{cond}: success rate (95% Wilson CI)")
@@ -143,7 +143,8 @@ def plot(result: dict[str, Any], path: Path) -> None:
         for i, n in enumerate(names):
             m, ci = ctl[n]["path_ratio_mean"], ctl[n]["path_ratio_ci95"]
             if m is not None and ci is not None:
-                ax2.errorbar([i], [m], yerr=[[m - ci[0]], [ci[1] - m]], fmt="o", color="#b5524a", capsize=3)
+                ax2.errorbar([i], [m], yerr=[[max(0.0, m - ci[0])], [max(0.0, ci[1] - m)]], fmt="o",
+                             color="#b5524a", capsize=3)
         ax2.set_xticks(range(len(names)), names, rotation=30)
         ax2.axhline(1.0, color="grey", linewidth=0.8)
         ax2.set_title(f"{cond}: path / shortest path (successes, 95% CI)")

@@ -39,6 +39,7 @@ def switching_trials(
         sim = OfficeSimulation(office, seed=seed, sonar_noise_sigma=sonar_noise_sigma, dropout_prob=dropout_prob)
         obs = sim.reset(start_pose(office, route.start_room, np.random.default_rng(seed)))
         dem = Demonstrator(route, office)
+        behavior.reset()
         for _ in range(int(time_limit_s / 0.1)):
             if dem.arrived(sim.truth):
                 break
