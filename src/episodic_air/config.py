@@ -269,8 +269,9 @@ def default_config() -> AIRConfig:
     """Our default: the paper plus the departures measured in DESIGN.md and the issue notes.
 
     * events on the four side sonars (+-90 deg), median of 3, a refractory gap of 5 ticks and a
-      heartbeat after 5 ticks without an event (Eq 8): events mark places and the route is sampled
-      evenly (~180 events per Room 8 -> Room 2 demonstration, inside the paper's 20-200);
+      heartbeat after 5 ticks without an event (Eq 8): ~180 events per Room 8 -> Room 2
+      demonstration, inside the paper's 20-200. Most of them (70-90 %) are heartbeats, so the
+      default in effect samples by the clock, every 0.5 s (measured in the Fig 2 report);
     * epsilon_m = 0 and a d = 0 stay term (Eq 13): no teleporting between look-alike doors;
     * the sensor model as the mean per-sensor log-likelihood at temperature 0.1 (Eq 12).
     """
