@@ -42,7 +42,7 @@ from __future__ import annotations
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Literal
+from typing import Literal, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -86,9 +86,8 @@ class Chain:
     behaviors: NDArray[np.int32]  # (n,)
 
 
-@dataclass(frozen=True, slots=True)
-class Match:
-    """The outcome of one update for one episode (Eq 15-17)."""
+class Match(NamedTuple):
+    """The outcome of one update for one episode (Eq 15-17); immutable, cheap to build (hot path)."""
 
     episode_id: int
     event: int  # index of the matched event e^_[E] in the episode (0-based), -1 if novel
