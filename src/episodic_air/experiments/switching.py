@@ -1,8 +1,9 @@
 """The reactive layer alone: the demonstrator's ground-truth switching from perturbed starts.
 
-``python -m episodic_air.experiments.switching --seeds 20`` drives the route with the schemata
-switched by ground truth (no memory, no AIR) from start poses jittered by +-0.3 m and +-15 deg,
-with sonar noise and dropouts, and prints how many runs reached the goal room.
+``python -m episodic_air.experiments.switching --seeds 20`` runs the ``switching`` controller of
+``episodic-air evaluate`` (the schemata switched by ground truth; no memory, no AIR) in the nominal
+world -- start poses jittered by +-0.3 m and +-15 deg, sonar noise and dropouts -- once per seed,
+and prints how many runs reached the goal room.
 """
 
 from __future__ import annotations
@@ -12,42 +13,26 @@ import json
 
 import numpy as np
 
-from episodic_air.behavior.subsystem import BehaviorSubsystem, default_library
-from episodic_air.demonstration import Demonstrator, load_route
+from episodic_air.demonstration import load_route
+from episodic_air.evaluation.controllers import run_controller
 from episodic_air.world.maps import load_map
 from episodic_air.world.shortest_path import shortest_path
-from episodic_air.world.simulation import OfficeSimulation, start_pose
 
 __all__ = ["switching_trials"]
 
 
 def switching_trials(
-    route_name: str = "room8_to_room2",
-    seeds: range | list[int] = range(20),
-    sonar_noise_sigma: float = 0.05,
-    dropout_prob: float = 0.02,
-    time_limit_s: float = 300.0,
+    route_name: str = "room8_to_room2", seeds: range | list[int] = range(20), time_limit_s: float = 300.0
 ) -> dict[str, object]:
     """Run the demonstrator's switching rule once per seed; report success and path ratios."""
-    library = default_library()
-    behavior = BehaviorSubsystem()
-    route = load_route(route_name, library)
+    route = load_route(route_name)
     office = load_map(route.map)
     floor = shortest_path(office, route.start_room, route.goal_room).length
     runs = []
     for seed in seeds:
-        sim = OfficeSimulation(office, seed=seed, sonar_noise_sigma=sonar_noise_sigma, dropout_prob=dropout_prob)
-        obs = sim.reset(start_pose(office, route.start_room, np.random.default_rng(seed)))
-        dem = Demonstrator(route, office)
-        behavior.reset()
-        for _ in range(int(time_limit_s / 0.1)):
-            if dem.arrived(sim.truth):
-                break
-            name, _switched = dem.behavior(sim.truth)
-            obs = sim.step(*behavior.command(library[name], obs))
-        t = sim.truth
-        runs.append({"seed": seed, "success": dem.arrived(t), "path_ratio": t.distance / floor, "time_s": t.time,
-                     "collisions": t.collisions})
+        (r,) = run_controller("switching", office, route, seed, ["nominal"], time_limit_s=time_limit_s)
+        runs.append({"seed": seed, "success": r.success, "path_ratio": r.path_length_m / floor, "time_s": r.time_s,
+                     "collisions": r.collisions})
     ok = [r for r in runs if r["success"]]
     return {
         "route": route_name,
