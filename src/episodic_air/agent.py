@@ -94,7 +94,7 @@ class AIRAgent:
         self.by_id: dict[int, Behavior] = {}
         for b in self.library:
             self.by_id.setdefault(self.ids[b.name], b)
-        cfg = air_config_for_pioneer(config or default_config()).with_(selection__fallback_behavior=self.ids[fallback])
+        cfg = air_config_for_pioneer(config).with_(selection__fallback_behavior=self.ids[fallback])
         self.goal = goal_for_room(office_map, goal_room)
         self.episodic = EpisodicSubsystem(cfg, memory, GoalRegistry(OBS_DIM, [self.goal]), mu={self.goal.name: 1.0})
         self.behavior = BehaviorSubsystem()
