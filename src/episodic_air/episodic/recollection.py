@@ -47,6 +47,25 @@ def goal_similarities(goal: FloatArray, goals: FloatArray, inv_sigma: FloatArray
     return out
 
 
+@njit(cache=True, fastmath={"reassoc", "contract"})
+def _latest_within(goals: FloatArray, goal: FloatArray, w: FloatArray, max_msd: float, cap: int) -> IntArray:
+    """Positions, newest first, whose mean squared weighted distance is <= max_msd; stop at ``cap``."""
+    k, m = goals.shape
+    out = np.empty(min(k, cap), dtype=np.int64)
+    found = 0
+    for i in range(k - 1, -1, -1):
+        if found == cap:
+            break
+        acc = 0.0
+        for s in range(m):
+            d = goals[i, s] - goal[s]
+            acc += w[s] * d * d
+        if acc / m <= max_msd:
+            out[found] = i
+            found += 1
+    return out[:found]
+
+
 def recall(
     goal: FloatArray,
     goals: FloatArray,
@@ -56,15 +75,21 @@ def recall(
     """Positions of the relevant episodes M_rel (Eq 10), newest first.
 
     ``goals`` is the memory's (k, m) array in storage order (oldest first). At most K positions
-    come back in ``capped`` mode; every relevant one in ``full`` mode.
+    come back in ``capped`` mode; every relevant one in ``full`` mode. rho >= theta_rho is tested
+    as ``mean_s w_s (g - g_E)^2 <= -2 ln theta_rho`` (no exp), scanning from the newest episode and
+    stopping at the K-th relevant one, as Eq 10 asks for "the K latest".
     """
     if goal.shape != (goals.shape[1],):
         raise ValueError(f"recall: expected a goal of length m={goals.shape[1]}, got shape {goal.shape}")
-    rho = goal_similarities(goal, goals, inv_sigma)
-    relevant = np.flatnonzero(rho >= config.theta_rho)[::-1]
-    if config.history == "capped":
-        relevant = relevant[: config.k]
-    return relevant.astype(np.int64)
+    if goals.shape[0] == 0:
+        return np.zeros(0, dtype=np.int64)
+    theta = config.theta_rho
+    max_msd = np.inf if theta <= 0.0 else -2.0 * float(np.log(theta))
+    cap = config.k if config.history == "capped" else goals.shape[0]
+    out: IntArray = _latest_within(np.ascontiguousarray(goals, dtype=np.float64),
+                                   np.ascontiguousarray(goal, dtype=np.float64),
+                                   np.ascontiguousarray(inv_sigma * inv_sigma), max_msd, cap)
+    return out
 
 
 class Recollector:
