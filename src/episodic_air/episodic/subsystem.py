@@ -147,9 +147,10 @@ class EpisodicSubsystem:
         if not select:
             return Decision(self.behavior, goal.name, sampled, reward)
 
+        assert sampled is not None  # every other path has returned above
         recalled = self._recollect(goal)  # Eq 9-10
         executed = event_behavior  # b_tau: what ran up to this event
-        matches = self.matcher.update(sampled.observation if sampled else o, executed)  # Eq 11-17
+        matches = self.matcher.update(sampled.observation, executed)  # Eq 11-17
         selection = self._select(matches)  # Eq 18-20
         self.behavior = selection.behavior
         return Decision(self.behavior, goal.name, sampled, reward, recalled, matches, selection)
