@@ -272,7 +272,9 @@ def default_config() -> AIRConfig:
       heartbeat after 5 ticks without an event (Eq 8): ~180 events per Room 8 -> Room 2
       demonstration, inside the paper's 20-200. Most of them (70-90 %) are heartbeats, so the
       default in effect samples by the clock, every 0.5 s (measured in the Fig 2 report);
-    * epsilon_m = 0 and a d = 0 stay term (Eq 13): no teleporting between look-alike doors;
+    * epsilon_m = 0 and a d = 0 stay term of weight 2 (Eq 13): no teleporting between look-alike
+      doors, and the belief can wait when the robot is slower than the demonstrations (60 trials,
+      seeds 2000-2059: perturbed 83 % with weight 1, 90 % with weight 2, nominal 93 % both);
     * the sensor model as the mean per-sensor log-likelihood at temperature 0.1 (Eq 12).
     """
     return AIRConfig().with_(
@@ -281,7 +283,7 @@ def default_config() -> AIRConfig:
         sampling__heartbeat_ticks=5,
         sampling__min_gap_ticks=5,
         matching__epsilon_m=0.0,
-        matching__stay_weight=1.0,
+        matching__stay_weight=2.0,
         matching__aggregation="mean",
         matching__temperature=0.1,
     )

@@ -21,7 +21,8 @@ STEPS = {
     "1_paper": "the paper as written",
     "2_place_events": "+ events on the side sonars, median 3, gap 5, heartbeat 5 (Eq 8)",
     "3_no_teleport": "+ epsilon_m = 0 and a stay term (Eq 13)",
-    "4_default": "+ mean log-likelihood at temperature 0.1 (Eq 12) = default",
+    "4_mean_likelihood": "+ mean log-likelihood at temperature 0.1 (Eq 12)",
+    "5_default": "+ stay weight 2 (Eq 13) = default",
 }
 
 
