@@ -116,12 +116,13 @@ class AIRAgent:
         ticks = int(round(time_limit_s / 0.1))
         for _ in range(ticks):
             reached = arrived()
+            seen = self.behavior.sense(obs)  # stuck bumpers and dead sonars masked, for both layers
             forced = choose(executed)
             if forced is not None:
                 executed, switched = forced
-                d = self.episodic.step(obs, executed, goal_reached=reached, force_event=switched, select=False)
+                d = self.episodic.step(seen, executed, goal_reached=reached, force_event=switched, select=False)
             else:
-                d = self.episodic.step(obs, executed, goal_reached=reached)
+                d = self.episodic.step(seen, executed, goal_reached=reached)
                 executed = d.behavior
                 if d.matches:
                     rec.matching_s.append(self.episodic.matcher.last_sensor_s + self.episodic.matcher.last_motion_s)
@@ -133,7 +134,7 @@ class AIRAgent:
                 rec.episode_id = d.closed_episode
                 rec.success = True
                 break
-            v, w = self.behavior.command(self.by_id[executed], obs)
+            v, w = self.behavior.drive(self.by_id[executed], seen)
             obs = validate_pioneer_observation(sim.step(v, w))  # a broken sensor stream stops here, named
             t = sim.truth
             rec.poses.append((t.x, t.y, t.yaw))

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from episodic_air.behavior.schemata import SONAR_ANGLES, SchemaError, make_schema
+from episodic_air.behavior.sensor_check import SensorCheck
 from episodic_air.behavior.subsystem import Behavior, BehaviorSubsystem, default_library
 
 FREE = np.full(16, 5.0)
@@ -92,22 +93,48 @@ def test_behavior_spec_is_canonical_and_errors_named() -> None:
 
 
 def test_stuck_bumper_is_masked_only_when_nothing_is_near() -> None:
-    bs = BehaviorSubsystem(stuck_ticks=3)
+    bs = BehaviorSubsystem(check=SensorCheck(stuck_ticks=3))
     bump = NO_BUMP.copy()
     bump[0] = 1.0  # the front sector reads pressed
     fwd = Behavior.from_spec("f", [["MoveForward", {"gain": 1.0}], ["AvoidObstacle", {}]])
     free = np.concatenate([FREE, bump])
     cmds = [bs.command(fwd, free) for _ in range(5)]
     assert cmds[0][0] == 0.0  # believed at first: the avoid push (-2, 0) beats forward (1, 0)
-    assert bs.masked[0] and cmds[-1][0] > 0.4  # after 3 ticks with open sonar ahead: masked, drives on
+    assert bs.check.masked_bumpers[0] and cmds[-1][0] > 0.4  # after 3 ticks with open sonar ahead: masked, drives on
     wall = FREE.copy()
     wall[[3, 4]] = 0.2  # a real wall ahead: the bumper is plausible and is never masked
     bs.reset()
     for _ in range(5):
         bs.command(fwd, np.concatenate([wall, bump]))
-    assert not bs.masked.any()
-    bs2 = BehaviorSubsystem(stuck_ticks=3)
+    assert not bs.check.masked_bumpers.any()
+    bs2 = BehaviorSubsystem(check=SensorCheck(stuck_ticks=3))
     for _ in range(4):
         bs2.command(fwd, free)
     bs2.command(fwd, np.concatenate([FREE, NO_BUMP]))  # released: the mask clears
-    assert not bs2.masked.any()
+    assert not bs2.check.masked_bumpers.any()
+
+
+def test_dead_sonar_is_replaced_by_its_nearer_neighbour() -> None:
+    check = SensorCheck(dead_ticks=4, dead_neighbour_range=1.5)
+    hall = np.full(16, 1.0)
+    hall[3] = 5.0  # sonar 3 hears nothing while 2 and 4 see walls at 1.0 and 1.2 m
+    hall[4] = 1.2
+    obs = np.concatenate([hall, NO_BUMP])
+    outs = [check(obs) for _ in range(5)]
+    np.testing.assert_array_equal(outs[0], obs)  # believed at first
+    assert check.masked_sonars[3] and outs[-1][3] == pytest.approx(1.0)
+    assert np.all(np.delete(outs[-1], 3) == np.delete(obs, 3))
+    assert obs[3] == 5.0  # the input is not modified
+    view = np.full(16, 1.0)
+    view[[2, 3, 4]] = 5.0  # the view down a long hallway: neighbours far too, never masked
+    check.reset()
+    for _ in range(30):
+        check(np.concatenate([view, NO_BUMP]))
+    assert not check.masked_sonars[[2, 3, 4]].any()
+    echo = hall.copy()
+    echo[3] = 2.0
+    check.reset()
+    for _ in range(5):
+        check(obs)
+    check(np.concatenate([echo, NO_BUMP]))  # it hears an echo again: unmasked
+    assert not check.masked_sonars.any()

@@ -21,7 +21,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from episodic_air.behavior.schemata import BUMPER_ANGLES, N_SONARS, SONAR_ANGLES, Schema, SchemaError, make_schema
+from episodic_air.behavior.schemata import N_SONARS, Schema, SchemaError, make_schema
+from episodic_air.behavior.sensor_check import SensorCheck
 
 __all__ = ["Behavior", "BehaviorLibrary", "BehaviorSubsystem", "default_library"]
 
@@ -116,60 +117,39 @@ def default_library() -> BehaviorLibrary:
     return BehaviorLibrary(Behavior.from_spec(name, s) for name, s in spec.items())
 
 
-def _bumper_neighbours() -> NDArray[np.bool_]:
-    """(16 bumpers, 16 sonars): the sonars whose heading is within 35 deg of a bumper sector."""
-    diff = np.angle(np.exp(1j * (BUMPER_ANGLES[:, None] - SONAR_ANGLES[None, :])))
-    out: NDArray[np.bool_] = np.abs(diff) <= np.radians(35.0)
-    return out
-
-
 class BehaviorSubsystem:
     """Executes one behavior: readings in, (v, omega) out.
 
-    One piece of state: a bumper plausibility check. A bumper that stays pressed for
-    ``stuck_ticks`` control ticks while every sonar facing its sector reads farther than
-    ``stuck_clearance`` (m) cannot be touching anything: it is masked (read as 0) until it
-    releases. Without it a stuck bumper makes AvoidObstacle push away from nothing forever.
-    Call :meth:`reset` at the start of each run.
+    Its one piece of state is a :class:`~episodic_air.behavior.sensor_check.SensorCheck` (stuck
+    bumpers, dead sonars); call :meth:`reset` at the start of each run. :meth:`command` checks the
+    readings and drives; the agent calls :meth:`sense` once per tick instead, so that the episodic
+    layer sees the same cleaned readings, and then :meth:`drive`.
     """
 
     def __init__(
-        self,
-        k_omega: float = 0.8,
-        max_v: float = MAX_V,
-        max_omega: float = MAX_OMEGA,
-        stuck_ticks: int = 10,
-        stuck_clearance: float = 0.6,
+        self, k_omega: float = 0.8, max_v: float = MAX_V, max_omega: float = MAX_OMEGA,
+        check: SensorCheck | None = None,
     ) -> None:
         self.k_omega = k_omega
         self.max_v = max_v
         self.max_omega = max_omega
-        self.stuck_ticks = stuck_ticks
-        self.stuck_clearance = stuck_clearance
-        self._neighbours = _bumper_neighbours()
-        self.reset()
+        self.check = check or SensorCheck()
 
     def reset(self) -> None:
-        """Forget the bumper history (a new run)."""
-        self._implausible = np.zeros(N_SONARS, dtype=np.int64)
-        self.masked = np.zeros(N_SONARS, dtype=bool)
+        """A new run: forget the sensor history."""
+        self.check.reset()
 
-    def plausible_bumpers(self, sonar: FloatArray, bumpers: FloatArray) -> FloatArray:
-        """The bumper readings with stuck sectors masked (see the class docstring)."""
-        pressed = bumpers > 0.5
-        clear = ~np.any(self._neighbours & (sonar[None, :] < self.stuck_clearance), axis=1)
-        self._implausible = np.where(pressed & clear, self._implausible + 1, 0)
-        self.masked = (self.masked & pressed) | (self._implausible >= self.stuck_ticks)
-        if not self.masked.any():
-            return bumpers
-        out: FloatArray = np.where(self.masked, 0.0, bumpers)
-        return out
+    def sense(self, observation: FloatArray) -> FloatArray:
+        """The readings with implausible ones masked (advances the check by one tick)."""
+        return self.check(observation)
+
+    def drive(self, behavior: Behavior, observation: FloatArray) -> tuple[float, float]:
+        """(v, omega) for ``behavior`` on already-checked readings."""
+        return self.blend(behavior.vector(observation[:N_SONARS], observation[N_SONARS : 2 * N_SONARS]))
 
     def command(self, behavior: Behavior, observation: FloatArray) -> tuple[float, float]:
-        """(v, omega) for ``behavior`` on the 32 readings (16 sonar, 16 bumpers)."""
-        sonar = observation[:N_SONARS]
-        bumpers = self.plausible_bumpers(sonar, observation[N_SONARS : 2 * N_SONARS])
-        return self.blend(behavior.vector(sonar, bumpers))
+        """(v, omega) for ``behavior`` on the 32 raw readings (16 sonar, 16 bumpers): sense + drive."""
+        return self.drive(behavior, self.sense(observation))
 
     def blend(self, vec: FloatArray) -> tuple[float, float]:
         """The vector-to-wheels rule of the module docstring."""
