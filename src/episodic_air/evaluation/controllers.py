@@ -52,7 +52,6 @@ class TrialResult:
         return asdict(self)
 
 
-Runner = Callable[[OfficeMap, Route, Trial, dict[str, Any]], TrialResult]
 CONTROLLERS: dict[str, Callable[..., Any]] = {}
 
 
@@ -164,14 +163,10 @@ def _switching_picker(office: OfficeMap, route: Route, seed: int) -> Callable[[S
     return lambda sim, _tick: dem.behavior(sim.truth)[0]
 
 
-def _default() -> AIRConfig:
-    return default_config()
-
-
-register_controller("air")(lambda config=None: _air("air", config or _default()))
+register_controller("air")(lambda config=None: _air("air", config or default_config()))
 register_controller("air-paper")(lambda config=None: _air("air-paper", paper_config()))
 register_controller("air-full")(
-    lambda config=None: _air("air-full", (config or _default()).with_(matching__transitions="full",
+    lambda config=None: _air("air-full", (config or default_config()).with_(matching__transitions="full",
                                                                        recollection__history="full"))
 )
 register_controller("replay")(lambda config=None: _reactive("replay", _replay_picker))
