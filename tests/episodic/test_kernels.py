@@ -15,8 +15,12 @@ from tests.episodic.synthetic import corridor_readings
 from tests.episodic.test_matching import naive_update
 
 
-def pair(cfg: MatchingConfig, sigma: np.ndarray, chains: list[Chain]) -> tuple[EventMatcher, EventMatcher]:
+def pair(
+    cfg: MatchingConfig, sigma: np.ndarray, chains: list[Chain], hybrid: bool = False
+) -> tuple[EventMatcher, EventMatcher]:
     fast, ref = EventMatcher(cfg, sigma, backend="numba"), EventMatcher(cfg, sigma, backend="numpy")
+    if hybrid:
+        fast.hybrid_min_events = 1  # every episode takes kernels.hybrid_update (numpy SIMD log/exp)
     fast.track(chains)
     ref.track(chains)
     return fast, ref
@@ -68,10 +72,11 @@ def test_kernel_over_memory_views_is_one_group(rng: np.random.Generator) -> None
         assert_same(fast, ref, fast.update(o, 1), ref.update(o, 1))
 
 
-def test_kernel_relocalises_like_numpy() -> None:
+@pytest.mark.parametrize("hybrid", [False, True])
+def test_kernel_relocalises_like_numpy(hybrid: bool) -> None:
     cfg = MatchingConfig(epsilon_m=0.0)
     obs = np.arange(5, dtype=float)[:, None]
-    fast, ref = pair(cfg, np.ones(1), [Chain(0, obs, np.zeros(5, np.int32))])
+    fast, ref = pair(cfg, np.ones(1), [Chain(0, obs, np.zeros(5, np.int32))], hybrid)
     for q in range(8):
         assert_same(fast, ref, fast.update(obs[min(q, 4)], 0), ref.update(obs[min(q, 4)], 0))
     assert fast.relocalisations == ref.relocalisations > 0
@@ -85,6 +90,7 @@ def test_parallel_path_equals_serial(rng: np.random.Generator) -> None:
     cfg = MatchingConfig(aggregation="mean", temperature=0.2)
     fast, ref = pair(cfg, np.full(4, 0.5), [chain])
     fast.parallel_min_events = 50_000
+    fast.hybrid_min_events = 1 << 62  # keep this episode on the kernel, so that it takes prange
     for tau in range(3):
         o = obs[7 * tau]
         assert_same(fast, ref, fast.update(o, 1), ref.update(o, 1), rtol=1e-10)
@@ -111,9 +117,10 @@ def test_utilities_kernel_equals_reference(rng: np.random.Generator) -> None:
     st.sampled_from(["sum", "mean"]),
     st.sampled_from([0.05, 0.5]),
     st.sampled_from([0.0, 1.0]),
+    st.booleans(),
 )
 def test_kernel_invariants_and_reference(
-    sizes: list[int], seed: int, eps: float, agg: str, sigma: float, stay: float
+    sizes: list[int], seed: int, eps: float, agg: str, sigma: float, stay: float, hybrid: bool
 ) -> None:
     rng = np.random.default_rng(seed)
     chains = [
@@ -122,7 +129,7 @@ def test_kernel_invariants_and_reference(
         for i, n in enumerate(sizes)
     ]
     cfg = MatchingConfig(epsilon_m=eps, aggregation=agg, stay_weight=stay)  # type: ignore[arg-type]
-    fast, ref = pair(cfg, np.full(32, sigma), chains)
+    fast, ref = pair(cfg, np.full(32, sigma), chains, hybrid)
     for _ in range(5):
         o = rng.choice([0.0, 0.2, 5.0], size=32) + rng.uniform(0, 0.01, 32)
         b = int(rng.integers(0, 3))
@@ -138,3 +145,17 @@ def test_kernel_invariants_and_reference(
             assert 0.0 <= got[i].entropy <= 1.0
             assert 0 <= got[i].argmax < c.observations.shape[0]
             assert math.isclose(got[i].peak, float(bel.max()), rel_tol=1e-15)
+
+
+def test_long_episode_takes_the_hybrid_path_and_equals_numpy(rng: np.random.Generator) -> None:
+    """Above hybrid_min_events the update runs numba passes around numpy's SIMD log/exp."""
+    n = 30_000
+    obs = np.repeat(corridor_readings(200, 8, rng), n // 200, axis=0) + rng.normal(0, 0.05, (n, 8))
+    short = Chain(2, corridor_readings(50, 8, rng), rng.integers(0, 3, 50).astype(np.int32))
+    chain = Chain(1, obs, rng.integers(0, 3, n).astype(np.int32))
+    fast, ref = pair(MatchingConfig(aggregation="mean", temperature=0.1, stay_weight=2.0, epsilon_m=0.0),
+                     np.full(8, 0.5), [short, chain])
+    assert fast.hybrid_min_events <= n
+    for tau in range(4):
+        o = obs[11 * tau]
+        assert_same(fast, ref, fast.update(o, 1), ref.update(o, 1), rtol=1e-10)

@@ -34,7 +34,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-__all__ = ["PARALLEL_MIN_EVENTS", "limited_update", "utilities_backward"]
+__all__ = ["HYBRID_MIN_EVENTS", "PARALLEL_MIN_EVENTS", "hybrid_update", "limited_update", "utilities_backward"]
 
 PARALLEL_MIN_EVENTS = 1 << 62
 """Default threshold of the ``prange`` path: off. On the shared 2-core box a parallel region waits for
@@ -275,3 +275,114 @@ def utilities_backward(
         else:
             u[i] = rewards[i]
     return u
+
+
+# ---------------------------------------------------------------- long episodes: numba passes + numpy SIMD
+#
+# For a long episode the scalar libm log and exp of _pass1/_pass2 (~7 ns each per event) cost more than
+# reading the (n, m) readings. :func:`hybrid_update` splits the work: numba computes the prediction and the
+# log-likelihood without any transcendental (:func:`_split_pass`), numpy takes the logs and exps with its
+# SIMD loops (~1.3 ns per event), and numba finishes. Same semantics as :func:`limited_update` (the same
+# relocalisation rule and the same exp(-700) floor); the results agree to the rounding of the two libms.
+
+HYBRID_MIN_EVENTS = 20_000
+"""Episodes of at least this many events take :func:`hybrid_update` (a knob on the matcher)."""
+
+
+@njit(cache=True, fastmath=_FAST)
+def _split_pass(
+    obs: np.ndarray, row0: int, v: int, n: int, belief: np.ndarray, behaviors: np.ndarray, o: np.ndarray,
+    weights: np.ndarray, factor: float, band: np.ndarray, stay: float, executed: int, kappa: float, floor: float,
+    pred: np.ndarray, ll: np.ndarray,
+) -> bool:
+    """pred[q-1] = the prediction of event q (as _pass1), ll[q-1] = log p(o | e_q); True if any pred > 0."""
+    m = obs.shape[1]
+    window = band.shape[0] - 1
+    any_pos = False
+    for q in range(1, n + 1):
+        p = v + q
+        acc = 0.0
+        for d in range(1, window + 1):
+            acc += band[d] * belief[p - d]
+        if stay > 0.0:
+            acc += stay * belief[p]
+        acc *= 1.0 if behaviors[p] == executed else kappa
+        acc += floor
+        pred[q - 1] = acc
+        if acc > 0.0:
+            any_pos = True
+        row = row0 + q - 1
+        d2 = 0.0
+        for s in range(m):
+            dx = obs[row, s] - o[s]
+            d2 += weights[s] * dx * dx
+        ll[q - 1] = factor * d2
+    return any_pos
+
+
+@njit(cache=True)
+def _add_max(x: np.ndarray, ll: np.ndarray) -> float:
+    """x += ll in place; returns the max."""
+    top = -np.inf
+    for i in range(x.shape[0]):
+        val = x[i] + ll[i]
+        x[i] = val
+        if val > top:
+            top = val
+    return top
+
+
+@njit(cache=True)
+def _shift_flush(x: np.ndarray, top: float) -> None:
+    """x - top in place, with everything at or under -700 set to -inf (exp gives exactly 0, as _pass2)."""
+    for i in range(x.shape[0]):
+        y = x[i] - top
+        x[i] = y if y > -700.0 else -np.inf
+
+
+@njit(cache=True)
+def _finish(e: np.ndarray, y: np.ndarray, belief: np.ndarray, v: int) -> tuple[float, float, int, float]:
+    """S = sum e, T = sum e y (e > 0 only); belief[v+1+q] = e[q] / S; returns (S, T, argmax, peak)."""
+    n = e.shape[0]
+    s_sum = 0.0
+    t_sum = 0.0
+    for i in range(n):
+        if e[i] > 0.0:
+            s_sum += e[i]
+            t_sum += e[i] * y[i]
+    belief[v] = 0.0
+    best = -1.0
+    k = 0
+    for i in range(n):
+        val = e[i] / s_sum
+        belief[v + 1 + i] = val
+        if val > best:
+            best = val
+            k = i
+    return s_sum, t_sum, k, best
+
+
+def hybrid_update(
+    obs: np.ndarray, row0: int, n: int, v: int, belief: np.ndarray, behaviors: np.ndarray, o: np.ndarray,
+    weights: np.ndarray, factor: float, band: np.ndarray, stay: float, executed: int, kappa: float, eps: float,
+    pred: np.ndarray, ll: np.ndarray,
+) -> tuple[float, int, float, bool]:
+    """One limited-mode update of one long episode; returns (normalised entropy, argmax, peak, relocalised).
+
+    ``pred`` and ``ll`` are scratch buffers of at least ``n`` floats.
+    """
+    pred, ll = pred[:n], ll[:n]
+    mass = float(belief[v : v + 1 + n].sum())
+    any_pos = _split_pass(obs, row0, v, n, belief, behaviors, o, weights, factor, band, stay, executed, kappa,
+                          eps * mass, pred, ll)
+    if any_pos:
+        with np.errstate(divide="ignore"):
+            np.log(pred, out=pred)
+    else:  # nothing can move forward: the prediction is uniform, the sensor model decides
+        pred[:] = 0.0
+    top = _add_max(pred, ll)
+    _shift_flush(pred, top)
+    np.exp(pred, out=ll)
+    s_sum, t_sum, k, best = _finish(ll, pred, belief, v)
+    h = 0.0 if n <= 1 else min(max((math.log(s_sum) - t_sum / s_sum) / math.log(n), 0.0), 1.0)
+    return h, k, best, not any_pos

@@ -49,7 +49,7 @@ from numpy.typing import NDArray
 from scipy.special import gammaln
 
 from episodic_air.config import MatchingConfig
-from episodic_air.episodic.kernels import PARALLEL_MIN_EVENTS, limited_update
+from episodic_air.episodic.kernels import HYBRID_MIN_EVENTS, PARALLEL_MIN_EVENTS, hybrid_update, limited_update
 from episodic_air.episodic.likelihood import SensorModel
 
 __all__ = ["Backend", "Chain", "EventMatcher", "Match", "normalised_entropy", "poisson_pmf"]
@@ -110,6 +110,8 @@ class EventMatcher:
         self.backend: Backend = backend
         # Episodes at least this long are updated on all numba threads (a knob: see kernels).
         self.parallel_min_events = PARALLEL_MIN_EVENTS
+        self.hybrid_min_events = HYBRID_MIN_EVENTS  # episodes this long take kernels.hybrid_update
+        self._hybrid_buf = np.empty((2, 0))
         self.sigma = np.asarray(sigma, dtype=np.float64)
         self.window = config.window
         # Band weights Poisson(d; d_bar) for d = 0..window; d = 0 is the (departure) stay term.
@@ -261,11 +263,25 @@ class EventMatcher:
         t0 = time.perf_counter()
         cfg = self.config
         for obs, episodes in self._groups:
-            self.relocalisations += limited_update(
-                obs, episodes, self._rows, self._sizes, self._virtual, self._belief, self._behaviors, self._loglik,
-                o, self._weights, self._factor, self._band, self._stay, executed, cfg.kappa_m, cfg.epsilon_m,
-                self._entropy, self._argmax, self._peak, self.parallel_min_events,
-            )
+            long = self._sizes[episodes] >= self.hybrid_min_events
+            short = episodes[~long] if long.any() else episodes
+            if short.size:
+                self.relocalisations += limited_update(
+                    obs, short, self._rows, self._sizes, self._virtual, self._belief, self._behaviors, self._loglik,
+                    o, self._weights, self._factor, self._band, self._stay, executed, cfg.kappa_m, cfg.epsilon_m,
+                    self._entropy, self._argmax, self._peak, self.parallel_min_events,
+                )
+            for e in episodes[long]:  # long episodes: numba passes with numpy's SIMD log/exp between them
+                n = int(self._sizes[e])
+                if self._hybrid_buf.shape[1] < n:
+                    self._hybrid_buf = np.empty((2, n))
+                h, k, pk, reloc = hybrid_update(
+                    obs, int(self._rows[e]), n, int(self._virtual[e]), self._belief, self._behaviors, o,
+                    self._weights, self._factor, self._band, self._stay, executed, cfg.kappa_m, cfg.epsilon_m,
+                    self._hybrid_buf[0], self._hybrid_buf[1],
+                )
+                self._entropy[e], self._argmax[e], self._peak[e] = h, k, pk
+                self.relocalisations += int(reloc)
         self.last_sensor_s = time.perf_counter() - t0  # sensor model and motion model are fused
         self.last_motion_s = 0.0
         theta = cfg.theta_h
