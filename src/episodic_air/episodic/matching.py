@@ -112,6 +112,9 @@ class EventMatcher:
         self.parallel_min_events = PARALLEL_MIN_EVENTS
         self.hybrid_min_events = HYBRID_MIN_EVENTS  # episodes this long take kernels.hybrid_update
         self._hybrid_buf = np.empty((2, 0))
+        self._layout_id = 0  # bumped by every re-layout; keys the short/long split of the groups
+        self._split_key: tuple[int, int] | None = None
+        self._split: list[tuple[FloatArray, IntArray, IntArray]] = []
         self.sigma = np.asarray(sigma, dtype=np.float64)
         self.window = config.window
         # Band weights Poisson(d; d_bar) for d = 0..window; d = 0 is the (departure) stay term.
@@ -164,6 +167,7 @@ class EventMatcher:
         self._peak = np.zeros(k)
         self._ids = [c.episode_id for c in chains]
         self._groups, self._rows = _reading_groups(chains, self.sigma.shape[0])
+        self._layout_id += 1
 
     def track(self, chains: Sequence[Chain]) -> None:
         """Set the recalled episodes; beliefs of episodes tracked before are carried over."""
@@ -262,16 +266,20 @@ class EventMatcher:
         """The numba path: one kernel call per readings buffer (one for a memory's episodes)."""
         t0 = time.perf_counter()
         cfg = self.config
-        for obs, episodes in self._groups:
-            long = self._sizes[episodes] >= self.hybrid_min_events
-            short = episodes[~long] if long.any() else episodes
+        if self._split_key != (self._layout_id, self.hybrid_min_events):
+            self._split = [
+                (obs, eps[self._sizes[eps] < self.hybrid_min_events], eps[self._sizes[eps] >= self.hybrid_min_events])
+                for obs, eps in self._groups
+            ]
+            self._split_key = (self._layout_id, self.hybrid_min_events)
+        for obs, short, long in self._split:
             if short.size:
                 self.relocalisations += limited_update(
                     obs, short, self._rows, self._sizes, self._virtual, self._belief, self._behaviors, self._loglik,
                     o, self._weights, self._factor, self._band, self._stay, executed, cfg.kappa_m, cfg.epsilon_m,
                     self._entropy, self._argmax, self._peak, self.parallel_min_events,
                 )
-            for e in episodes[long]:  # long episodes: numba passes with numpy's SIMD log/exp between them
+            for e in long:  # long episodes: numba passes with numpy's SIMD log/exp between them
                 n = int(self._sizes[e])
                 if self._hybrid_buf.shape[1] < n:
                     self._hybrid_buf = np.empty((2, n))
