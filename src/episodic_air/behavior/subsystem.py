@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -23,6 +23,7 @@ from numpy.typing import NDArray
 
 from episodic_air.behavior.schemata import N_SONARS, Schema, SchemaError, make_schema
 from episodic_air.behavior.sensor_check import SensorCheck
+from episodic_air.registry import Registry
 
 __all__ = ["Behavior", "BehaviorLibrary", "BehaviorSubsystem", "default_library"]
 
@@ -65,34 +66,20 @@ class Behavior:
         return Behavior(name, tuple(schemata))
 
 
-class BehaviorLibrary:
+class BehaviorLibrary(Registry[Behavior]):
     """The behaviors a demonstrator or AIR can instantiate, by name; duplicates raise."""
 
+    kind = "behavior"
+    duplicate_error = SchemaError
+    unknown_error = SchemaError
+
     def __init__(self, behaviors: Iterable[Behavior] = ()) -> None:
-        self._by_name: dict[str, Behavior] = {}
+        super().__init__()
         for b in behaviors:
             self.register(b)
 
     def register(self, behavior: Behavior) -> Behavior:
-        if behavior.name in self._by_name:
-            raise SchemaError(f"behavior '{behavior.name}' is already registered")
-        self._by_name[behavior.name] = behavior
-        return behavior
-
-    def __getitem__(self, name: str) -> Behavior:
-        try:
-            return self._by_name[name]
-        except KeyError:
-            raise SchemaError(f"unknown behavior '{name}' (known: {', '.join(self._by_name)})") from None
-
-    def __iter__(self) -> Iterator[Behavior]:
-        return iter(self._by_name.values())
-
-    def __contains__(self, name: object) -> bool:
-        return name in self._by_name
-
-    def names(self) -> list[str]:
-        return list(self._by_name)
+        return self._add(behavior.name, behavior)
 
 
 def default_library() -> BehaviorLibrary:

@@ -15,7 +15,7 @@ predicted at the previous event-matching cycle for the behavior b' then selected
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -23,6 +23,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from episodic_air.config import RewardConfig
 from episodic_air.episodic.likelihood import similarity
+from episodic_air.registry import Registry
 
 __all__ = ["Goal", "GoalRegistry", "Motivation", "RewardFunction", "choose_goal", "drive_motivation"]
 
@@ -53,34 +54,21 @@ def drive_motivation(goal: Goal, observation: FloatArray, mu: Mapping[str, float
     return float(mu.get(goal.name, 0.0))
 
 
-class GoalRegistry:
+class GoalRegistry(Registry[Goal]):
     """The set G of all goals, by name; registering a name twice raises."""
 
+    kind = "goal"
+
     def __init__(self, m: int, goals: Sequence[Goal] = ()) -> None:
+        super().__init__()
         self.m = m
-        self._goals: dict[str, Goal] = {}
         for g in goals:
             self.register(g)
 
     def register(self, goal: Goal) -> Goal:
-        if goal.name in self._goals:
-            raise ValueError(f"goal '{goal.name}' is already registered")
         if goal.vector.shape != (self.m,):
             raise ValueError(f"goal '{goal.name}': expected a vector of length m={self.m}, got {goal.vector.shape}")
-        self._goals[goal.name] = goal
-        return goal
-
-    def __getitem__(self, name: str) -> Goal:
-        try:
-            return self._goals[name]
-        except KeyError:
-            raise KeyError(f"unknown goal '{name}' (known: {', '.join(self._goals) or 'none'})") from None
-
-    def __iter__(self) -> Iterator[Goal]:
-        return iter(self._goals.values())
-
-    def __len__(self) -> int:
-        return len(self._goals)
+        return self._add(goal.name, goal)
 
 
 def choose_goal(

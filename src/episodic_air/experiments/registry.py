@@ -7,10 +7,12 @@ name raises :class:`DuplicateExperimentError` (dm_control's habit: a name means 
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from dataclasses import dataclass
 from importlib import import_module
 from typing import TYPE_CHECKING
+
+from episodic_air.registry import Registry
 
 if TYPE_CHECKING:  # pragma: no cover
     from episodic_air.experiments.common import Context, FigureResult
@@ -36,38 +38,15 @@ class Experiment:
     """True when the figure measures wall-clock time (run in-process, one measurement at a time)."""
 
 
-class ExperimentRegistry:
+class ExperimentRegistry(Registry[Experiment]):
     """Experiments by name, in registration order; duplicates raise."""
 
-    def __init__(self) -> None:
-        self._items: dict[str, Experiment] = {}
+    kind = "figure"
+    duplicate_error = DuplicateExperimentError
 
     def add(self, experiment: Experiment) -> Experiment:
         """Register ``experiment``; raises :class:`DuplicateExperimentError` if its name is taken."""
-        if experiment.name in self._items:
-            raise DuplicateExperimentError(f"experiment '{experiment.name}' is already registered")
-        self._items[experiment.name] = experiment
-        return experiment
-
-    def __getitem__(self, name: str) -> Experiment:
-        try:
-            return self._items[name]
-        except KeyError:
-            known = ", ".join(self._items) or "none"
-            raise KeyError(f"unknown figure '{name}' (known: {known})") from None
-
-    def __contains__(self, name: object) -> bool:
-        return name in self._items
-
-    def __iter__(self) -> Iterator[Experiment]:
-        return iter(self._items.values())
-
-    def __len__(self) -> int:
-        return len(self._items)
-
-    def names(self) -> list[str]:
-        """Registered names in registration order."""
-        return list(self._items)
+        return self._add(experiment.name, experiment)
 
 
 REGISTRY = ExperimentRegistry()
