@@ -14,8 +14,6 @@ from typing import Any
 
 __all__ = ["build_parser", "main"]
 
-NOISE = {"sonar_noise_sigma": 0.05, "dropout_prob": 0.02}  # sonar noise (m), dropout probability
-
 
 def _config(path: str | None) -> Any:
     from episodic_air.config import PRESETS, load_config
@@ -28,10 +26,10 @@ def _config(path: str | None) -> Any:
 
 
 def _sim(office: Any, seed: int) -> Any:
+    from episodic_air.evaluation.conditions import NOISE_DROPOUT, NOISE_SIGMA
     from episodic_air.world.simulation import OfficeSimulation
 
-    return OfficeSimulation(office, seed=seed, sonar_noise_sigma=NOISE["sonar_noise_sigma"],
-                            dropout_prob=NOISE["dropout_prob"])
+    return OfficeSimulation(office, seed=seed, sonar_noise_sigma=NOISE_SIGMA, dropout_prob=NOISE_DROPOUT)
 
 
 def _pose(office: Any, room: int, seed: int) -> Any:

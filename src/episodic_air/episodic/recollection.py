@@ -81,11 +81,15 @@ def recall(
     """
     if goal.shape != (goals.shape[1],):
         raise ValueError(f"recall: expected a goal of length m={goals.shape[1]}, got shape {goal.shape}")
+    cap = config.k if config.history == "capped" else goals.shape[0]
+    return _relevant(goal, goals, inv_sigma, config.theta_rho, cap)
+
+
+def _relevant(goal: FloatArray, goals: FloatArray, inv_sigma: FloatArray, theta: float, cap: int) -> IntArray:
+    """Up to ``cap`` positions with rho >= theta, newest first: the one relevance test of Eq 10."""
     if goals.shape[0] == 0:
         return np.zeros(0, dtype=np.int64)
-    theta = config.theta_rho
     max_msd = np.inf if theta <= 0.0 else -2.0 * float(np.log(theta))
-    cap = config.k if config.history == "capped" else goals.shape[0]
     out: IntArray = _latest_within(np.ascontiguousarray(goals, dtype=np.float64),
                                    np.ascontiguousarray(goal, dtype=np.float64),
                                    np.ascontiguousarray(inv_sigma * inv_sigma), max_msd, cap)
@@ -115,8 +119,9 @@ class Recollector:
         if self._goal is None or not np.array_equal(goal, self._goal) or goals.shape[0] < self._seen:
             self._goal, self._seen, self._relevant = goal.copy(), 0, []
         if goals.shape[0] > self._seen:
-            rho = goal_similarities(goal, goals[self._seen :], self.inv_sigma)
-            self._relevant.extend((self._seen + np.flatnonzero(rho >= self.config.theta_rho)).tolist())
+            new = goals[self._seen :]
+            found = _relevant(goal, new, self.inv_sigma, self.config.theta_rho, new.shape[0])
+            self._relevant.extend((self._seen + found[::-1]).tolist())
             self._seen = goals.shape[0]
         rel = self._relevant[-self.config.k :] if self.config.history == "capped" else self._relevant
         return np.asarray(rel[::-1], dtype=np.int64)
