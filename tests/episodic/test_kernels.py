@@ -16,11 +16,11 @@ from tests.episodic.test_matching import naive_update
 
 
 def pair(
-    cfg: MatchingConfig, sigma: np.ndarray, chains: list[Chain], hybrid: bool = False
+    cfg: MatchingConfig, sigma: np.ndarray, chains: list[Chain], parallel: bool = False
 ) -> tuple[EventMatcher, EventMatcher]:
     fast, ref = EventMatcher(cfg, sigma, backend="numba"), EventMatcher(cfg, sigma, backend="numpy")
-    if hybrid:
-        fast.hybrid_min_events = 1  # every episode takes kernels.hybrid_update (numpy SIMD log/exp)
+    if parallel:
+        fast.parallel_min_events = 1  # every episode takes the prange path (in chunks of up to 16384)
     fast.track(chains)
     ref.track(chains)
     return fast, ref
@@ -35,10 +35,12 @@ def assert_same(fast: EventMatcher, ref: EventMatcher, got: list, want: list, rt
         assert a.peak == pytest.approx(b.peak, rel=rtol, abs=1e-14)
 
 
+@pytest.mark.parametrize("window", [1, 5, 8, 12])  # <= 8: the unrolled band (zero-padded); 12: the generic loop
 @pytest.mark.parametrize("stay", [0.0, 1.0])
 @pytest.mark.parametrize("agg", ["sum", "mean"])
-def test_kernel_equals_numpy_and_naive(rng: np.random.Generator, stay: float, agg: str) -> None:
-    cfg = MatchingConfig(epsilon_m=1e-3, kappa_m=0.4, stay_weight=stay, aggregation=agg)  # type: ignore[arg-type]
+def test_kernel_equals_numpy_and_naive(rng: np.random.Generator, stay: float, agg: str, window: int) -> None:
+    cfg = MatchingConfig(epsilon_m=1e-3, kappa_m=0.4, stay_weight=stay, aggregation=agg,  # type: ignore[arg-type]
+                         window=window, d_bar=2.5)
     sigma = rng.uniform(0.3, 0.8, 32)
     obs = corridor_readings(40, 32, rng)
     chain = Chain(3, obs, (np.arange(40) // 5 % 3).astype(np.int32))
@@ -72,11 +74,11 @@ def test_kernel_over_memory_views_is_one_group(rng: np.random.Generator) -> None
         assert_same(fast, ref, fast.update(o, 1), ref.update(o, 1))
 
 
-@pytest.mark.parametrize("hybrid", [False, True])
-def test_kernel_relocalises_like_numpy(hybrid: bool) -> None:
+@pytest.mark.parametrize("parallel", [False, True])
+def test_kernel_relocalises_like_numpy(parallel: bool) -> None:
     cfg = MatchingConfig(epsilon_m=0.0)
     obs = np.arange(5, dtype=float)[:, None]
-    fast, ref = pair(cfg, np.ones(1), [Chain(0, obs, np.zeros(5, np.int32))], hybrid)
+    fast, ref = pair(cfg, np.ones(1), [Chain(0, obs, np.zeros(5, np.int32))], parallel)
     for q in range(8):
         assert_same(fast, ref, fast.update(obs[min(q, 4)], 0), ref.update(obs[min(q, 4)], 0))
     assert fast.relocalisations == ref.relocalisations > 0
@@ -89,8 +91,7 @@ def test_parallel_path_equals_serial(rng: np.random.Generator) -> None:
     chain = Chain(1, obs, rng.integers(0, 3, n).astype(np.int32))
     cfg = MatchingConfig(aggregation="mean", temperature=0.2)
     fast, ref = pair(cfg, np.full(4, 0.5), [chain])
-    fast.parallel_min_events = 50_000
-    fast.hybrid_min_events = 1 << 62  # keep this episode on the kernel, so that it takes prange
+    fast.parallel_min_events = 50_000  # 4 chunks, the last one short
     for tau in range(3):
         o = obs[7 * tau]
         assert_same(fast, ref, fast.update(o, 1), ref.update(o, 1), rtol=1e-10)
@@ -120,7 +121,7 @@ def test_utilities_kernel_equals_reference(rng: np.random.Generator) -> None:
     st.booleans(),
 )
 def test_kernel_invariants_and_reference(
-    sizes: list[int], seed: int, eps: float, agg: str, sigma: float, stay: float, hybrid: bool
+    sizes: list[int], seed: int, eps: float, agg: str, sigma: float, stay: float, parallel: bool
 ) -> None:
     rng = np.random.default_rng(seed)
     chains = [
@@ -129,13 +130,13 @@ def test_kernel_invariants_and_reference(
         for i, n in enumerate(sizes)
     ]
     cfg = MatchingConfig(epsilon_m=eps, aggregation=agg, stay_weight=stay)  # type: ignore[arg-type]
-    fast, ref = pair(cfg, np.full(32, sigma), chains, hybrid)
+    fast, ref = pair(cfg, np.full(32, sigma), chains, parallel)
     for _ in range(5):
         o = rng.choice([0.0, 0.2, 5.0], size=32) + rng.uniform(0, 0.01, 32)
         b = int(rng.integers(0, 3))
         got, want = fast.update(o, b), ref.update(o, b)
-        # sigma = 0.05 gives log-likelihoods of -10^5 nats: the numpy reference expands the square,
-        # which costs ~1e-16 * ||x||^2 of accuracy, so compare to that rounding.
+        # sigma = 0.05 gives log-likelihoods of -10^5 nats: both expand the square, which costs
+        # ~1e-16 * ||x||^2 of accuracy, and sum it in different orders: compare to that rounding.
         assert_same(fast, ref, got, want, rtol=1e-12 if sigma > 0.1 else 1e-8)
         for i, c in enumerate(chains):
             bel = fast.belief(i)[1:]
@@ -147,15 +148,14 @@ def test_kernel_invariants_and_reference(
             assert math.isclose(got[i].peak, float(bel.max()), rel_tol=1e-15)
 
 
-def test_long_episode_takes_the_hybrid_path_and_equals_numpy(rng: np.random.Generator) -> None:
-    """Above hybrid_min_events the update runs numba passes around numpy's SIMD log/exp."""
+def test_long_episode_beside_a_short_one_equals_numpy(rng: np.random.Generator) -> None:
+    """One kernel call over a 30,000-event and a 50-event episode: the scratch is sized by the longest."""
     n = 30_000
     obs = np.repeat(corridor_readings(200, 8, rng), n // 200, axis=0) + rng.normal(0, 0.05, (n, 8))
     short = Chain(2, corridor_readings(50, 8, rng), rng.integers(0, 3, 50).astype(np.int32))
     chain = Chain(1, obs, rng.integers(0, 3, n).astype(np.int32))
     fast, ref = pair(MatchingConfig(aggregation="mean", temperature=0.1, stay_weight=2.0, epsilon_m=0.0),
                      np.full(8, 0.5), [short, chain])
-    assert fast.hybrid_min_events <= n
     for tau in range(4):
         o = obs[11 * tau]
         assert_same(fast, ref, fast.update(o, 1), ref.update(o, 1), rtol=1e-10)

@@ -7,24 +7,32 @@ Every kernel has a numpy reference it must equal to ~1e-12 (``tests/episodic/tes
 * :func:`utilities_backward` -- :func:`episodic_air.episodic.selection.utilities` (the Python loop).
 
 :func:`limited_update` does, per recalled episode, the sensor model (Eq 12), the banded prediction
-(Eq 13-14, limited), the log-space posterior (Eq 11) and the entropy (Eq 15) in three passes, of
-which only the first reads the (n, m) readings:
+(Eq 13-14, limited), the log-space posterior (Eq 11) and the entropy (Eq 15) in passes of which
+only the first reads the (n, m) readings, and every other one is a loop LLVM vectorises:
 
-1. for each event q: ``d2 = sum_s w_s (x_qs - o_s)^2`` (straight from the stored readings -- no copy,
-   no cached norms), the band ``sum_{d=1..w} Poisson(d) bel(q - d)`` (+ the optional stay term),
-   the kappa_m weight and the epsilon_m floor, then ``x_q = log pred_q + log p(o | e_q)`` and its max;
-2. ``e_q = exp(x_q - max)``, ``S = sum e_q`` and ``T = sum e_q (x_q - max)``;
-3. ``bel_q = e_q / S`` and its argmax (terms under ``exp(-700)`` are flushed to 0, see :func:`_pass2`).
-   The entropy needs no third log:
-   ``H = -sum p ln p = ln S - T / S`` (nats), divided by ``ln n`` (Eq 15, normalised).
+1. :func:`_predict_and_sense`, for each event q: the band ``pred_q = sum_{d=1..w} Poisson(d) bel(q - d)``
+   (+ the optional stay term), the kappa_m weight and the epsilon_m floor; and
+   ``ll_q = factor * sum_s w_s (x_qs - o_s)^2`` straight from the stored readings (no copy, no cached norms);
+2. ``x_q = log pred_q + ll_q`` (:func:`~episodic_air.episodic.vmath.log_add`; ``x_q = ll_q`` if every
+   prediction is 0: the filter relocalises on the sensor model), its max and first argmax;
+3. ``e_q = exp(x_q - max)``, ``S = sum e_q`` and ``T = sum e_q (x_q - max)``
+   (:func:`~episodic_air.episodic.vmath.exp_shifted`; terms under ``exp(-700)`` are flushed to 0, so no
+   belief goes subnormal -- subnormal arithmetic is ~100x slower);
+4. the belief is left as ``e_q`` with its sum ``S`` beside it (``bel_q = e_q / S`` is taken when it is
+   read): the next prediction is linear in it, so its log only shifts by ``log S``, which the max-shift
+   cancels, and the epsilon_m floor uses ``S`` as the mass -- no pass is spent normalising. The entropy
+   needs no third log: ``H = -sum p ln p = ln S - T / S`` (nats), divided by ``ln n`` (Eq 15,
+   normalised); the peak is ``e_argmax / S``.
 
-The prediction sums in the same order as the numpy reference, so it is bitwise the same; the sensor
-model sums the squared differences directly (the numpy reference expands the square, which is one
-BLAS gemv but loses ~1e-16 * ||x||^2 of accuracy), so the two agree to the rounding of the expansion.
+The log and exp are :mod:`~episodic_air.episodic.vmath`'s (within 1 ulp of numpy's): libm's scalar
+calls cost ~7 ns per event each and kept the loops scalar (19.4 us for K = 5 x 200 events, against
+~7 us now). The prediction sums in the same order as the numpy reference; the sensor model sums the
+squared differences directly (the reference expands the square, which is one BLAS gemv but loses
+~1e-16 * ||x||^2 of accuracy), so the two agree to that rounding.
 
-Episodes of at least ``parallel_min`` events (default :data:`PARALLEL_MIN_EVENTS`) run each pass over
-chunks in parallel (``prange``); each chunk keeps its own max and sums, merged as a log-sum-exp.
-On a loaded machine a parallel region waits for its slowest thread, so the threshold is a knob.
+Episodes of at least ``parallel_min`` events (default :data:`PARALLEL_MIN_EVENTS`: off) run each pass
+over chunks in parallel (``prange``); the chunks' maxima and sums are merged. On a loaded machine a
+parallel region waits for its slowest thread, so the threshold is a knob.
 """
 
 from __future__ import annotations
@@ -34,158 +42,232 @@ import math
 import numpy as np
 from numba import njit, prange
 
-__all__ = ["HYBRID_MIN_EVENTS", "PARALLEL_MIN_EVENTS", "hybrid_update", "limited_update", "utilities_backward"]
+from episodic_air.episodic.vmath import exp_shifted, log_add
+
+__all__ = [
+    "BAND_UNROLL", "BLOCK", "PARALLEL_MIN_EVENTS",
+    "limited_update", "scratch_for", "sq_norms_into", "utilities_backward",
+]
 
 PARALLEL_MIN_EVENTS = 1 << 62
 """Default threshold of the ``prange`` path: off. On the shared 2-core box a parallel region waits for
 a thread descheduled by other work (10^6 events: 13 ms idle, 66 ms loaded, vs 24 ms on one thread);
 set ``EventMatcher.parallel_min_events`` (e.g. 50_000) on a dedicated machine."""
 
-_CHUNK = 16_384
+BAND_UNROLL = 8
+"""A band of up to this many events is zero-padded to it: a fixed-length loop the compiler unrolls
+(0.7 ms instead of 3.3 ms for 10^6 events)."""
 
+BLOCK = 2_048
+"""Events per block: each block's scratch (3 rows + int64 bits, 64 KB) stays in cache, so a long
+episode streams its readings once and touches each per-event array only a few times."""
 
 _FAST = {"reassoc", "contract"}  # lets the compiler reassociate sums into SIMD lanes; no finite-math assumption
 
 
 @njit(cache=True, fastmath=_FAST)
-def _pass1(
+def _predict_and_sense(
     obs: np.ndarray, row0: int, v: int, lo: int, hi: int, belief: np.ndarray, behaviors: np.ndarray,
-    scratch: np.ndarray, o: np.ndarray, weights: np.ndarray, factor: float, band: np.ndarray, stay: float,
-    executed: int, kappa: float, floor: float,
-) -> tuple[float, bool]:
-    """x_q = log pred_q + log p(o | e_q) into scratch for events q in [lo, hi); returns (max, any pred > 0)."""
+    sq_norms: np.ndarray, wo: np.ndarray, o_norm: float, factor: float, band: np.ndarray, stay: float,
+    executed: int, kappa: float, floor: float, pred: np.ndarray, ll: np.ndarray,
+) -> bool:
+    """pred[q-lo] = the prediction of event q (Eq 13, limited), ll[q-lo] = log p(o | e_q) (Eq 12), for
+    q in [lo, hi); returns True if any prediction is > 0.
+
+    ``sq_norms`` (at the flat positions of ``belief``) holds ``sum_s w_s x_qs^2``, ``wo = w o`` and
+    ``o_norm = o . w o``: ``d2 = sq_norms - 2 x.wo + o_norm``, as in
+    :class:`~episodic_air.episodic.likelihood.SensorModel`.
+    """
     m = obs.shape[1]
     window = band.shape[0] - 1
-    top = -np.inf
-    any_pos = False
-    for q in range(lo, hi):
-        p = v + q
-        acc = 0.0
-        for d in range(1, window + 1):  # pads before the virtual event are 0: same sum as the reference
-            acc += band[d] * belief[p - d]
-        if stay > 0.0:
-            acc += stay * belief[p]
-        acc *= 1.0 if behaviors[p] == executed else kappa
-        acc += floor
-        row = row0 + q - 1
-        d2 = 0.0
+    n = hi - lo
+    # The band, vectorised across events: bel[i + window] is the belief of event lo + i; the pads
+    # before the virtual event are 0, so no sum reaches into the episode before.
+    bel = belief[v + lo - window : v + hi]
+    beh = behaviors[v + lo : v + hi]
+    out = pred[:n]
+    if window == BAND_UNROLL:  # a fixed-length inner loop: unrolled, and the loop over events vectorised
+        for i in range(n):
+            acc = 0.0
+            for d in range(1, BAND_UNROLL + 1):
+                acc += band[d] * bel[i + BAND_UNROLL - d]
+            out[i] = acc
+    else:
+        for i in range(n):
+            out[i] = 0.0
+        for d in range(1, window + 1):
+            w_d = band[d]
+            for i in range(n):
+                out[i] += w_d * bel[i + window - d]
+    for i in range(n):
+        acc = out[i] + stay * bel[i + window]  # stay = 0 unless the (departure) stay term is on
+        acc *= 1.0 if beh[i] == executed else kappa
+        out[i] = acc + floor
+    top = 0.0
+    for i in range(n):
+        top = out[i] if out[i] > top else top
+    # The sensor model: one dot product per event, vectorised across the m sensors.
+    sq = sq_norms[v + lo : v + hi]
+    lls = ll[:n]
+    for i in range(n):
+        row = row0 + lo - 1 + i
+        dot = 0.0
         for s in range(m):
-            dx = obs[row, s] - o[s]
-            d2 += weights[s] * dx * dx
-        if acc > 0.0:
-            any_pos = True
-            x = math.log(acc) + factor * d2
-        else:
-            x = -np.inf
-        scratch[p] = x
-        if x > top:
-            top = x
-    return top, any_pos
+            dot += obs[row, s] * wo[s]
+        d2 = sq[i] - 2.0 * dot + o_norm
+        lls[i] = factor * (d2 if d2 > 0.0 else 0.0)  # the expansion can round a true 0 below 0
+    return top > 0.0
 
 
 @njit(cache=True, fastmath=_FAST)
-def _pass1_sensor_only(
-    obs: np.ndarray, row0: int, v: int, lo: int, hi: int, scratch: np.ndarray, o: np.ndarray,
-    weights: np.ndarray, factor: float,
-) -> float:
-    """Relocalisation (uniform prediction): x_q = log p(o | e_q); returns the max."""
+def sq_norms_into(obs: np.ndarray, row0: int, n: int, weights: np.ndarray, out: np.ndarray) -> None:
+    """out[q] = sum_s w_s obs[row0 + q, s]^2 for q < n (the cached term of the sensor model)."""
     m = obs.shape[1]
-    top = -np.inf
-    for q in range(lo, hi):
-        row = row0 + q - 1
-        d2 = 0.0
-        for s in range(m):
-            dx = obs[row, s] - o[s]
-            d2 += weights[s] * dx * dx
-        x = factor * d2
-        scratch[v + q] = x
-        if x > top:
-            top = x
-    return top
-
-
-@njit(cache=True)
-def _pass2(scratch: np.ndarray, lo: int, hi: int, top: float) -> tuple[float, float]:
-    """e = exp(x - max) in place over flat positions [lo, hi); returns (sum e, sum e (x - max))."""
-    s_sum = 0.0
-    t_sum = 0.0
-    for p in range(lo, hi):
-        y = scratch[p] - top
-        # Below -700 the term is < 1e-304 of the peak: flushed to 0 so that no belief goes subnormal
-        # (subnormal arithmetic is ~100x slower; the numpy reference keeps them, a 1e-304 difference).
-        if y > -700.0:
-            e = math.exp(y)
-            s_sum += e
-            t_sum += e * y
-        else:
-            e = 0.0
-        scratch[p] = e
-    return s_sum, t_sum
-
-
-@njit(cache=True)
-def _episode_serial(
-    obs: np.ndarray, row0: int, n: int, v: int, belief: np.ndarray, behaviors: np.ndarray, scratch: np.ndarray,
-    o: np.ndarray, weights: np.ndarray, factor: float, band: np.ndarray, stay: float,
-    executed: int, kappa: float, eps: float,
-) -> tuple[float, float, float, bool]:
-    """Pass 1 and 2 over one episode: returns (max, S, T, relocalised); exp(x_q - max) left in scratch."""
-    mass = 0.0
-    for p in range(v, v + 1 + n):
-        mass += belief[p]
-    top, any_pos = _pass1(
-        obs, row0, v, 1, n + 1, belief, behaviors, scratch, o, weights, factor, band, stay, executed, kappa,
-        eps * mass,
-    )
-    if not any_pos:  # nothing can move forward: the prediction is uniform, the sensor model decides
-        top = _pass1_sensor_only(obs, row0, v, 1, n + 1, scratch, o, weights, factor)
-    s_sum, t_sum = _pass2(scratch, v + 1, v + 1 + n, top)
-    return top, s_sum, t_sum, not any_pos
-
-
-@njit(cache=True, parallel=True)
-def _episode_parallel(
-    obs: np.ndarray, row0: int, n: int, v: int, belief: np.ndarray, behaviors: np.ndarray, scratch: np.ndarray,
-    o: np.ndarray, weights: np.ndarray, factor: float, band: np.ndarray, stay: float,
-    executed: int, kappa: float, eps: float,
-) -> tuple[float, float, float, bool]:
-    """:func:`_episode_serial` with each pass split over chunks of events, one thread per chunk."""
-    nchunks = (n + _CHUNK - 1) // _CHUNK
-    part = np.zeros(nchunks)
-    for c in prange(nchunks):
-        lo = v + c * _CHUNK
-        hi = min(v + 1 + n, lo + _CHUNK)
+    for q in range(n):
         acc = 0.0
-        for p in range(lo, hi):
-            acc += belief[p]
-        part[c] = acc
-    floor = eps * part.sum()
-    tops = np.full(nchunks, -np.inf)
-    pos = np.zeros(nchunks, dtype=np.bool_)
-    for c in prange(nchunks):
-        lo = 1 + c * _CHUNK
-        hi = min(n + 1, lo + _CHUNK)
-        t, a = _pass1(
-            obs, row0, v, lo, hi, belief, behaviors, scratch, o, weights, factor, band, stay, executed, kappa, floor
-        )
-        tops[c] = t
-        pos[c] = a
-    reloc = not np.any(pos)
-    if reloc:
-        for c in prange(nchunks):
-            lo = 1 + c * _CHUNK
-            hi = min(n + 1, lo + _CHUNK)
-            tops[c] = _pass1_sensor_only(obs, row0, v, lo, hi, scratch, o, weights, factor)
+        for s in range(m):
+            x = obs[row0 + q, s]
+            acc += weights[s] * x * x
+        out[q] = acc
+
+
+@njit(cache=True, fastmath={"nnan"}, error_model="numpy")
+def _max_first(x: np.ndarray) -> tuple[float, int]:
+    """(max x, the first index holding it); x has no NaN and at least one finite value."""
+    top = -np.inf
+    for i in range(x.shape[0]):
+        top = x[i] if x[i] > top else top
+    for i in range(x.shape[0]):
+        if x[i] == top:
+            return top, i
+    return top, 0
+
+
+@njit(cache=True, error_model="numpy")
+def _entropy(s_sum: float, t_sum: float, n: int) -> float:
+    """H / ln n of Eq 15 from S = sum e and T = sum e (x - max): H = ln S - T / S."""
+    if n <= 1:
+        return 0.0
+    h = (math.log(s_sum) - t_sum / s_sum) / math.log(n)
+    return min(max(h, 0.0), 1.0)
+
+
+@njit(cache=True, error_model="numpy")
+def _block_log_posterior(
+    obs: np.ndarray, row0: int, v: int, lo: int, hi: int, belief: np.ndarray, behaviors: np.ndarray,
+    sq_norms: np.ndarray, wo: np.ndarray, o_norm: float, factor: float, band: np.ndarray, stay: float,
+    executed: int, kappa: float, floor: float, uniform: bool, buf: np.ndarray, bits: np.ndarray, xs: np.ndarray,
+) -> tuple[bool, float, int]:
+    """Passes 1-2 for events q in [lo, hi): xs[q-1] = log pred_q + ll_q (or ll_q if ``uniform``);
+    returns (any pred > 0, the block's max, its first argmax as an event index - 1)."""
+    n = hi - lo
+    pred, ll, tmp, ib = buf[0, :n], buf[1, :n], buf[2, :n], bits[:n]
+    x = xs[lo - 1 : hi - 1]
+    any_pos = _predict_and_sense(
+        obs, row0, v, lo, hi, belief, behaviors, sq_norms, wo, o_norm, factor, band, stay, executed, kappa,
+        floor, pred, ll,
+    )
+    if uniform:  # the relocalisation sweep: the prediction is uniform, the sensor model decides
+        x[:] = ll
+    else:
+        log_add(pred, ll, x, tmp, ib)
+    top, k = _max_first(x)
+    return any_pos, top, lo - 1 + k
+
+
+@njit(cache=True, error_model="numpy")
+def _episode_serial(
+    obs: np.ndarray, row0: int, n: int, v: int, belief: np.ndarray, behaviors: np.ndarray, sq_norms: np.ndarray,
+    wo: np.ndarray, o_norm: float, factor: float, band: np.ndarray, stay: float, executed: int, kappa: float,
+    eps: float, mass: float, buf: np.ndarray, bits: np.ndarray, xs: np.ndarray,
+) -> tuple[float, int, float, bool, float]:
+    """One episode, block by block: returns (normalised entropy, argmax, peak, relocalised, new mass)."""
+    floor = eps * mass
+    reloc = False
+    top, k = -np.inf, 0
+    for _sweep in range(2):  # a second sweep only if no prediction was > 0 (relocalisation)
+        any_pos = False
+        for lo in range(1, n + 1, BLOCK):
+            pos, t, i = _block_log_posterior(
+                obs, row0, v, lo, min(n + 1, lo + BLOCK), belief, behaviors, sq_norms, wo, o_norm, factor, band,
+                stay, executed, kappa, floor, reloc, buf, bits, xs,
+            )
+            any_pos = any_pos or pos
+            if t > top:
+                top, k = t, i
+        if any_pos or reloc:
+            break
+        reloc = True
+        top, k = -np.inf, 0
+    # Pass 3: e_q = exp(x_q - max) straight into the belief (the old one is no longer read). It stays
+    # unnormalised (max e = 1): the next prediction is linear in it and its log shifts by the constant
+    # log S, which the max-shift cancels; the matcher divides by S when a belief is read.
+    s_sum, t_sum = 0.0, 0.0
+    for lo in range(0, n, BLOCK):
+        hi = min(n, lo + BLOCK)
+        s_b, t_b = exp_shifted(xs[lo:hi], top, belief[v + 1 + lo : v + 1 + hi], buf[2, : hi - lo], bits[: hi - lo])
+        s_sum += s_b
+        t_sum += t_b
+    belief[v] = 0.0
+    return _entropy(s_sum, t_sum, n), k, belief[v + 1 + k] / s_sum, reloc, s_sum
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
+def _episode_parallel(
+    obs: np.ndarray, row0: int, n: int, v: int, belief: np.ndarray, behaviors: np.ndarray, sq_norms: np.ndarray,
+    wo: np.ndarray, o_norm: float, factor: float, band: np.ndarray, stay: float, executed: int, kappa: float,
+    eps: float, mass: float, xs: np.ndarray,
+) -> tuple[float, int, float, bool, float]:
+    """:func:`_episode_serial` with the blocks spread over the numba threads (each its own scratch)."""
+    nblocks = (n + BLOCK - 1) // BLOCK
+    floor = eps * mass
+    tops = np.full(nblocks, -np.inf)
+    firsts = np.zeros(nblocks, dtype=np.int64)
+    pos = np.zeros(nblocks, dtype=np.bool_)
+    reloc = False
+    for _sweep in range(2):
+        for c in prange(nblocks):
+            lo = 1 + c * BLOCK
+            hi = min(n + 1, lo + BLOCK)
+            buf = np.empty((3, hi - lo))
+            bits = np.empty(hi - lo, dtype=np.int64)
+            p_c, t_c, i_c = _block_log_posterior(
+                obs, row0, v, lo, hi, belief, behaviors, sq_norms, wo, o_norm, factor, band, stay, executed, kappa,
+                floor, reloc, buf, bits, xs,
+            )
+            pos[c] = p_c
+            tops[c] = t_c
+            firsts[c] = i_c
+        if reloc or np.any(pos):
+            break
+        reloc = True
     top = tops.max()
-    ssum = np.zeros(nchunks)
-    tsum = np.zeros(nchunks)
-    for c in prange(nchunks):
-        lo = v + 1 + c * _CHUNK
-        hi = min(v + 1 + n, lo + _CHUNK)
-        s_c, t_c = _pass2(scratch, lo, hi, top)
+    k = 0
+    for c in range(nblocks):
+        if tops[c] == top:
+            k = firsts[c]
+            break
+    ssum = np.zeros(nblocks)
+    tsum = np.zeros(nblocks)
+    for c in prange(nblocks):
+        lo = c * BLOCK
+        hi = min(n, lo + BLOCK)
+        tmp = np.empty(hi - lo)
+        bits = np.empty(hi - lo, dtype=np.int64)
+        s_c, t_c = exp_shifted(xs[lo:hi], top, belief[v + 1 + lo : v + 1 + hi], tmp, bits)
         ssum[c] = s_c
         tsum[c] = t_c
-    return top, ssum.sum(), tsum.sum(), reloc
+    s_sum = ssum.sum()
+    t_sum = tsum.sum()
+    belief[v] = 0.0
+    return _entropy(s_sum, t_sum, n), k, belief[v + 1 + k] / s_sum, reloc, s_sum
+
+
+def scratch_for(longest: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The scratch :func:`limited_update` needs for episodes of up to ``longest`` events:
+    (float (3, min(longest, BLOCK)), int64 (min(longest, BLOCK),), float (longest,))."""
+    b = min(longest, BLOCK)
+    return np.empty((3, b)), np.empty(b, dtype=np.int64), np.empty(longest)
 
 
 @njit(cache=True)
@@ -197,7 +279,7 @@ def limited_update(
     virtual: np.ndarray,
     belief: np.ndarray,
     behaviors: np.ndarray,
-    scratch: np.ndarray,
+    sq_norms: np.ndarray,
     o: np.ndarray,
     weights: np.ndarray,
     factor: float,
@@ -206,53 +288,54 @@ def limited_update(
     executed: int,
     kappa: float,
     eps: float,
-    entropy: np.ndarray,
-    argmax: np.ndarray,
-    peak: np.ndarray,
+    theta: float,
+    buf: np.ndarray,
+    bits: np.ndarray,
+    xs: np.ndarray,
+    out_int: np.ndarray,
+    out_float: np.ndarray,
     parallel_min: int,
 ) -> int:
     """One limited-mode update of the episodes ``episodes`` whose readings are rows of ``obs``.
 
     Episode ``e`` has ``sizes[e]`` events in ``obs[rows[e]:rows[e] + sizes[e]]``; its belief is
     ``belief[virtual[e]:virtual[e] + 1 + sizes[e]]`` (virtual event first, ``window`` zero pads
-    before it), the behaviors stored in its events are ``behaviors`` at the same flat positions.
+    before it), the behaviors stored in its events are ``behaviors`` at the same flat positions, and
+    ``sq_norms`` there holds ``sum_s w_s x_qs^2`` (:func:`sq_norms_into`).
     ``band[d]`` is Poisson(d; d_bar) for d = 0..window; ``stay`` is stay_weight * Poisson(0).
-    Writes the new beliefs, and per episode the normalised entropy, argmax and peak; returns the
-    number of relocalisations (episodes whose prediction was all zero). Episodes of at least
-    ``parallel_min`` events use the ``prange`` path (e.g. :data:`PARALLEL_MIN_EVENTS`).
+    ``buf``, ``bits`` and ``xs`` are scratch (:func:`scratch_for` the longest episode).
+    Writes the new beliefs *unnormalised* (their max is 1; ``out_float[2, e]`` holds the sum, read
+    before the update as the old belief's mass and written after it), and per episode
+    ``out_int[0, e]`` = the matched event (Eq 16: the argmax if the normalised entropy is <= ``theta``,
+    else -1), ``out_int[1, e]`` = the argmax, ``out_float[0, e]`` = the normalised entropy and
+    ``out_float[1, e]`` = the peak (normalised); returns the number of relocalisations (episodes whose
+    prediction was all zero). Episodes of at least ``parallel_min``
+    events use the ``prange`` path (e.g. :data:`PARALLEL_MIN_EVENTS`).
     """
+    wo = o * weights
+    o_norm = 0.0
+    for s in range(o.shape[0]):
+        o_norm += o[s] * wo[s]
     relocs = 0
     for i in range(episodes.shape[0]):
         e = episodes[i]
         n = sizes[e]
-        v = virtual[e]
         if n >= parallel_min:
-            top, s_sum, t_sum, reloc = _episode_parallel(
-                obs, rows[e], n, v, belief, behaviors, scratch, o, weights, factor, band, stay, executed, kappa, eps,
+            h, k, peak, reloc, mass = _episode_parallel(
+                obs, rows[e], n, virtual[e], belief, behaviors, sq_norms, wo, o_norm, factor, band, stay, executed,
+                kappa, eps, out_float[2, e], xs,
             )
         else:
-            top, s_sum, t_sum, reloc = _episode_serial(
-                obs, rows[e], n, v, belief, behaviors, scratch, o, weights, factor, band, stay, executed, kappa, eps,
+            h, k, peak, reloc, mass = _episode_serial(
+                obs, rows[e], n, virtual[e], belief, behaviors, sq_norms, wo, o_norm, factor, band, stay, executed,
+                kappa, eps, out_float[2, e], buf, bits, xs,
             )
-        if reloc:
-            relocs += 1
-        belief[v] = 0.0
-        best = -1.0
-        k = 0
-        for q in range(n):
-            p = v + 1 + q
-            val = scratch[p] / s_sum
-            belief[p] = val
-            if val > best:
-                best = val
-                k = q
-        argmax[e] = k
-        peak[e] = best
-        if n <= 1:
-            entropy[e] = 0.0
-        else:
-            h = (math.log(s_sum) - t_sum / s_sum) / math.log(n)
-            entropy[e] = min(max(h, 0.0), 1.0)
+        relocs += 1 if reloc else 0
+        out_int[0, e] = k if h <= theta else -1
+        out_int[1, e] = k
+        out_float[0, e] = h
+        out_float[1, e] = peak
+        out_float[2, e] = mass
     return relocs
 
 
@@ -275,114 +358,3 @@ def utilities_backward(
         else:
             u[i] = rewards[i]
     return u
-
-
-# ---------------------------------------------------------------- long episodes: numba passes + numpy SIMD
-#
-# For a long episode the scalar libm log and exp of _pass1/_pass2 (~7 ns each per event) cost more than
-# reading the (n, m) readings. :func:`hybrid_update` splits the work: numba computes the prediction and the
-# log-likelihood without any transcendental (:func:`_split_pass`), numpy takes the logs and exps with its
-# SIMD loops (~1.3 ns per event), and numba finishes. Same semantics as :func:`limited_update` (the same
-# relocalisation rule and the same exp(-700) floor); the results agree to the rounding of the two libms.
-
-HYBRID_MIN_EVENTS = 20_000
-"""Episodes of at least this many events take :func:`hybrid_update` (a knob on the matcher)."""
-
-
-@njit(cache=True, fastmath=_FAST)
-def _split_pass(
-    obs: np.ndarray, row0: int, v: int, n: int, belief: np.ndarray, behaviors: np.ndarray, o: np.ndarray,
-    weights: np.ndarray, factor: float, band: np.ndarray, stay: float, executed: int, kappa: float, floor: float,
-    pred: np.ndarray, ll: np.ndarray,
-) -> bool:
-    """pred[q-1] = the prediction of event q (as _pass1), ll[q-1] = log p(o | e_q); True if any pred > 0."""
-    m = obs.shape[1]
-    window = band.shape[0] - 1
-    any_pos = False
-    for q in range(1, n + 1):
-        p = v + q
-        acc = 0.0
-        for d in range(1, window + 1):
-            acc += band[d] * belief[p - d]
-        if stay > 0.0:
-            acc += stay * belief[p]
-        acc *= 1.0 if behaviors[p] == executed else kappa
-        acc += floor
-        pred[q - 1] = acc
-        if acc > 0.0:
-            any_pos = True
-        row = row0 + q - 1
-        d2 = 0.0
-        for s in range(m):
-            dx = obs[row, s] - o[s]
-            d2 += weights[s] * dx * dx
-        ll[q - 1] = factor * d2
-    return any_pos
-
-
-@njit(cache=True)
-def _add_max(x: np.ndarray, ll: np.ndarray) -> float:
-    """x += ll in place; returns the max."""
-    top = -np.inf
-    for i in range(x.shape[0]):
-        val = x[i] + ll[i]
-        x[i] = val
-        if val > top:
-            top = val
-    return top
-
-
-@njit(cache=True)
-def _shift_flush(x: np.ndarray, top: float) -> None:
-    """x - top in place, with everything at or under -700 set to -inf (exp gives exactly 0, as _pass2)."""
-    for i in range(x.shape[0]):
-        y = x[i] - top
-        x[i] = y if y > -700.0 else -np.inf
-
-
-@njit(cache=True)
-def _finish(e: np.ndarray, y: np.ndarray, belief: np.ndarray, v: int) -> tuple[float, float, int, float]:
-    """S = sum e, T = sum e y (e > 0 only); belief[v+1+q] = e[q] / S; returns (S, T, argmax, peak)."""
-    n = e.shape[0]
-    s_sum = 0.0
-    t_sum = 0.0
-    for i in range(n):
-        if e[i] > 0.0:
-            s_sum += e[i]
-            t_sum += e[i] * y[i]
-    belief[v] = 0.0
-    best = -1.0
-    k = 0
-    for i in range(n):
-        val = e[i] / s_sum
-        belief[v + 1 + i] = val
-        if val > best:
-            best = val
-            k = i
-    return s_sum, t_sum, k, best
-
-
-def hybrid_update(
-    obs: np.ndarray, row0: int, n: int, v: int, belief: np.ndarray, behaviors: np.ndarray, o: np.ndarray,
-    weights: np.ndarray, factor: float, band: np.ndarray, stay: float, executed: int, kappa: float, eps: float,
-    pred: np.ndarray, ll: np.ndarray,
-) -> tuple[float, int, float, bool]:
-    """One limited-mode update of one long episode; returns (normalised entropy, argmax, peak, relocalised).
-
-    ``pred`` and ``ll`` are scratch buffers of at least ``n`` floats.
-    """
-    pred, ll = pred[:n], ll[:n]
-    mass = float(belief[v : v + 1 + n].sum())
-    any_pos = _split_pass(obs, row0, v, n, belief, behaviors, o, weights, factor, band, stay, executed, kappa,
-                          eps * mass, pred, ll)
-    if any_pos:
-        with np.errstate(divide="ignore"):
-            np.log(pred, out=pred)
-    else:  # nothing can move forward: the prediction is uniform, the sensor model decides
-        pred[:] = 0.0
-    top = _add_max(pred, ll)
-    _shift_flush(pred, top)
-    np.exp(pred, out=ll)
-    s_sum, t_sum, k, best = _finish(ll, pred, belief, v)
-    h = 0.0 if n <= 1 else min(max((math.log(s_sum) - t_sum / s_sum) / math.log(n), 0.0), 1.0)
-    return h, k, best, not any_pos

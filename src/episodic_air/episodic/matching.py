@@ -49,7 +49,13 @@ from numpy.typing import NDArray
 from scipy.special import gammaln
 
 from episodic_air.config import MatchingConfig
-from episodic_air.episodic.kernels import HYBRID_MIN_EVENTS, PARALLEL_MIN_EVENTS, hybrid_update, limited_update
+from episodic_air.episodic.kernels import (
+    BAND_UNROLL,
+    PARALLEL_MIN_EVENTS,
+    limited_update,
+    scratch_for,
+    sq_norms_into,
+)
 from episodic_air.episodic.likelihood import SensorModel
 
 __all__ = ["Backend", "Chain", "EventMatcher", "Match", "normalised_entropy", "poisson_pmf"]
@@ -110,15 +116,15 @@ class EventMatcher:
         self.backend: Backend = backend
         # Episodes at least this long are updated on all numba threads (a knob: see kernels).
         self.parallel_min_events = PARALLEL_MIN_EVENTS
-        self.hybrid_min_events = HYBRID_MIN_EVENTS  # episodes this long take kernels.hybrid_update
-        self._hybrid_buf = np.empty((2, 0))
-        self._layout_id = 0  # bumped by every re-layout; keys the short/long split of the groups
-        self._split_key: tuple[int, int] | None = None
-        self._split: list[tuple[FloatArray, IntArray, IntArray]] = []
         self.sigma = np.asarray(sigma, dtype=np.float64)
         self.window = config.window
         # Band weights Poisson(d; d_bar) for d = 0..window; d = 0 is the (departure) stay term.
         self._band = poisson_pmf(np.arange(self.window + 1), config.d_bar)
+        # The kernel's band, zero-padded to BAND_UNROLL so that its loop has a fixed length (vectorised),
+        # and as many zero pads before each episode's virtual event.
+        self._pads = max(self.window, BAND_UNROLL)
+        self._kernel_band = np.zeros(self._pads + 1)
+        self._kernel_band[: self.window + 1] = self._band
         self._weights = 1.0 / (self.sigma * self.sigma)
         m = self.sigma.shape[0]
         self._factor = -0.5 / ((m if config.aggregation == "mean" else 1) * config.temperature)
@@ -135,14 +141,14 @@ class EventMatcher:
     # ------------------------------------------------------------ layout
 
     def _layout(self, chains: Sequence[Chain], carried: dict[int, FloatArray] | None = None) -> None:
-        w = self.window
+        w = self._pads
         sizes = np.array([c.observations.shape[0] for c in chains], dtype=np.int64)
         block = sizes + 1 + w  # w pads, the virtual event 0, n events
         self._starts = np.concatenate(([0], np.cumsum(block)[:-1])).astype(np.int64)
         self._virtual = self._starts + w  # flat position of each episode's virtual event
         total = int(block.sum())
         self._belief = np.zeros(total)
-        self._behaviors = np.full(total, -1, dtype=np.int64)
+        self._behaviors = np.full(total, -1, dtype=np.int32)
         reference = self.backend == "numpy"
         # Only the numpy reference needs the per-position masks (the kernel walks episode by episode).
         self._is_event = np.zeros(total if reference else 0, dtype=bool)
@@ -159,15 +165,24 @@ class EventMatcher:
             else:
                 self._belief[v] = 1.0
         self._sizes = sizes
-        # numpy: the log-likelihoods; numba: the kernel's scratch (log posterior, then exp).
-        self._loglik = np.zeros(total)
+        kernel = self.backend == "numba" and self.config.transitions == "limited"
+        self._loglik = np.zeros(0 if kernel else total)  # the log-likelihoods of the numpy paths
+        # The kernel's scratch (one episode at a time) and its outputs: (event, argmax), (entropy, peak).
+        longest = int(sizes.max()) if sizes.size else 0
+        self._scratch, self._bits, self._xs = scratch_for(longest if kernel else 0)
         k = len(chains)
-        self._entropy = np.zeros(k)
-        self._argmax = np.zeros(k, dtype=np.int64)
-        self._peak = np.zeros(k)
+        self._out_int = np.zeros((2, k), dtype=np.int64)
+        self._out_float = np.zeros((3, k))  # (entropy, peak, mass): the kernel's beliefs are unnormalised
+        self._out_float[2] = 1.0
         self._ids = [c.episode_id for c in chains]
         self._groups, self._rows = _reading_groups(chains, self.sigma.shape[0])
-        self._layout_id += 1
+        # The kernel's cached term of the sensor model, sum_s w_s x_qs^2, at each event's flat position.
+        self._sq_norms = np.zeros(total if kernel else 0)
+        if kernel:
+            for obs, episodes in self._groups:
+                for i in episodes.tolist():
+                    v, n = int(self._virtual[i]), int(sizes[i])
+                    sq_norms_into(obs, int(self._rows[i]), n, self._weights, self._sq_norms[v + 1 : v + 1 + n])
 
     def track(self, chains: Sequence[Chain]) -> None:
         """Set the recalled episodes; beliefs of episodes tracked before are carried over."""
@@ -197,7 +212,8 @@ class EventMatcher:
     def belief(self, i: int) -> FloatArray:
         """Belief of the i-th tracked episode over (virtual event 0, e_1..e_n): a copy."""
         v = int(self._virtual[i])
-        return self._belief[v : v + 1 + int(self._sizes[i])].copy()
+        # The kernel leaves its beliefs unnormalised with their sum in _out_float[2] (1 elsewhere).
+        return self._belief[v : v + 1 + int(self._sizes[i])] / self._out_float[2, i]
 
     # ------------------------------------------------------------ the filter
 
@@ -266,39 +282,18 @@ class EventMatcher:
         """The numba path: one kernel call per readings buffer (one for a memory's episodes)."""
         t0 = time.perf_counter()
         cfg = self.config
-        if self._split_key != (self._layout_id, self.hybrid_min_events):
-            self._split = [
-                (obs, eps[self._sizes[eps] < self.hybrid_min_events], eps[self._sizes[eps] >= self.hybrid_min_events])
-                for obs, eps in self._groups
-            ]
-            self._split_key = (self._layout_id, self.hybrid_min_events)
-        for obs, short, long in self._split:
-            if short.size:
-                self.relocalisations += limited_update(
-                    obs, short, self._rows, self._sizes, self._virtual, self._belief, self._behaviors, self._loglik,
-                    o, self._weights, self._factor, self._band, self._stay, executed, cfg.kappa_m, cfg.epsilon_m,
-                    self._entropy, self._argmax, self._peak, self.parallel_min_events,
-                )
-            for e in long:  # long episodes: numba passes with numpy's SIMD log/exp between them
-                n = int(self._sizes[e])
-                if self._hybrid_buf.shape[1] < n:
-                    self._hybrid_buf = np.empty((2, n))
-                h, k, pk, reloc = hybrid_update(
-                    obs, int(self._rows[e]), n, int(self._virtual[e]), self._belief, self._behaviors, o,
-                    self._weights, self._factor, self._band, self._stay, executed, cfg.kappa_m, cfg.epsilon_m,
-                    self._hybrid_buf[0], self._hybrid_buf[1],
-                )
-                self._entropy[e], self._argmax[e], self._peak[e] = h, k, pk
-                self.relocalisations += int(reloc)
+        for obs, episodes in self._groups:
+            self.relocalisations += limited_update(
+                obs, episodes, self._rows, self._sizes, self._virtual, self._belief, self._behaviors,
+                self._sq_norms, o, self._weights, self._factor, self._kernel_band, self._stay, executed, cfg.kappa_m,
+                cfg.epsilon_m, cfg.theta_h, self._scratch, self._bits, self._xs, self._out_int, self._out_float,
+                self.parallel_min_events,
+            )
         self.last_sensor_s = time.perf_counter() - t0  # sensor model and motion model are fused
         self.last_motion_s = 0.0
-        theta = cfg.theta_h
-        return [
-            Match(eid, k if h <= theta else -1, k, h, pk)  # Eq 16
-            for eid, h, k, pk in zip(
-                self._ids, self._entropy.tolist(), self._argmax.tolist(), self._peak.tolist(), strict=True
-            )
-        ]
+        event, argmax = self._out_int.tolist()
+        entropy, peak, _ = self._out_float.tolist()
+        return list(map(Match._make, zip(self._ids, event, argmax, entropy, peak, strict=True)))
 
     def _posterior(self, pred: FloatArray) -> None:
         """eta p(o|e_q) pred(e_q), normalised per episode in log space (Eq 11)."""
@@ -324,11 +319,11 @@ class EventMatcher:
         """Eq 15-17 on the current beliefs: the matched event of each episode, or -1 if novel."""
         out = []
         for i, c in enumerate(self._chains):
-            v, n = int(self._virtual[i]), int(self._sizes[i])
+            v = int(self._virtual[i])
             if self._belief[v] > 0.0:  # not updated yet: still on the virtual event 0
                 out.append(Match(c.episode_id, -1, -1, 1.0, 0.0))
                 continue
-            post = self._belief[v + 1 : v + 1 + n]
+            post = self.belief(i)[1:]
             h = normalised_entropy(post)
             k = int(np.argmax(post))
             event = k if h <= self.config.theta_h else -1  # Eq 16
