@@ -6,7 +6,8 @@
   per time step (T = 50 steps in one call, divided by T), over our limited update of one
   1000-event episode; the emission probabilities are given to hmmlearn for free (we compute ours);
 * ``slope_limited_1e3_1e6``: log-log slope of the limited update, one episode of 10^3..10^6 events,
-  m = 32; ``floor_ratio_1e6``: its time at 10^6 over ``obs.sum()`` of the same (10^6, 32) readings;
+  m = 32; ``floor_ratio_1e6``: its time at 10^6 over ``obs.sum()`` of the same (10^6, 32) readings,
+  the two called alternately 20 times (so that both see the same load; medians of each)
   (the default one-thread kernel; ``limited_1e6_parallel_ms`` is the prange path, beside);
 * ``slope_full``: the full mode (the O(n^2) baseline), 100..2000 events.
 
@@ -82,15 +83,41 @@ class _Drive:
         return self.matcher.update(self.obs[t], self.beh[t])
 
 
-def _update_time(
-    sizes: list[int], mode: str, rng: np.random.Generator, repeats: int, parallel_min: int | None = None
-) -> float:
+def _drive(
+    sizes: list[int], mode: str, rng: np.random.Generator, parallel_min: int | None = None
+) -> tuple[_Drive, np.ndarray]:
+    """A matcher tracking episodes of ``sizes`` (one memory), and the first episode's readings."""
     _, chains = memory_chains(sizes, rng)
     mt = EventMatcher(MatchingConfig(transitions=mode), np.full(M, 0.5))  # type: ignore[arg-type]
     if parallel_min is not None:
         mt.parallel_min_events = parallel_min
     mt.track(chains)
-    return median_time(_Drive(mt, chains[0].observations, chains[0].behaviors, rng), repeats)
+    return _Drive(mt, chains[0].observations, chains[0].behaviors, rng), chains[0].observations
+
+
+def _update_time(
+    sizes: list[int], mode: str, rng: np.random.Generator, repeats: int, parallel_min: int | None = None
+) -> float:
+    return median_time(_drive(sizes, mode, rng, parallel_min)[0], repeats)
+
+
+def _interleaved(a: Callable[[], object], b: Callable[[], object], repeats: int) -> tuple[float, float]:
+    """Median times of ``a`` and ``b`` called alternately, so that both see the same machine load."""
+    a(), b()
+    ta, tb = np.empty(repeats), np.empty(repeats)
+    for i in range(repeats):
+        t0 = time.perf_counter()
+        a()
+        t1 = time.perf_counter()
+        b()
+        ta[i], tb[i] = t1 - t0, time.perf_counter() - t1
+    return float(np.median(ta)), float(np.median(tb))
+
+
+def _update_and_floor(n: int, rng: np.random.Generator) -> tuple[float, float]:
+    """(limited update of one n-event episode, ``obs.sum()`` over its readings), timed alternately."""
+    drive, obs = _drive([n], "limited", rng)
+    return _interleaved(drive, lambda: obs.sum(), 20)
 
 
 def _slope(sizes: list[int], times: list[float]) -> float:
@@ -120,15 +147,18 @@ def run() -> dict[str, float]:
     out["speedup_vs_hmmlearn_n1000"] = hmm / ours
     print(f"n=1000: hmmlearn forward step {hmm * 1e6:.1f} us, ours {ours * 1e6:.1f} us: {hmm / ours:.0f}x")
 
-    sizes = [1_000, 10_000, 100_000, 1_000_000]
+    sizes = [1_000, 10_000, 100_000]
     times = []
     for n in sizes:
         times.append(_update_time([n], "limited", rng, max(10, min(2000, 20_000_000 // (n * 10)))))
         print(f"limited n={n:>9,}: {times[-1] * 1e3:9.3f} ms")
+    # 10^6: the update and one pass over its readings (the floor), timed alternately in the same loop.
+    t_update, floor = _update_and_floor(1_000_000, rng)
+    sizes.append(1_000_000)
+    times.append(t_update)
+    print(f"limited n=1,000,000: {t_update * 1e3:9.3f} ms")
     out["limited_1e6_parallel_ms"] = _update_time([sizes[-1]], "limited", rng, 10, parallel_min=50_000) * 1e3
     print(f"limited n=1,000,000 on all numba threads: {out['limited_1e6_parallel_ms']:.3f} ms")
-    obs = readings(sizes[-1], rng)
-    floor = median_time(lambda: obs.sum(), 20)
     out["slope_limited_1e3_1e6"] = _slope(sizes, times)
     out["limited_1e6_ms"] = times[-1] * 1e3
     out["obs_sum_1e6_ms"] = floor * 1e3
