@@ -46,6 +46,12 @@ class Registry(Generic[T]):
     def __len__(self) -> int:
         return len(self._items)
 
+    def remove(self, name: str) -> T:
+        """Unregister ``name`` and return its item (``unknown_error`` if it is not registered)."""
+        item = self[name]
+        del self._items[name]
+        return item
+
     def names(self) -> list[str]:
         """Registered names in registration order."""
         return list(self._items)

@@ -24,7 +24,7 @@ TINY: dict[str, Any] = {
 }
 
 
-@pytest.mark.parametrize("name", sorted(MAPS))
+@pytest.mark.parametrize("name", sorted(MAPS.names()))
 def test_every_shipped_map_loads(name: str) -> None:
     m = load_map(name)
     assert isinstance(m, OfficeMap)
@@ -171,4 +171,7 @@ def test_registry_raises_on_duplicates(tmp_path: Path) -> None:
     try:
         assert set(load_map("test-mine").rooms) == {1, 2}
     finally:
-        del MAPS["test-mine"]
+        MAPS.remove("test-mine")
+    assert "test-mine" not in MAPS
+    with pytest.raises(KeyError, match="unknown map 'test-mine'"):
+        MAPS.remove("test-mine")

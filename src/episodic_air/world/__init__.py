@@ -1,6 +1,7 @@
 """The simulated world: maps as data, the Pioneer 2-DX, the MuJoCo office, path floor, pictures.
 
-Submodules: :mod:`~episodic_air.world.maps` (TOML maps, :class:`OfficeMap`, the ``MAPS`` registry),
+Submodules: :mod:`~episodic_air.world.maps` (TOML maps and the ``MAPS`` registry),
+:mod:`~episodic_air.world.office_map` (:class:`OfficeMap`: rooms, doors, hallways, walls),
 :mod:`~episodic_air.world.pioneer` (geometry and limits), :mod:`~episodic_air.world.mjcf` (model
 generation), :mod:`~episodic_air.world.simulation` (:class:`OfficeSimulation`),
 :mod:`~episodic_air.world.raycast` (independent numpy sonar), :mod:`~episodic_air.world.shortest_path`
