@@ -7,14 +7,17 @@ Every kernel has a numpy reference it must equal to ~1e-12 (``tests/episodic/tes
 * :func:`utilities_backward` -- :func:`episodic_air.episodic.selection.utilities` (the Python loop).
 
 :func:`limited_update` does, per recalled episode, the sensor model (Eq 12), the banded prediction
-(Eq 13-14, limited), the log-space posterior (Eq 11) and the entropy (Eq 15) in passes of which
-only the first reads the (n, m) readings, and every other one is a loop LLVM vectorises:
+(Eq 13-14, limited), the log-space posterior (Eq 11) and the entropy (Eq 15) in blocks of
+:data:`BLOCK` events, in passes of which only the first reads the (n, m) readings and every other one
+is a loop LLVM vectorises:
 
 1. :func:`_predict_and_sense`, for each event q: the band ``pred_q = sum_{d=1..w} Poisson(d) bel(q - d)``
    (+ the optional stay term), the kappa_m weight and the epsilon_m floor; and
-   ``ll_q = factor * sum_s w_s (x_qs - o_s)^2`` straight from the stored readings (no copy, no cached norms);
-2. ``x_q = log pred_q + ll_q`` (:func:`~episodic_air.episodic.vmath.log_add`; ``x_q = ll_q`` if every
-   prediction is 0: the filter relocalises on the sensor model), its max and first argmax;
+   ``ll_q = factor * d2_q`` with ``d2_q = sum_s w_s (x_qs - o_s)^2`` expanded as
+   ``|x_q|^2_w - 2 x_q . (w o) + |o|^2_w`` -- one dot product per event, ``|x_q|^2_w`` cached when the
+   recalled set changes (as the numpy reference, :class:`~episodic_air.episodic.likelihood.SensorModel`);
+2. ``x_q = log pred_q + ll_q`` (:func:`~episodic_air.episodic.vmath.log_add`; ``x_q = ll_q`` if no
+   prediction is > 0: the filter relocalises on the sensor model), its max and first argmax;
 3. ``e_q = exp(x_q - max)``, ``S = sum e_q`` and ``T = sum e_q (x_q - max)``
    (:func:`~episodic_air.episodic.vmath.exp_shifted`; terms under ``exp(-700)`` are flushed to 0, so no
    belief goes subnormal -- subnormal arithmetic is ~100x slower);
@@ -24,15 +27,16 @@ only the first reads the (n, m) readings, and every other one is a loop LLVM vec
    needs no third log: ``H = -sum p ln p = ln S - T / S`` (nats), divided by ``ln n`` (Eq 15,
    normalised); the peak is ``e_argmax / S``.
 
-The log and exp are :mod:`~episodic_air.episodic.vmath`'s (within 1 ulp of numpy's): libm's scalar
-calls cost ~7 ns per event each and kept the loops scalar (19.4 us for K = 5 x 200 events, against
-~7 us now). The prediction sums in the same order as the numpy reference; the sensor model sums the
-squared differences directly (the reference expands the square, which is one BLAS gemv but loses
-~1e-16 * ||x||^2 of accuracy), so the two agree to that rounding.
+Departures from a direct transcription, each for speed, each held to the reference by the tests: the
+log and exp are :mod:`~episodic_air.episodic.vmath`'s (within 1 ulp of numpy's; libm's scalar calls
+cost ~7 ns per event each and kept the loops scalar); the band is zero-padded to
+:data:`BAND_UNROLL` events so that its loop has a fixed length; sums are reassociated into SIMD lanes.
+Measured on K = 5 x 200 events, m = 32 (``make bench``): 28 us per update with scalar libm calls and
+a fused loop, ~15 us now.
 
-Episodes of at least ``parallel_min`` events (default :data:`PARALLEL_MIN_EVENTS`: off) run each pass
-over chunks in parallel (``prange``); the chunks' maxima and sums are merged. On a loaded machine a
-parallel region waits for its slowest thread, so the threshold is a knob.
+Episodes of at least ``parallel_min`` events (default :data:`PARALLEL_MIN_EVENTS`: off) spread their
+blocks over the numba threads (``prange``); the blocks' maxima and sums are merged. On a loaded
+machine a parallel region waits for its slowest thread, so the threshold is a knob.
 """
 
 from __future__ import annotations
@@ -133,7 +137,7 @@ def sq_norms_into(obs: np.ndarray, row0: int, n: int, weights: np.ndarray, out: 
 
 @njit(cache=True, fastmath={"nnan"}, error_model="numpy")
 def _max_first(x: np.ndarray) -> tuple[float, int]:
-    """(max x, the first index holding it); x has no NaN and at least one finite value."""
+    """(max x, the first index holding it); x has no NaN ((-inf, 0) if every value is -inf)."""
     top = -np.inf
     for i in range(x.shape[0]):
         top = x[i] if x[i] > top else top
