@@ -9,7 +9,9 @@
   m = 32; ``floor_ratio_1e6``: its time at 10^6 over ``obs.sum()`` of the same (10^6, 32) readings,
   the two called alternately 20 times (so that both see the same load; medians of each)
   (the default one-thread kernel; ``limited_1e6_parallel_ms`` is the prange path, beside);
-* ``slope_full``: the full mode (the O(n^2) baseline), 100..2000 events.
+* ``slope_full``: the full mode (the O(n^2) baseline), 100..2000 events;
+* ``peer_*``: the issue's comparison, one table from this run: hmmlearn's dense forward step, the
+  full mode in numpy, our numpy banded reference and our numba kernel at n = 200, 1,000, 10,000.
 
 All figures are medians, measured in this one process.
 """
@@ -84,11 +86,11 @@ class _Drive:
 
 
 def _drive(
-    sizes: list[int], mode: str, rng: np.random.Generator, parallel_min: int | None = None
+    sizes: list[int], mode: str, rng: np.random.Generator, parallel_min: int | None = None, backend: str = "numba"
 ) -> tuple[_Drive, np.ndarray]:
     """A matcher tracking episodes of ``sizes`` (one memory), and the first episode's readings."""
     _, chains = memory_chains(sizes, rng)
-    mt = EventMatcher(MatchingConfig(transitions=mode), np.full(M, 0.5))  # type: ignore[arg-type]
+    mt = EventMatcher(MatchingConfig(transitions=mode), np.full(M, 0.5), backend=backend)  # type: ignore[arg-type]
     if parallel_min is not None:
         mt.parallel_min_events = parallel_min
     mt.track(chains)
@@ -96,9 +98,10 @@ def _drive(
 
 
 def _update_time(
-    sizes: list[int], mode: str, rng: np.random.Generator, repeats: int, parallel_min: int | None = None
+    sizes: list[int], mode: str, rng: np.random.Generator, repeats: int, parallel_min: int | None = None,
+    backend: str = "numba",
 ) -> float:
-    return median_time(_drive(sizes, mode, rng, parallel_min)[0], repeats)
+    return median_time(_drive(sizes, mode, rng, parallel_min, backend)[0], repeats)
 
 
 def _interleaved(a: Callable[[], object], b: Callable[[], object], repeats: int) -> tuple[float, float]:
@@ -124,14 +127,51 @@ def _slope(sizes: list[int], times: list[float]) -> float:
     return float(np.polyfit(np.log(sizes), np.log(times), 1)[0])
 
 
-def _hmmlearn_step(n: int, rng: np.random.Generator, steps: int = 50) -> float:
+def _hmmlearn_step(n: int, rng: np.random.Generator, steps: int = 50, repeats: int = 20) -> float:
     from hmmlearn import _hmmc
 
     trans = rng.uniform(0.0, 1.0, (n, n))
     trans /= trans.sum(axis=1, keepdims=True)
     start = np.full(n, 1.0 / n)
     frames = rng.uniform(0.01, 1.0, (steps, n))
-    return median_time(lambda: _hmmc.forward_scaling(start, trans, frames), 20) / steps
+    return median_time(lambda: _hmmc.forward_scaling(start, trans, frames), repeats, warmup=1) / steps
+
+
+PEER_SIZES = (200, 1_000, 10_000)
+
+
+def _peers(rng: np.random.Generator) -> dict[str, float]:
+    """One update of one n-event episode by each method, side by side (the issue's table), in us."""
+    def hmm(n: int) -> float:
+        return _hmmlearn_step(n, rng, 50 if n <= 1_000 else 3, 20 if n <= 1_000 else 3)
+
+    def full(n: int) -> float | None:  # 10^4 would build an 800 MB matrix per update
+        return _update_time([n], "full", rng, max(5, 20_000 // n), backend="numpy") if n <= 1_000 else None
+
+    def banded_numpy(n: int) -> float:
+        return _update_time([n], "limited", rng, max(20, 200_000 // n), backend="numpy")
+
+    def banded_numba(n: int) -> float:
+        return _update_time([n], "limited", rng, max(20, 2_000_000 // n))
+
+    methods: list[tuple[str, str, Callable[[int], float | None]]] = [
+        ("hmmlearn", "hmmlearn forward_scaling (dense, C++)", hmm),
+        ("numpy_full", "numpy, transition matrix rebuilt (full)", full),
+        ("numpy_banded", "banded, numpy (our reference backend)", banded_numpy),
+        ("numba_banded", "banded, numba (ours)", banded_numba),
+    ]
+    out: dict[str, float] = {}
+    print(f"\none update of one n-event episode, m = {M}, us (-: not run, O(n^2) memory per update)")
+    print(f"{'method':42s}" + "".join(f"{f'n={n:,}':>14s}" for n in PEER_SIZES) + f"{'slope':>8s}")
+    for key, label, timer in methods:
+        times = [timer(n) for n in PEER_SIZES]
+        done = [(n, t) for n, t in zip(PEER_SIZES, times, strict=True) if t is not None]
+        for n, t in done:
+            out[f"peer_{key}_n{n}_us"] = t * 1e6
+        slope = _slope([n for n, _ in done], [t for _, t in done])
+        cells = "".join(f"{'-' if t is None else f'{t * 1e6:,.1f}':>14s}" for t in times)
+        print(f"{label:42s}{cells}{slope:8.2f}")
+    return out
 
 
 def run() -> dict[str, float]:
@@ -164,6 +204,8 @@ def run() -> dict[str, float]:
     out["obs_sum_1e6_ms"] = floor * 1e3
     out["floor_ratio_1e6"] = times[-1] / floor
     print(f"slope {out['slope_limited_1e3_1e6']:.3f}; 1e6: {times[-1] * 1e3:.2f} ms vs obs.sum() {floor * 1e3:.2f} ms")
+
+    out.update(_peers(rng))
 
     fsizes = [100, 200, 500, 1000, 2000]
     ftimes = [_update_time([n], "full", rng, max(5, 20_000 // n)) for n in fsizes]
