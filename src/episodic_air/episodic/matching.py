@@ -28,8 +28,10 @@ matched set M^_rel (Eq 17) is the episodes that pass.
 
 Backends: ``backend="numba"`` (the default) runs the limited update as one compiled kernel per
 group of episodes sharing a readings buffer (:func:`episodic_air.episodic.kernels.limited_update`:
-sensor model, band, posterior and entropy in one pass over the readings); ``backend="numpy"`` is the
+sensor model, band, posterior and entropy, reading the readings once); ``backend="numpy"`` is the
 vectorised reference above, kept for the tests. The full mode is numpy in both (the O(n^2) baseline).
+The kernel keeps each belief unnormalised (its max is 1) with its sum beside it; :meth:`EventMatcher.belief`
+returns it normalised.
 
 Numerics: the update is computed in log space and normalised with a per-episode log-sum-exp, so a
 belief is never NaN, negative or all-zero. If the prediction of an episode is all zero (epsilon_m = 0
