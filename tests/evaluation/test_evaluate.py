@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 import scipy.stats
 
-from episodic_air.evaluation.conditions import make_trial
+from episodic_air.evaluation.conditions import SPEED_CONDITIONS, make_trial
 from episodic_air.evaluation.controllers import CONTROLLERS, register_controller
 from episodic_air.evaluation.evaluate import evaluate
 from episodic_air.evaluation.stats import mean_ci95, wilson_ci95
@@ -84,3 +84,26 @@ def test_fault_conditions_corrupt_only_the_readings() -> None:
     obs = sim.reset(t.pose)
     assert obs[16:].sum() == 1.0  # one bumper sector pressed, in open space
     assert not sim.truth.bumped
+
+
+def test_speed_conditions_change_only_the_drive() -> None:
+    office = load_map("office")
+    nominal = make_trial(office, 8, 2, 5, "nominal")
+    for cond in SPEED_CONDITIONS:
+        t = make_trial(office, 8, 2, 5, cond)
+        assert t.pose == nominal.pose and t.obstacles == () and t.fault is None
+        assert t.speed_scale == pytest.approx(float(cond.split("-")[1]))
+    assert make_trial(office, 8, 2, 5, "speed-1.0").speed_scale == 1.0
+    with pytest.raises(ValueError, match="speed-0.5"):
+        make_trial(office, 8, 2, 5, "speed-0.5")
+
+
+def test_speed_one_is_the_nominal_trial_and_slow_takes_longer(tmp_path: Path) -> None:
+    """speed-1.0 must reproduce the nominal run exactly (same pose, noise and drive); at x0.7 the
+    schemata cover the same route more slowly."""
+    res = evaluate(1, tmp_path, controllers=["switching"], conditions=["nominal", "speed-1.0", "speed-0.7"],
+                   route_name="tiny_room1_to_room2", demos=1, workers=1, progress=False, time_limit_s=120.0)
+    rows = {r["condition"]: r for r in res["trials"]}
+    assert rows["speed-1.0"] == {**rows["nominal"], "condition": "speed-1.0"}
+    assert rows["nominal"]["success"] and rows["speed-0.7"]["success"]
+    assert rows["speed-0.7"]["time_s"] > rows["nominal"]["time_s"] * 1.2

@@ -17,11 +17,18 @@ from episodic_air.world.faults import FAULTS, FaultySimulation, make_fault
 from episodic_air.world.maps import Obstacle, OfficeMap
 from episodic_air.world.simulation import OfficeSimulation, start_pose
 
-__all__ = ["CONDITIONS", "FAULT_CONDITIONS", "NOISE_DROPOUT", "NOISE_SIGMA", "Trial", "make_trial"]
+__all__ = [
+    "ALL_CONDITIONS", "CONDITIONS", "FAULT_CONDITIONS", "NOISE_DROPOUT", "NOISE_SIGMA", "SPEED_CONDITIONS", "Trial",
+    "make_trial",
+]
 
 CONDITIONS = ("nominal", "perturbed")
 FAULT_CONDITIONS = tuple(f"fault-{name}" for name in FAULTS)
 """The nominal world seen through one faulty sensor each (``evaluate --faults``)."""
+SPEED_CONDITIONS = tuple(f"speed-{s:.1f}" for s in (0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3))
+"""The nominal world with the robot's drive scaled by one fixed factor each (``evaluate --speeds``):
+the speed part of ``perturbed`` alone, factor by factor; ``speed-1.0`` is the nominal trial itself."""
+ALL_CONDITIONS = CONDITIONS + FAULT_CONDITIONS + SPEED_CONDITIONS
 NOISE_SIGMA = 0.05  # m
 NOISE_DROPOUT = 0.02
 
@@ -69,13 +76,15 @@ def _hallway_box(office_map: OfficeMap, start_room: int, goal_room: int, rng: np
 
 def make_trial(office_map: OfficeMap, start_room: int, goal_room: int, seed: int, condition: str) -> Trial:
     """Draw the trial of ``seed`` under ``condition``; the start pose does not depend on the condition."""
-    if condition not in CONDITIONS + FAULT_CONDITIONS:
-        raise ValueError(f"condition: expected one of {CONDITIONS + FAULT_CONDITIONS}, got {condition!r}")
+    if condition not in ALL_CONDITIONS:
+        raise ValueError(f"condition: expected one of {', '.join(ALL_CONDITIONS)}, got {condition!r}")
     pose = start_pose(office_map, start_room, np.random.default_rng([seed, 0]))
     if condition == "nominal":
         return Trial(seed, condition, pose, 1.0, ())
     if condition in FAULT_CONDITIONS:
         return Trial(seed, condition, pose, 1.0, (), condition.removeprefix("fault-"))
+    if condition in SPEED_CONDITIONS:
+        return Trial(seed, condition, pose, float(condition.removeprefix("speed-")), ())
     rng = np.random.default_rng([seed, 1])
     box = _hallway_box(office_map, start_room, goal_room, rng)
     return Trial(seed, condition, pose, float(rng.uniform(0.7, 1.3)), (box,))

@@ -23,7 +23,14 @@ from typing import Any
 
 from episodic_air.config import AIRConfig, load_config
 from episodic_air.demonstration import load_route
-from episodic_air.evaluation.conditions import CONDITIONS, FAULT_CONDITIONS, NOISE_DROPOUT, NOISE_SIGMA
+from episodic_air.evaluation.conditions import (
+    ALL_CONDITIONS,
+    CONDITIONS,
+    FAULT_CONDITIONS,
+    NOISE_DROPOUT,
+    NOISE_SIGMA,
+    SPEED_CONDITIONS,
+)
 from episodic_air.evaluation.controllers import CONTROLLERS, run_controller
 from episodic_air.evaluation.stats import mean_ci95, wilson_ci95
 from episodic_air.world.maps import load_map
@@ -88,8 +95,8 @@ def evaluate(
         if c not in CONTROLLERS:
             raise ValueError(f"--controllers: unknown controller {c!r} (known: {', '.join(CONTROLLERS)})")
     for c in conditions:
-        if c not in CONDITIONS + FAULT_CONDITIONS:
-            known = ", ".join(CONDITIONS + FAULT_CONDITIONS)
+        if c not in ALL_CONDITIONS:
+            known = ", ".join(ALL_CONDITIONS)
             raise ValueError(f"--conditions: unknown condition {c!r} (known: {known})")
     route = load_route(route_name)
     office = load_map(route.map)
@@ -127,11 +134,14 @@ def plot(result: dict[str, Any], path: Path) -> None:
     from matplotlib.figure import Figure
 
     conds = list(result["conditions"])
-    fig = Figure(figsize=(4.5 * len(conds), 6.5))
+    cols = min(len(conds), 5)  # at most five conditions side by side; more wrap onto further rows
+    rows = -(-len(conds) // cols)
+    fig = Figure(figsize=(4.5 * cols, 6.5 * rows))
     for j, cond in enumerate(conds):
         ctl = result["conditions"][cond]["controllers"]
         names = list(ctl)
-        ax = fig.add_subplot(2, len(conds), j + 1)
+        row, col = divmod(j, cols)
+        ax = fig.add_subplot(2 * rows, cols, 2 * row * cols + col + 1)
         rates = [ctl[n]["success_rate"] for n in names]
         err = [[max(0.0, r - ctl[n]["success_ci95"][0]) for n, r in zip(names, rates, strict=True)],
                [max(0.0, ctl[n]["success_ci95"][1] - r) for n, r in zip(names, rates, strict=True)]]
@@ -139,7 +149,7 @@ def plot(result: dict[str, Any], path: Path) -> None:
         ax.set_ylim(0, 1.05)
         ax.set_title(f"{cond}: success rate (95% Wilson CI)")
         ax.tick_params(axis="x", rotation=30)
-        ax2 = fig.add_subplot(2, len(conds), len(conds) + j + 1)
+        ax2 = fig.add_subplot(2 * rows, cols, (2 * row + 1) * cols + col + 1)
         for i, n in enumerate(names):
             m, ci = ctl[n]["path_ratio_mean"], ctl[n]["path_ratio_ci95"]
             if m is not None and ci is not None:
@@ -164,6 +174,8 @@ def add_parser(sub: Any) -> None:
     p.add_argument("--conditions", default=",".join(CONDITIONS), help="comma-separated subset")
     p.add_argument("--faults", action="store_true",
                    help=f"also run the nominal world under each sensor fault ({', '.join(FAULT_CONDITIONS)})")
+    p.add_argument("--speeds", action="store_true",
+                   help=f"also run the nominal world at each fixed speed factor ({', '.join(SPEED_CONDITIONS)})")
     p.add_argument("--workers", type=int, default=2, help="worker processes (default 2; 1 = in-process)")
     p.add_argument("--route", default="room8_to_room2", help="a shipped route name or a route TOML")
     p.set_defaults(func=_main)
@@ -174,6 +186,7 @@ def _main(args: argparse.Namespace) -> int:
         raise ValueError(f"--trials: expected an integer >= 1, got {args.trials}")
     config = load_config(args.config) if args.config else None
     conditions = args.conditions.split(",") + (list(FAULT_CONDITIONS) if args.faults else [])
+    conditions += [c for c in SPEED_CONDITIONS if args.speeds and c not in conditions]
     res = evaluate(args.trials, Path(args.out), controllers=args.controllers.split(","),
                    conditions=conditions, first_seed=args.first_seed, demos=args.demos,
                    route_name=args.route, config=config, workers=args.workers)
