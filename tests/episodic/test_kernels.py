@@ -159,3 +159,19 @@ def test_long_episode_beside_a_short_one_equals_numpy(rng: np.random.Generator) 
     for tau in range(4):
         o = obs[11 * tau]
         assert_same(fast, ref, fast.update(o, 1), ref.update(o, 1), rtol=1e-10)
+
+
+@pytest.mark.parametrize("backend", ["numba", "numpy"])
+def test_bad_observation_is_refused_and_no_belief_changes(rng: np.random.Generator, backend: str) -> None:
+    mt = EventMatcher(MatchingConfig(), np.full(8, 0.5), backend=backend)  # type: ignore[arg-type]
+    mt.track([Chain(0, corridor_readings(30, 8, rng), np.zeros(30, np.int32)),
+              Chain(1, corridor_readings(12, 8, rng), np.ones(12, np.int32))])
+    mt.update(corridor_readings(1, 8, rng)[0], 0)
+    before = [mt.belief(i) for i in range(2)]
+    bad = {"short": np.ones(7), "long": np.ones(9), "2-D": np.ones((1, 8)),
+           "NaN": np.r_[np.ones(7), np.nan], "inf": np.r_[np.inf, np.ones(7)]}
+    for label, o in bad.items():
+        with pytest.raises(ValueError, match="observation: expected (shape|finite)"):
+            mt.update(o, 0)
+        for i in range(2):
+            np.testing.assert_array_equal(mt.belief(i), before[i], err_msg=label)

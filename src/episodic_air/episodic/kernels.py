@@ -313,13 +313,15 @@ def limited_update(
     ``out_int[0, e]`` = the matched event (Eq 16: the argmax if the normalised entropy is <= ``theta``,
     else -1), ``out_int[1, e]`` = the argmax, ``out_float[0, e]`` = the normalised entropy and
     ``out_float[1, e]`` = the peak (normalised); returns the number of relocalisations (episodes whose
-    prediction was all zero). Episodes of at least ``parallel_min``
-    events use the ``prange`` path (e.g. :data:`PARALLEL_MIN_EVENTS`).
+    prediction was all zero), or -1, touching no belief, if the observation is not finite. Episodes of
+    at least ``parallel_min`` events use the ``prange`` path (e.g. :data:`PARALLEL_MIN_EVENTS`).
     """
     wo = o * weights
     o_norm = 0.0
     for s in range(o.shape[0]):
         o_norm += o[s] * wo[s]
+    if not math.isfinite(o_norm):  # a NaN or inf reading: refuse before any belief is touched
+        return -1
     relocs = 0
     for i in range(episodes.shape[0]):
         e = episodes[i]

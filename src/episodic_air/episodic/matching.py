@@ -263,8 +263,14 @@ class EventMatcher:
         """One event-matching cycle over every tracked episode (Eq 11-17)."""
         if not self._chains:
             return []
+        o = np.ascontiguousarray(observation, dtype=np.float64)
+        if o.shape != self.sigma.shape:
+            raise ValueError(f"EventMatcher.update: observation: expected shape {self.sigma.shape}, got {o.shape}")
         if self.backend == "numba" and self.config.transitions == "limited":
-            return self._update_kernel(np.ascontiguousarray(observation, dtype=np.float64), int(executed_behavior))
+            return self._update_kernel(o, int(executed_behavior))
+        if not np.isfinite(o).all():
+            raise ValueError("EventMatcher.update: observation: expected finite readings, got NaN or inf")
+        observation = o
         t0 = time.perf_counter()
         for i, model in enumerate(self._models):  # sensor model, Eq 12
             v = int(self._virtual[i])
@@ -285,12 +291,15 @@ class EventMatcher:
         t0 = time.perf_counter()
         cfg = self.config
         for obs, episodes in self._groups:
-            self.relocalisations += limited_update(
+            relocs = limited_update(
                 obs, episodes, self._rows, self._sizes, self._virtual, self._belief, self._behaviors,
                 self._sq_norms, o, self._weights, self._factor, self._kernel_band, self._stay, executed, cfg.kappa_m,
                 cfg.epsilon_m, cfg.theta_h, self._scratch, self._bits, self._xs, self._out_int, self._out_float,
                 self.parallel_min_events,
             )
+            if relocs < 0:  # the kernel checks before writing anything, so no belief has changed
+                raise ValueError("EventMatcher.update: observation: expected finite readings, got NaN or inf")
+            self.relocalisations += relocs
         self.last_sensor_s = time.perf_counter() - t0  # sensor model and motion model are fused
         self.last_motion_s = 0.0
         event, argmax = self._out_int.tolist()
