@@ -8,7 +8,10 @@
 * ``slope_limited_1e3_1e6``: log-log slope of the limited update, one episode of 10^3..10^6 events,
   m = 32; ``floor_ratio_1e6``: its time at 10^6 over ``obs.sum()`` of the same (10^6, 32) readings,
   the two called alternately 20 times (so that both see the same load; medians of each)
-  (the default one-thread kernel; ``limited_1e6_parallel_ms`` is the prange path, beside);
+  (the default one-thread kernel; ``limited_1e6_parallel_ms`` is the prange path, beside). These use
+  epsilon_m = 1e-3, so every event has a prediction (dense); ``limited_1e6_sparse_ms`` is the same
+  10^6-event update with epsilon_m = 0 (the default config) and the belief near the start, where the
+  kernel skips the blocks no prediction reaches;
 * ``slope_full``: the full mode (the O(n^2) baseline), 100..2000 events;
 * ``peer_*``: the issue's comparison, one table from this run: hmmlearn's dense forward step, the
   full mode in numpy, our numpy banded reference and our numba kernel at n = 200, 1,000, 10,000.
@@ -86,11 +89,16 @@ class _Drive:
 
 
 def _drive(
-    sizes: list[int], mode: str, rng: np.random.Generator, parallel_min: int | None = None, backend: str = "numba"
+    sizes: list[int], mode: str, rng: np.random.Generator, parallel_min: int | None = None, backend: str = "numba",
+    epsilon_m: float = 1e-3,
 ) -> tuple[_Drive, np.ndarray]:
-    """A matcher tracking episodes of ``sizes`` (one memory), and the first episode's readings."""
+    """A matcher tracking episodes of ``sizes`` (one memory), and the first episode's readings.
+
+    epsilon_m = 1e-3 (the paper's floor) gives every event a prediction: the dense, worst case.
+    """
     _, chains = memory_chains(sizes, rng)
-    mt = EventMatcher(MatchingConfig(transitions=mode), np.full(M, 0.5), backend=backend)  # type: ignore[arg-type]
+    cfg = MatchingConfig(transitions=mode, epsilon_m=epsilon_m)  # type: ignore[arg-type]
+    mt = EventMatcher(cfg, np.full(M, 0.5), backend=backend)  # type: ignore[arg-type]
     if parallel_min is not None:
         mt.parallel_min_events = parallel_min
     mt.track(chains)
@@ -99,9 +107,9 @@ def _drive(
 
 def _update_time(
     sizes: list[int], mode: str, rng: np.random.Generator, repeats: int, parallel_min: int | None = None,
-    backend: str = "numba",
+    backend: str = "numba", epsilon_m: float = 1e-3,
 ) -> float:
-    return median_time(_drive(sizes, mode, rng, parallel_min, backend)[0], repeats)
+    return median_time(_drive(sizes, mode, rng, parallel_min, backend, epsilon_m)[0], repeats)
 
 
 def _interleaved(a: Callable[[], object], b: Callable[[], object], repeats: int) -> tuple[float, float]:
@@ -199,6 +207,10 @@ def run() -> dict[str, float]:
     print(f"limited n=1,000,000: {t_update * 1e3:9.3f} ms")
     out["limited_1e6_parallel_ms"] = _update_time([sizes[-1]], "limited", rng, 10, parallel_min=50_000) * 1e3
     print(f"limited n=1,000,000 on all numba threads: {out['limited_1e6_parallel_ms']:.3f} ms")
+    # epsilon_m = 0 (our default): a belief that started on the virtual event reaches only the first
+    # blocks, and the kernel skips every block no prediction reaches (no sensor model, no log, no exp).
+    out["limited_1e6_sparse_ms"] = _update_time([sizes[-1]], "limited", rng, 20, epsilon_m=0.0) * 1e3
+    print(f"limited n=1,000,000, epsilon_m = 0, belief on the first blocks: {out['limited_1e6_sparse_ms']:.3f} ms")
     out["slope_limited_1e3_1e6"] = _slope(sizes, times)
     out["limited_1e6_ms"] = times[-1] * 1e3
     out["obs_sum_1e6_ms"] = floor * 1e3

@@ -175,3 +175,29 @@ def test_bad_observation_is_refused_and_no_belief_changes(rng: np.random.Generat
             mt.update(o, 0)
         for i in range(2):
             np.testing.assert_array_equal(mt.belief(i), before[i], err_msg=label)
+
+
+@pytest.mark.parametrize("parallel", [False, True])
+def test_blocks_no_prediction_reaches_are_skipped_exactly(rng: np.random.Generator, parallel: bool) -> None:
+    """epsilon_m = 0 and the belief near the start of a 3-block episode: the later blocks skip the sensor
+    model and the log, and their beliefs are exactly 0 -- as in the numpy reference, which skips nothing."""
+    n = 2 * 2048 + 700
+    obs = np.repeat(corridor_readings(100, 8, rng), n // 100 + 1, axis=0)[:n] + rng.normal(0, 0.05, (n, 8))
+    chain = Chain(4, obs, rng.integers(0, 3, n).astype(np.int32))
+    fast, ref = pair(MatchingConfig(epsilon_m=0.0, stay_weight=2.0), np.full(8, 0.5), [chain], parallel)
+    for tau in range(6):
+        o = obs[tau]
+        assert_same(fast, ref, fast.update(o, 1), ref.update(o, 1))
+        if not parallel:
+            assert np.isneginf(fast._block_tops[1:]).all() and np.isfinite(fast._block_tops[0])
+        assert np.all(fast.belief(0)[2049:] == 0.0)
+    # Mass left in a block that nothing reaches any more must be cleared, not kept: half the belief on
+    # event 10, half on the last event (its block gets no prediction with the stay term off).
+    fast, ref = pair(MatchingConfig(epsilon_m=0.0, stay_weight=0.0), np.full(8, 0.5), [chain], parallel)
+    prior = np.zeros(n + 1)
+    prior[10] = prior[n] = 0.5
+    for m in (fast, ref):
+        v = int(m._virtual[0])
+        m._belief[v : v + n + 1] = prior
+    assert_same(fast, ref, fast.update(obs[11], 1), ref.update(obs[11], 1))
+    assert fast.belief(0)[n] == 0.0 and fast.belief(0)[11:16].sum() == pytest.approx(1.0)

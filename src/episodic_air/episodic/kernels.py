@@ -11,7 +11,7 @@ Every kernel has a numpy reference it must equal to ~1e-12 (``tests/episodic/tes
 :data:`BLOCK` events, in passes of which only the first reads the (n, m) readings and every other one
 is a loop LLVM vectorises:
 
-1. :func:`_predict_and_sense`, for each event q: the band ``pred_q = sum_{d=1..w} Poisson(d) bel(q - d)``
+1. :func:`_predict` and :func:`_sense`, for each event q: the band ``pred_q = sum_{d=1..w} Poisson(d) bel(q - d)``
    (+ the optional stay term), the kappa_m weight and the epsilon_m floor; and
    ``ll_q = factor * d2_q`` with ``d2_q = sum_s w_s (x_qs - o_s)^2`` expanded as
    ``|x_q|^2_w - 2 x_q . (w o) + |o|^2_w`` -- one dot product per event, ``|x_q|^2_w`` cached when the
@@ -70,19 +70,11 @@ _FAST = {"reassoc", "contract"}  # lets the compiler reassociate sums into SIMD 
 
 
 @njit(cache=True, fastmath=_FAST)
-def _predict_and_sense(
-    obs: np.ndarray, row0: int, v: int, lo: int, hi: int, belief: np.ndarray, behaviors: np.ndarray,
-    sq_norms: np.ndarray, wo: np.ndarray, o_norm: float, factor: float, band: np.ndarray, stay: float,
-    executed: int, kappa: float, floor: float, pred: np.ndarray, ll: np.ndarray,
+def _predict(
+    v: int, lo: int, hi: int, belief: np.ndarray, behaviors: np.ndarray, band: np.ndarray, stay: float,
+    executed: int, kappa: float, floor: float, pred: np.ndarray,
 ) -> bool:
-    """pred[q-lo] = the prediction of event q (Eq 13, limited), ll[q-lo] = log p(o | e_q) (Eq 12), for
-    q in [lo, hi); returns True if any prediction is > 0.
-
-    ``sq_norms`` (at the flat positions of ``belief``) holds ``sum_s w_s x_qs^2``, ``wo = w o`` and
-    ``o_norm = o . w o``: ``d2 = sq_norms - 2 x.wo + o_norm``, as in
-    :class:`~episodic_air.episodic.likelihood.SensorModel`.
-    """
-    m = obs.shape[1]
+    """pred[q-lo] = the prediction of event q (Eq 13, limited) for q in [lo, hi); True if any is > 0."""
     window = band.shape[0] - 1
     n = hi - lo
     # The band, vectorised across events: bel[i + window] is the belief of event lo + i; the pads
@@ -110,7 +102,20 @@ def _predict_and_sense(
     top = 0.0
     for i in range(n):
         top = out[i] if out[i] > top else top
-    # The sensor model: one dot product per event, vectorised across the m sensors.
+    return top > 0.0
+
+
+@njit(cache=True, fastmath=_FAST)
+def _sense(
+    obs: np.ndarray, row0: int, v: int, lo: int, hi: int, sq_norms: np.ndarray, wo: np.ndarray, o_norm: float,
+    factor: float, ll: np.ndarray,
+) -> None:
+    """ll[q-lo] = log p(o | e_q) (Eq 12) for q in [lo, hi): one dot product per event, vectorised
+    across the m sensors. ``sq_norms`` (at the flat positions of the beliefs) holds ``sum_s w_s x_qs^2``,
+    ``wo = w o`` and ``o_norm = o . w o``: ``d2 = sq_norms - 2 x.wo + o_norm``, as in
+    :class:`~episodic_air.episodic.likelihood.SensorModel`."""
+    m = obs.shape[1]
+    n = hi - lo
     sq = sq_norms[v + lo : v + hi]
     lls = ll[:n]
     for i in range(n):
@@ -120,7 +125,6 @@ def _predict_and_sense(
             dot += obs[row, s] * wo[s]
         d2 = sq[i] - 2.0 * dot + o_norm
         lls[i] = factor * (d2 if d2 > 0.0 else 0.0)  # the expansion can round a true 0 below 0
-    return top > 0.0
 
 
 @njit(cache=True, fastmath=_FAST)
@@ -163,14 +167,18 @@ def _block_log_posterior(
     executed: int, kappa: float, floor: float, uniform: bool, buf: np.ndarray, bits: np.ndarray, xs: np.ndarray,
 ) -> tuple[bool, float, int]:
     """Passes 1-2 for events q in [lo, hi): xs[q-1] = log pred_q + ll_q (or ll_q if ``uniform``);
-    returns (any pred > 0, the block's max, its first argmax as an event index - 1)."""
+    returns (any pred > 0, the block's max, its first argmax as an event index - 1).
+
+    A block no prediction reaches (all 0: epsilon_m = 0 and no belief within the band) is skipped --
+    no sensor model, no log -- and returns a max of -inf; ``xs`` is then not written for it.
+    """
     n = hi - lo
     pred, ll, tmp, ib = buf[0, :n], buf[1, :n], buf[2, :n], bits[:n]
     x = xs[lo - 1 : hi - 1]
-    any_pos = _predict_and_sense(
-        obs, row0, v, lo, hi, belief, behaviors, sq_norms, wo, o_norm, factor, band, stay, executed, kappa,
-        floor, pred, ll,
-    )
+    any_pos = _predict(v, lo, hi, belief, behaviors, band, stay, executed, kappa, floor, pred)
+    if not (any_pos or uniform):
+        return False, -np.inf, lo - 1
+    _sense(obs, row0, v, lo, hi, sq_norms, wo, o_norm, factor, ll)
     if uniform:  # the relocalisation sweep: the prediction is uniform, the sensor model decides
         x[:] = ll
     else:
@@ -183,9 +191,12 @@ def _block_log_posterior(
 def _episode_serial(
     obs: np.ndarray, row0: int, n: int, v: int, belief: np.ndarray, behaviors: np.ndarray, sq_norms: np.ndarray,
     wo: np.ndarray, o_norm: float, factor: float, band: np.ndarray, stay: float, executed: int, kappa: float,
-    eps: float, mass: float, buf: np.ndarray, bits: np.ndarray, xs: np.ndarray,
+    eps: float, mass: float, buf: np.ndarray, bits: np.ndarray, xs: np.ndarray, block_tops: np.ndarray,
 ) -> tuple[float, int, float, bool, float]:
-    """One episode, block by block: returns (normalised entropy, argmax, peak, relocalised, new mass)."""
+    """One episode, block by block: returns (normalised entropy, argmax, peak, relocalised, new mass).
+
+    ``block_tops`` (>= the number of blocks) receives each block's max; -inf marks a skipped block.
+    """
     floor = eps * mass
     reloc = False
     top, k = -np.inf, 0
@@ -196,6 +207,7 @@ def _episode_serial(
                 obs, row0, v, lo, min(n + 1, lo + BLOCK), belief, behaviors, sq_norms, wo, o_norm, factor, band,
                 stay, executed, kappa, floor, reloc, buf, bits, xs,
             )
+            block_tops[(lo - 1) // BLOCK] = t
             any_pos = any_pos or pos
             if t > top:
                 top, k = t, i
@@ -209,6 +221,9 @@ def _episode_serial(
     s_sum, t_sum = 0.0, 0.0
     for lo in range(0, n, BLOCK):
         hi = min(n, lo + BLOCK)
+        if block_tops[lo // BLOCK] == -np.inf:  # a skipped block: every e_q is exactly 0
+            belief[v + 1 + lo : v + 1 + hi] = 0.0
+            continue
         s_b, t_b = exp_shifted(xs[lo:hi], top, belief[v + 1 + lo : v + 1 + hi], buf[2, : hi - lo], bits[: hi - lo])
         s_sum += s_b
         t_sum += t_b
@@ -256,6 +271,9 @@ def _episode_parallel(
     for c in prange(nblocks):
         lo = c * BLOCK
         hi = min(n, lo + BLOCK)
+        if tops[c] == -np.inf:  # a skipped block: every e_q is exactly 0
+            belief[v + 1 + lo : v + 1 + hi] = 0.0
+            continue
         tmp = np.empty(hi - lo)
         bits = np.empty(hi - lo, dtype=np.int64)
         s_c, t_c = exp_shifted(xs[lo:hi], top, belief[v + 1 + lo : v + 1 + hi], tmp, bits)
@@ -267,11 +285,12 @@ def _episode_parallel(
     return _entropy(s_sum, t_sum, n), k, belief[v + 1 + k] / s_sum, reloc, s_sum
 
 
-def scratch_for(longest: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The scratch :func:`limited_update` needs for episodes of up to ``longest`` events:
-    (float (3, min(longest, BLOCK)), int64 (min(longest, BLOCK),), float (longest,))."""
+def scratch_for(longest: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The scratch :func:`limited_update` needs for episodes of up to ``longest`` events: float
+    (3, min(longest, BLOCK)), int64 (min(longest, BLOCK),), float (longest,) and float (blocks,)."""
     b = min(longest, BLOCK)
-    return np.empty((3, b)), np.empty(b, dtype=np.int64), np.empty(longest)
+    blocks = (longest + BLOCK - 1) // BLOCK
+    return np.empty((3, b)), np.empty(b, dtype=np.int64), np.empty(longest), np.empty(blocks)
 
 
 @njit(cache=True)
@@ -296,6 +315,7 @@ def limited_update(
     buf: np.ndarray,
     bits: np.ndarray,
     xs: np.ndarray,
+    block_tops: np.ndarray,
     out_int: np.ndarray,
     out_float: np.ndarray,
     parallel_min: int,
@@ -307,7 +327,7 @@ def limited_update(
     before it), the behaviors stored in its events are ``behaviors`` at the same flat positions, and
     ``sq_norms`` there holds ``sum_s w_s x_qs^2`` (:func:`sq_norms_into`).
     ``band[d]`` is Poisson(d; d_bar) for d = 0..window; ``stay`` is stay_weight * Poisson(0).
-    ``buf``, ``bits`` and ``xs`` are scratch (:func:`scratch_for` the longest episode).
+    ``buf``, ``bits``, ``xs`` and ``block_tops`` are scratch (:func:`scratch_for` the longest episode).
     Writes the new beliefs *unnormalised* (their max is 1; ``out_float[2, e]`` holds the sum, read
     before the update as the old belief's mass and written after it), and per episode
     ``out_int[0, e]`` = the matched event (Eq 16: the argmax if the normalised entropy is <= ``theta``,
@@ -334,7 +354,7 @@ def limited_update(
         else:
             h, k, peak, reloc, mass = _episode_serial(
                 obs, rows[e], n, virtual[e], belief, behaviors, sq_norms, wo, o_norm, factor, band, stay, executed,
-                kappa, eps, out_float[2, e], buf, bits, xs,
+                kappa, eps, out_float[2, e], buf, bits, xs, block_tops,
             )
         relocs += 1 if reloc else 0
         out_int[0, e] = k if h <= theta else -1

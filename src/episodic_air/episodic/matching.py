@@ -171,7 +171,7 @@ class EventMatcher:
         self._loglik = np.zeros(0 if kernel else total)  # the log-likelihoods of the numpy paths
         # The kernel's scratch (one episode at a time) and its outputs: (event, argmax), (entropy, peak).
         longest = int(sizes.max()) if sizes.size else 0
-        self._scratch, self._bits, self._xs = scratch_for(longest if kernel else 0)
+        self._scratch, self._bits, self._xs, self._block_tops = scratch_for(longest if kernel else 0)
         k = len(chains)
         self._out_int = np.zeros((2, k), dtype=np.int64)
         self._out_float = np.zeros((3, k))  # (entropy, peak, mass): the kernel's beliefs are unnormalised
@@ -294,8 +294,8 @@ class EventMatcher:
             relocs = limited_update(
                 obs, episodes, self._rows, self._sizes, self._virtual, self._belief, self._behaviors,
                 self._sq_norms, o, self._weights, self._factor, self._kernel_band, self._stay, executed, cfg.kappa_m,
-                cfg.epsilon_m, cfg.theta_h, self._scratch, self._bits, self._xs, self._out_int, self._out_float,
-                self.parallel_min_events,
+                cfg.epsilon_m, cfg.theta_h, self._scratch, self._bits, self._xs, self._block_tops, self._out_int,
+                self._out_float, self.parallel_min_events,
             )
             if relocs < 0:  # the kernel checks before writing anything, so no belief has changed
                 raise ValueError("EventMatcher.update: observation: expected finite readings, got NaN or inf")
