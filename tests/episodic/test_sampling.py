@@ -81,3 +81,17 @@ def test_min_gap_drops_close_peaks() -> None:
     steps = [20, 22, 45]
     ticks = run(EventSampler(SamplingConfig(min_gap_ticks=5), 4), stream_with_steps(80, steps))
     assert ticks == [20, 45]  # the step at 22 falls in the refractory gap after 20
+
+
+def test_running_median_equals_numpy_median() -> None:
+    """The window-3 fast path (min/max) and the general path both equal np.median over the last ticks."""
+    rng = np.random.default_rng(4)
+    stream = rng.uniform(0.0, 5.0, (60, 6))
+    stream[::7, 2] = 5.0  # dropouts: single-tick spikes
+    for window in (3, 5):
+        s = EventSampler(SamplingConfig(median_window=window), 6)
+        for t, o in enumerate(stream):
+            got = s._filtered(o * s._inv_scale)
+            lo = max(0, t - window + 1)
+            want = np.median(stream[lo : t + 1] * s._inv_scale, axis=0)
+            np.testing.assert_array_equal(got, want)

@@ -16,6 +16,7 @@ and the first tick has zero error (nothing to predict from).
 
 from __future__ import annotations
 
+import math
 from collections import deque
 from dataclasses import dataclass
 
@@ -73,6 +74,10 @@ class EventSampler:
             return z
         # Departure: a running median rejects single-tick sonar spikes and dropouts.
         self._window.append(z)
+        if len(self._window) == 3:  # the default window: the middle value, exactly what np.median gives
+            a, b, c = self._window
+            out: FloatArray = np.maximum(np.minimum(a, b), np.minimum(np.maximum(a, b), c))
+            return out
         return np.asarray(np.median(np.stack(self._window), axis=0))
 
     def predict(self) -> FloatArray:
@@ -94,7 +99,7 @@ class EventSampler:
         else:
             delta = z - self.w * self._prev_z  # z_t - z'_t (Eq 6)
             sel = delta[self._sensors]
-            rms = float(np.sqrt(np.mean(sel * sel)))  # f_rms of Eq 8
+            rms = math.sqrt(float(np.add.reduce(sel * sel)) / sel.size)  # f_rms of Eq 8 (np.mean's sum)
             self.trace = self.config.lam * self.trace + self._prev_z  # eligibility, gradient z_{t-1}
             self.w = self.w + self.config.alpha * delta * self.trace  # Eq 7
         # Eq 8 for the previous tick: f(t-1) >= f(t-2) and f(t-1) > f(t).

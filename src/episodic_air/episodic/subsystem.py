@@ -96,7 +96,9 @@ class EpisodicSubsystem:
         self._open: _OpenEpisode | None = None
         self._prev_behavior: int | None = None  # b_{t-1}, stored with the sampled o_{t-1}
         self._predicted: list[FloatArray] = []  # o''_[E] for E in Gamma+(b') (Eq 23)
-        self._slices: dict[int, slice] = {}  # recalled episode id -> its rows in the memory
+        # Recalled episode id -> views of its (observations, rewards, behaviors) in the memory, made
+        # once per recall (episodes are immutable) instead of once per cycle.
+        self._views: dict[int, tuple[FloatArray, FloatArray, NDArray[np.int32]]] = {}
         self.recollector = Recollector(config.recollection, self._inv_sigma)
         self._recalled_key: tuple[int, bytes] | None = None
         self._recalled: list[int] = []
@@ -175,30 +177,24 @@ class EpisodicSubsystem:
         if key == self._recalled_key:  # same memory, same M_rel: the matcher already tracks it
             return self._recalled
         chains = []
-        self._slices = {}
+        self._views = {}
+        observations, rewards, behaviors = mem.observations, mem.rewards, mem.behaviors
         for p in positions:
             sl = mem.episode_slice(int(p))
             eid = int(mem.episode_ids[p])
-            self._slices[eid] = sl
-            chains.append(Chain(eid, mem.observations[sl], mem.behaviors[sl]))
+            self._views[eid] = (observations[sl], rewards[sl], behaviors[sl])
+            chains.append(Chain(eid, observations[sl], behaviors[sl]))
         self.matcher.track(chains)
         self._recalled_key, self._recalled = key, [c.episode_id for c in chains]
         return self._recalled
 
     def _select(self, matches: list[Match]) -> Selection:
-        mem = self.memory
-        data = {}
-        for m in matches:
-            if m.matched:
-                sl = self._slices[m.episode_id]
-                data[m.episode_id] = (mem.rewards[sl], mem.behaviors[sl])
+        views = self._views
+        data = {m.episode_id: views[m.episode_id][1:] for m in matches if m.matched}
         selection = select_behavior(matches, data, self.utilities, self.config.selection)
         # Eq 23: remember o''_[E] for the episodes that back the chosen behavior.
-        self._predicted = []
-        for eid in selection.support.get(selection.behavior, []):
-            m = next(x for x in matches if x.episode_id == eid)
-            sl = self._slices[eid]
-            self._predicted.append(mem.observations[sl][m.event + 1])
+        event = {m.episode_id: m.event for m in matches}
+        self._predicted = [views[eid][0][event[eid] + 1] for eid in selection.support.get(selection.behavior, [])]
         return selection
 
     # ------------------------------------------------------------ episodes
