@@ -1,0 +1,29 @@
+"""The README's library example runs as printed and shows what the text says it shows."""
+
+import contextlib
+import io
+import re
+from pathlib import Path
+
+README = Path(__file__).resolve().parents[1] / "README.md"
+
+
+def example(name: str) -> str:
+    text = README.read_text(encoding="utf-8")
+    found = re.search(rf"<!-- example: {name} -->\n```python\n(.*?)```", text, re.S)
+    assert found, f"README.md: no python block after <!-- example: {name} -->"
+    return found.group(1)
+
+
+def test_library_example_runs_and_turns_after_the_third_door() -> None:
+    code = example("library")
+    namespace: dict[str, object] = {}
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        exec(compile(code, "README.md:library", "exec"), namespace)  # noqa: S102 - our own README
+    chosen = namespace["chosen"]
+    assert isinstance(chosen, dict) and chosen
+    printed = out.getvalue().strip()
+    assert printed in code  # the output shown in the README is the output it gives
+    assert all(b == 0 for x, b in chosen.items() if x < 10.0)  # forward along the first two doors
+    assert all(b == 1 for x, b in chosen.items() if x >= 11.0)  # turning after the third
