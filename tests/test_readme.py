@@ -27,3 +27,10 @@ def test_library_example_runs_and_turns_after_the_third_door() -> None:
     assert printed in code  # the output shown in the README is the output it gives
     assert all(b == 0 for x, b in chosen.items() if x < 10.0)  # forward along the first two doors
     assert all(b == 1 for x, b in chosen.items() if x >= 11.0)  # turning after the third
+
+
+def test_world_example_runs() -> None:
+    namespace: dict[str, object] = {}
+    exec(compile(example("world"), "README.md:world", "exec"), namespace)  # noqa: S102 - our own README
+    obs, info = namespace["obs"], namespace["info"]
+    assert getattr(obs, "shape", None) == (32,) and isinstance(info, dict)
