@@ -38,8 +38,14 @@ soak: install
 	$(BIN)/pytest -m slow
 	$(BIN)/python -m benchmarks.soak
 
-clean:
+clean: clean-numba
 	rm -rf $(VENV) build *.egg-info src/*.egg-info .pytest_cache .mypy_cache .ruff_cache
+
+# numba's on-disk cache is keyed on each function's own file only: after editing a module that
+# jitted code in another file calls (e.g. episodic/vmath.py, called by episodic/kernels.py), drop it.
+.PHONY: clean-numba
+clean-numba:
+	find src -name '*.nbi' -delete -o -name '*.nbc' -delete
 
 # The Ray runner on a private local 2-CPU Ray (installs the optional extra .[ray]).
 .PHONY: test-ray

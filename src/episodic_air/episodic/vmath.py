@@ -18,6 +18,9 @@ Both are within 1 ulp of numpy's ``np.exp`` / ``np.log`` over their domains
 (``tests/episodic/test_vmath.py``). The loops that must keep their rounding order (the reductions
 and polynomials) use ``contract`` only; the sums use ``reassoc`` so they split into SIMD lanes.
 ``error_model="numpy"`` drops numba's ZeroDivisionError check, which would also block vectorising.
+
+Editing this file does not invalidate the on-disk numba cache of the kernels that call it (numba keys
+a cache entry on its own file only): run ``make clean-numba`` after a change here.
 """
 
 from __future__ import annotations
