@@ -201,3 +201,17 @@ def test_blocks_no_prediction_reaches_are_skipped_exactly(rng: np.random.Generat
         m._belief[v : v + n + 1] = prior
     assert_same(fast, ref, fast.update(obs[11], 1), ref.update(obs[11], 1))
     assert fast.belief(0)[n] == 0.0 and fast.belief(0)[11:16].sum() == pytest.approx(1.0)
+
+
+def test_parallel_kernels_are_not_cached_on_disk() -> None:
+    """numba can segfault loading cached code that calls a parallel function once two processes have
+    compiled it (numba issues 8578, 4807; reproduced here after `evaluate --workers 2`): the parallel
+    path stays out of the disk cache and out of every cached function."""
+    from numba.core.caching import NullCache
+
+    from episodic_air.episodic import kernels
+
+    assert isinstance(kernels.parallel_episode_update._cache, NullCache)
+    assert isinstance(kernels._episode_parallel._cache, NullCache)
+    assert not isinstance(kernels.limited_update._cache, NullCache)  # the default path is cached
+    assert "_episode_parallel" not in kernels.limited_update.py_func.__code__.co_names

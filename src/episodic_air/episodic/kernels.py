@@ -34,9 +34,11 @@ cost ~7 ns per event each and kept the loops scalar); the band is zero-padded to
 Measured on K = 5 x 200 events, m = 32 (``make bench``): 28 us per update with scalar libm calls and
 a fused loop, ~15 us now.
 
-Episodes of at least ``parallel_min`` events (default :data:`PARALLEL_MIN_EVENTS`: off) spread their
-blocks over the numba threads (``prange``); the blocks' maxima and sums are merged. On a loaded
-machine a parallel region waits for its slowest thread, so the threshold is a knob.
+Episodes of at least ``EventMatcher.parallel_min_events`` events (default :data:`PARALLEL_MIN_EVENTS`:
+off) go to :func:`parallel_episode_update`, which spreads their blocks over the numba threads
+(``prange``) and merges the blocks' maxima and sums. On a loaded machine a parallel region waits for
+its slowest thread, so the threshold is a knob. The parallel functions are not cached on disk (see
+:func:`_episode_parallel`).
 """
 
 from __future__ import annotations
@@ -50,7 +52,7 @@ from episodic_air.episodic.vmath import exp_shifted, log_add
 
 __all__ = [
     "BAND_UNROLL", "BLOCK", "PARALLEL_MIN_EVENTS",
-    "limited_update", "scratch_for", "sq_norms_into", "utilities_backward",
+    "limited_update", "parallel_episode_update", "scratch_for", "sq_norms_into", "utilities_backward",
 ]
 
 PARALLEL_MIN_EVENTS = 1 << 62
@@ -231,7 +233,10 @@ def _episode_serial(
     return _entropy(s_sum, t_sum, n), k, belief[v + 1 + k] / s_sum, reloc, s_sum
 
 
-@njit(cache=True, parallel=True, error_model="numpy")
+# Not cached: numba can segfault loading cached code that calls a parallel function, or a parallel
+# function cached by two processes at once (numba issues 8578 and 4807, both open). The matcher calls
+# parallel_episode_update from Python, and only when a user turns the prange path on.
+@njit(parallel=True, error_model="numpy")
 def _episode_parallel(
     obs: np.ndarray, row0: int, n: int, v: int, belief: np.ndarray, behaviors: np.ndarray, sq_norms: np.ndarray,
     wo: np.ndarray, o_norm: float, factor: float, band: np.ndarray, stay: float, executed: int, kappa: float,
@@ -318,7 +323,6 @@ def limited_update(
     block_tops: np.ndarray,
     out_int: np.ndarray,
     out_float: np.ndarray,
-    parallel_min: int,
 ) -> int:
     """One limited-mode update of the episodes ``episodes`` whose readings are rows of ``obs``.
 
@@ -333,8 +337,8 @@ def limited_update(
     ``out_int[0, e]`` = the matched event (Eq 16: the argmax if the normalised entropy is <= ``theta``,
     else -1), ``out_int[1, e]`` = the argmax, ``out_float[0, e]`` = the normalised entropy and
     ``out_float[1, e]`` = the peak (normalised); returns the number of relocalisations (episodes whose
-    prediction was all zero), or -1, touching no belief, if the observation is not finite. Episodes of
-    at least ``parallel_min`` events use the ``prange`` path (e.g. :data:`PARALLEL_MIN_EVENTS`).
+    prediction was all zero), or -1, touching no belief, if the observation is not finite. One thread;
+    :func:`parallel_episode_update` is the ``prange`` path for one long episode.
     """
     wo = o * weights
     o_norm = 0.0
@@ -345,17 +349,10 @@ def limited_update(
     relocs = 0
     for i in range(episodes.shape[0]):
         e = episodes[i]
-        n = sizes[e]
-        if n >= parallel_min:
-            h, k, peak, reloc, mass = _episode_parallel(
-                obs, rows[e], n, virtual[e], belief, behaviors, sq_norms, wo, o_norm, factor, band, stay, executed,
-                kappa, eps, out_float[2, e], xs,
-            )
-        else:
-            h, k, peak, reloc, mass = _episode_serial(
-                obs, rows[e], n, virtual[e], belief, behaviors, sq_norms, wo, o_norm, factor, band, stay, executed,
-                kappa, eps, out_float[2, e], buf, bits, xs, block_tops,
-            )
+        h, k, peak, reloc, mass = _episode_serial(
+            obs, rows[e], sizes[e], virtual[e], belief, behaviors, sq_norms, wo, o_norm, factor, band, stay, executed,
+            kappa, eps, out_float[2, e], buf, bits, xs, block_tops,
+        )
         relocs += 1 if reloc else 0
         out_int[0, e] = k if h <= theta else -1
         out_int[1, e] = k
@@ -363,6 +360,36 @@ def limited_update(
         out_float[1, e] = peak
         out_float[2, e] = mass
     return relocs
+
+
+@njit(parallel=True, error_model="numpy")  # not cached: see _episode_parallel
+def parallel_episode_update(
+    obs: np.ndarray, e: int, rows: np.ndarray, sizes: np.ndarray, virtual: np.ndarray, belief: np.ndarray,
+    behaviors: np.ndarray, sq_norms: np.ndarray, o: np.ndarray, weights: np.ndarray, factor: float,
+    band: np.ndarray, stay: float, executed: int, kappa: float, eps: float, theta: float, xs: np.ndarray,
+    out_int: np.ndarray, out_float: np.ndarray,
+) -> int:
+    """:func:`limited_update` of the one episode ``e``, its blocks spread over the numba threads.
+
+    Same arguments and outputs (no per-thread scratch is shared: each block allocates its own);
+    returns 1 if it relocalised, 0 if not, -1 (touching no belief) if the observation is not finite.
+    """
+    wo = o * weights
+    o_norm = 0.0
+    for s in range(o.shape[0]):
+        o_norm += o[s] * wo[s]
+    if not math.isfinite(o_norm):
+        return -1
+    h, k, peak, reloc, mass = _episode_parallel(
+        obs, rows[e], sizes[e], virtual[e], belief, behaviors, sq_norms, wo, o_norm, factor, band, stay, executed,
+        kappa, eps, out_float[2, e], xs,
+    )
+    out_int[0, e] = k if h <= theta else -1
+    out_int[1, e] = k
+    out_float[0, e] = h
+    out_float[1, e] = peak
+    out_float[2, e] = mass
+    return 1 if reloc else 0
 
 
 @njit(cache=True)

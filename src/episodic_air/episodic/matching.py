@@ -55,6 +55,7 @@ from episodic_air.episodic.kernels import (
     BAND_UNROLL,
     PARALLEL_MIN_EVENTS,
     limited_update,
+    parallel_episode_update,
     scratch_for,
     sq_norms_into,
 )
@@ -178,6 +179,8 @@ class EventMatcher:
         self._out_float[2] = 1.0
         self._ids = [c.episode_id for c in chains]
         self._groups, self._rows = _reading_groups(chains, self.sigma.shape[0])
+        self._split: list[tuple[FloatArray, IntArray, IntArray]] = []  # (readings, one-thread, prange) episodes
+        self._split_for: int | None = None  # the parallel_min_events the split was made for
         # The kernel's cached term of the sensor model, sum_s w_s x_qs^2, at each event's flat position.
         self._sq_norms = np.zeros(total if kernel else 0)
         if kernel:
@@ -290,21 +293,37 @@ class EventMatcher:
         """The numba path: one kernel call per readings buffer (one for a memory's episodes)."""
         t0 = time.perf_counter()
         cfg = self.config
-        for obs, episodes in self._groups:
-            relocs = limited_update(
-                obs, episodes, self._rows, self._sizes, self._virtual, self._belief, self._behaviors,
-                self._sq_norms, o, self._weights, self._factor, self._kernel_band, self._stay, executed, cfg.kappa_m,
-                cfg.epsilon_m, cfg.theta_h, self._scratch, self._bits, self._xs, self._block_tops, self._out_int,
-                self._out_float, self.parallel_min_events,
-            )
-            if relocs < 0:  # the kernel checks before writing anything, so no belief has changed
-                raise ValueError("EventMatcher.update: observation: expected finite readings, got NaN or inf")
-            self.relocalisations += relocs
+        if self._split_for != self.parallel_min_events:
+            cut = self.parallel_min_events
+            sizes = self._sizes
+            self._split = [(obs, eps[sizes[eps] < cut], eps[sizes[eps] >= cut]) for obs, eps in self._groups]
+            self._split_for = cut
+        for obs, serial, parallel in self._split:
+            if serial.size:
+                relocs = limited_update(
+                    obs, serial, self._rows, self._sizes, self._virtual, self._belief, self._behaviors,
+                    self._sq_norms, o, self._weights, self._factor, self._kernel_band, self._stay, executed,
+                    cfg.kappa_m, cfg.epsilon_m, cfg.theta_h, self._scratch, self._bits, self._xs, self._block_tops,
+                    self._out_int, self._out_float,
+                )
+                self._count_relocalisations(relocs)
+            for e in parallel.tolist():  # long episodes on every numba thread (off by default)
+                relocs = parallel_episode_update(
+                    obs, e, self._rows, self._sizes, self._virtual, self._belief, self._behaviors, self._sq_norms,
+                    o, self._weights, self._factor, self._kernel_band, self._stay, executed, cfg.kappa_m,
+                    cfg.epsilon_m, cfg.theta_h, self._xs, self._out_int, self._out_float,
+                )
+                self._count_relocalisations(relocs)
         self.last_sensor_s = time.perf_counter() - t0  # sensor model and motion model are fused
         self.last_motion_s = 0.0
         event, argmax = self._out_int.tolist()
         entropy, peak, _ = self._out_float.tolist()
         return list(map(Match._make, zip(self._ids, event, argmax, entropy, peak, strict=True)))
+
+    def _count_relocalisations(self, relocs: int) -> None:
+        if relocs < 0:  # the kernels check before writing anything, so no belief has changed
+            raise ValueError("EventMatcher.update: observation: expected finite readings, got NaN or inf")
+        self.relocalisations += relocs
 
     def _posterior(self, pred: FloatArray) -> None:
         """eta p(o|e_q) pred(e_q), normalised per episode in log space (Eq 11)."""
