@@ -138,3 +138,12 @@ def test_dead_sonar_is_replaced_by_its_nearer_neighbour() -> None:
         check(obs)
     check(np.concatenate([echo, NO_BUMP]))  # it hears an echo again: unmasked
     assert not check.masked_sonars.any()
+
+
+def test_schema_registry_refuses_a_second_registration() -> None:
+    from episodic_air.behavior.schemata import SCHEMATA, register_schema
+
+    before = SCHEMATA.names()
+    with pytest.raises(SchemaError, match="schema 'MoveForward' is already registered"):
+        register_schema("MoveForward")(lambda: None)
+    assert SCHEMATA.names() == before and "MoveForward" in SCHEMATA

@@ -61,7 +61,7 @@ def test_evaluate_two_trials_every_field(tmp_path: Path) -> None:
     assert data == json.loads(json.dumps(res))
     assert set(data["conditions"]) == {"nominal", "perturbed"}
     for cond in data["conditions"].values():
-        assert set(cond["controllers"]) == set(CONTROLLERS)
+        assert set(cond["controllers"]) == set(CONTROLLERS.names())
         for name, row in cond["controllers"].items():
             assert FIELDS <= set(row)
             assert row["trials"] == 2 and 0.0 <= row["success_rate"] <= 1.0

@@ -18,12 +18,15 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from episodic_air.registry import Registry
+
 __all__ = [
     "BUMPER_ANGLES",
     "SCHEMATA",
     "SONAR_ANGLES",
     "Schema",
     "SchemaError",
+    "SchemaRegistry",
     "make_schema",
     "register_schema",
 ]
@@ -68,29 +71,34 @@ class Schema:
         return [self.name, dict(self.params)]
 
 
-SCHEMATA: dict[str, Callable[..., Callable[[FloatArray, FloatArray], FloatArray]]] = {}
+SchemaFactory = Callable[..., Callable[[FloatArray, FloatArray], FloatArray]]
 
 
-def register_schema(
-    name: str,
-) -> Callable[[Callable[..., Callable[[FloatArray, FloatArray], FloatArray]]], Any]:
+class SchemaRegistry(Registry[SchemaFactory]):
+    """Schema factories by name; registering a name twice, or asking for an unknown one, is a SchemaError."""
+
+    kind = "schema"
+    duplicate_error = SchemaError
+    unknown_error = SchemaError
+
+
+SCHEMATA = SchemaRegistry()
+
+
+def register_schema(name: str) -> Callable[[SchemaFactory], Any]:
     """Register a schema factory under ``name``; a second registration of a name raises."""
 
-    def deco(factory: Callable[..., Callable[[FloatArray, FloatArray], FloatArray]]) -> Any:
-        if name in SCHEMATA:
-            raise SchemaError(f"schema '{name}' is already registered")
-        SCHEMATA[name] = factory
-        return factory
+    def deco(factory: SchemaFactory) -> Any:
+        return SCHEMATA._add(name, factory)
 
     return deco
 
 
 def make_schema(name: str, **params: float | str) -> Schema:
     """Instantiate a registered schema with its parameters (defaults fill the rest)."""
-    if name not in SCHEMATA:
-        raise SchemaError(f"unknown schema '{name}' (known: {', '.join(sorted(SCHEMATA))})")
+    factory = SCHEMATA[name]  # an unknown name: SchemaError naming the known ones
     try:
-        fn = SCHEMATA[name](**params)
+        fn = factory(**params)
     except TypeError as exc:
         raise SchemaError(f"schema '{name}': {exc}") from None
     return Schema(name, tuple(sorted(params.items())), fn)

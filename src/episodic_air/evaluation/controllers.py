@@ -27,13 +27,14 @@ from episodic_air.config import AIRConfig, default_config, paper_config
 from episodic_air.demonstration import Demonstrator, Route
 from episodic_air.evaluation.conditions import NOISE_DROPOUT, NOISE_SIGMA, Trial, make_trial
 from episodic_air.memory import Episode, EpisodicMemory
+from episodic_air.registry import Registry
 from episodic_air.world.faults import FaultySimulation
 from episodic_air.world.maps import OfficeMap
 from episodic_air.world.simulation import OfficeSimulation, start_pose
 
 Sim = OfficeSimulation | FaultySimulation
 
-__all__ = ["CONTROLLERS", "TrialResult", "register_controller", "run_controller"]
+__all__ = ["CONTROLLERS", "ControllerRegistry", "TrialResult", "register_controller", "run_controller"]
 
 
 @dataclass(frozen=True)
@@ -52,17 +53,22 @@ class TrialResult:
         return asdict(self)
 
 
-CONTROLLERS: dict[str, Callable[..., Any]] = {}
+class ControllerRegistry(Registry[Callable[..., Any]]):
+    """Controller factories by name (``factory(config) -> runner``); a second registration raises."""
+
+    kind = "controller"
+    duplicate_error = ValueError
+    unknown_error = ValueError
+
+
+CONTROLLERS = ControllerRegistry()
 
 
 def register_controller(name: str) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
     """Register a controller factory; a second registration of ``name`` raises."""
 
     def deco(fn: Callable[..., Any]) -> Callable[..., Any]:
-        if name in CONTROLLERS:
-            raise ValueError(f"controller '{name}' is already registered")
-        CONTROLLERS[name] = fn
-        return fn
+        return CONTROLLERS._add(name, fn)
 
     return deco
 
@@ -186,8 +192,6 @@ def run_controller(
     config: AIRConfig | None = None,
 ) -> list[TrialResult]:
     """One work unit: controller ``name`` on trial ``seed`` under each condition."""
-    if name not in CONTROLLERS:
-        raise ValueError(f"controller: expected one of {', '.join(CONTROLLERS)}, got {name!r}")
-    runner = CONTROLLERS[name](config)
+    runner = CONTROLLERS[name](config)  # an unknown name: ValueError naming the known ones
     results: list[TrialResult] = runner(office, route, seed, conditions, demos, time_limit_s)
     return results

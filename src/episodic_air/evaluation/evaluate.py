@@ -78,7 +78,7 @@ def evaluate(
     trials: int,
     out: Path,
     *,
-    controllers: Sequence[str] = tuple(CONTROLLERS),
+    controllers: Sequence[str] = tuple(CONTROLLERS.names()),
     conditions: Sequence[str] = CONDITIONS,
     first_seed: int = 0,
     demos: int = 5,
@@ -93,7 +93,7 @@ def evaluate(
 
     for c in controllers:
         if c not in CONTROLLERS:
-            raise ValueError(f"--controllers: unknown controller {c!r} (known: {', '.join(CONTROLLERS)})")
+            raise ValueError(f"--controllers: unknown controller {c!r} (known: {', '.join(CONTROLLERS.names())})")
     for c in conditions:
         if c not in ALL_CONDITIONS:
             known = ", ".join(ALL_CONDITIONS)
@@ -170,7 +170,7 @@ def add_parser(sub: Any) -> None:
     p.add_argument("--config", default=None, help="AIR config TOML for the 'air' and 'air-full' controllers")
     p.add_argument("--first-seed", type=int, default=0, help="the first trial seed (default 0)")
     p.add_argument("--demos", type=int, default=5, help="demonstrations per trial (default 5)")
-    p.add_argument("--controllers", default=",".join(CONTROLLERS), help="comma-separated subset")
+    p.add_argument("--controllers", default=",".join(CONTROLLERS.names()), help="comma-separated subset")
     p.add_argument("--conditions", default=",".join(CONDITIONS), help="comma-separated subset")
     p.add_argument("--faults", action="store_true",
                    help=f"also run the nominal world under each sensor fault ({', '.join(FAULT_CONDITIONS)})")
