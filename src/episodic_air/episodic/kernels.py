@@ -298,6 +298,28 @@ def scratch_for(longest: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.nd
     return np.empty((3, b)), np.empty(b, dtype=np.int64), np.empty(longest), np.empty(blocks)
 
 
+@njit(cache=True)  # no reassociation: the same sum, in the same order, for both entry points
+def _observation_terms(o: np.ndarray, weights: np.ndarray) -> tuple[np.ndarray, float]:
+    """(w o, o . w o): the observation's part of the expanded sensor model; o_norm is not finite iff o is not."""
+    wo = o * weights
+    o_norm = 0.0
+    for s in range(o.shape[0]):
+        o_norm += o[s] * wo[s]
+    return wo, o_norm
+
+
+@njit(cache=True)
+def _store(
+    out_int: np.ndarray, out_float: np.ndarray, e: int, theta: float, h: float, k: int, peak: float, mass: float
+) -> None:
+    """Episode e's outputs: matched event (Eq 16), argmax, normalised entropy, peak and belief mass."""
+    out_int[0, e] = k if h <= theta else -1
+    out_int[1, e] = k
+    out_float[0, e] = h
+    out_float[1, e] = peak
+    out_float[2, e] = mass
+
+
 @njit(cache=True)
 def limited_update(
     obs: np.ndarray,
@@ -340,10 +362,7 @@ def limited_update(
     prediction was all zero), or -1, touching no belief, if the observation is not finite. One thread;
     :func:`parallel_episode_update` is the ``prange`` path for one long episode.
     """
-    wo = o * weights
-    o_norm = 0.0
-    for s in range(o.shape[0]):
-        o_norm += o[s] * wo[s]
+    wo, o_norm = _observation_terms(o, weights)
     if not math.isfinite(o_norm):  # a NaN or inf reading: refuse before any belief is touched
         return -1
     relocs = 0
@@ -354,15 +373,11 @@ def limited_update(
             kappa, eps, out_float[2, e], buf, bits, xs, block_tops,
         )
         relocs += 1 if reloc else 0
-        out_int[0, e] = k if h <= theta else -1
-        out_int[1, e] = k
-        out_float[0, e] = h
-        out_float[1, e] = peak
-        out_float[2, e] = mass
+        _store(out_int, out_float, e, theta, h, k, peak, mass)
     return relocs
 
 
-@njit(parallel=True, error_model="numpy")  # not cached: see _episode_parallel
+@njit(error_model="numpy")  # not cached (see _episode_parallel); the prange loops are in it
 def parallel_episode_update(
     obs: np.ndarray, e: int, rows: np.ndarray, sizes: np.ndarray, virtual: np.ndarray, belief: np.ndarray,
     behaviors: np.ndarray, sq_norms: np.ndarray, o: np.ndarray, weights: np.ndarray, factor: float,
@@ -374,21 +389,14 @@ def parallel_episode_update(
     Same arguments and outputs (no per-thread scratch is shared: each block allocates its own);
     returns 1 if it relocalised, 0 if not, -1 (touching no belief) if the observation is not finite.
     """
-    wo = o * weights
-    o_norm = 0.0
-    for s in range(o.shape[0]):
-        o_norm += o[s] * wo[s]
+    wo, o_norm = _observation_terms(o, weights)
     if not math.isfinite(o_norm):
         return -1
     h, k, peak, reloc, mass = _episode_parallel(
         obs, rows[e], sizes[e], virtual[e], belief, behaviors, sq_norms, wo, o_norm, factor, band, stay, executed,
         kappa, eps, out_float[2, e], xs,
     )
-    out_int[0, e] = k if h <= theta else -1
-    out_int[1, e] = k
-    out_float[0, e] = h
-    out_float[1, e] = peak
-    out_float[2, e] = mass
+    _store(out_int, out_float, e, theta, h, k, peak, mass)
     return 1 if reloc else 0
 
 
