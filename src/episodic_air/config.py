@@ -115,6 +115,11 @@ class SamplingConfig:
     ``cusum``: the alarm level of the CUSUM statistic."""
     cusum_drift: float = 3.0
     """``cusum``: the score subtracted per tick (scores below it drain the statistic)."""
+    anticipate: bool = False
+    """Departure: also sample an event when the recalled episodes expect one -- when the ticks since
+    the last event reach the stored gap after the matched events (the median over the matched
+    episodes; :mod:`episodic_air.episodic.anticipation`). With no expectation (nothing matched, or
+    episodes without ticks) the heartbeat, if any, keeps the clock. False = the paper."""
 
     @property
     def full_scale(self) -> tuple[float, ...]:
@@ -205,6 +210,13 @@ class MatchingConfig:
     """Floor epsilon_m of Eq 13 added to every transition (0 in the utilities, footnote of Eq 19)."""
     stay_weight: float = 0.0
     """Departure: weight of a d = 0 "stay" term (relative to Poisson(0; d_bar)); 0 = the paper."""
+    duration_sigma: float = 0.0
+    """Departure: s of the duration factor (:mod:`episodic_air.episodic.motion`): each transition is
+    also weighed by a log-normal likelihood of the ticks since the last cycle given the stored events'
+    ticks, ``exp(-(ln((Delta + c) / (D + c)))^2 / (2 s^2))``. 0 = off (the paper: events are counted,
+    not timed)."""
+    duration_offset: float = 5.0
+    """c of the duration factor, in ticks (> 0): durations much shorter than it look alike."""
     aggregation: Aggregation = "sum"
     """Sensor model log f_L over sensors: ``sum`` (the paper's product of Gaussians) or ``mean``
     (departure: a per-sensor mean, so that 32 sensors do not make the filter overconfident)."""
@@ -241,6 +253,10 @@ class MatchingConfig:
         _check(f"{prefix}.kappa_m", 0.0 <= self.kappa_m <= 1.0, "a number in [0, 1]", self.kappa_m)
         _check(f"{prefix}.epsilon_m", 0.0 <= self.epsilon_m < 1.0, "a number in [0, 1)", self.epsilon_m)
         _check(f"{prefix}.stay_weight", 0.0 <= self.stay_weight <= 10.0, "a number in [0, 10]", self.stay_weight)
+        _check(f"{prefix}.duration_sigma", 0.0 <= self.duration_sigma < math.inf, "a number >= 0 (0 = off)",
+               self.duration_sigma)
+        _check(f"{prefix}.duration_offset", 0.0 < self.duration_offset < math.inf, "a number > 0",
+               self.duration_offset)
         _check(
             f"{prefix}.aggregation", self.aggregation in get_args(Aggregation), "'sum' or 'mean'", self.aggregation
         )

@@ -215,3 +215,50 @@ def test_parallel_kernels_are_not_cached_on_disk() -> None:
     assert isinstance(kernels._episode_parallel._cache, NullCache)
     assert not isinstance(kernels.limited_update._cache, NullCache)  # the default path is cached
     assert "_episode_parallel" not in kernels.limited_update.py_func.__code__.co_names
+
+
+@pytest.mark.parametrize("window", [5, 12])
+@pytest.mark.parametrize("stay", [0.0, 2.0])
+def test_timed_kernel_equals_numpy_and_full(rng: np.random.Generator, window: int, stay: float) -> None:
+    """The duration factor: the kernel, the numpy band and the full matrix (band as wide as the episode)."""
+    cfg = MatchingConfig(epsilon_m=1e-3, kappa_m=0.4, stay_weight=stay, window=window, d_bar=1.0,
+                         aggregation="mean", temperature=0.5, duration_sigma=0.4)
+    sigma = rng.uniform(0.3, 0.8, 32)
+    n = 12
+    obs = corridor_readings(n, 32, rng)
+    ticks = np.cumsum(rng.integers(1, 25, n))
+    timed = Chain(3, obs, (np.arange(n) // 3 % 2).astype(np.int32), ticks)
+    untimed = Chain(4, obs[::-1].copy(), (np.arange(n) // 4 % 2).astype(np.int32))
+    fast, ref = pair(cfg, sigma, [timed, untimed])
+    full = EventMatcher(MatchingConfig(**{**cfg.__dict__, "window": n, "transitions": "full"}), sigma, backend="numpy")
+    wide = EventMatcher(MatchingConfig(**{**cfg.__dict__, "window": n}), sigma, backend="numpy")
+    full.track([timed])
+    wide.track([timed])
+    last = 0
+    for k in range(8):
+        q = min(k + k // 3, n - 1)
+        o = obs[q] + rng.normal(0, 0.05, 32)
+        elapsed = float(ticks[q] - last) + rng.normal(0, 2.0) if k != 5 else None
+        elapsed = None if elapsed is None else max(elapsed, 0.0)
+        last = int(ticks[q])
+        b = int(timed.behaviors[q])
+        assert_same(fast, ref, fast.update(o, b, elapsed), ref.update(o, b, elapsed))
+        full.update(o, b, elapsed)
+        wide.update(o, b, elapsed)
+        np.testing.assert_allclose(wide.belief(0), full.belief(0), rtol=1e-10, atol=1e-14)
+    with pytest.raises(ValueError, match="elapsed"):
+        fast.update(obs[0], 0, -1.0)
+
+
+def test_duration_factor_changes_the_belief(rng: np.random.Generator) -> None:
+    """The factor is live: the same readings with another elapsed time give another belief."""
+    cfg = MatchingConfig(epsilon_m=0.0, stay_weight=2.0, aggregation="mean", duration_sigma=0.15)
+    obs = np.tile(rng.uniform(1, 4, 32), (10, 1))  # look-alike events: only time can tell them apart
+    chain = Chain(1, obs, np.zeros(10, np.int32), (np.arange(10) + 1) * 20)
+    beliefs = []
+    for elapsed in (20.0, 40.0, 60.0):
+        m = EventMatcher(cfg, np.full(32, 0.5))
+        m.track([chain])
+        m.update(obs[0], 0, elapsed)
+        beliefs.append(int(np.argmax(m.belief(0))))
+    assert beliefs == [1, 2, 3]

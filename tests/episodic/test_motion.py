@@ -1,11 +1,13 @@
 """The motion model (Eq 13-14): its banded form, its full matrix and its kernel arrays agree."""
 
+import math
+
 import numpy as np
 import pytest
 import scipy.stats
 
 from episodic_air.config import MatchingConfig
-from episodic_air.episodic.motion import MotionModel, motion_model
+from episodic_air.episodic.motion import MotionModel, log_durations, motion_model
 
 
 def flat(belief: np.ndarray, behaviors: np.ndarray, pads: int) -> tuple[np.ndarray, ...]:
@@ -63,3 +65,75 @@ def test_horizon_and_memo() -> None:
     assert pmf[h - 1] >= 1e-18 * pmf.max() > pmf[h]  # the last d that can still change a float64 sum
     assert motion_model(MatchingConfig(d_bar=3.0)).horizon() > h
     np.testing.assert_array_equal(motion.pmf_table(5), motion.pmf(np.arange(6)))
+
+
+def tau_by_hand(d_ticks: float, elapsed: float, s: float, c: float) -> float:
+    """The duration factor written out: a log-normal kernel on (elapsed + c) / (D + c)."""
+    return math.exp(-((math.log(elapsed + c) - math.log(d_ticks + c)) ** 2) / (2 * s * s))
+
+
+@pytest.mark.parametrize("stay", [0.0, 2.0])
+def test_timed_matrix_entries_by_hand(stay: float) -> None:
+    s, c = 0.4, 5.0
+    cfg = MatchingConfig(kappa_m=0.5, d_bar=1.0, epsilon_m=0.0, stay_weight=stay, duration_sigma=s,
+                         duration_offset=c)
+    ticks = np.array([10, 30, 31])
+    t = MotionModel(cfg).matrix(np.array([1, 1, 2], np.int32), executed=1, ticks=ticks, elapsed=20.0)
+    pois = scipy.stats.poisson.pmf
+    stamps = [0, 10, 30, 31]  # the virtual event 0 is at tick 0
+    weight = [1.0, 1.0, 1.0, 0.5]
+    for j in range(4):
+        for q in range(1, 4):
+            d = q - j
+            if d < 0:
+                assert t[j, q] == 0.0
+                continue
+            base = pois(d, 1.0) if d > 0 else stay * pois(0, 1.0)
+            want = base * weight[q] * tau_by_hand(stamps[q] - stamps[j], 20.0, s, c)
+            assert t[j, q] == pytest.approx(want, rel=1e-12, abs=1e-300), (j, q)
+    assert np.all(t[:, 0] == 0.0)
+
+
+def test_unknown_ticks_or_no_elapsed_is_eq13() -> None:
+    cfg = MatchingConfig(epsilon_m=1e-3, stay_weight=1.0, duration_sigma=0.3)
+    beh = np.array([0, 1, 0, 1], np.int32)
+    plain = MotionModel(cfg.__class__(epsilon_m=1e-3, stay_weight=1.0)).matrix(beh, 1)
+    motion = MotionModel(cfg)
+    np.testing.assert_array_equal(motion.matrix(beh, 1), plain)
+    np.testing.assert_array_equal(motion.matrix(beh, 1, ticks=np.full(4, -1), elapsed=12.0), plain)
+    # one unknown tick: the moves into and out of that event keep Eq 13's weight
+    t = motion.matrix(beh, 1, ticks=np.array([3, -1, 9, 20]), elapsed=12.0)
+    np.testing.assert_array_equal(t[:, 2], plain[:, 2])
+    np.testing.assert_array_equal(t[2, 3:], plain[2, 3:])
+    assert t[1, 3] < plain[1, 3]
+
+
+@pytest.mark.parametrize("stay", [0.0, 2.0])
+def test_timed_band_as_wide_as_the_episode_is_the_timed_matrix(rng: np.random.Generator, stay: float) -> None:
+    n = 9
+    cfg = MatchingConfig(window=n, kappa_m=0.3, d_bar=1.7, epsilon_m=0.01, stay_weight=stay, duration_sigma=0.5,
+                         duration_offset=3.0)
+    motion = MotionModel(cfg)
+    behaviors = rng.integers(0, 3, n).astype(np.int32)
+    ticks = np.cumsum(rng.integers(0, 15, n))
+    ticks[4] = -1
+    belief = rng.uniform(0, 1, n + 1)
+    b, beh, starts, episode_of, is_event = flat(belief, behaviors, n)
+    flat_ticks = np.concatenate([np.zeros(n + 1), np.where(ticks >= 0, ticks, np.nan)])
+    factor = motion.durations(log_durations(flat_ticks, n + 1, 3.0), 17.0)
+    banded = motion.predict_banded(b, beh, 1, starts, episode_of, is_event, factor)[n + 1 :]
+    full = (belief @ motion.matrix(behaviors, 1, ticks, 17.0))[1:]
+    np.testing.assert_allclose(banded, full, rtol=1e-12)
+
+
+def test_duration_factor_prefers_the_move_whose_stored_gap_matches() -> None:
+    """After a short silence the belief stays; after the stored gap it advances; after two gaps it skips."""
+    cfg = MatchingConfig(window=5, d_bar=1.0, epsilon_m=0.0, stay_weight=2.0, duration_sigma=0.35)
+    ticks = np.array([20, 40, 60, 80, 100])
+    motion = MotionModel(cfg)
+    beh = np.zeros(5, np.int32)
+    at_e2 = np.zeros(6)
+    at_e2[2] = 1.0
+    for elapsed, want in ((2.0, 2), (20.0, 3), (40.0, 4)):
+        pred = at_e2 @ motion.matrix(beh, 0, ticks, elapsed)
+        assert int(np.argmax(pred)) == want, elapsed

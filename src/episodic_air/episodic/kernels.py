@@ -82,7 +82,9 @@ class TrackedArrays(NamedTuple):
     Episode ``e`` has ``sizes[e]`` events in rows ``rows[e]:rows[e] + sizes[e]`` of its readings
     buffer; its belief is ``belief[virtual[e]:virtual[e] + 1 + sizes[e]]`` (virtual event first, the
     band's zero pads before it), the behaviors stored in its events are ``behaviors`` at the same flat
-    positions, and ``sq_norms`` there holds ``sum_s w_s x_qs^2`` (:func:`sq_norms_into`). ``weights``
+    positions, ``durations[q, d]`` is the duration factor of the move from q - d to q
+    (:func:`~episodic_air.episodic.motion.duration_factor`; zero rows: off), and ``sq_norms`` there
+    holds ``sum_s w_s x_qs^2`` (:func:`sq_norms_into`). ``weights``
     (1 / sigma^2) and ``factor`` are the sensor model (Eq 12), ``motion`` the motion model (Eq 13-14,
     :meth:`~episodic_air.episodic.motion.MotionModel.arrays`), ``theta`` theta_H (Eq 16). ``buf``,
     ``bits``, ``xs`` and ``block_tops`` are scratch (:func:`scratch_for` the longest episode);
@@ -97,6 +99,7 @@ class TrackedArrays(NamedTuple):
     virtual: NDArray[np.int64]
     belief: NDArray[np.float64]
     behaviors: NDArray[np.int32]
+    durations: NDArray[np.float64]
     sq_norms: NDArray[np.float64]
     weights: NDArray[np.float64]
     factor: float
@@ -111,7 +114,7 @@ class TrackedArrays(NamedTuple):
 
     def packed(self) -> tuple:  # type: ignore[type-arg]
         """The same fields as nested plain tuples, what the kernels are called with."""
-        return (*self[:9], tuple(self.motion), *self[10:])
+        return (*self[:10], tuple(self.motion), *self[11:])
 
 
 @njit(cache=True, inline="always")
@@ -122,16 +125,28 @@ def _behavior_weight(stored: int, executed: int, kappa: float) -> float:
 
 @njit(cache=True, fastmath=_FAST)
 def _predict(
-    v: int, lo: int, hi: int, belief: np.ndarray, behaviors: np.ndarray, motion: tuple, executed: int,  # type: ignore[type-arg]
-    floor: float, pred: np.ndarray,
+    v: int, lo: int, hi: int, belief: np.ndarray, behaviors: np.ndarray, durations: np.ndarray,
+    motion: tuple, executed: int, floor: float, pred: np.ndarray,  # type: ignore[type-arg]
 ) -> bool:
     """pred[q-lo] = the prediction of event q (Eq 13, limited) for q in [lo, hi); True if any is > 0.
 
     ``motion`` is :class:`~episodic_air.episodic.motion.MotionArrays` as a plain tuple; ``floor`` is
-    epsilon_m times the belief's mass."""
+    epsilon_m times the belief's mass; ``durations`` the duration factor per (flat position, d), or
+    no rows (off)."""
     band, stay, kappa, _ = motion
     window = band.shape[0] - 1
     n = hi - lo
+    if durations.shape[0] > 0:  # departure: each move also weighed by its duration factor
+        fac = durations[v + lo : v + hi]
+        for i in range(n):
+            acc = stay * belief[v + lo + i] * fac[i, 0]
+            for d in range(1, window + 1):
+                acc += band[d] * belief[v + lo + i - d] * fac[i, d]
+            pred[i] = acc * _behavior_weight(behaviors[v + lo + i], executed, kappa) + floor
+        top = 0.0
+        for i in range(n):
+            top = pred[i] if pred[i] > top else top
+        return top > 0.0
     # The band, vectorised across events: bel[i + window] is the belief of event lo + i; the pads
     # before the virtual event are 0, so no sum reaches into the episode before.
     bel = belief[v + lo - window : v + hi]
@@ -218,8 +233,8 @@ def _entropy(s_sum: float, t_sum: float, n: int) -> float:
 @njit(cache=True, error_model="numpy")
 def _block_log_posterior(
     obs: np.ndarray, row0: int, v: int, lo: int, hi: int, belief: np.ndarray, behaviors: np.ndarray,
-    sq_norms: np.ndarray, wo: np.ndarray, o_norm: float, factor: float, motion: tuple, executed: int,  # type: ignore[type-arg]
-    floor: float, uniform: bool, buf: np.ndarray, bits: np.ndarray, xs: np.ndarray,
+    durations: np.ndarray, sq_norms: np.ndarray, wo: np.ndarray, o_norm: float, factor: float, motion: tuple,  # type: ignore[type-arg]
+    executed: int, floor: float, uniform: bool, buf: np.ndarray, bits: np.ndarray, xs: np.ndarray,
 ) -> tuple[bool, float, int]:
     """Passes 1-2 for events q in [lo, hi): xs[q-1] = log pred_q + ll_q (or ll_q if ``uniform``);
     returns (any pred > 0, the block's max, its first argmax as an event index - 1).
@@ -230,7 +245,7 @@ def _block_log_posterior(
     n = hi - lo
     pred, ll, tmp, ib = buf[0, :n], buf[1, :n], buf[2, :n], bits[:n]
     x = xs[lo - 1 : hi - 1]
-    any_pos = _predict(v, lo, hi, belief, behaviors, motion, executed, floor, pred)
+    any_pos = _predict(v, lo, hi, belief, behaviors, durations, motion, executed, floor, pred)
     if not (any_pos or uniform):
         return False, -np.inf, lo - 1
     _sense(obs, row0, v, lo, hi, sq_norms, wo, o_norm, factor, ll)
@@ -244,9 +259,9 @@ def _block_log_posterior(
 
 @njit(cache=True, error_model="numpy")
 def _episode_serial(
-    obs: np.ndarray, row0: int, n: int, v: int, belief: np.ndarray, behaviors: np.ndarray, sq_norms: np.ndarray,
-    wo: np.ndarray, o_norm: float, factor: float, motion: tuple, executed: int, mass: float,  # type: ignore[type-arg]
-    buf: np.ndarray, bits: np.ndarray, xs: np.ndarray, block_tops: np.ndarray,
+    obs: np.ndarray, row0: int, n: int, v: int, belief: np.ndarray, behaviors: np.ndarray, durations: np.ndarray,
+    sq_norms: np.ndarray, wo: np.ndarray, o_norm: float, factor: float, motion: tuple, executed: int,  # type: ignore[type-arg]
+    mass: float, buf: np.ndarray, bits: np.ndarray, xs: np.ndarray, block_tops: np.ndarray,
 ) -> tuple[float, int, float, bool, float]:
     """One episode, block by block: returns (normalised entropy, argmax, peak, relocalised, new mass).
 
@@ -259,8 +274,8 @@ def _episode_serial(
         any_pos = False
         for lo in range(1, n + 1, BLOCK):
             pos, t, i = _block_log_posterior(
-                obs, row0, v, lo, min(n + 1, lo + BLOCK), belief, behaviors, sq_norms, wo, o_norm, factor, motion,
-                executed, floor, reloc, buf, bits, xs,
+                obs, row0, v, lo, min(n + 1, lo + BLOCK), belief, behaviors, durations, sq_norms, wo, o_norm, factor,
+                motion, executed, floor, reloc, buf, bits, xs,
             )
             block_tops[(lo - 1) // BLOCK] = t
             any_pos = any_pos or pos
@@ -291,9 +306,9 @@ def _episode_serial(
 # parallel_episode_update from Python, and only when a user turns the prange path on.
 @njit(parallel=True, error_model="numpy")
 def _episode_parallel(
-    obs: np.ndarray, row0: int, n: int, v: int, belief: np.ndarray, behaviors: np.ndarray, sq_norms: np.ndarray,
-    wo: np.ndarray, o_norm: float, factor: float, motion: tuple, executed: int, mass: float,  # type: ignore[type-arg]
-    xs: np.ndarray,
+    obs: np.ndarray, row0: int, n: int, v: int, belief: np.ndarray, behaviors: np.ndarray, durations: np.ndarray,
+    sq_norms: np.ndarray, wo: np.ndarray, o_norm: float, factor: float, motion: tuple, executed: int,  # type: ignore[type-arg]
+    mass: float, xs: np.ndarray,
 ) -> tuple[float, int, float, bool, float]:
     """:func:`_episode_serial` with the blocks spread over the numba threads (each its own scratch)."""
     nblocks = (n + BLOCK - 1) // BLOCK
@@ -309,8 +324,8 @@ def _episode_parallel(
             buf = np.empty((3, hi - lo))
             bits = np.empty(hi - lo, dtype=np.int64)
             p_c, t_c, i_c = _block_log_posterior(
-                obs, row0, v, lo, hi, belief, behaviors, sq_norms, wo, o_norm, factor, motion, executed, floor,
-                reloc, buf, bits, xs,
+                obs, row0, v, lo, hi, belief, behaviors, durations, sq_norms, wo, o_norm, factor, motion, executed,
+                floor, reloc, buf, bits, xs,
             )
             pos[c] = p_c
             tops[c] = t_c
@@ -387,8 +402,8 @@ def limited_update(obs: np.ndarray, episodes: np.ndarray, o: np.ndarray, execute
     observation is not finite. One thread; :func:`parallel_episode_update` is the ``prange`` path for
     one long episode.
     """
-    (rows, sizes, virtual, belief, behaviors, sq_norms, weights, factor, theta, motion, buf, bits, xs, block_tops,
-     out_int, out_float) = tracked
+    (rows, sizes, virtual, belief, behaviors, durations, sq_norms, weights, factor, theta, motion, buf, bits, xs,
+     block_tops, out_int, out_float) = tracked
     wo, o_norm = _observation_terms(o, weights)
     if not math.isfinite(o_norm):  # a NaN or inf reading: refuse before any belief is touched
         return -1
@@ -396,8 +411,8 @@ def limited_update(obs: np.ndarray, episodes: np.ndarray, o: np.ndarray, execute
     for i in range(episodes.shape[0]):
         e = episodes[i]
         h, k, peak, reloc, mass = _episode_serial(
-            obs, rows[e], sizes[e], virtual[e], belief, behaviors, sq_norms, wo, o_norm, factor, motion, executed,
-            out_float[2, e], buf, bits, xs, block_tops,
+            obs, rows[e], sizes[e], virtual[e], belief, behaviors, durations, sq_norms, wo, o_norm, factor, motion,
+            executed, out_float[2, e], buf, bits, xs, block_tops,
         )
         relocs += 1 if reloc else 0
         _store(out_int, out_float, e, theta, h, k, peak, mass)
@@ -411,14 +426,14 @@ def parallel_episode_update(obs: np.ndarray, e: int, o: np.ndarray, executed: in
     Same arguments and outputs (``tracked``'s scratch but ``xs`` is unused: each block allocates its
     own); returns 1 if it relocalised, 0 if not, -1 (touching no belief) if the observation is not finite.
     """
-    (rows, sizes, virtual, belief, behaviors, sq_norms, weights, factor, theta, motion, _buf, _bits, xs, _tops,
-     out_int, out_float) = tracked
+    (rows, sizes, virtual, belief, behaviors, durations, sq_norms, weights, factor, theta, motion, _buf, _bits, xs,
+     _tops, out_int, out_float) = tracked
     wo, o_norm = _observation_terms(o, weights)
     if not math.isfinite(o_norm):
         return -1
     h, k, peak, reloc, mass = _episode_parallel(
-        obs, rows[e], sizes[e], virtual[e], belief, behaviors, sq_norms, wo, o_norm, factor, motion, executed,
-        out_float[2, e], xs,
+        obs, rows[e], sizes[e], virtual[e], belief, behaviors, durations, sq_norms, wo, o_norm, factor, motion,
+        executed, out_float[2, e], xs,
     )
     _store(out_int, out_float, e, theta, h, k, peak, mass)
     return 1 if reloc else 0

@@ -41,6 +41,7 @@ by the sensor model alone -- and the event is counted in ``relocalisations``.
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -60,7 +61,7 @@ from episodic_air.episodic.kernels import (
     sq_norms_into,
 )
 from episodic_air.episodic.likelihood import SensorModel
-from episodic_air.episodic.motion import MotionModel
+from episodic_air.episodic.motion import MotionModel, log_durations
 
 __all__ = ["Backend", "Chain", "EventMatcher", "Match", "normalised_entropy"]
 
@@ -87,6 +88,7 @@ class Chain:
     episode_id: int
     observations: FloatArray  # (n, m)
     behaviors: NDArray[np.int32]  # (n,)
+    ticks: NDArray[np.int64] | None = None  # (n,) the events' ticks since the episode began; -1 / None: unknown
 
 
 class Match(NamedTuple):
@@ -159,6 +161,17 @@ class EventMatcher:
             else:
                 self._belief[v] = 1.0
         self._sizes = sizes
+        # The duration factor (departure, motion.py): ln(D + c) of every move, once per recalled set;
+        # tau itself once per cycle (update's ``elapsed``).
+        self._log_dur = np.zeros((0, w + 1))
+        if self.motion.timed:
+            ticks = np.zeros(total)
+            for i, c in enumerate(chains):
+                v, n = int(self._virtual[i]), int(sizes[i])
+                t = np.full(n, -1, np.int64) if c.ticks is None else np.asarray(c.ticks, dtype=np.int64)
+                ticks[v + 1 : v + 1 + n] = np.where(t >= 0, t, np.nan)
+            self._log_dur = log_durations(ticks, w + 1, self.motion.duration_offset)
+        self._durations = np.ones_like(self._log_dur)
         kernel = self.backend == "numba" and self.config.transitions == "limited"
         self._loglik = np.zeros(0 if kernel else total)  # the log-likelihoods of the numpy paths
         # The kernel's scratch (one episode at a time) and its outputs: (event, argmax), (entropy, peak).
@@ -180,7 +193,8 @@ class EventMatcher:
                     v, n = int(self._virtual[i]), int(sizes[i])
                     sq_norms_into(obs, int(self._rows[i]), n, self._weights, self._sq_norms[v + 1 : v + 1 + n])
         self._tracked = TrackedArrays(
-            self._rows, self._sizes, self._virtual, self._belief, self._behaviors, self._sq_norms, self._weights,
+            self._rows, self._sizes, self._virtual, self._belief, self._behaviors, self._durations, self._sq_norms,
+            self._weights,
             self._factor, self.config.theta_h, self._motion_arrays, self._scratch, self._bits, self._xs,
             self._block_tops, self._out_int, self._out_float,
         ).packed()
@@ -189,7 +203,8 @@ class EventMatcher:
         """Set the recalled episodes; beliefs of episodes tracked before are carried over."""
         ids = [c.episode_id for c in chains]
         if ids == [c.episode_id for c in self._chains] and all(
-            a.observations.shape == b.observations.shape for a, b in zip(chains, self._chains, strict=True)
+            a.observations.shape == b.observations.shape and (a.ticks is None) == (b.ticks is None)
+            for a, b in zip(chains, self._chains, strict=True)
         ):
             return
         carried = {c.episode_id: self.belief(i) for i, c in enumerate(self._chains)}
@@ -246,24 +261,36 @@ class EventMatcher:
     def _predict_limited(self, executed: int) -> FloatArray:
         """sum_j p(e_q | b_tau, e_j) bel(e_j) with d = 1..window (Eq 13, limited), all episodes."""
         return self.motion.predict_banded(
-            self._belief, self._behaviors, executed, self._starts, self._episode_of, self._is_event
+            self._belief, self._behaviors, executed, self._starts, self._episode_of, self._is_event,
+            self._durations if self.motion.timed else None,
         )
 
-    def _predict_full(self, executed: int) -> FloatArray:
+    def _predict_full(self, executed: int, elapsed: float | None) -> FloatArray:
         pred = np.zeros_like(self._belief)
         for i, c in enumerate(self._chains):
             v, n = int(self._virtual[i]), int(self._sizes[i])
-            t = self.motion.matrix(c.behaviors, executed)
+            t = self.motion.matrix(c.behaviors, executed, c.ticks, elapsed)
             pred[v : v + 1 + n] = self._belief[v : v + 1 + n] @ t
         return pred
 
-    def update(self, observation: FloatArray, executed_behavior: int) -> list[Match]:
-        """One event-matching cycle over every tracked episode (Eq 11-17)."""
+    def update(self, observation: FloatArray, executed_behavior: int, elapsed: float | None = None) -> list[Match]:
+        """One event-matching cycle over every tracked episode (Eq 11-17).
+
+        ``elapsed``: the ticks since the previous cycle (since the episode began, for the first), read
+        by the duration factor (``matching.duration_sigma > 0``); None: no factor (tau = 1).
+        """
         if not self._chains:
             return []
         o = np.ascontiguousarray(observation, dtype=np.float64)
         if o.shape != self.sigma.shape:
             raise ValueError(f"EventMatcher.update: observation: expected shape {self.sigma.shape}, got {o.shape}")
+        if elapsed is not None and not (math.isfinite(elapsed) and elapsed >= 0):
+            raise ValueError(f"EventMatcher.update: elapsed: expected a number of ticks >= 0, got {elapsed!r}")
+        if self.motion.timed:
+            if elapsed is None:
+                self._durations.fill(1.0)
+            else:
+                self.motion.durations(self._log_dur, elapsed, out=self._durations)
         if self.backend == "numba" and self.config.transitions == "limited":
             return self._update_kernel(o, int(executed_behavior))
         if not np.isfinite(o).all():
@@ -277,7 +304,7 @@ class EventMatcher:
         if self.config.transitions == "limited":
             pred = self._predict_limited(executed_behavior)
         else:
-            pred = self._predict_full(executed_behavior)
+            pred = self._predict_full(executed_behavior, elapsed)
         t2 = time.perf_counter()
         self._posterior(pred)
         self.last_sensor_s = t1 - t0

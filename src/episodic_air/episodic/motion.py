@@ -11,6 +11,20 @@ Departures, each a :class:`~episodic_air.config.MatchingConfig` field: ``stay_we
 than one event per cycle; the ``limited`` mode sums d = 1..``window`` only (the paper's band of 5,
 O(n)) and adds the epsilon_m floor as ``epsilon_m * sum(belief)``.
 
+The duration factor (departure, ``duration_sigma > 0``; issue 16). Eq 13 counts events and knows
+nothing of time: with events only at salient places, one spurious or missed event moves the belief
+a door. When the stored events carry their ticks t (since their episode began) and the live cycle
+knows the ticks Delta since the previous one, every transition j -> q (d = q - j >= 0, the stay
+included) is also weighed by how well the stored duration D = t_q - t_j explains Delta:
+
+    tau(D, Delta) = exp(-(ln(Delta + c) - ln(D + c))^2 / (2 s^2))       s = duration_sigma, c = duration_offset
+
+a log-normal likelihood of the live duration (its 1/(Delta + c) factor is common to every q and
+cancels). The ratio form tolerates a robot uniformly faster or slower than the demonstrations by
+about e^s; the offset c makes the stay (D = 0) likely right after an event and unlikely after a
+long silence. The virtual event 0 is at tick 0 (the episode's start). An event of unknown tick
+(an episode stored before ticks were kept) gets tau = 1: Eq 13 alone.
+
 Who uses it: :class:`~episodic_air.episodic.matching.EventMatcher` (the numpy reference of the band,
 :meth:`MotionModel.predict_banded`; the full O(n^2) matrix, :meth:`MotionModel.matrix`; the numba
 kernel, through :meth:`MotionModel.arrays`) and :mod:`~episodic_air.episodic.selection` (Eq 18 and 20
@@ -30,7 +44,7 @@ from scipy.special import gammaln
 
 from episodic_air.config import MatchingConfig
 
-__all__ = ["MotionArrays", "MotionModel", "motion_model", "poisson_pmf"]
+__all__ = ["MotionArrays", "MotionModel", "duration_factor", "log_durations", "motion_model", "poisson_pmf"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -41,6 +55,31 @@ def poisson_pmf(d: NDArray[np.int64] | NDArray[np.float64] | int, d_bar: float) 
     dd = np.asarray(d, dtype=np.float64)
     out: FloatArray = np.exp(-d_bar + dd * np.log(d_bar) - gammaln(dd + 1.0))
     return out
+
+
+def log_durations(ticks: FloatArray, columns: int, offset: float) -> FloatArray:
+    """ln(D + c) for every flat position q and d = 0..columns-1, D = t_q - t_{q-d} (the duration factor).
+
+    ``ticks`` is the matcher's flat layout (pads and virtual events at 0, NaN where unknown); row q,
+    column d is NaN where t_q or t_{q-d} is unknown, and for q < d (no such predecessor).
+    """
+    t = np.asarray(ticks, dtype=np.float64)
+    out = np.full((t.shape[0], columns), np.nan)
+    for d in range(columns):
+        if d < t.shape[0]:
+            out[d:, d] = t[d:] - t[: t.shape[0] - d]
+    with np.errstate(invalid="ignore"):
+        np.log(np.maximum(out, 0.0) + offset, out=out, where=~np.isnan(out))
+    return out
+
+
+def duration_factor(log_dur: FloatArray, elapsed: float, sigma: float, offset: float,
+                    out: FloatArray | None = None) -> FloatArray:
+    """tau(D, Delta) of the duration factor from :func:`log_durations`; 1 where a duration is unknown."""
+    z = log_dur - np.log(float(elapsed) + offset)
+    res = np.exp(-0.5 * (z / sigma) ** 2, out=out)
+    res[np.isnan(res)] = 1.0
+    return res
 
 
 class MotionArrays(NamedTuple):
@@ -89,6 +128,19 @@ class MotionModel:
         """f_p(d; d_bar) for d = 0..window; d = 0 is the (departure) stay term's base."""
         self.stay = self.stay_weight * float(band[0])
         """The d = 0 weight, stay_weight * f_p(0) (0 = the paper: no transition stays)."""
+        self.duration_sigma = float(config.duration_sigma)
+        """s of the duration factor (0 = off: the paper's Eq 13 alone)."""
+        self.duration_offset = float(config.duration_offset)
+        """c of the duration factor, in ticks."""
+
+    @property
+    def timed(self) -> bool:
+        """Is the duration factor on?"""
+        return self.duration_sigma > 0.0
+
+    def durations(self, log_dur: FloatArray, elapsed: float, out: FloatArray | None = None) -> FloatArray:
+        """tau(D, Delta) for this model's s and c (:func:`duration_factor`)."""
+        return duration_factor(log_dur, elapsed, self.duration_sigma, self.duration_offset, out)
 
     def pmf(self, d: NDArray[np.int64] | NDArray[np.float64] | int) -> FloatArray:
         """f_p(d; d_bar) of Eq 14."""
@@ -101,21 +153,23 @@ class MotionModel:
 
     def predict_banded(
         self, belief: FloatArray, behaviors: NDArray[np.int32], executed: int, starts: IntArray,
-        episode_of: IntArray, is_event: NDArray[np.bool_],
+        episode_of: IntArray, is_event: NDArray[np.bool_], factor: FloatArray | None = None,
     ) -> FloatArray:
         """sum_j p(e_q | b_tau, e_j) bel(e_j) with d = 1..window (Eq 13, limited) over a flat layout.
 
         ``belief`` and ``behaviors`` hold every episode at once, each block of ``starts`` being
         ``window`` zero pads, the virtual event 0 and the events; ``episode_of`` maps a position to its
         block and ``is_event`` marks the events (no transition ends on a pad or on the virtual event).
+        ``factor[q, d]`` (optional) is the duration factor tau of the move from q - d to q.
         """
         b = belief
         pred = np.zeros_like(b)
         for d in range(1, self.window + 1):
-            pred[d:] += self.band[d] * b[:-d]
+            term = self.band[d] * b[:-d]
+            pred[d:] += term if factor is None else term * factor[d:, d]
         if self.stay_weight > 0.0:
             # Departure: a d = 0 "stay" term, so the belief can wait while events repeat.
-            pred += self.stay * b
+            pred += self.stay * b if factor is None else self.stay * b * factor[:, 0]
         pred *= self.weight(behaviors, executed)
         if self.epsilon_m > 0.0:
             mass = np.add.reduceat(b, starts) if b.size else b
@@ -123,10 +177,13 @@ class MotionModel:
         pred *= is_event
         return pred
 
-    def matrix(self, behaviors: NDArray[np.int32], executed: int) -> FloatArray:
+    def matrix(self, behaviors: NDArray[np.int32], executed: int, ticks: NDArray[np.int64] | None = None,
+               elapsed: float | None = None) -> FloatArray:
         """The (n+1) x (n+1) matrix of Eq 13-14 over (virtual event 0, e_1..e_n), built in full (O(n^2)).
 
         Row j, column q: p(e_q | b_tau, e_j); the virtual event is a source only (column 0 is 0).
+        With the duration factor on, ``ticks`` (the events' ticks, -1 = unknown) and ``elapsed``
+        (Delta) weigh every forward or stay term by tau(t_q - t_j, Delta).
         """
         n = behaviors.shape[0]
         idx = np.arange(n + 1)
@@ -137,6 +194,12 @@ class MotionModel:
         forward = np.where(d > 0, pois, 0.0)
         if self.stay_weight > 0.0:
             forward = forward + np.where(d == 0, self.stay_weight * pois, 0.0)
+        if self.timed and ticks is not None and elapsed is not None:
+            t = np.concatenate(([0.0], np.where(np.asarray(ticks) >= 0, ticks, np.nan)))
+            dur = t[None, :] - t[:, None]
+            with np.errstate(invalid="ignore"):
+                log_dur = np.where(d >= 0, np.log(np.maximum(dur, 0.0) + self.duration_offset), np.nan)
+            forward = forward * self.durations(log_dur, elapsed)
         t: FloatArray = forward * weight[None, :] + self.epsilon_m
         t[:, 0] = 0.0
         return t

@@ -95,12 +95,14 @@ class Relocaliser:
         observation: FloatArray,
         executed: int,
         episodes: Mapping[int, Sequence[NDArray[Any]]],
+        elapsed: float | None = None,
     ) -> list[Match]:
         """``matcher.update`` (Eq 11-17) with the re-localisation rule of ``matching.relocalise``.
 
-        ``episodes`` maps each tracked episode id to a sequence whose first item is its (n, m) stored
-        readings (the subsystem's (observations, rewards, behaviors) views; the surprise rule's sensor
-        model over all events).
+        ``elapsed`` is passed on to the update (the duration factor); a re-match after a reset has
+        none (where the robot was, and so since when, is forgotten). ``episodes`` maps each tracked
+        episode id to a sequence whose first item is its (n, m) stored readings (the subsystem's
+        (observations, rewards, behaviors) views; the surprise rule's sensor model over all events).
         """
         mode = self.config.relocalise
         ids = matcher.episode_ids
@@ -108,7 +110,7 @@ class Relocaliser:
             fresh = [i for i in range(len(ids)) if matcher.belief(i)[0] > 0.0]  # still on virtual event 0
             if fresh:
                 matcher.relocalise(1.0, fresh)
-        matches = matcher.update(observation, executed)
+        matches = matcher.update(observation, executed, elapsed)
         if mode in ("none", "uniform_start") or not ids:
             return matches
         self._since_reset += 1
@@ -128,7 +130,7 @@ class Relocaliser:
             else:
                 matcher.relocalise(1.0)
                 self.resets += 1
-            matches = matcher.update(observation, executed)  # the same event, matched again
+            matches = matcher.update(observation, executed)  # the same event, matched again (no elapsed)
             self._last_local = local
             self._streak = 0
             self._since_reset = 0
