@@ -19,6 +19,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from episodic_air.config import AIRConfig
+from episodic_air.episodic.anticipation import CycleClock
 from episodic_air.episodic.goals import Goal, GoalRegistry, Motivation, RewardFunction, choose_goal, drive_motivation
 from episodic_air.episodic.likelihood import sigma_vector, similarity
 from episodic_air.episodic.matching import Chain, EventMatcher, Match
@@ -93,6 +94,7 @@ class EpisodicSubsystem:
         self.sampler = EventSampler(config.sampling, self.m)
         self.matcher = EventMatcher(config.matching, self.sigma)
         self.relocaliser = Relocaliser(config.matching, self.sigma)  # matching.relocalise (off in the paper)
+        self.clock = CycleClock(config.sampling.min_gap_ticks)  # Delta and anticipated events (off in the paper)
         self.utilities = UtilityCache(config.matching, config.selection.utility_window)
         self.reward_fn = RewardFunction(config.reward, self.sigma, innate)
         self.behavior = config.selection.fallback  # the behavior currently selected
@@ -102,6 +104,7 @@ class EpisodicSubsystem:
         # Recalled episode id -> views of its (observations, rewards, behaviors) in the memory, made
         # once per recall (episodes are immutable) instead of once per cycle.
         self._views: dict[int, tuple[FloatArray, FloatArray, NDArray[np.int32]]] = {}
+        self._ticks: dict[int, NDArray[np.int64] | None] = {}  # the events' ticks of each recalled episode
         self.recollector = Recollector(config.recollection, self._inv_sigma)
         self._recalled_key: tuple[int, bytes] | None = None
         self._recalled: list[int] = []
@@ -130,7 +133,9 @@ class EpisodicSubsystem:
         goal = self._goal(o)  # Eq 21 (may close the episode of a goal given up)
         closed: int | None = None
 
-        sampled = self.sampler.update(o, force=force_event)  # Eq 6-8
+        # Departure (sampling.anticipate): a live cycle when the recalled episodes expect an event.
+        anticipate = select and self.config.sampling.anticipate and self.clock.due(self.sampler.tick)
+        sampled = self.sampler.update(o, force=force_event, anticipate=anticipate)  # Eq 6-8
         event_behavior = self._prev_behavior if self._prev_behavior is not None else b_exec
         self._prev_behavior = b_exec
         theta_goal = self.config.goals.theta_goal
@@ -155,9 +160,11 @@ class EpisodicSubsystem:
         assert sampled is not None  # every other path has returned above
         recalled = self._recollect(goal)  # Eq 9-10
         executed = event_behavior  # b_tau: what ran up to this event
-        matches = self.relocaliser.match(self.matcher, sampled.observation, executed, self._views)  # Eq 11-17
+        elapsed = self.clock.elapsed(sampled.tick)  # Delta of the duration factor (if on)
+        matches = self.relocaliser.match(self.matcher, sampled.observation, executed, self._views, elapsed)  # Eq 11-17
         selection = self._select(matches)  # Eq 18-20
         self.behavior = selection.behavior
+        self.clock.expect(matches, self._ticks)
         return Decision(self.behavior, goal.name, sampled, reward, recalled, matches, selection)
 
     def record(
@@ -205,6 +212,7 @@ class EpisodicSubsystem:
             self.sampler.reset()
             self.matcher.reset()
             self.relocaliser.reset()
+            self.clock.reset()
             self._predicted = []
         return goal
 
@@ -216,12 +224,15 @@ class EpisodicSubsystem:
             return self._recalled
         chains = []
         self._views = {}
-        observations, rewards, behaviors = mem.observations, mem.rewards, mem.behaviors
+        self._ticks = {}
+        observations, rewards, behaviors, ticks = mem.observations, mem.rewards, mem.behaviors, mem.ticks
         for p in positions:
             sl = mem.episode_slice(int(p))
             eid = int(mem.episode_ids[p])
             self._views[eid] = (observations[sl], rewards[sl], behaviors[sl])
-            chains.append(Chain(eid, observations[sl], behaviors[sl]))
+            t = ticks[sl]
+            self._ticks[eid] = t if t.size and int(t.min()) >= 0 else None  # None: stored without times
+            chains.append(Chain(eid, observations[sl], behaviors[sl], self._ticks[eid]))
         self.matcher.track(chains)
         self._recalled_key, self._recalled = key, [c.episode_id for c in chains]
         return self._recalled
@@ -255,6 +266,7 @@ class EpisodicSubsystem:
         self.sampler.reset()
         self.matcher.reset()
         self.relocaliser.reset()
+        self.clock.reset()
         if ep is None or not ep.behaviors or not store:
             return None
         episode = Episode(
