@@ -12,18 +12,23 @@ import numpy as np
 from episodic_air.memory import Episode, EpisodicMemory
 
 
-def random_episode(rng: np.random.Generator, m: int, n: int | None = None, name: str = "") -> Episode:
-    """An episode with n events (random 1..12 if None) of m sensors; values span many magnitudes."""
+def random_episode(
+    rng: np.random.Generator, m: int, n: int | None = None, name: str = "", timed: bool = False
+) -> Episode:
+    """An episode with n events (random 1..12 if None) of m sensors; values span many magnitudes.
+
+    ``timed`` gives it ticks (non-decreasing, repeats possible), drawn after everything else so the
+    rest of the episode is the same either way."""
     n = int(rng.integers(1, 13)) if n is None else n
     obs = rng.normal(size=(n, m)) * 10.0 ** rng.integers(-3, 4, size=(n, m))
-    return Episode(
-        observations=obs,
-        behaviors=rng.integers(0, 7, size=n),
-        rewards=rng.normal(size=n),
-        goal=rng.uniform(0.0, 5.0, size=m),
-        goal_name=name or f"goal-{int(rng.integers(100))}",
-        reached=bool(rng.integers(2)),
-    )
+    behaviors = rng.integers(0, 7, size=n)
+    rewards = rng.normal(size=n)
+    goal = rng.uniform(0.0, 5.0, size=m)
+    goal_name = name or f"goal-{int(rng.integers(100))}"
+    reached = bool(rng.integers(2))
+    ticks = np.cumsum(rng.integers(0, 30, size=n)) if timed else None
+    return Episode(observations=obs, behaviors=behaviors, rewards=rewards, goal=goal, goal_name=goal_name,
+                   reached=reached, ticks=ticks)
 
 
 def sha256(path: Path) -> str:
@@ -31,12 +36,12 @@ def sha256(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
-def make_episode(m: int, n: int | None = None, seed: int = 0) -> Episode:
-    """A reproducible random episode."""
-    return random_episode(np.random.default_rng(seed), m, n)
+def make_episode(m: int, n: int | None = None, seed: int = 0, timed: bool = False) -> Episode:
+    """A reproducible random episode (with ticks if ``timed``)."""
+    return random_episode(np.random.default_rng(seed), m, n, timed=timed)
 
 
-ARRAYS = ("observations", "behaviors", "rewards", "offsets", "goals", "episode_ids", "reached")
+ARRAYS = ("observations", "behaviors", "rewards", "ticks", "offsets", "goals", "episode_ids", "reached")
 
 
 def bits(a: np.ndarray) -> bytes:

@@ -50,7 +50,7 @@ def _ours(path: Path, n_episodes: int = 30) -> None:
 def _other_version(path: Path) -> None:
     _ours(path, 1)
     conn = sqlite3.connect(path)
-    conn.execute("PRAGMA user_version = 2")
+    conn.execute(f"PRAGMA user_version = {SCHEMA_VERSION + 1}")
     conn.close()
 
 
@@ -103,7 +103,7 @@ def _empty(path: Path) -> None:
 
 
 BAD_FILES: dict[str, tuple[Callable[[Path], None], str]] = {
-    "other schema version": (_other_version, "schema version 2"),
+    "other schema version": (_other_version, f"schema version {SCHEMA_VERSION + 1}; this episodic-air reads"),
     "truncated to half": (_truncated, "truncated"),
     "truncated header": (_short_header, "truncated"),
     "random bytes": (_random_bytes, "not an SQLite database"),

@@ -31,6 +31,8 @@ def episodes(draw: st.DrawFn, m: int) -> Episode:
         goal=draw(hnp.arrays(np.float64, m, elements=finite)),
         goal_name=draw(st.text(max_size=8)),
         reached=draw(st.booleans()),
+        # with and without times, mixed in one file; equal ticks allowed, up to int64's largest
+        ticks=draw(st.none() | st.lists(st.integers(0, 2**63 - 1), min_size=n, max_size=n).map(sorted)),
     )
 
 
@@ -102,8 +104,11 @@ def test_inspect_memory(tmp_path: Path) -> None:
             goal=[9.0, 8.0],
             goal_name="room 3",
             reached=True,
+            ticks=[0, 4, 9],
         )
         ep_id = mem.append_episode(ep)
+        untimed = mem.append_episode(Episode(observations=[[1.0, 1.0]], behaviors=[b0], rewards=[0.0],
+                                             goal=[9.0, 8.0]))
     info = inspect_memory(path)
     assert info == {
         "path": str(path),
@@ -117,7 +122,18 @@ def test_inspect_memory(tmp_path: Path) -> None:
                 "reached": True,
                 "behaviors_used": [0, 1],
                 "total_reward": 1.5,
-            }
+                "last_tick": 9,
+            },
+            {
+                "id": untimed,
+                "goal_name": "",
+                "goal": [9.0, 8.0],
+                "events": 1,
+                "reached": False,
+                "behaviors_used": [0],
+                "total_reward": 0.0,
+                "last_tick": None,
+            },
         ],
         "behaviors": {0: '{"s": "MoveAhead"}', 1: '{"s": "Turn"}'},
     }

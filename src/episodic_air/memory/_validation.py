@@ -14,10 +14,11 @@ import numpy.typing as npt
 
 from episodic_air.memory.errors import MemoryFormatError
 
-__all__ = ["INT32_MAX", "behavior_array", "behavior_int", "finite_float", "float_array"]
+__all__ = ["INT32_MAX", "behavior_array", "behavior_int", "finite_float", "float_array", "tick_array"]
 
 INT32_MAX = int(np.iinfo(np.int32).max)
 """Largest behavior id: behaviors are stored as int32 (Eq 2's b, by id)."""
+INT64_MAX = int(np.iinfo(np.int64).max)
 
 _T = TypeVar("_T", bound=np.generic)
 _REAL_KINDS = "biuf"  # bool, signed, unsigned, float: the dtypes a sensor reading may arrive in
@@ -89,6 +90,31 @@ def behavior_array(value: Any, field: str, length: int) -> npt.NDArray[np.int32]
     if bad.size:
         raise _fail(field, "non-negative int32 ids", f"{int(wide[bad[0]])} at index {int(bad[0])}")
     out = wide.astype(np.int32)
+    return _frozen(out)
+
+
+def tick_array(value: Any, field: str, length: int) -> npt.NDArray[np.int64]:
+    """A read-only int64 copy of a 1-D array of event ticks: integers >= 0, non-decreasing (equal allowed).
+
+    A tick is the control tick of an event counted from the start of its episode.
+    """
+    arr = _to_array(value, field)
+    if arr.ndim != 1 or arr.shape[0] != length:
+        raise _fail(field, f"a 1-D array of length {length} (one tick per event)", f"shape {arr.shape}")
+    if arr.dtype.kind not in "iu":
+        raise _fail(field, "integer ticks", f"dtype {arr.dtype}")
+    if arr.dtype.kind == "u" and arr.size and int(arr.max()) > INT64_MAX:
+        bad = int(np.argmax(arr > INT64_MAX))
+        raise _fail(field, f"ticks <= {INT64_MAX}", f"{int(arr[bad])} at index {bad}")
+    out = arr.astype(np.int64)
+    negative = np.flatnonzero(out < 0)
+    if negative.size:
+        j = int(negative[0])
+        raise _fail(field, "ticks >= 0", f"{int(out[j])} at index {j}")
+    back = np.flatnonzero(np.diff(out) < 0)
+    if back.size:
+        j = int(back[0]) + 1
+        raise _fail(field, "non-decreasing ticks", f"{int(out[j])} after {int(out[j - 1])} at index {j}")
     return _frozen(out)
 
 

@@ -5,6 +5,11 @@ matching code works on arrays; :attr:`Episode.events` and iteration give the per
 Eq 2. The goal g = {z^g_1, ..., z^g_m} (Eq 5) is a perceptual state of the same length m as each
 observation. Episodes are partitioned by goal (Section III.A): ``goal_name`` names the goal for
 people, ``reached`` says whether the episode ended by reaching it.
+
+Departure: each event may carry its time, ``ticks`` (the control tick of the event counted from
+the start of its episode), which the paper's events do not have; a motion model compares the
+time between live events with the stored demonstration's own gaps. ``None`` means unknown (an
+episode written before times were stored, or built without them).
 """
 
 from __future__ import annotations
@@ -15,7 +20,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from episodic_air.memory._validation import behavior_array, float_array
+from episodic_air.memory._validation import behavior_array, float_array, tick_array
 from episodic_air.memory.errors import MemoryFormatError
 from episodic_air.memory.event import Event
 
@@ -39,11 +44,14 @@ class Episode:
         A human label for the goal (not used by the method).
     reached:
         Whether the episode ended with the goal reached.
+    ticks:
+        Optional (n,) integer ticks: the control tick of each event counted from the start of the
+        episode, >= 0 and non-decreasing (equal values allowed); ``None`` for unknown. Stored as int64.
 
     All arrays are read-only copies. Raises :class:`MemoryFormatError` naming the field.
     """
 
-    __slots__ = ("_behaviors", "_goal", "_observations", "_rewards", "goal_name", "reached")
+    __slots__ = ("_behaviors", "_goal", "_observations", "_rewards", "_ticks", "goal_name", "reached")
 
     def __init__(
         self,
@@ -54,6 +62,7 @@ class Episode:
         goal: npt.ArrayLike,
         goal_name: str = "",
         reached: bool = False,
+        ticks: npt.ArrayLike | None = None,
     ) -> None:
         obs = float_array(observations, "Episode.observations", (None, None))
         n, m = obs.shape
@@ -64,6 +73,7 @@ class Episode:
         self._observations = obs
         self._behaviors = behavior_array(behaviors, "Episode.behaviors", n)
         self._rewards = float_array(rewards, "Episode.rewards", (n,))
+        self._ticks = None if ticks is None else tick_array(ticks, "Episode.ticks", n)
         goal_arr = _to_array_1d(goal)
         if goal_arr.shape != (m,):
             raise MemoryFormatError(
@@ -79,9 +89,16 @@ class Episode:
 
     @classmethod
     def from_events(
-        cls, events: Sequence[Event], goal: npt.ArrayLike, *, goal_name: str = "", reached: bool = False
+        cls,
+        events: Sequence[Event],
+        goal: npt.ArrayLike,
+        *,
+        goal_name: str = "",
+        reached: bool = False,
+        ticks: npt.ArrayLike | None = None,
     ) -> Episode:
-        """Build E = {(e_1..e_n), g} (Eq 1) from a sequence of events (Eq 2) and a goal (Eq 5)."""
+        """Build E = {(e_1..e_n), g} (Eq 1) from a sequence of events (Eq 2) and a goal (Eq 5);
+        ``ticks`` (one per event, or None) as in the constructor."""
         events = list(events)
         if not events:
             raise MemoryFormatError("Episode.events: expected at least 1 event (n >= 1), got 0")
@@ -101,6 +118,7 @@ class Episode:
             goal=goal,
             goal_name=goal_name,
             reached=reached,
+            ticks=ticks,
         )
 
     # ------------------------------------------------------------------ arrays
@@ -118,6 +136,11 @@ class Episode:
     def rewards(self) -> npt.NDArray[np.float64]:
         """(n,) read-only rewards r_1..r_n (Eq 2)."""
         return self._rewards
+
+    @property
+    def ticks(self) -> npt.NDArray[np.int64] | None:
+        """(n,) read-only int64 event ticks from the episode's start (non-decreasing), or None if unknown."""
+        return self._ticks
 
     @property
     def goal(self) -> npt.NDArray[np.float64]:
@@ -167,15 +190,24 @@ class Episode:
             and np.array_equal(self._behaviors, other._behaviors)
             and np.array_equal(self._rewards, other._rewards)
             and np.array_equal(self._goal, other._goal)
+            and _same_ticks(self._ticks, other._ticks)
         )
 
     __hash__ = None  # type: ignore[assignment]
 
     def __repr__(self) -> str:
+        ticks = "None" if self._ticks is None else f"{int(self._ticks[0])}..{int(self._ticks[-1])}"
         return (
             f"Episode(n={len(self)}, m={self.m}, goal_name={self.goal_name!r}, reached={self.reached}, "
-            f"total_reward={self.total_reward:.6g})"
+            f"total_reward={self.total_reward:.6g}, ticks={ticks})"
         )
+
+
+def _same_ticks(a: npt.NDArray[np.int64] | None, b: npt.NDArray[np.int64] | None) -> bool:
+    """Both unknown, or both known and equal (known ticks never equal unknown ones)."""
+    if a is None or b is None:
+        return a is None and b is None
+    return bool(np.array_equal(a, b))
 
 
 def _to_array_1d(goal: Any) -> npt.NDArray[Any]:

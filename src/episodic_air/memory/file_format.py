@@ -2,6 +2,11 @@
 
 Everything here reads only: a file is checked by plain reads of its 100-byte SQLite header and,
 if that passes, through a ``mode=ro`` connection, so a refused file is never modified.
+
+Versions: 1 (no event times) and 2 (``episodes.ticks``, the tick of each event from the start of
+its episode, NULL = unknown) are read; :data:`UPGRADES` holds the statements that take a file of
+version v to v + 1, which :mod:`episodic_air.memory.sqlite_store` applies, in one transaction, when
+it opens an old file read-write. A read-only open reads an old file as it is.
 """
 
 from __future__ import annotations
@@ -16,9 +21,13 @@ from episodic_air.memory.errors import MemoryFileError
 __all__ = [
     "APPLICATION_ID",
     "FORMAT_NAME",
+    "READABLE_VERSIONS",
     "SCHEMA",
+    "SCHEMA_V1",
     "SCHEMA_VERSION",
     "TABLES",
+    "TABLES_BY_VERSION",
+    "UPGRADES",
     "check_header",
     "check_tables",
     "connect",
@@ -28,28 +37,37 @@ __all__ = [
 
 APPLICATION_ID = 0x41495231
 """``PRAGMA application_id`` of an episodic-air memory file (the bytes ``b"AIR1"``)."""
-SCHEMA_VERSION = 1
-"""``PRAGMA user_version`` of the current schema; files of any other version are refused."""
+SCHEMA_VERSION = 2
+"""``PRAGMA user_version`` of the current schema (the one new files get and old ones are upgraded to)."""
+READABLE_VERSIONS = (1, 2)
+"""The schema versions this code opens; files of any other version are refused."""
 FORMAT_NAME = "episodic-air memory"
 
 _SQLITE_MAGIC = b"SQLite format 3\x00"
-TABLES: dict[str, tuple[str, ...]] = {
-    "meta": ("key", "value"),
-    "episodes": (
-        "id",
-        "goal",
-        "goal_name",
-        "reached",
-        "n_events",
-        "m",
-        "observations",
-        "behaviors",
-        "rewards",
-        "created",
-    ),
-    "behaviors": ("id", "spec"),
+_EPISODE_COLUMNS_V1 = (
+    "id",
+    "goal",
+    "goal_name",
+    "reached",
+    "n_events",
+    "m",
+    "observations",
+    "behaviors",
+    "rewards",
+    "created",
+)
+TABLES_BY_VERSION: dict[int, dict[str, tuple[str, ...]]] = {
+    1: {"meta": ("key", "value"), "episodes": _EPISODE_COLUMNS_V1, "behaviors": ("id", "spec")},
+    # ``ALTER TABLE ... ADD COLUMN`` appends, so an upgraded file has the columns of a new one
+    2: {"meta": ("key", "value"), "episodes": (*_EPISODE_COLUMNS_V1, "ticks"), "behaviors": ("id", "spec")},
 }
-SCHEMA = """
+"""The columns of each table, in order, for every readable schema version."""
+TABLES = TABLES_BY_VERSION[SCHEMA_VERSION]
+UPGRADES: dict[int, tuple[str, ...]] = {
+    1: ("ALTER TABLE episodes ADD COLUMN ticks BLOB",),  # existing episodes: ticks NULL (unknown)
+}
+"""The statements that take a file of schema version v to v + 1 (without ``PRAGMA user_version``)."""
+SCHEMA_V1 = """
 CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT NOT NULL);
 CREATE TABLE episodes(
     id INTEGER PRIMARY KEY,
@@ -65,6 +83,25 @@ CREATE TABLE episodes(
 );
 CREATE TABLE behaviors(id INTEGER PRIMARY KEY, spec TEXT NOT NULL UNIQUE);
 """
+"""The tables of schema version 1 (files written before event times were stored)."""
+SCHEMA = """
+CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT NOT NULL);
+CREATE TABLE episodes(
+    id INTEGER PRIMARY KEY,
+    goal BLOB NOT NULL,
+    goal_name TEXT NOT NULL,
+    reached INTEGER NOT NULL,
+    n_events INTEGER NOT NULL,
+    m INTEGER NOT NULL,
+    observations BLOB NOT NULL,
+    behaviors BLOB NOT NULL,
+    rewards BLOB NOT NULL,
+    created REAL NOT NULL,
+    ticks BLOB
+);
+CREATE TABLE behaviors(id INTEGER PRIMARY KEY, spec TEXT NOT NULL UNIQUE);
+"""
+"""The tables of the current schema (:data:`SCHEMA_VERSION`)."""
 
 
 def connect(path: Path, mode: str) -> sqlite3.Connection:
@@ -102,8 +139,9 @@ def _uri(path: Path, mode: str) -> str:
     return f"file:{urllib.parse.quote(str(path.absolute()))}?mode={mode}"
 
 
-def check_header(path: Path) -> None:
-    """Refuse anything that is not our file, by plain reads of the 100-byte SQLite header.
+def check_header(path: Path) -> int:
+    """Refuse anything that is not our file, by plain reads of the 100-byte SQLite header; return
+    its schema version (one of :data:`READABLE_VERSIONS`).
 
     In WAL mode the main file's header can be stale while a non-empty ``-wal`` file holds newer
     pages (e.g. after a crash before the first checkpoint); only then are application_id and
@@ -128,10 +166,9 @@ def check_header(path: Path) -> None:
         raise MemoryFileError(
             f"{path}: not an episodic-air memory (SQLite application_id {app_id:#x}, expected {APPLICATION_ID:#x})"
         )
-    if version != SCHEMA_VERSION:
-        raise MemoryFileError(
-            f"{path}: memory schema version {version}; this episodic-air reads version {SCHEMA_VERSION}"
-        )
+    if version not in READABLE_VERSIONS:
+        readable = " and ".join(str(v) for v in READABLE_VERSIONS)
+        raise MemoryFileError(f"{path}: memory schema version {version}; this episodic-air reads versions {readable}")
     page_size = int.from_bytes(head[16:18], "big")
     page_size = 65536 if page_size == 1 else page_size
     n_pages = int.from_bytes(head[28:32], "big")
@@ -140,6 +177,7 @@ def check_header(path: Path) -> None:
         raise MemoryFileError(
             f"{path}: truncated or corrupt memory file ({size} bytes; its header says {n_pages * page_size})"
         )
+    return version
 
 
 def pragmas_read_only(path: Path) -> tuple[int, int]:
@@ -155,12 +193,13 @@ def pragmas_read_only(path: Path) -> tuple[int, int]:
     return app_id, version
 
 
-def check_tables(path: Path) -> int:
-    """Check tables and meta through a read-only connection; return m."""
+def check_tables(path: Path, version: int = SCHEMA_VERSION) -> int:
+    """Check tables (those of schema ``version``, see :func:`check_header`) and meta through a
+    read-only connection; return m."""
     conn = connect(path, "ro")
     try:
         conn.execute("BEGIN")
-        for table, columns in TABLES.items():
+        for table, columns in TABLES_BY_VERSION[version].items():
             got = tuple(row[1] for row in conn.execute(f"PRAGMA table_info({table})"))
             if got != columns:
                 what = "missing" if not got else f"has columns {got}"

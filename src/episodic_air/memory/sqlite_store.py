@@ -8,16 +8,20 @@ File format (schema version :data:`SCHEMA_VERSION`):
 - ``meta(key TEXT PRIMARY KEY, value TEXT)``: ``format``, ``m`` (the observation length of Eq 3),
   ``schema_version`` (for people; the header's user_version is what is checked).
 - ``episodes(id INTEGER PRIMARY KEY, goal BLOB, goal_name TEXT, reached INT, n_events INT, m INT,
-  observations BLOB, behaviors BLOB, rewards BLOB, created REAL)``: one row per episode E =
-  {(e_1..e_n), g}; blobs are little-endian float64 (goal, observations in C order, rewards) and
-  int32 (behaviors), so restoring is bit-exact. ``id`` is the episode's stable id.
+  observations BLOB, behaviors BLOB, rewards BLOB, created REAL, ticks BLOB)``: one row per episode
+  E = {(e_1..e_n), g}; blobs are little-endian float64 (goal, observations in C order, rewards),
+  int32 (behaviors) and int64 (ticks, the tick of each event from the episode's start; NULL when
+  unknown), so restoring is bit-exact. ``id`` is the episode's stable id.
 - ``behaviors(id INTEGER PRIMARY KEY, spec TEXT UNIQUE)``: the registry of behaviors b (Eq 4), a
   canonical description per id 0, 1, 2, ...
 
 Opening an existing file first checks its 100-byte header with plain file reads, then its tables
 through a ``mode=ro`` connection: a file that is empty, not SQLite, another program's SQLite file,
-another schema version, truncated or corrupt raises :class:`MemoryFileError` and is left
-byte-for-byte unmodified. Each episode is written in one transaction (``BEGIN IMMEDIATE`` ...
+a schema version it does not read, truncated or corrupt raises :class:`MemoryFileError` and is
+left byte-for-byte unmodified. A file of schema version 1 (no ``ticks`` column) opened read-only is
+read as it is, its episodes' ticks unknown; opened read-write it is first upgraded in place, in one
+transaction (:data:`~episodic_air.memory.file_format.UPGRADES`, then ``user_version``), its existing
+data unchanged. Each episode is written in one transaction (``BEGIN IMMEDIATE`` ...
 ``COMMIT``), rolled back on any error.
 """
 
@@ -33,20 +37,24 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from episodic_air.memory._validation import tick_array
 from episodic_air.memory.episode import Episode
-from episodic_air.memory.errors import MemoryFileError
+from episodic_air.memory.errors import MemoryFileError, MemoryFormatError
 from episodic_air.memory.file_format import (
     APPLICATION_ID,
     FORMAT_NAME,
     SCHEMA,
     SCHEMA_VERSION,
+    TABLES,
+    TABLES_BY_VERSION,
+    UPGRADES,
     check_header,
     check_tables,
     connect,
     writable,
 )
 
-__all__ = ["APPLICATION_ID", "SCHEMA_VERSION", "EpisodeBlock", "SQLiteStore", "inspect_memory"]
+__all__ = ["APPLICATION_ID", "SCHEMA_VERSION", "UNKNOWN_TICK", "EpisodeBlock", "SQLiteStore", "inspect_memory"]
 
 
 @dataclass
@@ -62,6 +70,7 @@ class EpisodeBlock:
     observations: npt.NDArray[np.float64]
     behaviors: npt.NDArray[np.int32]
     rewards: npt.NDArray[np.float64]
+    ticks: npt.NDArray[np.int64]  # (N,) event ticks; -1 for every event of an episode without times
     behaviors_table: dict[int, str] = field(default_factory=dict)
 
 
@@ -73,8 +82,20 @@ def _i4(a: npt.NDArray[Any]) -> bytes:
     return np.ascontiguousarray(a, dtype="<i4").tobytes()
 
 
+def _i8(a: npt.NDArray[Any] | None) -> bytes | None:
+    return None if a is None else np.ascontiguousarray(a, dtype="<i8").tobytes()
+
+
+UNKNOWN_TICK = -1
+"""The tick stored in the columns (:attr:`EpisodeBlock.ticks`) for events of an episode without times."""
+
+
 class _StaleWriter(Exception):
     """Internal: the file has episodes this connection has not loaded."""
+
+
+class _ChangedVersion(Exception):
+    """Internal: another process changed the file's schema version to one this code cannot upgrade."""
 
 
 class SQLiteStore:
@@ -96,7 +117,8 @@ class SQLiteStore:
 
         ``m`` given and different from the file's raises; ``readonly=True`` opens with ``mode=ro``
         and never writes (a non-existent path then raises). Every failure is a
-        :class:`MemoryFileError` naming the path, and leaves an existing file unmodified.
+        :class:`MemoryFileError` naming the path, and leaves an existing file unmodified. A
+        read-write open of an older schema version upgrades the file first (one transaction).
         """
         p = Path(path)
         if m is not None and (isinstance(m, bool) or not isinstance(m, int) or m < 1):
@@ -110,10 +132,10 @@ class SQLiteStore:
                 raise MemoryFileError(f"{p}: no such memory file; pass m to create a new one")
             return cls._create(p, m)
         try:
-            check_header(p)
+            version = check_header(p)
         except OSError as exc:
             raise MemoryFileError(f"{p}: cannot read ({exc.strerror or exc})") from None
-        file_m = check_tables(p)
+        file_m = check_tables(p, version)
         if m is not None and m != file_m:
             raise MemoryFileError(f"{p}: memory has observation length m = {file_m}, but m = {m} was requested")
         if not readonly and not writable(p):
@@ -123,6 +145,12 @@ class SQLiteStore:
         conn = connect(p, "ro" if readonly else "rw")
         if readonly:
             conn.execute("PRAGMA query_only = ON")
+        elif version != SCHEMA_VERSION:
+            try:
+                _upgrade(p, conn, version)
+            except BaseException:
+                conn.close()
+                raise
         return cls(p, file_m, conn, readonly)
 
     @classmethod
@@ -210,11 +238,16 @@ class SQLiteStore:
                     observations=np.empty((total, m), np.float64),
                     behaviors=np.empty(total, np.int32),
                     rewards=np.empty(total, np.float64),
+                    ticks=np.empty(total, np.int64),
                     behaviors_table=table,
                 )
+                # A read-only open of a version-1 file has no ticks column (read in this snapshot:
+                # another connection may upgrade the file while this one has it open).
+                version = int(conn.execute("PRAGMA user_version").fetchone()[0])
+                timed = "ticks" in TABLES_BY_VERSION.get(version, TABLES)["episodes"]
                 rows = conn.execute(
-                    "SELECT id, goal, goal_name, reached, n_events, m, observations, behaviors, rewards "
-                    "FROM episodes WHERE id > ? ORDER BY id",
+                    "SELECT id, goal, goal_name, reached, n_events, m, observations, behaviors, rewards, "
+                    f"{'ticks' if timed else 'NULL'} FROM episodes WHERE id > ? ORDER BY id",
                     (after_id,),
                 )
                 start = 0
@@ -233,13 +266,15 @@ class SQLiteStore:
         return block
 
     def _decode_row(self, row: tuple[Any, ...], block: EpisodeBlock, i: int, start: int) -> int:
-        ep_id, goal, goal_name, reached, n, m, obs, beh, rew = row
+        ep_id, goal, goal_name, reached, n, m, obs, beh, rew, ticks = row
         expect = {
             "goal": (goal, m * 8),
             "observations": (obs, n * m * 8),
             "behaviors": (beh, n * 4),
             "rewards": (rew, n * 8),
         }
+        if ticks is not None:
+            expect["ticks"] = (ticks, n * 8)
         if m != self.m or n < 1 or any(not isinstance(b, bytes) or len(b) != size for b, size in expect.values()):
             raise MemoryFileError(f"{self.path}: corrupt memory file (episode id {ep_id}: blob sizes, n={n}, m={m})")
         stop = start + n
@@ -253,6 +288,13 @@ class SQLiteStore:
         block.observations[start:stop] = np.frombuffer(obs, "<f8").reshape(n, m)
         block.behaviors[start:stop] = np.frombuffer(beh, "<i4")
         block.rewards[start:stop] = np.frombuffer(rew, "<f8")
+        if ticks is None:
+            block.ticks[start:stop] = UNKNOWN_TICK
+        else:
+            try:
+                block.ticks[start:stop] = tick_array(np.frombuffer(ticks, "<i8"), "ticks", n)
+            except MemoryFormatError as exc:
+                raise MemoryFileError(f"{self.path}: corrupt memory file (episode id {ep_id}: {exc})") from None
         return stop
 
     # ------------------------------------------------------------------ writing
@@ -279,6 +321,7 @@ class SQLiteStore:
             _i4(episode.behaviors),
             _f8(episode.rewards),
             time.time(),
+            _i8(episode.ticks),
         )
         try:
             conn.execute("BEGIN IMMEDIATE")
@@ -305,8 +348,8 @@ class SQLiteStore:
     @staticmethod
     def _insert_row(conn: sqlite3.Connection, row: tuple[Any, ...]) -> int:
         cur = conn.execute(
-            "INSERT INTO episodes(goal, goal_name, reached, n_events, m, observations, behaviors, rewards, created) "
-            "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)",
+            "INSERT INTO episodes(goal, goal_name, reached, n_events, m, observations, behaviors, rewards, created, "
+            "ticks) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
             row,
         )
         assert cur.lastrowid is not None
@@ -334,11 +377,50 @@ class SQLiteStore:
             self._conn = None
 
 
+def _upgrade(path: Path, conn: sqlite3.Connection, version: int) -> None:
+    """Take the file from schema ``version`` to :data:`SCHEMA_VERSION` in one transaction
+    (:data:`UPGRADES`, meta's ``schema_version``, then ``PRAGMA user_version``): on any error
+    nothing changes.
+
+    The version is read again under the write lock: another process may have upgraded the file
+    since :func:`check_header` looked (then there is nothing to do).
+    """
+    try:
+        conn.execute("BEGIN IMMEDIATE")
+        try:
+            now = int(conn.execute("PRAGMA user_version").fetchone()[0])
+            if now not in (version, SCHEMA_VERSION):
+                raise _ChangedVersion(now)
+            version = now
+            for v in range(version, SCHEMA_VERSION):
+                for stmt in UPGRADES[v]:
+                    conn.execute(stmt)
+            if version != SCHEMA_VERSION:
+                conn.execute("UPDATE meta SET value = ? WHERE key = 'schema_version'", (str(SCHEMA_VERSION),))
+                conn.execute(f"PRAGMA user_version = {SCHEMA_VERSION}")
+            conn.execute("COMMIT")
+        except BaseException:
+            if conn.in_transaction:
+                conn.execute("ROLLBACK")
+            raise
+        conn.execute("PRAGMA wal_checkpoint(PASSIVE)")  # the new user_version into the main file's header
+    except _ChangedVersion as exc:
+        raise MemoryFileError(
+            f"{path}: memory schema version changed to {exc.args[0]} while opening; this episodic-air "
+            f"writes version {SCHEMA_VERSION}"
+        ) from None
+    except sqlite3.Error as exc:
+        raise MemoryFileError(
+            f"{path}: cannot upgrade the memory from schema version {version} to {SCHEMA_VERSION} ({exc})"
+        ) from None
+
+
 def inspect_memory(path: str | Path) -> dict[str, Any]:
     """A JSON-ready summary of a memory file, opened read-only (for ``inspect --json``).
 
     Returns ``{"path", "m", "episodes": [{"id", "goal_name", "goal", "events", "reached",
-    "behaviors_used", "total_reward"}], "behaviors": {id: spec}}``.
+    "behaviors_used", "total_reward", "last_tick"}], "behaviors": {id: spec}}``; ``last_tick`` is the
+    tick of the episode's last event from its start, None if the episode has no times.
     """
     store = SQLiteStore.open(path, readonly=True)
     try:
@@ -358,6 +440,7 @@ def inspect_memory(path: str | Path) -> dict[str, Any]:
                 "reached": bool(block.reached[i]),
                 "behaviors_used": [int(b) for b in np.unique(block.behaviors[sl])],
                 "total_reward": float(block.rewards[sl].sum()),
+                "last_tick": None if block.ticks[sl.stop - 1] == UNKNOWN_TICK else int(block.ticks[sl.stop - 1]),
             }
         )
     return {"path": os.fspath(path), "m": block.m, "episodes": episodes, "behaviors": dict(block.behaviors_table)}

@@ -1,7 +1,7 @@
 """The episodic memory C (Section III.A-B): every closed episode E = {(e_1..e_n), g} (Eq 1), column-wise.
 
-All events of all episodes live in three columnar arrays (observations (N, m), behaviors (N,),
-rewards (N,)); episode i owns rows ``offsets[i]:offsets[i+1]``. Recollection (Eq 9-10) reads
+All events of all episodes live in columnar arrays (observations (N, m), behaviors (N,),
+rewards (N,), ticks (N,)); episode i owns rows ``offsets[i]:offsets[i+1]``. Recollection (Eq 9-10) reads
 ``goals``; matching and selection (Eq 11-20) read slices of the event arrays, never lists of
 Python objects.
 
@@ -29,7 +29,7 @@ import numpy.typing as npt
 
 from episodic_air.memory.episode import Episode
 from episodic_air.memory.errors import MemoryFileError, MemoryFormatError
-from episodic_air.memory.sqlite_store import EpisodeBlock, SQLiteStore
+from episodic_air.memory.sqlite_store import UNKNOWN_TICK, EpisodeBlock, SQLiteStore
 
 __all__ = ["EpisodicMemory"]
 
@@ -91,6 +91,7 @@ class EpisodicMemory:
         self._obs = _readonly(np.empty((_MIN_EVENTS, m), np.float64))
         self._beh = _readonly(np.empty(_MIN_EVENTS, np.int32))
         self._rew = _readonly(np.empty(_MIN_EVENTS, np.float64))
+        self._ticks = _readonly(np.empty(_MIN_EVENTS, np.int64))
         self._off = _readonly(np.zeros(_MIN_EPISODES + 1, np.int64))
         self._goals = _readonly(np.empty((_MIN_EPISODES, m), np.float64))
         self._ids = _readonly(np.empty(_MIN_EPISODES, np.int64))
@@ -119,6 +120,7 @@ class EpisodicMemory:
         self._obs = self._grown(self._obs, n, n + n_new)
         self._beh = self._grown(self._beh, n, n + n_new)
         self._rew = self._grown(self._rew, n, n + n_new)
+        self._ticks = self._grown(self._ticks, n, n + n_new)
         self._off = self._grown(self._off, k + 1, k + 1 + k_new)
         self._goals = self._grown(self._goals, k, k + k_new)
         self._ids = self._grown(self._ids, k, k + k_new)
@@ -141,6 +143,7 @@ class EpisodicMemory:
         observations: npt.ArrayLike,
         behaviors: npt.ArrayLike,
         rewards: npt.ArrayLike,
+        ticks: npt.ArrayLike,
     ) -> None:
         """Append already validated episodes to the arrays (room must be reserved)."""
         n_new, k_new = int(lengths.sum()), len(lengths)
@@ -149,6 +152,7 @@ class EpisodicMemory:
         self._write(self._obs, ev, observations)
         self._write(self._beh, ev, behaviors)
         self._write(self._rew, ev, rewards)
+        self._write(self._ticks, ev, ticks)
         self._write(self._off, slice(k + 1, k + 1 + k_new), n + np.cumsum(lengths))
         self._write(self._goals, ep, goals)
         self._write(self._ids, ep, ids)
@@ -173,6 +177,7 @@ class EpisodicMemory:
                 block.observations,
                 block.behaviors,
                 block.rewards,
+                block.ticks,
             )
 
     # ------------------------------------------------------------------ appending
@@ -210,6 +215,7 @@ class EpisodicMemory:
             episode.observations,
             episode.behaviors,
             episode.rewards,
+            np.full(len(episode), UNKNOWN_TICK, np.int64) if episode.ticks is None else episode.ticks,
         )
         return ep_id
 
@@ -265,6 +271,12 @@ class EpisodicMemory:
     def rewards(self) -> npt.NDArray[np.float64]:
         """(N,) float64 read-only rewards r (Eq 2)."""
         return self._rew[: self._n]
+
+    @property
+    def ticks(self) -> npt.NDArray[np.int64]:
+        """(N,) int64 read-only: each event's tick from the start of its episode, -1 for every event
+        of an episode stored without times (written before times were stored, or built without)."""
+        return self._ticks[: self._n]
 
     @property
     def offsets(self) -> npt.NDArray[np.int64]:
@@ -337,6 +349,7 @@ class EpisodicMemory:
         """Episode i (by position 0..k-1, negatives allowed) as an :class:`Episode` (Eq 1)."""
         p = self._position(i)
         sl = self.episode_slice(p)
+        ticks = self._ticks[sl]
         return Episode(
             observations=self._obs[sl],
             behaviors=self._beh[sl],
@@ -344,6 +357,7 @@ class EpisodicMemory:
             goal=self._goals[p],
             goal_name=self._goal_names[p],
             reached=bool(self._reached[p]),
+            ticks=None if ticks[0] == UNKNOWN_TICK else ticks,
         )
 
     def __len__(self) -> int:
