@@ -57,6 +57,7 @@ class _OpenEpisode:
     observations: list[FloatArray] = field(default_factory=list)
     behaviors: list[int] = field(default_factory=list)
     rewards: list[float] = field(default_factory=list)
+    ticks: list[int] = field(default_factory=list)  # each event's tick since the episode opened
 
 
 class EpisodicSubsystem:
@@ -142,11 +143,11 @@ class EpisodicSubsystem:
         reward = 0.0
         if sampled is not None:
             reward = self.reward_fn(goal, sampled.observation, self._predicted)  # Eq 22-23
-            self._append(sampled.observation, event_behavior, reward)
+            self._append(sampled.observation, event_behavior, reward, sampled.tick)
         if reached:
             # The arrival is the last event, rewarded (the paper's reward "upon arriving").
             reward = self.reward_fn(goal, o, self._predicted) + self.config.goals.goal_reward
-            self._append(o, b_exec, reward)
+            self._append(o, b_exec, reward, self.sampler.tick)
             closed = self.close_episode(reached=True)
             return Decision(self.behavior, goal.name, sampled, reward, closed_episode=closed)
         if not select:
@@ -237,11 +238,14 @@ class EpisodicSubsystem:
 
     # ------------------------------------------------------------ episodes
 
-    def _append(self, o: FloatArray, b: int, r: float) -> None:
+    def _append(self, o: FloatArray, b: int, r: float, tick: int) -> None:
+        """Add the event {o, b, r} (Eq 2) of control tick ``tick`` (counted from the episode's start:
+        the sampler is reset when an episode opens) to the open episode."""
         assert self._open is not None
         self._open.observations.append(np.array(o, dtype=np.float64))
         self._open.behaviors.append(int(b))
         self._open.rewards.append(float(r))
+        self._open.ticks.append(int(tick))
 
     @property
     def open_events(self) -> int:
@@ -264,6 +268,7 @@ class EpisodicSubsystem:
             goal=ep.goal.vector,
             goal_name=ep.goal.name,
             reached=reached,
+            ticks=np.asarray(ep.ticks, dtype=np.int64),
         )
         return self.memory.append_episode(episode)
 
