@@ -152,6 +152,7 @@ class SamplingConfig:
         _check(f"{prefix}.threshold", self.threshold > 0.0 and math.isfinite(self.threshold), "a number > 0",
                self.threshold)
         _check(f"{prefix}.cusum_drift", self.cusum_drift >= 0.0, "a number >= 0", self.cusum_drift)
+        _check(f"{prefix}.anticipate", isinstance(self.anticipate, bool), "true or false", self.anticipate)
 
 
 @dataclass(frozen=True)
@@ -217,6 +218,9 @@ class MatchingConfig:
     not timed)."""
     duration_offset: float = 5.0
     """c of the duration factor, in ticks (> 0): durations much shorter than it look alike."""
+    duration_floor: float = 0.0
+    """rho of the duration factor, in [0, 1): the weight of its uniform outlier term (a missed or
+    spurious event makes the live duration uninformative)."""
     aggregation: Aggregation = "sum"
     """Sensor model log f_L over sensors: ``sum`` (the paper's product of Gaussians) or ``mean``
     (departure: a per-sensor mean, so that 32 sensors do not make the filter overconfident)."""
@@ -257,6 +261,8 @@ class MatchingConfig:
                self.duration_sigma)
         _check(f"{prefix}.duration_offset", 0.0 < self.duration_offset < math.inf, "a number > 0",
                self.duration_offset)
+        _check(f"{prefix}.duration_floor", 0.0 <= self.duration_floor < 1.0, "a number in [0, 1)",
+               self.duration_floor)
         _check(
             f"{prefix}.aggregation", self.aggregation in get_args(Aggregation), "'sum' or 'mean'", self.aggregation
         )
@@ -438,6 +444,9 @@ def _coerce(key: str, tp: Any, value: Any) -> Any:
             value = [value]
         _check(key, isinstance(value, list), "a list", value)
         return tuple(_coerce(f"{key}[{i}]", inner, v) for i, v in enumerate(value))
+    if tp is bool:
+        _check(key, isinstance(value, bool), "true or false", value)
+        return value
     if tp is float:
         _check(key, isinstance(value, int | float) and not isinstance(value, bool), "a number", value)
         return float(value)

@@ -5,16 +5,17 @@ Two departures from the paper (issue 16) read it, both off in the ``paper`` conf
 * the duration factor of the motion model (``matching.duration_sigma``,
   :mod:`episodic_air.episodic.motion`) needs Delta, the ticks between this cycle and the one before
   (for the first cycle of an episode, since the episode began: the virtual event 0 is at tick 0);
-* anticipated events (``sampling.anticipate``). With events only at salient places (a door, the
-  junction) a behavior chosen at one would run until the next, yet the demonstrations switch in
-  between (an operator's switch is an event of the stored episode, not a salient place the live
-  robot will sample). So after each cycle the clock takes, from every matched episode whose events
-  carry ticks, the stored gap from the matched event to the next one, and expects the next event
-  after their median; if no other test has sampled an event by then, the subsystem samples one
-  ("anticipated"). The robot thus runs a cycle when its memory says the world should change -- the
-  anticipation of the paper's title -- instead of by a fixed clock (the heartbeat). With no
-  expectation (nothing matched, or episodes without ticks) the heartbeat, if configured, still keeps
-  the clock.
+* anticipated cycles (``sampling.anticipate``). With events only at salient places (a door, the
+  junction) a behavior chosen at one runs until the next, yet the demonstrations switch behavior in
+  between: an operator's switch is an event of the stored episode, not a salient place the live
+  robot will sample. After each cycle the clock looks, in every matched episode whose events carry
+  ticks, at the next stored event: if the behavior selected there (Eq 19: the one stored after it)
+  differs from the one selected now, the episode foresees a switch after the stored gap. The clock
+  expects a cycle after the median of those gaps; if no event has come by then the subsystem runs
+  a cycle with no reading -- a time update of the beliefs (Eq 11 with p(o | e) = 1, the motion model
+  and its duration factor) and a selection -- and stores nothing (no event: memory keeps the
+  salient places only). The robot thus decides when its memory says the behavior should change --
+  the anticipation of the paper's title -- instead of by a fixed clock (the heartbeat).
 """
 
 from __future__ import annotations
@@ -47,20 +48,25 @@ class CycleClock:
         self.last_tick = int(tick)
         return delta
 
-    def expect(self, matches: Sequence[Match], ticks: Mapping[int, NDArray[np.int64] | None]) -> int | None:
-        """Expect the next event the median stored gap after the matched events (None: no expectation).
+    def expect(self, matches: Sequence[Match], ticks: Mapping[int, NDArray[np.int64] | None],
+               behaviors: Mapping[int, NDArray[np.int32]]) -> int | None:
+        """Expect a cycle the median stored gap to a foreseen switch (None: no expectation).
 
-        ``ticks`` maps an episode id to its events' ticks (-1 or None: unknown). Gaps shorter than
-        ``min_gap_ticks`` count as that (two stored events at one tick do not make a cycle every tick).
+        Episode E foresees a switch when, with e_j its matched event, b_{j+2} != b_{j+1} (Eq 19 would
+        select b_{j+2} once the robot is at e_{j+1}); its gap is t_{j+1} - t_j. ``ticks`` maps an
+        episode id to its events' ticks (-1 or None: unknown), ``behaviors`` to its stored behaviors.
+        Gaps shorter than ``min_gap_ticks`` count as that (no cycle every tick).
         """
         gaps = []
         for m in matches:
             t = ticks.get(m.episode_id)
-            if not m.matched or t is None or m.event + 1 >= t.shape[0]:
+            j = m.event
+            if not m.matched or t is None or j + 2 >= t.shape[0]:
                 continue
-            a, b = int(t[m.event]), int(t[m.event + 1])
-            if a >= 0 and b >= 0:
-                gaps.append(max(b - a, self.min_gap_ticks))
+            b = behaviors[m.episode_id]
+            a, c = int(t[j]), int(t[j + 1])
+            if a >= 0 and c >= 0 and b[j + 2] != b[j + 1]:
+                gaps.append(max(c - a, self.min_gap_ticks))
         self.expected_tick = self.last_tick + int(np.median(gaps)) if gaps else None
         return self.expected_tick
 

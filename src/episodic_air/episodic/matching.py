@@ -192,12 +192,14 @@ class EventMatcher:
                 for i in episodes.tolist():
                     v, n = int(self._virtual[i]), int(sizes[i])
                     sq_norms_into(obs, int(self._rows[i]), n, self._weights, self._sq_norms[v + 1 : v + 1 + n])
-        self._tracked = TrackedArrays(
+        tracked = TrackedArrays(
             self._rows, self._sizes, self._virtual, self._belief, self._behaviors, self._durations, self._sq_norms,
             self._weights,
             self._factor, self.config.theta_h, self._motion_arrays, self._scratch, self._bits, self._xs,
             self._block_tops, self._out_int, self._out_float,
-        ).packed()
+        )
+        self._tracked = tracked.packed()
+        self._tracked_blind = tracked._replace(factor=0.0).packed()  # a time update: p(o | e) = 1 everywhere
 
     def track(self, chains: Sequence[Chain]) -> None:
         """Set the recalled episodes; beliefs of episodes tracked before are carried over."""
@@ -273,15 +275,20 @@ class EventMatcher:
             pred[v : v + 1 + n] = self._belief[v : v + 1 + n] @ t
         return pred
 
-    def update(self, observation: FloatArray, executed_behavior: int, elapsed: float | None = None) -> list[Match]:
+    def update(self, observation: FloatArray | None, executed_behavior: int,
+               elapsed: float | None = None) -> list[Match]:
         """One event-matching cycle over every tracked episode (Eq 11-17).
 
         ``elapsed``: the ticks since the previous cycle (since the episode began, for the first), read
         by the duration factor (``matching.duration_sigma > 0``); None: no factor (tau = 1).
+        ``observation=None`` is a time update alone (departure: an anticipated cycle,
+        :mod:`episodic_air.episodic.anticipation`): Eq 11 with p(o | e_q) = 1, the motion model moves
+        the belief and nothing is sensed.
         """
         if not self._chains:
             return []
-        o = np.ascontiguousarray(observation, dtype=np.float64)
+        blind = observation is None
+        o = np.zeros(self.sigma.shape) if blind else np.ascontiguousarray(observation, dtype=np.float64)
         if o.shape != self.sigma.shape:
             raise ValueError(f"EventMatcher.update: observation: expected shape {self.sigma.shape}, got {o.shape}")
         if elapsed is not None and not (math.isfinite(elapsed) and elapsed >= 0):
@@ -292,14 +299,17 @@ class EventMatcher:
             else:
                 self.motion.durations(self._log_dur, elapsed, out=self._durations)
         if self.backend == "numba" and self.config.transitions == "limited":
-            return self._update_kernel(o, int(executed_behavior))
+            return self._update_kernel(o, int(executed_behavior), self._tracked_blind if blind else self._tracked)
         if not np.isfinite(o).all():
             raise ValueError("EventMatcher.update: observation: expected finite readings, got NaN or inf")
-        observation = o
         t0 = time.perf_counter()
         for i, model in enumerate(self._models):  # sensor model, Eq 12
             v = int(self._virtual[i])
-            model.log_likelihood(observation, out=self._loglik[v + 1 : v + 1 + int(self._sizes[i])])
+            ll = self._loglik[v + 1 : v + 1 + int(self._sizes[i])]
+            if blind:
+                ll.fill(0.0)
+            else:
+                model.log_likelihood(o, out=ll)
         t1 = time.perf_counter()
         if self.config.transitions == "limited":
             pred = self._predict_limited(executed_behavior)
@@ -311,7 +321,7 @@ class EventMatcher:
         self.last_motion_s = t2 - t1
         return self.matches()
 
-    def _update_kernel(self, o: FloatArray, executed: int) -> list[Match]:
+    def _update_kernel(self, o: FloatArray, executed: int, tracked: tuple) -> list[Match]:  # type: ignore[type-arg]
         """The numba path: one kernel call per readings buffer (one for a memory's episodes)."""
         t0 = time.perf_counter()
         if self._split_for != self.parallel_min_events:
@@ -321,9 +331,9 @@ class EventMatcher:
             self._split_for = cut
         for obs, serial, parallel in self._split:
             if serial.size:
-                self._count_relocalisations(limited_update(obs, serial, o, executed, self._tracked))
+                self._count_relocalisations(limited_update(obs, serial, o, executed, tracked))
             for e in parallel.tolist():  # long episodes on every numba thread (off by default)
-                self._count_relocalisations(parallel_episode_update(obs, e, o, executed, self._tracked))
+                self._count_relocalisations(parallel_episode_update(obs, e, o, executed, tracked))
         self.last_sensor_s = time.perf_counter() - t0  # sensor model and motion model are fused
         self.last_motion_s = 0.0
         event, argmax = self._out_int.tolist()

@@ -17,10 +17,13 @@ a door. When the stored events carry their ticks t (since their episode began) a
 knows the ticks Delta since the previous one, every transition j -> q (d = q - j >= 0, the stay
 included) is also weighed by how well the stored duration D = t_q - t_j explains Delta:
 
-    tau(D, Delta) = exp(-(ln(Delta + c) - ln(D + c))^2 / (2 s^2))       s = duration_sigma, c = duration_offset
+    tau(D, Delta) = rho + (1 - rho) exp(-(ln(Delta + c) - ln(D + c))^2 / (2 s^2))
 
-a log-normal likelihood of the live duration (its 1/(Delta + c) factor is common to every q and
-cancels). The ratio form tolerates a robot uniformly faster or slower than the demonstrations by
+(s = duration_sigma, c = duration_offset, rho = duration_floor): a log-normal likelihood of the live
+duration (its 1/(Delta + c) factor is common to every q and cancels), mixed with a uniform outlier
+term of weight rho -- a detector that misses a door stretches Delta past every stored gap within
+the band, and without the floor the belief would leave the true event for any event whose gap
+happens to fit. The ratio form tolerates a robot uniformly faster or slower than the demonstrations by
 about e^s; the offset c makes the stay (D = 0) likely right after an event and unlikely after a
 long silence. The virtual event 0 is at tick 0 (the episode's start). An event of unknown tick
 (an episode stored before ticks were kept) gets tau = 1: Eq 13 alone.
@@ -73,11 +76,14 @@ def log_durations(ticks: FloatArray, columns: int, offset: float) -> FloatArray:
     return out
 
 
-def duration_factor(log_dur: FloatArray, elapsed: float, sigma: float, offset: float,
+def duration_factor(log_dur: FloatArray, elapsed: float, sigma: float, offset: float, floor: float = 0.0,
                     out: FloatArray | None = None) -> FloatArray:
     """tau(D, Delta) of the duration factor from :func:`log_durations`; 1 where a duration is unknown."""
     z = log_dur - np.log(float(elapsed) + offset)
     res = np.exp(-0.5 * (z / sigma) ** 2, out=out)
+    if floor > 0.0:
+        res *= 1.0 - floor
+        res += floor
     res[np.isnan(res)] = 1.0
     return res
 
@@ -132,6 +138,8 @@ class MotionModel:
         """s of the duration factor (0 = off: the paper's Eq 13 alone)."""
         self.duration_offset = float(config.duration_offset)
         """c of the duration factor, in ticks."""
+        self.duration_floor = float(config.duration_floor)
+        """rho of the duration factor (the outlier weight)."""
 
     @property
     def timed(self) -> bool:
@@ -140,7 +148,7 @@ class MotionModel:
 
     def durations(self, log_dur: FloatArray, elapsed: float, out: FloatArray | None = None) -> FloatArray:
         """tau(D, Delta) for this model's s and c (:func:`duration_factor`)."""
-        return duration_factor(log_dur, elapsed, self.duration_sigma, self.duration_offset, out)
+        return duration_factor(log_dur, elapsed, self.duration_sigma, self.duration_offset, self.duration_floor, out)
 
     def pmf(self, d: NDArray[np.int64] | NDArray[np.float64] | int) -> FloatArray:
         """f_p(d; d_bar) of Eq 14."""

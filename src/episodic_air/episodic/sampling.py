@@ -41,7 +41,7 @@ class SampledObservation:
     tick: int
     observation: FloatArray
     rms: float
-    reason: str  # "peak" (Eq 8), "heartbeat", "anticipated" or "forced" (departures)
+    reason: str  # "peak" (Eq 8), "heartbeat" or "forced" (departures)
 
 
 class EventSampler:
@@ -111,13 +111,10 @@ class EventSampler:
             return eq8 and self.last_score > self.config.threshold
         return self._cusum.update(self.last_score)  # "cusum"
 
-    def update(self, observation: FloatArray, *, force: bool = False,
-               anticipate: bool = False) -> SampledObservation | None:
+    def update(self, observation: FloatArray, *, force: bool = False) -> SampledObservation | None:
         """Feed o_t; return the observation of t-1 if Eq 8 finds a peak there (or one is forced).
 
-        ``force=True`` samples o_{t-1} regardless (e.g. an operator's behavior switch);
-        ``anticipate=True`` samples it if nothing else does, as "anticipated" (the memory expects
-        an event at t-1: :mod:`episodic_air.episodic.anticipation`).
+        ``force=True`` samples o_{t-1} regardless (e.g. an operator's behavior switch).
         """
         self.tick += 1
         z = self._filtered(observation * self._inv_scale)
@@ -138,8 +135,6 @@ class EventSampler:
         hb = self.config.heartbeat_ticks
         if not peak and hb and self.tick - 1 - self._last_event_tick >= hb:
             peak, reason = True, "heartbeat"  # departure: no stretch of route goes unsampled
-        if not peak and anticipate:
-            peak, reason = True, "anticipated"  # departure: the recalled episodes expect an event here
         if force and self._prev_raw is not None:
             peak, reason = True, "forced"
         result = None

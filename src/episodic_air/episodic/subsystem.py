@@ -106,6 +106,7 @@ class EpisodicSubsystem:
         # once per recall (episodes are immutable) instead of once per cycle.
         self._views: dict[int, tuple[FloatArray, FloatArray, NDArray[np.int32]]] = {}
         self._ticks: dict[int, NDArray[np.int64] | None] = {}  # the events' ticks of each recalled episode
+        self._behaviors_of: dict[int, NDArray[np.int32]] = {}  # and their stored behaviors
         self.recollector = Recollector(config.recollection, self._inv_sigma)
         self._recalled_key: tuple[int, bytes] | None = None
         self._recalled: list[int] = []
@@ -134,15 +135,15 @@ class EpisodicSubsystem:
         goal = self._goal(o)  # Eq 21 (may close the episode of a goal given up)
         closed: int | None = None
 
-        # Departure (sampling.anticipate): a live cycle when the recalled episodes expect an event.
-        anticipate = select and self.config.sampling.anticipate and self.clock.due(self.sampler.tick)
-        sampled = self.sampler.update(o, force=force_event, anticipate=anticipate)  # Eq 6-8
+        sampled = self.sampler.update(o, force=force_event)  # Eq 6-8
         event_behavior = self._prev_behavior if self._prev_behavior is not None else b_exec
         self._prev_behavior = b_exec
         theta_goal = self.config.goals.theta_goal
         # A similarity never exceeds 1: with theta_goal > 1 only the caller can say "reached".
         reached = goal_reached or (theta_goal <= 1.0 and float(similarity(goal.vector, o, self.sigma)) >= theta_goal)
         if sampled is None and not reached:
+            if select and self.config.sampling.anticipate and self.clock.due(self.sampler.tick - 1):
+                return self._anticipated(goal, b_exec)  # departure: a cycle where a switch is foreseen
             return Decision(self.behavior, goal.name)  # no new event: keep executing
 
         reward = 0.0
@@ -165,8 +166,18 @@ class EpisodicSubsystem:
         matches = self.relocaliser.match(self.matcher, sampled.observation, executed, self._views, elapsed)  # Eq 11-17
         selection = self._select(matches)  # Eq 18-20
         self.behavior = selection.behavior
-        self.clock.expect(matches, self._ticks)
+        self.clock.expect(matches, self._ticks, self._behaviors_of)
         return Decision(self.behavior, goal.name, sampled, reward, recalled, matches, selection)
+
+    def _anticipated(self, goal: Goal, executed: int) -> Decision:
+        """An anticipated cycle (:mod:`episodic_air.episodic.anticipation`): a time update of the
+        beliefs (Eq 11 with no reading), selection (Eq 18-20); no event is stored."""
+        recalled = self._recollect(goal)
+        matches = self.matcher.update(None, executed, self.clock.elapsed(self.sampler.tick - 1))
+        selection = self._select(matches)
+        self.behavior = selection.behavior
+        self.clock.expect(matches, self._ticks, self._behaviors_of)
+        return Decision(self.behavior, goal.name, None, 0.0, recalled, matches, selection)
 
     def record(
         self,
@@ -225,7 +236,7 @@ class EpisodicSubsystem:
             return self._recalled
         chains = []
         self._views = {}
-        self._ticks = {}
+        self._ticks, self._behaviors_of = {}, {}
         observations, rewards, behaviors, ticks = mem.observations, mem.rewards, mem.behaviors, mem.ticks
         for p in positions:
             sl = mem.episode_slice(int(p))
@@ -233,6 +244,7 @@ class EpisodicSubsystem:
             self._views[eid] = (observations[sl], rewards[sl], behaviors[sl])
             t = ticks[sl]
             self._ticks[eid] = t if t.size and int(t.min()) >= 0 else None  # None: stored without times
+            self._behaviors_of[eid] = behaviors[sl]
             chains.append(Chain(eid, observations[sl], behaviors[sl], self._ticks[eid]))
         self.matcher.track(chains)
         self._recalled_key, self._recalled = key, [c.episode_id for c in chains]
