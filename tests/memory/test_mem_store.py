@@ -18,6 +18,7 @@ def naive(episodes: list[Episode]) -> dict[str, np.ndarray]:
         "observations": np.concatenate([e.observations for e in episodes]),
         "behaviors": np.concatenate([e.behaviors for e in episodes]),
         "rewards": np.concatenate([e.rewards for e in episodes]),
+        "ticks": np.concatenate([np.full(len(e), -1, np.int64) if e.ticks is None else e.ticks for e in episodes]),
         "offsets": np.concatenate([[0], np.cumsum(lengths)]).astype(np.int64),
         "goals": np.stack([e.goal for e in episodes]),
         "reached": np.array([e.reached for e in episodes]),
@@ -47,8 +48,8 @@ def test_columnar_arrays_equal_naive_concatenation(tmp_path: Path, backed: bool)
     mem = EpisodicMemory(m, tmp_path / "m.air" if backed else None)
     appended: list[Episode] = []
     ids = []
-    for _ in range(40):  # crosses several capacity doublings of both event and episode buffers
-        ep = random_episode(rng, m, n=int(rng.integers(1, 30)))
+    for j in range(40):  # crosses several capacity doublings of both event and episode buffers
+        ep = random_episode(rng, m, n=int(rng.integers(1, 30)), timed=j % 3 != 0)  # with and without times
         ids.append(mem.append_episode(ep))
         appended.append(ep)
     assert_matches(mem, appended)
@@ -56,12 +57,16 @@ def test_columnar_arrays_equal_naive_concatenation(tmp_path: Path, backed: bool)
     assert ids == sorted(ids) and len(set(ids)) == len(ids)
     assert list(mem) == appended
     assert mem.episode(-1) == appended[-1]
+    assert [mem.episode(i).ticks is None for i in range(len(mem))] == [j % 3 == 0 for j in range(40)]
     mem.close()
+    if backed:  # the same after a reopen from the file
+        with EpisodicMemory.open(tmp_path / "m.air", readonly=True) as again:
+            assert_matches(again, appended)
 
 
 def test_empty_memory_has_well_shaped_arrays() -> None:
     mem = EpisodicMemory(3)
-    assert mem.observations.shape == (0, 3) and mem.goals.shape == (0, 3)
+    assert mem.observations.shape == (0, 3) and mem.goals.shape == (0, 3) and mem.ticks.shape == (0,)
     np.testing.assert_array_equal(mem.offsets, [0])
     assert len(mem) == 0 and mem.n_events == 0 and mem.version == 0 and mem.goal_names == []
     with pytest.raises(IndexError):
@@ -73,7 +78,7 @@ def test_views_are_readonly_and_old_views_are_snapshots() -> None:
     mem.append_episode(make_episode(2, n=3, seed=1))
     old_obs, old_off, old_version = mem.observations, mem.offsets, mem.version
     before = old_obs.copy()
-    for name in ("observations", "behaviors", "rewards", "offsets", "goals", "episode_ids", "reached"):
+    for name in ("observations", "behaviors", "rewards", "ticks", "offsets", "goals", "episode_ids", "reached"):
         arr = getattr(mem, name)
         assert not arr.flags.writeable, name
         with pytest.raises(ValueError):

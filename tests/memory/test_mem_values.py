@@ -74,6 +74,15 @@ def test_event_is_a_readonly_float64_copy() -> None:
         ({"goal": [1.0, np.inf, 3.0]}, ["Episode.goal", "finite", "inf at index 1"]),
         ({"goal_name": 3}, ["Episode.goal_name", "str"]),
         ({"reached": "yes"}, ["Episode.reached", "bool"]),
+        ({"ticks": [0]}, ["Episode.ticks", "length 2", "got shape (1,)"]),
+        ({"ticks": [[0, 1]]}, ["Episode.ticks", "1-D", "got shape (1, 2)"]),
+        ({"ticks": 3}, ["Episode.ticks", "1-D", "got shape ()"]),
+        ({"ticks": [0.0, 1.0]}, ["Episode.ticks", "integer ticks", "dtype float64"]),
+        ({"ticks": [True, True]}, ["Episode.ticks", "integer ticks", "dtype bool"]),
+        ({"ticks": ["0", "1"]}, ["Episode.ticks", "integer ticks", "dtype <U1"]),
+        ({"ticks": [-1, 4]}, ["Episode.ticks", "ticks >= 0", "-1 at index 0"]),
+        ({"ticks": [5, 4]}, ["Episode.ticks", "non-decreasing", "4 after 5 at index 1"]),
+        ({"ticks": np.array([0, 2**63], np.uint64)}, ["Episode.ticks", f"<= {2**63 - 1}", f"{2**63} at index 1"]),
     ],
 )
 def test_episode_rejects(change: dict[str, Any], needles: list[str]) -> None:
@@ -96,6 +105,27 @@ def test_episode_arrays_are_readonly_copies() -> None:
             arr.flags.writeable = True
 
 
+def test_ticks_are_an_optional_readonly_int64_copy() -> None:
+    assert Episode(**GOOD).ticks is None
+    src = np.array([3, 3], dtype=np.uint8)  # equal ticks are allowed (two events of one tick)
+    ep = Episode(**GOOD, ticks=src)
+    src[0] = 0
+    assert ep.ticks is not None and ep.ticks.dtype == np.int64 and ep.ticks.tolist() == [3, 3]
+    assert not ep.ticks.flags.writeable
+    with pytest.raises(ValueError):
+        ep.ticks.flags.writeable = True
+    big = Episode(**GOOD, ticks=np.array([0, 2**63 - 1], np.uint64))
+    assert big.ticks is not None and big.ticks.tolist() == [0, 2**63 - 1]
+
+
+def test_equality_and_repr_include_ticks() -> None:
+    timed = Episode(**GOOD, ticks=[0, 7])
+    assert timed == Episode(**GOOD, ticks=np.array([0, 7], np.int32))
+    assert timed != Episode(**GOOD) and Episode(**GOOD) != timed  # known never equals unknown
+    assert timed != Episode(**GOOD, ticks=[0, 8])
+    assert repr(timed).endswith("ticks=0..7)") and repr(Episode(**GOOD)).endswith("ticks=None)")
+
+
 def test_from_events_and_iteration_round_trip() -> None:
     events = [Event(OBS[0], 0, 0.0), Event(OBS[1], 3, 1.0)]
     ep = Episode.from_events(events, goal=[1.0, 2.0, 3.0], goal_name="room", reached=True)
@@ -104,6 +134,10 @@ def test_from_events_and_iteration_round_trip() -> None:
     assert ep.event(-1) == events[1] and ep.total_reward == 1.0
     with pytest.raises(IndexError):
         ep.event(2)
+    timed = Episode.from_events(events, goal=[1.0, 2.0, 3.0], ticks=[2, 9])
+    assert timed == Episode(**GOOD, ticks=[2, 9]) and timed != Episode.from_events(events, goal=[1.0, 2.0, 3.0])
+    with pytest.raises(MemoryFormatError, match="Episode.ticks: expected a 1-D array of length 2"):
+        Episode.from_events(events, goal=[1.0, 2.0, 3.0], ticks=[2])
 
 
 @pytest.mark.parametrize(
