@@ -7,6 +7,7 @@ import pytest
 
 from episodic_air.config import AIRConfig, SamplingConfig
 from episodic_air.episodic.goals import Goal, GoalRegistry
+from episodic_air.episodic.sampling import EventSampler
 from episodic_air.episodic.subsystem import EpisodicSubsystem, ObservationError
 from episodic_air.memory import EpisodicMemory
 
@@ -117,8 +118,58 @@ def test_record_equals_stepping_the_demonstration_live(reached: bool) -> None:
     np.testing.assert_array_equal(a.observations, b.observations)
     np.testing.assert_array_equal(a.behaviors, b.behaviors)
     np.testing.assert_array_equal(a.rewards, b.rewards)
+    assert a.ticks is not None and b.ticks is not None
+    np.testing.assert_array_equal(a.ticks, b.ticks)
     assert a.reached == b.reached == reached
+    assert a == b
     # The forced events are there: every switch of behavior starts a run of its new behavior.
     assert sum(d.event is not None and d.event.reason == "forced" for d in seen) >= int(switched.sum()) - 1
     with pytest.raises(ObservationError, match="record: expected"):
         make(EpisodicMemory(M)).record(obs, beh[:-1], reached=True)
+
+
+def _sampled_ticks(obs: np.ndarray, switched: np.ndarray) -> list[int]:
+    """The reference: the ticks of the events EventSampler alone samples from the stream (Eq 6-8)."""
+    sampler = EventSampler(make(EpisodicMemory(M)).config.sampling, M)
+    return [s.tick for t in range(len(obs)) if (s := sampler.update(obs[t], force=bool(switched[t]))) is not None]
+
+
+@pytest.mark.parametrize("reached", [True, False])
+def test_stored_ticks_are_the_sampled_events_ticks_from_the_episode_start(reached: bool) -> None:
+    obs = np.array(world_stream(np.random.default_rng(3)))
+    beh = np.repeat(RIGHT, TICKS_PER_PLACE)
+    switched = np.r_[False, beh[1:] != beh[:-1]]
+    want = _sampled_ticks(obs, switched) + ([len(obs) - 1] if reached else [])  # the arrival: the last tick
+    assert len(want) >= 10 and want != list(range(len(want)))  # events are ticks apart, not every tick
+    mem = EpisodicMemory(M)
+    sub = make(mem)
+    sub.record(obs, beh, reached=reached, switched=switched)
+    # A second demonstration in the same subsystem: its ticks count from its own start again.
+    later = np.array(world_stream(np.random.default_rng(4)))[20:]
+    sub.record(later, beh[20:], reached=True)
+    want_later = [*_sampled_ticks(later, np.zeros(len(later), bool)), len(later) - 1]
+    first, second = mem.episode(0), mem.episode(1)
+    assert first.ticks is not None and first.ticks.tolist() == want
+    assert second.ticks is not None and second.ticks.tolist() == want_later
+    np.testing.assert_array_equal(mem.ticks, want + want_later)
+
+
+def test_a_drive_stores_ticks_and_a_new_goal_restarts_them() -> None:
+    rng = np.random.default_rng(5)
+    mem = EpisodicMemory(M)
+    sub = make(mem)
+    demonstrate(sub, rng)
+    stream = world_stream(rng)
+    sub.goals.register(Goal("other", np.zeros(M)))
+    executed = 0
+    for o in stream[:40]:  # AIR drives (select=True) ...
+        executed = sub.step(o, executed).behavior
+    sub.mu = {"other": 2.0}
+    sub.step(stream[40], executed)  # ... until the goal changes: the drive's episode closes at tick 39
+    for o in stream[41:60]:
+        sub.step(o, 0, select=False)
+    sub.close_episode()
+    drive, other = mem.episode(1), mem.episode(2)
+    assert drive.ticks is not None and other.ticks is not None
+    assert drive.ticks.tolist() == _sampled_ticks(np.array(stream[:40]), np.zeros(40, bool))
+    assert other.ticks.tolist() == _sampled_ticks(np.array(stream[40:60]), np.zeros(20, bool))
