@@ -142,7 +142,7 @@ def soak(cycles: int = 100_000, ticks_per_episode: int = 180, history: str = "ca
                 sub.close_episode(reached=False)  # cut by the cycle budget
         seconds = time.perf_counter() - t_start
         rss_end = _rss_mb()
-        arrays = sum(a.nbytes for a in (mem.observations, mem.behaviors, mem.rewards, mem.offsets, mem.goals,
+        arrays = sum(a.nbytes for a in (mem.observations, mem.behaviors, mem.rewards, mem.ticks, mem.offsets, mem.goals,
                                          mem.episode_ids, mem.reached))
         episodes, events = len(mem), mem.n_events
         mem.close()

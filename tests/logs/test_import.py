@@ -15,7 +15,7 @@ from episodic_air.cli import main
 from episodic_air.logs.bag_reader import read_bag
 from episodic_air.logs.csv_log import read_csv, write_csv
 from episodic_air.logs.importer import episodes_equal, import_log
-from episodic_air.memory import EpisodicMemory, inspect_memory
+from episodic_air.memory import Episode, EpisodicMemory, inspect_memory
 from tests.logs.conftest import episode_of
 
 TS = get_typestore(Stores.ROS2_HUMBLE)
@@ -31,6 +31,12 @@ def test_a_bag_imports_back_to_the_episode_the_run_recorded(runs: Any, which: st
     want = episode_of(runs, rec)
     assert res.events == [len(want)]
     assert episodes_equal(want, got, atol=1e-6)  # readings travel as float32 in sensor_msgs/Range
+    # each event's time: the tick the live run sampled it at, counted from the start of the run
+    assert want.ticks is not None and got.ticks is not None and want.ticks[-1] == len(rec.readings) - 1
+    np.testing.assert_array_equal(got.ticks, want.ticks)
+    assert not episodes_equal(want, Episode(observations=got.observations, behaviors=got.behaviors,
+                                            rewards=got.rewards, goal=got.goal, goal_name=got.goal_name,
+                                            reached=got.reached, ticks=got.ticks + 1), atol=1e-6)
     assert not episodes_equal(episode_of(runs, runs.demo if which == "drive" else runs.drive), got, atol=1e-6)
 
 
@@ -51,6 +57,8 @@ def test_a_csv_log_at_full_precision_imports_to_the_same_episode(runs: Any, tmp_
     assert len(got) == len(want) and got.reached
     np.testing.assert_array_equal(got.observations, want.observations)
     np.testing.assert_array_equal(got.behaviors, want.behaviors)
+    assert got.ticks is not None and want.ticks is not None
+    np.testing.assert_array_equal(got.ticks, want.ticks)
 
 
 def test_readings_of_any_count_and_range_come_from_the_log(tmp_path: Path) -> None:

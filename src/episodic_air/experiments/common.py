@@ -107,6 +107,7 @@ class EpisodeData:
     time_s: float
     path_length_m: float
     events: int
+    ticks: NDArray[np.int64] | None = None  # (n,) each event's tick from the episode's start (None: unknown)
 
 
 def derive_seed(base: int, *keys: int) -> int:
@@ -146,7 +147,7 @@ def record_demonstration(seed: int, config: str = "default", noisy: bool = True)
     rec = agent.demonstrate(sim, route, start_for(office, route.start_room, seed))
     ep = memory.episode(0)
     return EpisodeData(np.array(ep.observations), np.array(ep.behaviors), bool(rec.success), float(rec.time_s),
-                       float(rec.path_length_m), int(rec.events))
+                       float(rec.path_length_m), int(rec.events), None if ep.ticks is None else np.array(ep.ticks))
 
 
 def loglog_slope(x: Any, y: Any) -> float:

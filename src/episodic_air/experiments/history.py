@@ -97,7 +97,7 @@ def history_repetition(task: HistoryTask) -> HistoryRepetition:
     for i in range(len(memory)):
         ep = memory.episode(i)
         episodes.append(EpisodeData(np.array(ep.observations), np.array(ep.behaviors), bool(ep.reached), 0.0, 0.0,
-                                    int(ep.behaviors.size)))
+                                    int(ep.behaviors.size), None if ep.ticks is None else np.array(ep.ticks)))
     goals = np.array(memory.goals)
     return HistoryRepetition(task, episodes, goals, drives)
 
