@@ -137,9 +137,8 @@ def import_log(log: RobotLog, memory_path: str | Path, config: AIRConfig | None 
 
 def episodes_equal(a: Episode, b: Episode, atol: float = 0.0) -> bool:
     """Same events (readings within ``atol``, behaviors, rewards, ticks), goal and outcome."""
-    same_ticks = (a.ticks is None) == (b.ticks is None) and (a.ticks is None or np.array_equal(a.ticks, b.ticks))
     return (len(a) == len(b) and a.goal_name == b.goal_name and a.reached == b.reached
-            and bool(same_ticks) and bool(np.array_equal(a.behaviors, b.behaviors))
+            and a.same_ticks(b) and bool(np.array_equal(a.behaviors, b.behaviors))
             and bool(np.allclose(a.observations, b.observations, rtol=0, atol=atol))
             and bool(np.allclose(a.rewards, b.rewards, rtol=0, atol=1e-12))
             and bool(np.allclose(a.goal, b.goal, rtol=0, atol=atol)))

@@ -190,8 +190,15 @@ class Episode:
             and np.array_equal(self._behaviors, other._behaviors)
             and np.array_equal(self._rewards, other._rewards)
             and np.array_equal(self._goal, other._goal)
-            and _same_ticks(self._ticks, other._ticks)
+            and self.same_ticks(other)
         )
+
+    def same_ticks(self, other: Episode) -> bool:
+        """Both ticks unknown, or both known and equal (known ticks never equal unknown ones)."""
+        a, b = self._ticks, other._ticks
+        if a is None or b is None:
+            return a is None and b is None
+        return bool(np.array_equal(a, b))
 
     __hash__ = None  # type: ignore[assignment]
 
@@ -201,13 +208,6 @@ class Episode:
             f"Episode(n={len(self)}, m={self.m}, goal_name={self.goal_name!r}, reached={self.reached}, "
             f"total_reward={self.total_reward:.6g}, ticks={ticks})"
         )
-
-
-def _same_ticks(a: npt.NDArray[np.int64] | None, b: npt.NDArray[np.int64] | None) -> bool:
-    """Both unknown, or both known and equal (known ticks never equal unknown ones)."""
-    if a is None or b is None:
-        return a is None and b is None
-    return bool(np.array_equal(a, b))
 
 
 def _to_array_1d(goal: Any) -> npt.NDArray[Any]:
