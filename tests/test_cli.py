@@ -49,10 +49,12 @@ def test_train_inspect_run_grow_memory(tmp_path: Path, capsys: pytest.CaptureFix
     for e in listed["episodes"]:
         assert {"id", "goal", "events"} <= set(e) and e["events"] > 0 and e["goal_name"] == "room2"
         assert len(e["goal"]) == 32
+        assert e["last_tick"] >= e["events"] - 1  # one event per tick at most, the first at tick >= 0
     main(["run", "--memory", str(mem), "--out", str(tmp_path / "r"), "--seed", "5", *TINY])
     assert len(inspect_memory(mem)["episodes"]) == 3  # the run became an episode
     assert main(["inspect", str(mem)]) == 0
-    assert "3 episodes" in capsys.readouterr().out
+    text = capsys.readouterr().out
+    assert "3 episodes" in text and text.count("last tick ") == 3 and "last tick -" not in text
 
 
 RANDOM = bytes(np.random.default_rng(0).integers(0, 256, 4096, dtype=np.uint8))

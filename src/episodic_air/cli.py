@@ -268,7 +268,8 @@ def _inspect(args: argparse.Namespace) -> int:
     print(f"{info['path']}: m={info['m']}, {len(info['episodes'])} episodes, {len(info['behaviors'])} behaviors")
     for e in info["episodes"]:
         print(f"  episode {e['id']:4d}  goal {e['goal_name'] or '-':8s} events {e['events']:5d}  "
-              f"reached {'yes' if e['reached'] else 'no ':3s}  total reward {e['total_reward']:.3f}")
+              f"reached {'yes' if e['reached'] else 'no ':3s}  total reward {e['total_reward']:.3f}  "
+              f"last tick {'-' if e['last_tick'] is None else e['last_tick']}")
     return 0
 
 
