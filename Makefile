@@ -57,6 +57,10 @@ test-ray: install
 # is the named command of one artifact under docs/; the README's tables are then re-rendered from them.
 EVAL_VARIANTS := --variant air-uniform-start=configs/relocalise_uniform_start.toml \
                  --variant air-surprised=configs/relocalise_when_surprised.toml
+EVENT_VARIANTS := --variant air-timed=configs/default_timed.toml --variant salient=salient \
+                  --variant salient-t3=configs/salient_events_t3.toml --variant salient-timed=configs/salient_timed.toml \
+                  --variant salient-anticipating=configs/salient_anticipating.toml \
+                  --variant salient-hb60-timed=configs/salient_hb60_timed.toml
 LOGS := src/episodic_air/data/logs
 docs: install
 	$(BIN)/episodic-air demo --out runs/demo
@@ -68,8 +72,8 @@ docs: install
 	$(BIN)/episodic-air evaluate --trials 20 --first-seed 3000 --faults --errands $(EVAL_VARIANTS) --out docs
 	$(BIN)/episodic-air evaluate --trials 20 --first-seed 3000 --controllers air,air-paper,pfoe,bc-knn,replay,switching \
 	    --conditions nominal --speeds --out docs/speeds
-	$(BIN)/episodic-air evaluate --trials 20 --first-seed 3000 --controllers air --conditions nominal,perturbed \
-	    --variant salient=salient --variant salient-t3=configs/salient_events_t3.toml --out docs/events
+	$(BIN)/episodic-air evaluate --trials 20 --first-seed 3000 --controllers air --conditions nominal,perturbed,kidnapped \
+	    $(EVENT_VARIANTS) --out docs/events
 	$(BIN)/python -m episodic_air.experiments.ablation --trials 20 --first-seed 1000 --out docs/ablation
 	$(BIN)/python -m episodic_air.experiments.goal_identity --trials 20 --first-seed 5000 --paper --control \
 	    --out docs/goal_identity.json

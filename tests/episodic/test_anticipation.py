@@ -7,7 +7,7 @@ from episodic_air.episodic.anticipation import CycleClock
 from episodic_air.episodic.goals import Goal, GoalRegistry
 from episodic_air.episodic.matching import Match
 from episodic_air.episodic.subsystem import EpisodicSubsystem
-from episodic_air.memory import Episode, EpisodicMemory
+from episodic_air.memory import EpisodicMemory
 
 
 def match(eid: int, event: int) -> Match:
@@ -67,7 +67,7 @@ def test_an_anticipated_cycle_switches_behavior_at_the_stored_time_and_stores_no
         sub = subsystem(anticipate, mem, stream[-1])
         chosen = []
         stored_before = mem.n_events
-        for t, o in enumerate(stream[:60]):
+        for o in stream[:60]:
             d = sub.step(o, chosen[-1] if chosen else 0)
             chosen.append(d.behavior)
         sub.close_episode(reached=False)

@@ -7,7 +7,7 @@ import pytest
 import scipy.stats
 
 from episodic_air.config import MatchingConfig
-from episodic_air.episodic.motion import MotionModel, log_durations, motion_model
+from episodic_air.episodic.motion import MotionModel, duration_factor, log_durations, motion_model
 
 
 def flat(belief: np.ndarray, behaviors: np.ndarray, pads: int) -> tuple[np.ndarray, ...]:
@@ -137,3 +137,12 @@ def test_duration_factor_prefers_the_move_whose_stored_gap_matches() -> None:
     for elapsed, want in ((2.0, 2), (20.0, 3), (40.0, 4)):
         pred = at_e2 @ motion.matrix(beh, 0, ticks, elapsed)
         assert int(np.argmax(pred)) == want, elapsed
+
+
+def test_duration_floor_mixes_in_an_outlier_term() -> None:
+    log_dur = np.log(np.array([[0.0, 20.0, np.nan]]) + 5.0)
+    got = duration_factor(log_dur, 20.0, 0.4, 5.0, floor=0.1)
+    want = [0.1 + 0.9 * tau_by_hand(d, 20.0, 0.4, 5.0) for d in (0.0, 20.0)]
+    np.testing.assert_allclose(got[0, :2], want, rtol=1e-12)
+    assert got[0, 2] == 1.0 and got[0, 1] == pytest.approx(1.0)  # unknown: 1; a perfect fit: 1 with any floor
+    assert np.all(duration_factor(log_dur, 5000.0, 0.4, 5.0, floor=0.1)[0, :2] >= 0.1)  # never below the floor

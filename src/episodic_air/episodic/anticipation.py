@@ -43,7 +43,7 @@ class CycleClock:
         self.expected_tick: int | None = None
 
     def elapsed(self, tick: int) -> int:
-        """Delta of the duration factor: ticks from the last cycle to a cycle at ``tick``; that cycle is now the last."""
+        """Delta of the duration factor: the ticks from the last cycle to one at ``tick`` (now the last)."""
         delta = max(int(tick) - self.last_tick, 0)
         self.last_tick = int(tick)
         return delta

@@ -203,8 +203,8 @@ class MotionModel:
         if self.stay_weight > 0.0:
             forward = forward + np.where(d == 0, self.stay_weight * pois, 0.0)
         if self.timed and ticks is not None and elapsed is not None:
-            t = np.concatenate(([0.0], np.where(np.asarray(ticks) >= 0, ticks, np.nan)))
-            dur = t[None, :] - t[:, None]
+            stamps = np.concatenate(([0.0], np.where(np.asarray(ticks) >= 0, ticks, np.nan)))
+            dur = stamps[None, :] - stamps[:, None]
             with np.errstate(invalid="ignore"):
                 log_dur = np.where(d >= 0, np.log(np.maximum(dur, 0.0) + self.duration_offset), np.nan)
             forward = forward * self.durations(log_dur, elapsed)
