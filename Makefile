@@ -60,7 +60,7 @@ EVAL_VARIANTS := --variant air-uniform-start=configs/relocalise_uniform_start.to
 EVENT_VARIANTS := --variant air-timed=configs/default_timed.toml --variant salient=salient \
                   --variant salient-t3=configs/salient_events_t3.toml --variant salient-timed=configs/salient_timed.toml \
                   --variant salient-anticipating=configs/salient_anticipating.toml \
-                  --variant salient-hb60-timed=configs/salient_hb60_timed.toml
+                  --variant salient-hb60-anticipating=configs/salient_hb60_anticipating.toml
 LOGS := src/episodic_air/data/logs
 docs: install
 	$(BIN)/episodic-air demo --out runs/demo

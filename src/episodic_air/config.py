@@ -221,6 +221,14 @@ class MatchingConfig:
     duration_floor: float = 0.0
     """rho of the duration factor, in [0, 1): the weight of its uniform outlier term (a missed or
     spurious event makes the live duration uninformative)."""
+    elapsed_sigma: float = 0.0
+    """Departure: s of the elapsed-time factor: every event is also weighed by a log-normal
+    likelihood of the ticks since the live episode began given its own tick,
+    ``rho + (1 - rho) exp(-(ln((T + c) / (t_q + c)))^2 / (2 s^2))`` (c = ``duration_offset``,
+    rho = ``elapsed_floor``). 0 = off."""
+    elapsed_floor: float = 0.0
+    """rho of the elapsed-time factor, in [0, 1) (a robot that starts elsewhere than the
+    demonstrations did: its clock is uninformative)."""
     aggregation: Aggregation = "sum"
     """Sensor model log f_L over sensors: ``sum`` (the paper's product of Gaussians) or ``mean``
     (departure: a per-sensor mean, so that 32 sensors do not make the filter overconfident)."""
@@ -263,6 +271,10 @@ class MatchingConfig:
                self.duration_offset)
         _check(f"{prefix}.duration_floor", 0.0 <= self.duration_floor < 1.0, "a number in [0, 1)",
                self.duration_floor)
+        _check(f"{prefix}.elapsed_sigma", 0.0 <= self.elapsed_sigma < math.inf, "a number >= 0 (0 = off)",
+               self.elapsed_sigma)
+        _check(f"{prefix}.elapsed_floor", 0.0 <= self.elapsed_floor < 1.0, "a number in [0, 1)",
+               self.elapsed_floor)
         _check(
             f"{prefix}.aggregation", self.aggregation in get_args(Aggregation), "'sum' or 'mean'", self.aggregation
         )

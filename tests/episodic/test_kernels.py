@@ -219,10 +219,14 @@ def test_parallel_kernels_are_not_cached_on_disk() -> None:
 
 @pytest.mark.parametrize("window", [5, 12])
 @pytest.mark.parametrize("stay", [0.0, 2.0])
-def test_timed_kernel_equals_numpy_and_full(rng: np.random.Generator, window: int, stay: float) -> None:
-    """The duration factor: the kernel, the numpy band and the full matrix (band as wide as the episode)."""
+@pytest.mark.parametrize(("duration", "since_start"), [(0.4, 0.0), (0.4, 0.3), (0.0, 0.3)])
+def test_timed_kernel_equals_numpy_and_full(rng: np.random.Generator, window: int, stay: float, duration: float,
+                                            since_start: float) -> None:
+    """The duration and elapsed-time factors: the kernel, the numpy band and the full matrix (a band as
+    wide as the episode)."""
     cfg = MatchingConfig(epsilon_m=1e-3, kappa_m=0.4, stay_weight=stay, window=window, d_bar=1.0,
-                         aggregation="mean", temperature=0.5, duration_sigma=0.4)
+                         aggregation="mean", temperature=0.5, duration_sigma=duration, duration_floor=0.01,
+                         elapsed_sigma=since_start, elapsed_floor=0.02)
     sigma = rng.uniform(0.3, 0.8, 32)
     n = 12
     obs = corridor_readings(n, 32, rng)
@@ -241,10 +245,11 @@ def test_timed_kernel_equals_numpy_and_full(rng: np.random.Generator, window: in
         elapsed = float(ticks[q] - last) + rng.normal(0, 2.0) if k != 5 else None
         elapsed = None if elapsed is None else max(elapsed, 0.0)
         last = int(ticks[q])
+        now = float(ticks[q]) * rng.uniform(0.8, 1.2)
         b = int(timed.behaviors[q])
-        assert_same(fast, ref, fast.update(o, b, elapsed), ref.update(o, b, elapsed))
-        full.update(o, b, elapsed)
-        wide.update(o, b, elapsed)
+        assert_same(fast, ref, fast.update(o, b, elapsed, now), ref.update(o, b, elapsed, now))
+        full.update(o, b, elapsed, now)
+        wide.update(o, b, elapsed, now)
         np.testing.assert_allclose(wide.belief(0), full.belief(0), rtol=1e-10, atol=1e-14)
     with pytest.raises(ValueError, match="elapsed"):
         fast.update(obs[0], 0, -1.0)

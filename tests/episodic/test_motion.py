@@ -146,3 +146,16 @@ def test_duration_floor_mixes_in_an_outlier_term() -> None:
     np.testing.assert_allclose(got[0, :2], want, rtol=1e-12)
     assert got[0, 2] == 1.0 and got[0, 1] == pytest.approx(1.0)  # unknown: 1; a perfect fit: 1 with any floor
     assert np.all(duration_factor(log_dur, 5000.0, 0.4, 5.0, floor=0.1)[0, :2] >= 0.1)  # never below the floor
+
+
+def test_elapsed_factor_weighs_each_target_by_its_own_tick() -> None:
+    s, c, rho = 0.3, 5.0, 0.02
+    cfg = MatchingConfig(epsilon_m=0.0, stay_weight=2.0, elapsed_sigma=s, elapsed_floor=rho, duration_offset=c)
+    beh = np.zeros(3, np.int32)
+    ticks = np.array([10, 50, 90])
+    plain = MotionModel(MatchingConfig(epsilon_m=0.0, stay_weight=2.0)).matrix(beh, 0)
+    got = MotionModel(cfg).matrix(beh, 0, ticks, elapsed=30.0, episode_tick=55.0)  # no duration factor: s = 0
+    for q, tq in enumerate(ticks, start=1):
+        want = plain[:, q] * (rho + (1 - rho) * tau_by_hand(tq, 55.0, s, c))
+        np.testing.assert_allclose(got[:, q], want, rtol=1e-12)
+    assert int(np.argmax(got[0])) == 2  # from the start, T = 55 points at the event stored at tick 50

@@ -164,6 +164,7 @@ class EventMatcher:
         # The duration factor (departure, motion.py): ln(D + c) of every move, once per recalled set;
         # tau itself once per cycle (update's ``elapsed``).
         self._log_dur = np.zeros((0, w + 1))
+        self._log_ticks = np.zeros(0)
         if self.motion.timed:
             ticks = np.zeros(total)
             for i, c in enumerate(chains):
@@ -171,6 +172,7 @@ class EventMatcher:
                 t = np.full(n, -1, np.int64) if c.ticks is None else np.asarray(c.ticks, dtype=np.int64)
                 ticks[v + 1 : v + 1 + n] = np.where(t >= 0, t, np.nan)
             self._log_dur = log_durations(ticks, w + 1, self.motion.duration_offset)
+            self._log_ticks = np.log(ticks + self.motion.duration_offset)  # ln(t_q + c), NaN where unknown
         self._durations = np.ones_like(self._log_dur)
         kernel = self.backend == "numba" and self.config.transitions == "limited"
         self._loglik = np.zeros(0 if kernel else total)  # the log-likelihoods of the numpy paths
@@ -267,21 +269,22 @@ class EventMatcher:
             self._durations if self.motion.timed else None,
         )
 
-    def _predict_full(self, executed: int, elapsed: float | None) -> FloatArray:
+    def _predict_full(self, executed: int, elapsed: float | None, episode_tick: float | None) -> FloatArray:
         pred = np.zeros_like(self._belief)
         for i, c in enumerate(self._chains):
             v, n = int(self._virtual[i]), int(self._sizes[i])
-            t = self.motion.matrix(c.behaviors, executed, c.ticks, elapsed)
+            t = self.motion.matrix(c.behaviors, executed, c.ticks, elapsed, episode_tick)
             pred[v : v + 1 + n] = self._belief[v : v + 1 + n] @ t
         return pred
 
     def update(self, observation: FloatArray | None, executed_behavior: int,
-               elapsed: float | None = None) -> list[Match]:
+               elapsed: float | None = None, episode_tick: float | None = None) -> list[Match]:
         """One event-matching cycle over every tracked episode (Eq 11-17).
 
         ``elapsed``: the ticks since the previous cycle (since the episode began, for the first), read
         by the duration factor (``matching.duration_sigma > 0``); None: no factor (tau = 1).
-        ``observation=None`` is a time update alone (departure: an anticipated cycle,
+        ``episode_tick``: the ticks since the live episode began (the elapsed-time factor,
+        ``matching.elapsed_sigma > 0``); None: no factor. ``observation=None`` is a time update alone (departure: an anticipated cycle,
         :mod:`episodic_air.episodic.anticipation`): Eq 11 with p(o | e_q) = 1, the motion model moves
         the belief and nothing is sensed.
         """
@@ -298,6 +301,8 @@ class EventMatcher:
                 self._durations.fill(1.0)
             else:
                 self.motion.durations(self._log_dur, elapsed, out=self._durations)
+            if episode_tick is not None and self.motion.elapsed_sigma > 0.0:
+                self._durations *= self.motion.elapsed_factor(self._log_ticks, episode_tick)[:, None]
         if self.backend == "numba" and self.config.transitions == "limited":
             return self._update_kernel(o, int(executed_behavior), self._tracked_blind if blind else self._tracked)
         if not np.isfinite(o).all():
@@ -314,7 +319,7 @@ class EventMatcher:
         if self.config.transitions == "limited":
             pred = self._predict_limited(executed_behavior)
         else:
-            pred = self._predict_full(executed_behavior, elapsed)
+            pred = self._predict_full(executed_behavior, elapsed, episode_tick)
         t2 = time.perf_counter()
         self._posterior(pred)
         self.last_sensor_s = t1 - t0

@@ -140,15 +140,28 @@ class MotionModel:
         """c of the duration factor, in ticks."""
         self.duration_floor = float(config.duration_floor)
         """rho of the duration factor (the outlier weight)."""
+        self.elapsed_sigma = float(config.elapsed_sigma)
+        self.elapsed_floor = float(config.elapsed_floor)
 
     @property
     def timed(self) -> bool:
-        """Is the duration factor on?"""
-        return self.duration_sigma > 0.0
+        """Is the duration factor or the elapsed-time factor on?"""
+        return self.duration_sigma > 0.0 or self.elapsed_sigma > 0.0
 
     def durations(self, log_dur: FloatArray, elapsed: float, out: FloatArray | None = None) -> FloatArray:
-        """tau(D, Delta) for this model's s and c (:func:`duration_factor`)."""
+        """tau(D, Delta) for this model's s and c (:func:`duration_factor`); 1 if only the elapsed-time factor is on."""
+        if self.duration_sigma == 0.0:
+            res = np.ones_like(log_dur) if out is None else out
+            res.fill(1.0)
+            return res
         return duration_factor(log_dur, elapsed, self.duration_sigma, self.duration_offset, self.duration_floor, out)
+
+    def elapsed_factor(self, log_ticks: FloatArray, episode_tick: float) -> FloatArray:
+        """The elapsed-time factor of each event from ln(t_q + c) (NaN: unknown, factor 1); 1 if off."""
+        if self.elapsed_sigma == 0.0:
+            return np.ones_like(log_ticks)
+        return duration_factor(log_ticks[:, None], episode_tick, self.elapsed_sigma, self.duration_offset,
+                               self.elapsed_floor)[:, 0]
 
     def pmf(self, d: NDArray[np.int64] | NDArray[np.float64] | int) -> FloatArray:
         """f_p(d; d_bar) of Eq 14."""
@@ -186,12 +199,13 @@ class MotionModel:
         return pred
 
     def matrix(self, behaviors: NDArray[np.int32], executed: int, ticks: NDArray[np.int64] | None = None,
-               elapsed: float | None = None) -> FloatArray:
+               elapsed: float | None = None, episode_tick: float | None = None) -> FloatArray:
         """The (n+1) x (n+1) matrix of Eq 13-14 over (virtual event 0, e_1..e_n), built in full (O(n^2)).
 
         Row j, column q: p(e_q | b_tau, e_j); the virtual event is a source only (column 0 is 0).
         With the duration factor on, ``ticks`` (the events' ticks, -1 = unknown) and ``elapsed``
-        (Delta) weigh every forward or stay term by tau(t_q - t_j, Delta).
+        (Delta) weigh every forward or stay term by tau(t_q - t_j, Delta); ``episode_tick`` (T) every
+        term into e_q by the elapsed-time factor of t_q.
         """
         n = behaviors.shape[0]
         idx = np.arange(n + 1)
@@ -202,12 +216,15 @@ class MotionModel:
         forward = np.where(d > 0, pois, 0.0)
         if self.stay_weight > 0.0:
             forward = forward + np.where(d == 0, self.stay_weight * pois, 0.0)
-        if self.timed and ticks is not None and elapsed is not None:
+        if self.timed and ticks is not None:
             stamps = np.concatenate(([0.0], np.where(np.asarray(ticks) >= 0, ticks, np.nan)))
-            dur = stamps[None, :] - stamps[:, None]
-            with np.errstate(invalid="ignore"):
-                log_dur = np.where(d >= 0, np.log(np.maximum(dur, 0.0) + self.duration_offset), np.nan)
-            forward = forward * self.durations(log_dur, elapsed)
+            if elapsed is not None and self.duration_sigma > 0.0:
+                dur = stamps[None, :] - stamps[:, None]
+                with np.errstate(invalid="ignore"):
+                    log_dur = np.where(d >= 0, np.log(np.maximum(dur, 0.0) + self.duration_offset), np.nan)
+                forward = forward * self.durations(log_dur, elapsed)
+            if episode_tick is not None:
+                forward = forward * self.elapsed_factor(np.log(stamps + self.duration_offset), episode_tick)[None, :]
         t: FloatArray = forward * weight[None, :] + self.epsilon_m
         t[:, 0] = 0.0
         return t

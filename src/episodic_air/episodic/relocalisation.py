@@ -96,10 +96,12 @@ class Relocaliser:
         executed: int,
         episodes: Mapping[int, Sequence[NDArray[Any]]],
         elapsed: float | None = None,
+        episode_tick: float | None = None,
     ) -> list[Match]:
         """``matcher.update`` (Eq 11-17) with the re-localisation rule of ``matching.relocalise``.
 
-        ``elapsed`` is passed on to the update (the duration factor); a re-match after a reset has
+        ``elapsed`` and ``episode_tick`` are passed on to the update (the duration and elapsed-time
+        factors); a re-match after a reset has
         none (where the robot was, and so since when, is forgotten). ``episodes`` maps each tracked
         episode id to a sequence whose first item is its (n, m) stored readings (the subsystem's
         (observations, rewards, behaviors) views; the surprise rule's sensor model over all events).
@@ -110,7 +112,7 @@ class Relocaliser:
             fresh = [i for i in range(len(ids)) if matcher.belief(i)[0] > 0.0]  # still on virtual event 0
             if fresh:
                 matcher.relocalise(1.0, fresh)
-        matches = matcher.update(observation, executed, elapsed)
+        matches = matcher.update(observation, executed, elapsed, episode_tick)
         if mode in ("none", "uniform_start") or not ids:
             return matches
         self._since_reset += 1

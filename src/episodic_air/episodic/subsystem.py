@@ -163,7 +163,8 @@ class EpisodicSubsystem:
         recalled = self._recollect(goal)  # Eq 9-10
         executed = event_behavior  # b_tau: what ran up to this event
         elapsed = self.clock.elapsed(sampled.tick)  # Delta of the duration factor (if on)
-        matches = self.relocaliser.match(self.matcher, sampled.observation, executed, self._views, elapsed)  # Eq 11-17
+        matches = self.relocaliser.match(self.matcher, sampled.observation, executed, self._views, elapsed,
+                                         sampled.tick)  # Eq 11-17
         selection = self._select(matches)  # Eq 18-20
         self.behavior = selection.behavior
         self.clock.expect(matches, self._ticks, self._behaviors_of)
@@ -173,7 +174,8 @@ class EpisodicSubsystem:
         """An anticipated cycle (:mod:`episodic_air.episodic.anticipation`): a time update of the
         beliefs (Eq 11 with no reading), selection (Eq 18-20); no event is stored."""
         recalled = self._recollect(goal)
-        matches = self.matcher.update(None, executed, self.clock.elapsed(self.sampler.tick - 1))
+        tick = self.sampler.tick - 1
+        matches = self.matcher.update(None, executed, self.clock.elapsed(tick), tick)
         selection = self._select(matches)
         self.behavior = selection.behavior
         self.clock.expect(matches, self._ticks, self._behaviors_of)
