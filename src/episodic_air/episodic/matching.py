@@ -284,9 +284,9 @@ class EventMatcher:
         ``elapsed``: the ticks since the previous cycle (since the episode began, for the first), read
         by the duration factor (``matching.duration_sigma > 0``); None: no factor (tau = 1).
         ``episode_tick``: the ticks since the live episode began (the elapsed-time factor,
-        ``matching.elapsed_sigma > 0``); None: no factor. ``observation=None`` is a time update alone (departure: an anticipated cycle,
-        :mod:`episodic_air.episodic.anticipation`): Eq 11 with p(o | e_q) = 1, the motion model moves
-        the belief and nothing is sensed.
+        ``matching.elapsed_sigma > 0``); None: no factor. ``observation=None`` is a time update
+        alone (departure: an anticipated cycle, :mod:`episodic_air.episodic.anticipation`): Eq 11 with
+        p(o | e_q) = 1, the motion model moves the belief and nothing is sensed.
         """
         if not self._chains:
             return []
