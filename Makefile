@@ -55,12 +55,14 @@ test-ray: install
 
 # Every committed figure of the README and the reports, regenerated (about an hour on 2 cores). Each line
 # is the named command of one artifact under docs/; the README's tables are then re-rendered from them.
-EVAL_VARIANTS := --variant air-uniform-start=configs/relocalise_uniform_start.toml \
+EVAL_VARIANTS := --variant air-untimed=configs/6_goal_names.toml \
+                 --variant air-uniform-start=configs/relocalise_uniform_start.toml \
                  --variant air-surprised=configs/relocalise_when_surprised.toml
-EVENT_VARIANTS := --variant air-timed=configs/default_timed.toml --variant salient=salient \
+EVENT_VARIANTS := --variant air-untimed=configs/6_goal_names.toml --variant salient=salient \
                   --variant salient-t3=configs/salient_events_t3.toml --variant salient-timed=configs/salient_timed.toml \
                   --variant salient-anticipating=configs/salient_anticipating.toml \
-                  --variant salient-hb60-anticipating=configs/salient_hb60_anticipating.toml
+                  --variant salient-clocked=configs/salient_clocked.toml \
+                  --variant salient-clocked-hb60=configs/salient_clocked_hb60.toml
 LOGS := src/episodic_air/data/logs
 docs: install
 	$(BIN)/episodic-air demo --out runs/demo

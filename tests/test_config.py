@@ -117,3 +117,31 @@ def test_cli_refuses_a_config_that_does_not_fit_the_robot(tmp_path: Path, capsys
     assert main(["train", "--memory", str(mem), "--config", str(cfg), "--route", "tiny_room1_to_room2"]) == 2
     err = capsys.readouterr().err
     assert "sampling.sensor_max" in err and "got 2" in err and len(err.strip().splitlines()) == 1
+
+
+SHIPPED = sorted((Path(__file__).resolve().parents[1] / "configs").glob("*.toml"))
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.name)
+def test_every_shipped_config_loads_and_round_trips(path: Path, tmp_path: Path) -> None:
+    cfg = load_config(path)
+    save_config(cfg, tmp_path / "again.toml")
+    assert load_config(tmp_path / "again.toml") == cfg
+
+
+def test_shipped_configs_are_found() -> None:
+    assert len(SHIPPED) >= 10 and any(p.name == "salient_clocked.toml" for p in SHIPPED)
+
+
+@pytest.mark.parametrize(("text", "needle"), [
+    ("[sampling]\nanticipate = 1\n", "sampling.anticipate': expected true or false, got 1"),
+    ("[matching]\nduration_sigma = -0.1\n", "matching.duration_sigma"),
+    ("[matching]\nduration_floor = 1.0\n", "matching.duration_floor"),
+    ("[matching]\nelapsed_floor = -1\n", "matching.elapsed_floor"),
+    ("[matching]\nduration_offset = 0\n", "matching.duration_offset"),
+])
+def test_event_time_fields_are_checked(text: str, needle: str) -> None:
+    import tomllib
+
+    with pytest.raises(ConfigError, match=needle.replace("(", r"\(")):
+        config_from_dict(tomllib.loads(text))

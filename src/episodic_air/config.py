@@ -403,13 +403,18 @@ def default_config() -> AIRConfig:
       demonstration, inside the paper's 20-200. Most of them (69-92 %) are heartbeats, so the
       default in effect samples by the clock, every 0.5 s (measured in the Fig 2 report). That
       clock lets the belief count look-alike doors: the noise-adaptive ``robust_peak`` events of
-      :func:`salient_events_config` fall at doors but drive worse (issue 16, README);
+      :func:`salient_events_config` fall at doors but drive worse, even with the event-time
+      departures (duration and elapsed-time factors, anticipated cycles; issue 16, README);
     * epsilon_m = 0 and a d = 0 stay term of weight 2 (Eq 13): no teleporting between look-alike
       doors, and the belief can wait when the robot is slower than the demonstrations (60 trials,
       seeds 2000-2059: perturbed 83 % with weight 1, 90 % with weight 2, nominal 93 % both);
     * the sensor model as the mean per-sensor log-likelihood at temperature 0.1 (Eq 12);
     * episodes recalled by their goal's name, not its look (Eq 10), so that look-alike rooms stay
-      distinct goals in one memory.
+      distinct goals in one memory;
+    * the duration factor of the motion model (Eq 13; s = 0.35, c = 5 ticks, floor 0.05): each
+      transition also weighed by how well the stored gap between its two events explains the ticks
+      since the last cycle (issue 16; seeds 3000-3019: perturbed, kidnapped, errands up, no
+      condition more than one trial down, docs/events/ and docs/evaluation.json).
     """
     return AIRConfig().with_(
         sampling__sensors=(0, 7, 8, 15),
@@ -421,6 +426,8 @@ def default_config() -> AIRConfig:
         matching__aggregation="mean",
         matching__temperature=0.1,
         recollection__key="name",
+        matching__duration_sigma=0.35,
+        matching__duration_floor=0.05,
     )
 
 

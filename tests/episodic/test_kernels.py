@@ -267,3 +267,26 @@ def test_duration_factor_changes_the_belief(rng: np.random.Generator) -> None:
         m.update(obs[0], 0, elapsed)
         beliefs.append(int(np.argmax(m.belief(0))))
     assert beliefs == [1, 2, 3]
+
+
+def test_a_time_update_is_the_normalised_prediction(rng: np.random.Generator) -> None:
+    """``update(None, ...)`` (an anticipated cycle): Eq 11 with p(o | e) = 1, in both backends."""
+    cfg = MatchingConfig(epsilon_m=0.0, stay_weight=2.0, aggregation="mean", duration_sigma=0.35, duration_floor=0.01)
+    n = 15
+    obs = corridor_readings(n, 32, rng)
+    ticks = np.cumsum(rng.integers(1, 30, n))
+    chain = Chain(2, obs, (np.arange(n) // 4 % 2).astype(np.int32), ticks)
+    fast, ref = pair(cfg, np.full(32, 0.5), [chain])
+    for o in (obs[0], obs[2]):
+        assert_same(fast, ref, fast.update(o, 0, 10.0), ref.update(o, 0, 10.0))
+    before = fast.belief(0)
+    elapsed = 17.0
+    want = before @ fast.motion.matrix(chain.behaviors, 1, ticks, elapsed)  # the band is 5 <= n: compare within it
+    got_f, got_r = fast.update(None, 1, elapsed), ref.update(None, 1, elapsed)
+    assert_same(fast, ref, got_f, got_r)
+    banded = np.zeros(n + 1)
+    for j in range(n + 1):  # the band of the limited mode: d = 0 (stay) .. window
+        for q in range(max(j, 1), min(n, j + cfg.window) + 1):
+            banded[q] += before[j] * fast.motion.matrix(chain.behaviors, 1, ticks, elapsed)[j, q]
+    np.testing.assert_allclose(fast.belief(0), banded / banded.sum(), rtol=1e-10, atol=1e-14)
+    assert not np.allclose(want[1:] / want[1:].sum(), before[1:])  # the time update moved the belief

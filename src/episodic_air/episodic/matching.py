@@ -165,7 +165,9 @@ class EventMatcher:
         # tau itself once per cycle (update's ``elapsed``).
         self._log_dur = np.zeros((0, w + 1))
         self._log_ticks = np.zeros(0)
-        if self.motion.timed:
+        # Only episodes that carry ticks need the factors (an untimed memory keeps the vectorised band).
+        self._timed = self.motion.timed and any(c.ticks is not None for c in chains)
+        if self._timed:
             ticks = np.zeros(total)
             for i, c in enumerate(chains):
                 v, n = int(self._virtual[i]), int(sizes[i])
@@ -266,7 +268,7 @@ class EventMatcher:
         """sum_j p(e_q | b_tau, e_j) bel(e_j) with d = 1..window (Eq 13, limited), all episodes."""
         return self.motion.predict_banded(
             self._belief, self._behaviors, executed, self._starts, self._episode_of, self._is_event,
-            self._durations if self.motion.timed else None,
+            self._durations if self._timed else None,
         )
 
     def _predict_full(self, executed: int, elapsed: float | None, episode_tick: float | None) -> FloatArray:
@@ -296,7 +298,7 @@ class EventMatcher:
             raise ValueError(f"EventMatcher.update: observation: expected shape {self.sigma.shape}, got {o.shape}")
         if elapsed is not None and not (math.isfinite(elapsed) and elapsed >= 0):
             raise ValueError(f"EventMatcher.update: elapsed: expected a number of ticks >= 0, got {elapsed!r}")
-        if self.motion.timed:
+        if self._timed:
             if elapsed is None:
                 self._durations.fill(1.0)
             else:
