@@ -70,7 +70,7 @@ docs: install
 	cp runs/demo/trajectory.png docs/trajectory.png
 	cp runs/demo/belief.png docs/belief.png
 	rm -f runs/errands.sqlite runs/errands.sqlite.routes.json docs/errands/summary.json
-	$(BIN)/episodic-air errands --memory runs/errands.sqlite --map office --plan 8,2,9,5,8 --out docs/errands
+	-$(BIN)/episodic-air errands --memory runs/errands.sqlite --map office --plan 8,2,9,5,8 --out docs/errands
 	$(BIN)/episodic-air evaluate --trials 20 --first-seed 3000 --faults --errands $(EVAL_VARIANTS) --out docs
 	$(BIN)/episodic-air evaluate --trials 20 --first-seed 3000 --controllers air,air-paper,pfoe,bc-knn,replay,switching \
 	    --conditions nominal --speeds --out docs/speeds
