@@ -27,6 +27,10 @@ is a loop LLVM vectorises:
    needs no third log: ``H = -sum p ln p = ln S - T / S`` (nats), divided by ``ln n`` (Eq 15,
    normalised); the peak is ``e_argmax / S``.
 
+With the duration factor on (``durations`` has rows), :func:`_predict` takes a plain loop over
+(event, d) that multiplies each band term by its factor; the factors are computed in numpy once per
+cycle (:meth:`~episodic_air.episodic.motion.MotionModel.durations`).
+
 Departures from a direct transcription, each for speed, each held to the reference by the tests: the
 log and exp are :mod:`~episodic_air.episodic.vmath`'s (within 1 ulp of numpy's; libm's scalar calls
 cost ~7 ns per event each and kept the loops scalar); the band is zero-padded to

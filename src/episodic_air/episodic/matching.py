@@ -26,6 +26,14 @@ Novelty (Eq 15-16): the entropy of a uniform belief is log2(n), so the test comp
 *normalised* entropy H / log2(n) with theta_H; the matched event is the argmax (Eq 16) and the
 matched set M^_rel (Eq 17) is the episodes that pass.
 
+Time (departures, issue 16): a chain may carry its events' ticks. With ``matching.duration_sigma``
+or ``elapsed_sigma`` on, :meth:`EventMatcher.update` takes ``elapsed`` (the ticks since the last
+cycle) and ``episode_tick`` (since the live episode began) and weighs the transitions by the
+duration and elapsed-time factors of :mod:`~episodic_air.episodic.motion`, computed once per cycle
+into one (positions x band) array that both backends read; chains without ticks get factor 1, and a
+recalled set with no ticks at all keeps the vectorised band. ``update(None, ...)`` is a time update
+(no reading).
+
 Backends: ``backend="numba"`` (the default) runs the limited update as one compiled kernel per
 group of episodes sharing a readings buffer (:func:`episodic_air.episodic.kernels.limited_update`:
 sensor model, band, posterior and entropy, reading the readings once); ``backend="numpy"`` is the

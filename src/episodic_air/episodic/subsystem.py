@@ -1,6 +1,7 @@
 """The episodic subsystem: one cycle of Figure 1, read top to bottom in :meth:`EpisodicSubsystem.step`.
 
-    goal (Eq 21) -> event sampling (Eq 6-8) -> [no event: keep the current behavior]
+    goal (Eq 21) -> event sampling (Eq 6-8) -> [no event: keep the current behavior, or (departure,
+    ``sampling.anticipate``) a cycle with no reading where the memory foresees a switch]
     -> reward (Eq 22-23) and the event appended to the open episode
     -> episode recollection (Eq 9-10) -> event matching (Eq 11-17) -> behavior selection (Eq 18-20)
 
