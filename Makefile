@@ -55,10 +55,9 @@ test-ray: install
 
 # Every committed figure of the README and the reports, regenerated (about an hour on 2 cores). Each line
 # is the named command of one artifact under docs/; the README's tables are then re-rendered from them.
-EVAL_VARIANTS := --variant air-untimed=configs/6_goal_names.toml \
-                 --variant air-uniform-start=configs/relocalise_uniform_start.toml \
+EVAL_VARIANTS := --variant air-uniform-start=configs/relocalise_uniform_start.toml \
                  --variant air-surprised=configs/relocalise_when_surprised.toml
-EVENT_VARIANTS := --variant air-untimed=configs/6_goal_names.toml --variant salient=salient \
+EVENT_VARIANTS := --variant air-timed=configs/default_timed.toml --variant salient=salient \
                   --variant salient-t3=configs/salient_events_t3.toml --variant salient-timed=configs/salient_timed.toml \
                   --variant salient-anticipating=configs/salient_anticipating.toml \
                   --variant salient-clocked=configs/salient_clocked.toml \
@@ -76,6 +75,8 @@ docs: install
 	    --conditions nominal --speeds --out docs/speeds
 	$(BIN)/episodic-air evaluate --trials 20 --first-seed 3000 --controllers air --conditions nominal,perturbed,kidnapped \
 	    $(EVENT_VARIANTS) --out docs/events
+	$(BIN)/episodic-air evaluate --trials 20 --first-seed 3000 --controllers air --conditions nominal --faults --errands \
+	    --variant air-timed=configs/default_timed.toml --out docs/events/timed
 	$(BIN)/python -m episodic_air.experiments.ablation --trials 20 --first-seed 1000 --out docs/ablation
 	$(BIN)/python -m episodic_air.experiments.goal_identity --trials 20 --first-seed 5000 --paper --control \
 	    --out docs/goal_identity.json

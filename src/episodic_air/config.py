@@ -410,11 +410,11 @@ def default_config() -> AIRConfig:
       seeds 2000-2059: perturbed 83 % with weight 1, 90 % with weight 2, nominal 93 % both);
     * the sensor model as the mean per-sensor log-likelihood at temperature 0.1 (Eq 12);
     * episodes recalled by their goal's name, not its look (Eq 10), so that look-alike rooms stay
-      distinct goals in one memory;
-    * the duration factor of the motion model (Eq 13; s = 0.35, c = 5 ticks, floor 0.05): each
-      transition also weighed by how well the stored gap between its two events explains the ticks
-      since the last cycle (issue 16; seeds 3000-3019: perturbed, kidnapped, errands up, no
-      condition more than one trial down, docs/events/ and docs/evaluation.json).
+      distinct goals in one memory.
+
+    The duration factor of the motion model (``matching.duration_sigma``, issue 16) is measured but
+    not on: ``configs/default_timed.toml`` gains in ``evaluate``'s conditions (docs/events/) but the
+    capped-history drives of Fig 8-10 cascade once AIR's own failed runs fill the K = 5 cap (README).
     """
     return AIRConfig().with_(
         sampling__sensors=(0, 7, 8, 15),
@@ -426,8 +426,6 @@ def default_config() -> AIRConfig:
         matching__aggregation="mean",
         matching__temperature=0.1,
         recollection__key="name",
-        matching__duration_sigma=0.35,
-        matching__duration_floor=0.05,
     )
 
 

@@ -220,6 +220,7 @@ TABLES: dict[str, Callable[[], str]] = {
     "errands-summary": errands_table,
     "speeds": lambda: speeds_table("docs/speeds/evaluation.json"),
     "events": lambda: evaluation_table("docs/events/evaluation.json"),
+    "events-timed": lambda: evaluation_table("docs/events/timed/evaluation.json"),
     "demo-summary": json_block("docs/demo_summary.json"),
     "reproduce": reproduce_table,
     "ablation": ablation_table,

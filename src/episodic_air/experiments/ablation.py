@@ -24,8 +24,7 @@ STEPS = {
     "3_no_teleport": "+ epsilon_m = 0 and a stay term (Eq 13)",
     "4_mean_likelihood": "+ mean log-likelihood at temperature 0.1 (Eq 12)",
     "5_default": "+ stay weight 2 (Eq 13)",
-    "6_goal_names": "+ episodes recalled by their goal's name (Eq 10)",
-    "7_event_times": "+ the duration factor: transitions weighed by the stored events' ticks (Eq 13) = default",
+    "6_goal_names": "+ episodes recalled by their goal's name (Eq 10) = default",
 }
 
 
