@@ -26,18 +26,19 @@ def test_expectation_is_the_median_gap_to_a_foreseen_switch() -> None:
     clock = CycleClock(min_gap_ticks=5)
     ticks = {1: np.array([0, 10, 40, 50]), 2: np.array([5, 25, 26, 30]), 3: np.array([0, 30, 60]), 4: None,
              5: np.array([-1, -1, -1]), 7: np.array([0, 12, 30, 31])}
-    behaviors = {1: np.array([0, 0, 0, 1]), 2: np.array([0, 0, 0, 1]), 3: np.array([0, 1, 0]),
-                 4: np.array([0, 0, 1]), 5: np.array([0, 0, 1]), 7: np.array([0, 0, 0, 0])}
+    stored = {1: np.array([0, 0, 0, 1]), 2: np.array([0, 0, 0, 1]), 3: np.array([0, 1, 0]),
+              4: np.array([0, 0, 1]), 5: np.array([0, 0, 1]), 7: np.array([0, 0, 0, 0])}
+    views = {k: (None, None, b) for k, b in stored.items()}  # the subsystem's (observations, rewards, behaviors)
     clock.elapsed(100)
     # Each matched at event 1: episode 1 foresees 0 -> 1 after 30 ticks; 2 after 1 tick, floored to 5;
     # 3 has no e_{j+2}; 4 has no ticks, 5 unknown ticks; 6 is novel; 7 foresees no switch.
     got = clock.expect([match(1, 1), match(2, 1), match(3, 1), match(4, 1), match(5, 1), match(6, -1),
-                        match(7, 1)], ticks, behaviors)
+                        match(7, 1)], ticks, views)
     assert got == 100 + int(np.median([30, 5]))
     assert not clock.due(got - 1) and clock.due(got) and clock.due(got + 1)
     # episode 3 matched at event 0: b_2 = 0 differs from b_1 = 1, after 30 ticks
-    assert clock.expect([match(3, 0)], ticks, behaviors) == 130
-    assert clock.expect([match(7, 0), match(6, -1)], ticks, behaviors) is None  # nothing to expect
+    assert clock.expect([match(3, 0)], ticks, views) == 130
+    assert clock.expect([match(7, 0), match(6, -1)], ticks, views) is None  # nothing to expect
     assert not clock.due(10_000)
 
 

@@ -21,6 +21,7 @@ Two departures from the paper (issue 16) read it, both off in the ``paper`` conf
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -49,12 +50,13 @@ class CycleClock:
         return delta
 
     def expect(self, matches: Sequence[Match], ticks: Mapping[int, NDArray[np.int64] | None],
-               behaviors: Mapping[int, NDArray[np.int32]]) -> int | None:
+               views: Mapping[int, Sequence[NDArray[Any]]]) -> int | None:
         """Expect a cycle the median stored gap to a foreseen switch (None: no expectation).
 
         Episode E foresees a switch when, with e_j its matched event, b_{j+2} != b_{j+1} (Eq 19 would
         select b_{j+2} once the robot is at e_{j+1}); its gap is t_{j+1} - t_j. ``ticks`` maps an
-        episode id to its events' ticks (-1 or None: unknown), ``behaviors`` to its stored behaviors.
+        episode id to its events' ticks (-1 or None: unknown), ``views`` to the subsystem's
+        (observations, rewards, behaviors) of it.
         Gaps shorter than ``min_gap_ticks`` count as that (no cycle every tick).
         """
         gaps = []
@@ -63,7 +65,7 @@ class CycleClock:
             j = m.event
             if not m.matched or t is None or j + 2 >= t.shape[0]:
                 continue
-            b = behaviors[m.episode_id]
+            b = views[m.episode_id][2]
             a, c = int(t[j]), int(t[j + 1])
             if a >= 0 and c >= 0 and b[j + 2] != b[j + 1]:
                 gaps.append(max(c - a, self.min_gap_ticks))

@@ -69,7 +69,7 @@ from episodic_air.episodic.kernels import (
     sq_norms_into,
 )
 from episodic_air.episodic.likelihood import SensorModel
-from episodic_air.episodic.motion import MotionModel, log_durations
+from episodic_air.episodic.motion import MotionModel, log_durations, log_gap
 
 __all__ = ["Backend", "Chain", "EventMatcher", "Match", "normalised_entropy"]
 
@@ -182,7 +182,7 @@ class EventMatcher:
                 t = np.full(n, -1, np.int64) if c.ticks is None else np.asarray(c.ticks, dtype=np.int64)
                 ticks[v + 1 : v + 1 + n] = np.where(t >= 0, t, np.nan)
             self._log_dur = log_durations(ticks, w + 1, self.motion.duration_offset)
-            self._log_ticks = np.log(ticks + self.motion.duration_offset)  # ln(t_q + c), NaN where unknown
+            self._log_ticks = log_gap(ticks, self.motion.duration_offset)  # ln(t_q + c), NaN where unknown
         self._durations = np.ones_like(self._log_dur)
         kernel = self.backend == "numba" and self.config.transitions == "limited"
         self._loglik = np.zeros(0 if kernel else total)  # the log-likelihoods of the numpy paths

@@ -47,7 +47,7 @@ from scipy.special import gammaln
 
 from episodic_air.config import MatchingConfig
 
-__all__ = ["MotionArrays", "MotionModel", "duration_factor", "log_durations", "motion_model", "poisson_pmf"]
+__all__ = ["MotionArrays", "MotionModel", "duration_factor", "log_durations", "log_gap", "motion_model", "poisson_pmf"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -57,6 +57,13 @@ def poisson_pmf(d: NDArray[np.int64] | NDArray[np.float64] | int, d_bar: float) 
     """f_p of Eq 14: exp(-d_bar) d_bar^d / d!, evaluated in log space (valid for large d)."""
     dd = np.asarray(d, dtype=np.float64)
     out: FloatArray = np.exp(-d_bar + dd * np.log(d_bar) - gammaln(dd + 1.0))
+    return out
+
+
+def log_gap(gap: FloatArray, offset: float) -> FloatArray:
+    """ln(max(D, 0) + c): the log duration both factors compare (NaN stays NaN: unknown)."""
+    with np.errstate(invalid="ignore"):
+        out: FloatArray = np.log(np.maximum(np.asarray(gap, dtype=np.float64), 0.0) + offset)
     return out
 
 
@@ -71,9 +78,7 @@ def log_durations(ticks: FloatArray, columns: int, offset: float) -> FloatArray:
     for d in range(columns):
         if d < t.shape[0]:
             out[d:, d] = t[d:] - t[: t.shape[0] - d]
-    with np.errstate(invalid="ignore"):
-        np.log(np.maximum(out, 0.0) + offset, out=out, where=~np.isnan(out))
-    return out
+    return log_gap(out, offset)
 
 
 def duration_factor(log_dur: FloatArray, elapsed: float, sigma: float, offset: float, floor: float = 0.0,
@@ -220,11 +225,10 @@ class MotionModel:
             stamps = np.concatenate(([0.0], np.where(np.asarray(ticks) >= 0, ticks, np.nan)))
             if elapsed is not None and self.duration_sigma > 0.0:
                 dur = stamps[None, :] - stamps[:, None]
-                with np.errstate(invalid="ignore"):
-                    log_dur = np.where(d >= 0, np.log(np.maximum(dur, 0.0) + self.duration_offset), np.nan)
+                log_dur = np.where(d >= 0, log_gap(dur, self.duration_offset), np.nan)
                 forward = forward * self.durations(log_dur, elapsed)
             if episode_tick is not None:
-                forward = forward * self.elapsed_factor(np.log(stamps + self.duration_offset), episode_tick)[None, :]
+                forward = forward * self.elapsed_factor(log_gap(stamps, self.duration_offset), episode_tick)[None, :]
         t: FloatArray = forward * weight[None, :] + self.epsilon_m
         t[:, 0] = 0.0
         return t

@@ -107,7 +107,6 @@ class EpisodicSubsystem:
         # once per recall (episodes are immutable) instead of once per cycle.
         self._views: dict[int, tuple[FloatArray, FloatArray, NDArray[np.int32]]] = {}
         self._ticks: dict[int, NDArray[np.int64] | None] = {}  # the events' ticks of each recalled episode
-        self._behaviors_of: dict[int, NDArray[np.int32]] = {}  # and their stored behaviors
         self.recollector = Recollector(config.recollection, self._inv_sigma)
         self._recalled_key: tuple[int, bytes] | None = None
         self._recalled: list[int] = []
@@ -166,9 +165,7 @@ class EpisodicSubsystem:
         elapsed = self.clock.elapsed(sampled.tick)  # Delta of the duration factor (if on)
         matches = self.relocaliser.match(self.matcher, sampled.observation, executed, self._views, elapsed,
                                          sampled.tick)  # Eq 11-17
-        selection = self._select(matches)  # Eq 18-20
-        self.behavior = selection.behavior
-        self.clock.expect(matches, self._ticks, self._behaviors_of)
+        selection = self._decide(matches)  # Eq 18-20
         return Decision(self.behavior, goal.name, sampled, reward, recalled, matches, selection)
 
     def _anticipated(self, goal: Goal, executed: int) -> Decision:
@@ -177,10 +174,15 @@ class EpisodicSubsystem:
         recalled = self._recollect(goal)
         tick = self.sampler.tick - 1
         matches = self.matcher.update(None, executed, self.clock.elapsed(tick), tick)
+        selection = self._decide(matches)
+        return Decision(self.behavior, goal.name, None, 0.0, recalled, matches, selection)
+
+    def _decide(self, matches: list[Match]) -> Selection:
+        """Behavior selection (Eq 18-20) on a cycle's matches; the clock then expects the next switch."""
         selection = self._select(matches)
         self.behavior = selection.behavior
-        self.clock.expect(matches, self._ticks, self._behaviors_of)
-        return Decision(self.behavior, goal.name, None, 0.0, recalled, matches, selection)
+        self.clock.expect(matches, self._ticks, self._views)
+        return selection
 
     def record(
         self,
@@ -239,7 +241,7 @@ class EpisodicSubsystem:
             return self._recalled
         chains = []
         self._views = {}
-        self._ticks, self._behaviors_of = {}, {}
+        self._ticks = {}
         observations, rewards, behaviors, ticks = mem.observations, mem.rewards, mem.behaviors, mem.ticks
         for p in positions:
             sl = mem.episode_slice(int(p))
@@ -247,7 +249,6 @@ class EpisodicSubsystem:
             self._views[eid] = (observations[sl], rewards[sl], behaviors[sl])
             t = ticks[sl]
             self._ticks[eid] = t if t.size and int(t.min()) >= 0 else None  # None: stored without times
-            self._behaviors_of[eid] = behaviors[sl]
             chains.append(Chain(eid, observations[sl], behaviors[sl], self._ticks[eid]))
         self.matcher.track(chains)
         self._recalled_key, self._recalled = key, [c.episode_id for c in chains]
