@@ -50,6 +50,7 @@ TransitionsMode = Literal["limited", "full"]
 HistoryMode = Literal["capped", "full"]
 RecallKey = Literal["similarity", "name"]
 Aggregation = Literal["sum", "mean"]
+DurationStay = Literal["survival", "lognormal"]
 Detector = Literal["eq8", "robust_peak", "cusum"]
 RelocaliseMode = Literal[
     "none", "uniform_start", "uniform_when_novel", "uniform_when_surprised", "uniform_start_and_when_surprised",
@@ -120,6 +121,12 @@ class SamplingConfig:
     the last event reach the stored gap after the matched events (the median over the matched
     episodes; :mod:`episodic_air.episodic.anticipation`). With no expectation (nothing matched, or
     episodes without ticks) the heartbeat, if any, keeps the clock. False = the paper."""
+    predict_ticks: int = 0
+    """Departure: every this many ticks since the last event, a predictive cycle -- behavior
+    selection on where the motion model (with its duration factor) says the robot is by now, from
+    the beliefs of the last event; no event is stored and the beliefs are not changed
+    (:meth:`~episodic_air.episodic.matching.EventMatcher.predict`). It replaces the heartbeat's role
+    of re-deciding between salient events without storing clock events. 0 = off (the paper)."""
 
     @property
     def full_scale(self) -> tuple[float, ...]:
@@ -153,6 +160,7 @@ class SamplingConfig:
                self.threshold)
         _check(f"{prefix}.cusum_drift", self.cusum_drift >= 0.0, "a number >= 0", self.cusum_drift)
         _check(f"{prefix}.anticipate", isinstance(self.anticipate, bool), "true or false", self.anticipate)
+        _check(f"{prefix}.predict_ticks", self.predict_ticks >= 0, "an integer >= 0 (0 = off)", self.predict_ticks)
 
 
 @dataclass(frozen=True)
@@ -221,6 +229,10 @@ class MatchingConfig:
     duration_floor: float = 0.0
     """rho of the duration factor, in [0, 1): the weight of its uniform outlier term (a missed or
     spurious event makes the live duration uninformative)."""
+    duration_stay: DurationStay = "survival"
+    """How the duration factor scores a stay (d = 0): ``survival``, the probability that the stored
+    gap to the next event has not run out (a hidden semi-Markov model's stay), or ``lognormal``, a
+    move of duration 0 (session 4's form)."""
     elapsed_sigma: float = 0.0
     """Departure: s of the elapsed-time factor: every event is also weighed by a log-normal
     likelihood of the ticks since the live episode began given its own tick,
@@ -271,6 +283,8 @@ class MatchingConfig:
                self.duration_offset)
         _check(f"{prefix}.duration_floor", 0.0 <= self.duration_floor < 1.0, "a number in [0, 1)",
                self.duration_floor)
+        _check(f"{prefix}.duration_stay", self.duration_stay in get_args(DurationStay), "'survival' or 'lognormal'",
+               self.duration_stay)
         _check(f"{prefix}.elapsed_sigma", 0.0 <= self.elapsed_sigma < math.inf, "a number >= 0 (0 = off)",
                self.elapsed_sigma)
         _check(f"{prefix}.elapsed_floor", 0.0 <= self.elapsed_floor < 1.0, "a number in [0, 1)",

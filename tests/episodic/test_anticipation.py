@@ -78,3 +78,37 @@ def test_an_anticipated_cycle_switches_behavior_at_the_stored_time_and_stores_no
     first = with_.index(1)
     assert first == switch + 1, (first, switch, ep.ticks)  # the cycle at tick 29 is decided on tick 30
     assert live[True][1] == live[False][1]  # the anticipated cycle stored no event
+
+
+def test_predictive_cycles_switch_behavior_near_the_stored_time_and_store_no_event() -> None:
+    """The same taught episode; live, with a predictive cycle every 5 ticks (no anticipation), the
+    robot switches at the first predictive cycle at which the duration factor puts it past the
+    stored switch, stores no event for those cycles, and another period gives another switch tick."""
+    m = 4
+    stream = np.full((80, m), 2.0)
+    stream[10:] = 3.0
+    mem = EpisodicMemory(m)
+    behaviors = np.where(np.arange(80) < 30, 0, 1)
+    subsystem(False, mem, stream[-1]).record(stream, behaviors, reached=True,
+                                            switched=np.diff(behaviors, prepend=0) != 0)
+    ep = mem.episode(0)
+    assert ep.ticks is not None
+    jump, switch = int(ep.ticks[0]), int(ep.ticks[1])
+    first = {}
+    for every in (0, 5, 7):
+        cfg = subsystem(False, mem, stream[-1]).config.with_(sampling__predict_ticks=every)
+        sub = EpisodicSubsystem(cfg, mem, GoalRegistry(m, [Goal("g", stream[-1])]), mu={"g": 1.0})
+        chosen, stored_before = [], mem.n_events
+        for o in stream[:60]:
+            chosen.append(sub.step(o, chosen[-1] if chosen else 0).behavior)
+        sub.close_episode(reached=False)
+        assert mem.n_events - stored_before == 1  # the jump: predictive cycles store nothing
+        first[every] = chosen.index(1) if 1 in chosen else None
+    assert first[0] is None  # no event after the jump: the behavior chosen there runs on
+    for every in (5, 7):
+        got = first[every]
+        assert got is not None and (got - 1 - jump) % every == 0, (got, jump, every)  # on a predictive cycle
+        # the first cycle whose Delta from the jump reaches the stored gap: there, with stay_weight 2,
+        # staying (2 f_p(0) x survival 1/2) and advancing (f_p(1) x 1) tie; past it the advance wins
+        assert switch - jump <= got - 1 - jump < switch - jump + every, (got, jump, switch, every)
+    assert first[5] != first[7]

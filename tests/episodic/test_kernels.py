@@ -290,3 +290,27 @@ def test_a_time_update_is_the_normalised_prediction(rng: np.random.Generator) ->
             banded[q] += before[j] * fast.motion.matrix(chain.behaviors, 1, ticks, elapsed)[j, q]
     np.testing.assert_allclose(fast.belief(0), banded / banded.sum(), rtol=1e-10, atol=1e-14)
     assert not np.allclose(want[1:] / want[1:].sum(), before[1:])  # the time update moved the belief
+
+
+@pytest.mark.parametrize("backend", ["numba", "numpy"])
+def test_predict_is_the_time_update_and_changes_nothing(rng: np.random.Generator, backend: str) -> None:
+    """``predict`` (a predictive cycle) returns the matches of ``update(None, ...)``; afterwards the
+    beliefs, the relocalisation count and the next update are those of a matcher that never predicted."""
+    cfg = MatchingConfig(epsilon_m=0.0, stay_weight=2.0, aggregation="mean", duration_sigma=0.35, duration_floor=0.01)
+    n = 15
+    obs = corridor_readings(n, 32, rng)
+    ticks = np.cumsum(rng.integers(5, 30, n))
+    chain = Chain(3, obs, (np.arange(n) // 4 % 2).astype(np.int32), ticks)
+    a, b, c = (EventMatcher(cfg, np.full(32, 0.5), backend=backend) for _ in range(3))
+    for m in (a, b, c):
+        m.track([chain])
+        m.update(obs[1], 0, float(ticks[1]))
+    before = a.belief(0)
+    predicted = [a.predict(0, elapsed) for elapsed in (5.0, 40.0, 90.0)]
+    np.testing.assert_array_equal(a.belief(0), before)
+    assert a.relocalisations == b.relocalisations
+    assert predicted[2] == c.update(None, 0, 90.0)  # the same matches as a committed time update
+    assert predicted[0][0].argmax != predicted[2][0].argmax  # the prediction moves with the time since the event
+    after_a, after_b = a.update(obs[3], 1, 40.0), b.update(obs[3], 1, 40.0)
+    assert after_a == after_b
+    np.testing.assert_array_equal(a.belief(0), b.belief(0))

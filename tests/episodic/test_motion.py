@@ -72,11 +72,18 @@ def tau_by_hand(d_ticks: float, elapsed: float, s: float, c: float) -> float:
     return math.exp(-((math.log(elapsed + c) - math.log(d_ticks + c)) ** 2) / (2 * s * s))
 
 
+def survival_by_hand(gap: float, elapsed: float, s: float, c: float) -> float:
+    """The survival stay written out: P(T > elapsed), ln(T + c) ~ N(ln(gap + c), s^2), by erfc."""
+    z = (math.log(elapsed + c) - math.log(gap + c)) / s
+    return 0.5 * math.erfc(z / math.sqrt(2.0))
+
+
+@pytest.mark.parametrize("rule", ["lognormal", "survival"])
 @pytest.mark.parametrize("stay", [0.0, 2.0])
-def test_timed_matrix_entries_by_hand(stay: float) -> None:
+def test_timed_matrix_entries_by_hand(stay: float, rule: str) -> None:
     s, c = 0.4, 5.0
     cfg = MatchingConfig(kappa_m=0.5, d_bar=1.0, epsilon_m=0.0, stay_weight=stay, duration_sigma=s,
-                         duration_offset=c)
+                         duration_offset=c, duration_stay=rule)
     ticks = np.array([10, 30, 31])
     t = MotionModel(cfg).matrix(np.array([1, 1, 2], np.int32), executed=1, ticks=ticks, elapsed=20.0)
     pois = scipy.stats.poisson.pmf
@@ -89,7 +96,11 @@ def test_timed_matrix_entries_by_hand(stay: float) -> None:
                 assert t[j, q] == 0.0
                 continue
             base = pois(d, 1.0) if d > 0 else stay * pois(0, 1.0)
-            want = base * weight[q] * tau_by_hand(stamps[q] - stamps[j], 20.0, s, c)
+            if d == 0 and rule == "survival":  # the gap to the next event; the last event's never runs out
+                tau = survival_by_hand(stamps[q + 1] - stamps[q], 20.0, s, c) if q < 3 else 1.0
+            else:
+                tau = tau_by_hand(stamps[q] - stamps[j], 20.0, s, c)
+            want = base * weight[q] * tau
             assert t[j, q] == pytest.approx(want, rel=1e-12, abs=1e-300), (j, q)
     assert np.all(t[:, 0] == 0.0)
 
@@ -108,11 +119,13 @@ def test_unknown_ticks_or_no_elapsed_is_eq13() -> None:
     assert t[1, 3] < plain[1, 3]
 
 
+@pytest.mark.parametrize("rule", ["lognormal", "survival"])
 @pytest.mark.parametrize("stay", [0.0, 2.0])
-def test_timed_band_as_wide_as_the_episode_is_the_timed_matrix(rng: np.random.Generator, stay: float) -> None:
+def test_timed_band_as_wide_as_the_episode_is_the_timed_matrix(rng: np.random.Generator, stay: float,
+                                                              rule: str) -> None:
     n = 9
     cfg = MatchingConfig(window=n, kappa_m=0.3, d_bar=1.7, epsilon_m=0.01, stay_weight=stay, duration_sigma=0.5,
-                         duration_offset=3.0)
+                         duration_offset=3.0, duration_floor=0.02, duration_stay=rule)
     motion = MotionModel(cfg)
     behaviors = rng.integers(0, 3, n).astype(np.int32)
     ticks = np.cumsum(rng.integers(0, 15, n))
@@ -120,7 +133,9 @@ def test_timed_band_as_wide_as_the_episode_is_the_timed_matrix(rng: np.random.Ge
     belief = rng.uniform(0, 1, n + 1)
     b, beh, starts, episode_of, is_event = flat(belief, behaviors, n)
     flat_ticks = np.concatenate([np.zeros(n + 1), np.where(ticks >= 0, ticks, np.nan)])
-    factor = motion.durations(log_durations(flat_ticks, n + 1, 3.0), 17.0)
+    last = np.zeros(flat_ticks.shape[0], bool)
+    last[-1] = True
+    factor = motion.durations(motion.log_durations(flat_ticks, n + 1, last), 17.0)
     banded = motion.predict_banded(b, beh, 1, starts, episode_of, is_event, factor)[n + 1 :]
     full = (belief @ motion.matrix(behaviors, 1, ticks, 17.0))[1:]
     np.testing.assert_allclose(banded, full, rtol=1e-12)
@@ -128,7 +143,7 @@ def test_timed_band_as_wide_as_the_episode_is_the_timed_matrix(rng: np.random.Ge
 
 def test_duration_factor_prefers_the_move_whose_stored_gap_matches() -> None:
     """After a short silence the belief stays; after the stored gap it advances; after two gaps it skips."""
-    cfg = MatchingConfig(window=5, d_bar=1.0, epsilon_m=0.0, stay_weight=2.0, duration_sigma=0.35)
+    cfg = MatchingConfig(window=5, d_bar=1.0, epsilon_m=0.0, stay_weight=1.0, duration_sigma=0.35)
     ticks = np.array([20, 40, 60, 80, 100])
     motion = MotionModel(cfg)
     beh = np.zeros(5, np.int32)
@@ -137,6 +152,32 @@ def test_duration_factor_prefers_the_move_whose_stored_gap_matches() -> None:
     for elapsed, want in ((2.0, 2), (20.0, 3), (40.0, 4)):
         pred = at_e2 @ motion.matrix(beh, 0, ticks, elapsed)
         assert int(np.argmax(pred)) == want, elapsed
+
+
+@pytest.mark.parametrize("rule, want", [("survival", 2), ("lognormal", 3)])
+def test_a_spurious_event_half_way_along_a_long_gap(rule: str, want: int) -> None:
+    """Half-way to the next stored event the survival stay keeps the belief; a stay of duration 0 does not."""
+    cfg = MatchingConfig(window=5, d_bar=1.0, epsilon_m=0.0, stay_weight=1.0, duration_sigma=0.35,
+                         duration_floor=0.005, duration_stay=rule)
+    ticks = np.array([20, 80, 140, 200])  # doors 60 ticks apart
+    at_e2 = np.zeros(5)
+    at_e2[2] = 1.0
+    pred = at_e2 @ MotionModel(cfg).matrix(np.zeros(4, np.int32), 0, ticks, elapsed=30.0)
+    assert int(np.argmax(pred)) == want
+
+
+def test_survival_stay_odds_on_a_clock() -> None:
+    """Events every 5 ticks, 5 ticks since the last: stay : advance is 1 : 2 (survival at the median),
+    against exp(-(ln 2)^2 / (2 s^2)) : 1 for a stay of duration 0."""
+    s = 0.35
+    ticks = np.arange(5, 30, 5)
+    at_e2 = np.zeros(6)
+    at_e2[2] = 1.0
+    for rule, odds in (("survival", 0.5), ("lognormal", math.exp(-math.log(2.0) ** 2 / (2 * s * s)))):
+        cfg = MatchingConfig(window=5, d_bar=1.0, epsilon_m=0.0, stay_weight=1.0, duration_sigma=s,
+                             duration_stay=rule)
+        pred = at_e2 @ MotionModel(cfg).matrix(np.zeros(5, np.int32), 0, ticks, elapsed=5.0)
+        assert pred[2] / pred[3] == pytest.approx(odds, rel=1e-12), rule  # f_p(0) = f_p(1) at d_bar = 1
 
 
 def test_duration_floor_mixes_in_an_outlier_term() -> None:

@@ -43,6 +43,10 @@ class CycleClock:
         self.last_tick = 0
         self.expected_tick: int | None = None
 
+    def since(self, tick: int) -> int:
+        """The ticks from the last cycle to ``tick``, without making ``tick`` the last (a predictive cycle)."""
+        return max(int(tick) - self.last_tick, 0)
+
     def elapsed(self, tick: int) -> int:
         """Delta of the duration factor: the ticks from the last cycle to one at ``tick`` (now the last)."""
         delta = max(int(tick) - self.last_tick, 0)

@@ -69,7 +69,7 @@ from episodic_air.episodic.kernels import (
     sq_norms_into,
 )
 from episodic_air.episodic.likelihood import SensorModel
-from episodic_air.episodic.motion import MotionModel, log_durations, log_gap
+from episodic_air.episodic.motion import MotionModel, log_gap
 
 __all__ = ["Backend", "Chain", "EventMatcher", "Match", "normalised_entropy"]
 
@@ -177,11 +177,13 @@ class EventMatcher:
         self._timed = self.motion.timed and any(c.ticks is not None for c in chains)
         if self._timed:
             ticks = np.zeros(total)
+            last = np.zeros(total, dtype=bool)  # each episode's last event (no next gap)
             for i, c in enumerate(chains):
                 v, n = int(self._virtual[i]), int(sizes[i])
                 t = np.full(n, -1, np.int64) if c.ticks is None else np.asarray(c.ticks, dtype=np.int64)
                 ticks[v + 1 : v + 1 + n] = np.where(t >= 0, t, np.nan)
-            self._log_dur = log_durations(ticks, w + 1, self.motion.duration_offset)
+                last[v + n] = True
+            self._log_dur = self.motion.log_durations(ticks, w + 1, last)
             self._log_ticks = log_gap(ticks, self.motion.duration_offset)  # ln(t_q + c), NaN where unknown
         self._durations = np.ones_like(self._log_dur)
         kernel = self.backend == "numba" and self.config.transitions == "limited"
@@ -335,6 +337,24 @@ class EventMatcher:
         self.last_sensor_s = t1 - t0
         self.last_motion_s = t2 - t1
         return self.matches()
+
+    def predict(self, executed_behavior: int, elapsed: float | None = None,
+                episode_tick: float | None = None) -> list[Match]:
+        """Eq 15-17 on the predictive beliefs ``elapsed`` ticks after the last update; nothing changes.
+
+        The prediction step of Eq 11 alone (the motion model and its duration factor, p(o | e) = 1):
+        where the robot should be by now, given what it sensed up to its last event (departure: a
+        predictive cycle, ``sampling.predict_ticks``). The beliefs, the relocalisation count and the
+        next :meth:`update` are as if it had not been called.
+        """
+        saved = (self._belief.copy(), self._out_int.copy(), self._out_float.copy(), self.relocalisations)
+        try:
+            return self.update(None, executed_behavior, elapsed, episode_tick)
+        finally:
+            belief, out_int, out_float, self.relocalisations = saved
+            self._belief[:] = belief
+            self._out_int[:] = out_int
+            self._out_float[:] = out_float
 
     def _update_kernel(self, o: FloatArray, executed: int, tracked: tuple) -> list[Match]:  # type: ignore[type-arg]
         """The numba path: one kernel call per readings buffer (one for a memory's episodes)."""

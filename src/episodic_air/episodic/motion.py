@@ -28,6 +28,19 @@ about e^s; the offset c makes the stay (D = 0) likely right after an event and u
 long silence. The virtual event 0 is at tick 0 (the episode's start). An event of unknown tick
 (an episode stored before ticks were kept) gets tau = 1: Eq 13 alone.
 
+The stay (d = 0) is scored by ``duration_stay``. ``survival`` (default): as a hidden semi-Markov
+model scores a stay, by the probability that the stored gap G_q = t_{q+1} - t_q to the next event
+has not yet run out,
+
+    tau_stay(G_q, Delta) = rho + (1 - rho) (1 - Phi((ln(Delta + c) - ln(G_q + c)) / s))
+
+(Phi the standard normal CDF; the last event of an episode, whose gap is unbounded, gets 1), so
+that a spurious event half-way along a long stored gap keeps the belief where it is, and a robot
+whose events come on a clock (the heartbeat) waits with odds of about 1 : 2 against advancing one
+event instead of 1 : 7. ``lognormal``: the stay is the move of duration D = 0, tau(0, Delta), as
+session 4 measured it (docs/events); it makes a held-up robot's belief run ahead one stored event
+per heartbeat.
+
 Who uses it: :class:`~episodic_air.episodic.matching.EventMatcher` (the numpy reference of the band,
 :meth:`MotionModel.predict_banded`; the full O(n^2) matrix, :meth:`MotionModel.matrix`; the numba
 kernel, through :meth:`MotionModel.arrays`) and :mod:`~episodic_air.episodic.selection` (Eq 18 and 20
@@ -43,11 +56,12 @@ from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.special import gammaln
+from scipy.special import gammaln, ndtr
 
 from episodic_air.config import MatchingConfig
 
-__all__ = ["MotionArrays", "MotionModel", "duration_factor", "log_durations", "log_gap", "motion_model", "poisson_pmf"]
+__all__ = ["MotionArrays", "MotionModel", "duration_factor", "log_durations", "log_gap", "log_next_gaps", "motion_model",
+           "poisson_pmf", "survival_factor"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -79,6 +93,32 @@ def log_durations(ticks: FloatArray, columns: int, offset: float) -> FloatArray:
         if d < t.shape[0]:
             out[d:, d] = t[d:] - t[: t.shape[0] - d]
     return log_gap(out, offset)
+
+
+def log_next_gaps(ticks: FloatArray, last: NDArray[np.bool_]) -> FloatArray:
+    """G_q = t_{q+1} - t_q, the stored gap from each flat position to the next (the survival stay).
+
+    ``last`` marks the positions with no next event in their episode (the last event, the end of the
+    layout): NaN there, as where either tick is unknown (NaN in ``ticks``).
+    """
+    t = np.asarray(ticks, dtype=np.float64)
+    out = np.full(t.shape[0], np.nan)
+    if t.shape[0] > 1:
+        out[:-1] = t[1:] - t[:-1]
+    out[np.asarray(last, dtype=bool)] = np.nan
+    return out
+
+
+def survival_factor(log_gap_next: FloatArray, elapsed: float, sigma: float, offset: float, floor: float = 0.0,
+                    out: FloatArray | None = None) -> FloatArray:
+    """tau_stay: rho + (1 - rho) P(T > Delta) with ln(T + c) ~ N(ln(G + c), s^2); 1 where G is unknown."""
+    z = (log_gap_next - np.log(float(elapsed) + offset)) / sigma
+    res = ndtr(z, out=out)
+    if floor > 0.0:
+        res *= 1.0 - floor
+        res += floor
+    res[np.isnan(res)] = 1.0
+    return res
 
 
 def duration_factor(log_dur: FloatArray, elapsed: float, sigma: float, offset: float, floor: float = 0.0,
@@ -145,6 +185,8 @@ class MotionModel:
         """c of the duration factor, in ticks."""
         self.duration_floor = float(config.duration_floor)
         """rho of the duration factor (the outlier weight)."""
+        self.duration_stay = config.duration_stay
+        """How the duration factor scores a stay: ``survival`` or ``lognormal`` (module docstring)."""
         self.elapsed_sigma = float(config.elapsed_sigma)
         self.elapsed_floor = float(config.elapsed_floor)
 
@@ -153,13 +195,26 @@ class MotionModel:
         """Is the duration factor or the elapsed-time factor on?"""
         return self.duration_sigma > 0.0 or self.elapsed_sigma > 0.0
 
+    def log_durations(self, ticks: FloatArray, columns: int, last: NDArray[np.bool_]) -> FloatArray:
+        """What :meth:`durations` reads: :func:`log_durations`, with column 0 (the stay) ln(G_q + c) if
+        the stay is scored by ``survival`` (:func:`log_next_gaps`; ``last`` marks the episodes' ends)."""
+        log_dur = log_durations(ticks, columns, self.duration_offset)
+        if self.duration_stay == "survival":
+            log_dur[:, 0] = log_gap(log_next_gaps(ticks, last), self.duration_offset)
+        return log_dur
+
     def durations(self, log_dur: FloatArray, elapsed: float, out: FloatArray | None = None) -> FloatArray:
-        """tau(D, Delta) for this model's s and c (:func:`duration_factor`); 1 if only the elapsed-time factor is on."""
+        """tau(D, Delta) for this model's s and c from :meth:`log_durations` (:func:`duration_factor`;
+        the stay column by :func:`survival_factor` if so configured); 1 if only the elapsed-time factor is on."""
         if self.duration_sigma == 0.0:
             res = np.ones_like(log_dur) if out is None else out
             res.fill(1.0)
             return res
-        return duration_factor(log_dur, elapsed, self.duration_sigma, self.duration_offset, self.duration_floor, out)
+        res = duration_factor(log_dur, elapsed, self.duration_sigma, self.duration_offset, self.duration_floor, out)
+        if self.duration_stay == "survival" and res.shape[0]:
+            res[:, 0] = survival_factor(log_dur[:, 0], elapsed, self.duration_sigma, self.duration_offset,
+                                        self.duration_floor)
+        return res
 
     def elapsed_factor(self, log_ticks: FloatArray, episode_tick: float) -> FloatArray:
         """The elapsed-time factor of each event from ln(t_q + c) (NaN: unknown, factor 1); 1 if off."""
@@ -226,7 +281,15 @@ class MotionModel:
             if elapsed is not None and self.duration_sigma > 0.0:
                 dur = stamps[None, :] - stamps[:, None]
                 log_dur = np.where(d >= 0, log_gap(dur, self.duration_offset), np.nan)
-                forward = forward * self.durations(log_dur, elapsed)
+                factor = duration_factor(log_dur, elapsed, self.duration_sigma, self.duration_offset,
+                                         self.duration_floor)
+                if self.duration_stay == "survival":
+                    last = np.zeros(n + 1, dtype=bool)
+                    last[-1] = True
+                    stay = survival_factor(log_gap(log_next_gaps(stamps, last), self.duration_offset), elapsed,
+                                           self.duration_sigma, self.duration_offset, self.duration_floor)
+                    factor[idx, idx] = stay
+                forward = forward * factor
             if episode_tick is not None:
                 forward = forward * self.elapsed_factor(log_gap(stamps, self.duration_offset), episode_tick)[None, :]
         t: FloatArray = forward * weight[None, :] + self.epsilon_m

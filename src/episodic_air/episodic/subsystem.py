@@ -144,6 +144,8 @@ class EpisodicSubsystem:
         if sampled is None and not reached:
             if select and self.config.sampling.anticipate and self.clock.due(self.sampler.tick - 1):
                 return self._anticipated(goal, b_exec)  # departure: a cycle where a switch is foreseen
+            if select and self._prediction_due(self.sampler.tick - 1):
+                return self._predictive(goal, b_exec)  # departure: re-decide on where the robot is by now
             return Decision(self.behavior, goal.name)  # no new event: keep executing
 
         reward = 0.0
@@ -174,6 +176,22 @@ class EpisodicSubsystem:
         recalled = self._recollect(goal)
         tick = self.sampler.tick - 1
         matches = self.matcher.update(None, executed, self.clock.elapsed(tick), tick)
+        selection = self._decide(matches)
+        return Decision(self.behavior, goal.name, None, 0.0, recalled, matches, selection)
+
+    def _prediction_due(self, tick: int) -> bool:
+        """A predictive cycle every ``sampling.predict_ticks`` ticks since the last event (0: never)."""
+        every = self.config.sampling.predict_ticks
+        since = self.clock.since(tick)
+        return every > 0 and since > 0 and since % every == 0
+
+    def _predictive(self, goal: Goal, executed: int) -> Decision:
+        """A predictive cycle (``sampling.predict_ticks``): the beliefs of the last event carried
+        forward by the motion model to now (:meth:`EventMatcher.predict`, nothing changed), then
+        selection (Eq 18-20); no event is stored."""
+        recalled = self._recollect(goal)
+        tick = self.sampler.tick - 1
+        matches = self.matcher.predict(executed, self.clock.since(tick), tick)
         selection = self._decide(matches)
         return Decision(self.behavior, goal.name, None, 0.0, recalled, matches, selection)
 
