@@ -57,11 +57,14 @@ test-ray: install
 # is the named command of one artifact under docs/; the README's tables are then re-rendered from them.
 EVAL_VARIANTS := --variant air-uniform-start=configs/relocalise_uniform_start.toml \
                  --variant air-surprised=configs/relocalise_when_surprised.toml
-EVENT_VARIANTS := --variant air-timed=configs/default_timed.toml --variant salient=salient \
+TIMED_VARIANTS := --variant air-timed=configs/default_timed.toml \
+                  --variant air-timed-lognormal=configs/default_timed_lognormal.toml
+EVENT_VARIANTS := $(TIMED_VARIANTS) --variant salient=salient \
                   --variant salient-t3=configs/salient_events_t3.toml --variant salient-timed=configs/salient_timed.toml \
                   --variant salient-anticipating=configs/salient_anticipating.toml \
                   --variant salient-clocked=configs/salient_clocked.toml \
-                  --variant salient-clocked-hb60=configs/salient_clocked_hb60.toml
+                  --variant salient-clocked-hb60=configs/salient_clocked_hb60.toml \
+                  --variant salient-predictive=configs/salient_predictive.toml
 LOGS := src/episodic_air/data/logs
 docs: install
 	$(BIN)/episodic-air demo --out runs/demo
@@ -76,7 +79,10 @@ docs: install
 	$(BIN)/episodic-air evaluate --trials 20 --first-seed 3000 --controllers air --conditions nominal,perturbed,kidnapped \
 	    $(EVENT_VARIANTS) --out docs/events
 	$(BIN)/episodic-air evaluate --trials 20 --first-seed 3000 --controllers air --conditions nominal --faults --errands \
-	    --variant air-timed=configs/default_timed.toml --out docs/events/timed
+	    $(TIMED_VARIANTS) --out docs/events/timed
+	$(BIN)/python -m episodic_air.experiments.growing_memory --repeats 16 --drives 30 $(TIMED_VARIANTS) \
+	    --variant salient-timed=configs/salient_timed.toml --variant salient-predictive=configs/salient_predictive.toml \
+	    --out docs/events/growing_memory.json
 	$(BIN)/python -m episodic_air.experiments.ablation --trials 20 --first-seed 1000 --out docs/ablation
 	$(BIN)/python -m episodic_air.experiments.goal_identity --trials 20 --first-seed 5000 --paper --control \
 	    --out docs/goal_identity.json

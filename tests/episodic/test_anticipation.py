@@ -77,7 +77,12 @@ def test_an_anticipated_cycle_switches_behavior_at_the_stored_time_and_stores_no
     assert 1 not in without[:59]  # no event after the jump: the behavior chosen there runs on
     first = with_.index(1)
     assert first == switch + 1, (first, switch, ep.ticks)  # the cycle at tick 29 is decided on tick 30
-    assert live[True][1] == live[False][1]  # the anticipated cycle stored no event
+    # the anticipated cycle stores no event; the switch it decided is, at the next step, as an
+    # operator's switch is: the reading the deciding step saw (tick ``first``), with the behavior run then
+    assert live[True][1] == live[False][1] + 1
+    own = mem.episode(len(mem) - 1)
+    assert own.ticks is not None and list(own.ticks) == [int(ep.ticks[0]), first]
+    assert list(own.behaviors) == [0, 0]
 
 
 def test_predictive_cycles_switch_behavior_near_the_stored_time_and_store_no_event() -> None:
@@ -102,8 +107,14 @@ def test_predictive_cycles_switch_behavior_near_the_stored_time_and_store_no_eve
         for o in stream[:60]:
             chosen.append(sub.step(o, chosen[-1] if chosen else 0).behavior)
         sub.close_episode(reached=False)
-        assert mem.n_events - stored_before == 1  # the jump: predictive cycles store nothing
         first[every] = chosen.index(1) if 1 in chosen else None
+        # the jump, then each switch a predictive cycle decided, at the reading of the deciding step
+        # (past the taught episode's end the prediction runs on and the choice may flip back)
+        own = mem.episode(len(mem) - 1)
+        switches = [t for t in range(1, 59) if chosen[t] != chosen[t - 1]]
+        want = [jump, *switches]
+        assert own.ticks is not None and list(own.ticks) == want, (own.ticks, switches)
+        assert mem.n_events - stored_before == len(want)  # the predictive cycles themselves store nothing
     assert first[0] is None  # no event after the jump: the behavior chosen there runs on
     for every in (5, 7):
         got = first[every]

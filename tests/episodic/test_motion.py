@@ -7,7 +7,7 @@ import pytest
 import scipy.stats
 
 from episodic_air.config import MatchingConfig
-from episodic_air.episodic.motion import MotionModel, duration_factor, log_durations, motion_model
+from episodic_air.episodic.motion import MotionModel, duration_factor, motion_model
 
 
 def flat(belief: np.ndarray, behaviors: np.ndarray, pads: int) -> tuple[np.ndarray, ...]:

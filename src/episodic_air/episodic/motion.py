@@ -60,8 +60,8 @@ from scipy.special import gammaln, ndtr
 
 from episodic_air.config import MatchingConfig
 
-__all__ = ["MotionArrays", "MotionModel", "duration_factor", "log_durations", "log_gap", "log_next_gaps", "motion_model",
-           "poisson_pmf", "survival_factor"]
+__all__ = ["MotionArrays", "MotionModel", "duration_factor", "log_durations", "log_gap", "log_next_gaps",
+           "motion_model", "poisson_pmf", "survival_factor"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]

@@ -102,6 +102,7 @@ class EpisodicSubsystem:
         self.behavior = config.selection.fallback  # the behavior currently selected
         self._open: _OpenEpisode | None = None
         self._prev_behavior: int | None = None  # b_{t-1}, stored with the sampled o_{t-1}
+        self._switch_pending = False  # a cycle without an event switched behavior: an event next tick
         self._predicted: list[FloatArray] = []  # o''_[E] for E in Gamma+(b') (Eq 23)
         # Recalled episode id -> views of its (observations, rewards, behaviors) in the memory, made
         # once per recall (episodes are immutable) instead of once per cycle.
@@ -135,7 +136,13 @@ class EpisodicSubsystem:
         goal = self._goal(o)  # Eq 21 (may close the episode of a goal given up)
         closed: int | None = None
 
-        sampled = self.sampler.update(o, force=force_event)  # Eq 6-8
+        # A switch decided on a cycle without an event (anticipated, predictive) is stored at the next
+        # tick as an event, as an operator's switch is in a demonstration: an own run recalled later
+        # still says where its behavior changed. It is recorded only (no matching cycle), as the live
+        # robot meets the demonstrations' switch events: by the motion model, not by a reading.
+        record_switch = self._switch_pending and not force_event
+        self._switch_pending = False
+        sampled = self.sampler.update(o, force=force_event or record_switch)  # Eq 6-8
         event_behavior = self._prev_behavior if self._prev_behavior is not None else b_exec
         self._prev_behavior = b_exec
         theta_goal = self.config.goals.theta_goal
@@ -158,7 +165,7 @@ class EpisodicSubsystem:
             self._append(o, b_exec, reward, self.sampler.tick)
             closed = self.close_episode(reached=True)
             return Decision(self.behavior, goal.name, sampled, reward, closed_episode=closed)
-        if not select:
+        if not select or record_switch:
             return Decision(self.behavior, goal.name, sampled, reward)
 
         assert sampled is not None  # every other path has returned above
@@ -177,6 +184,7 @@ class EpisodicSubsystem:
         tick = self.sampler.tick - 1
         matches = self.matcher.update(None, executed, self.clock.elapsed(tick), tick)
         selection = self._decide(matches)
+        self._switch_pending = selection.behavior != executed
         return Decision(self.behavior, goal.name, None, 0.0, recalled, matches, selection)
 
     def _prediction_due(self, tick: int) -> bool:
@@ -193,6 +201,7 @@ class EpisodicSubsystem:
         tick = self.sampler.tick - 1
         matches = self.matcher.predict(executed, self.clock.since(tick), tick)
         selection = self._decide(matches)
+        self._switch_pending = selection.behavior != executed
         return Decision(self.behavior, goal.name, None, 0.0, recalled, matches, selection)
 
     def _decide(self, matches: list[Match]) -> Selection:
@@ -301,6 +310,7 @@ class EpisodicSubsystem:
         """End the open episode; store it (atomically) if it has events. Returns its id."""
         ep, self._open = self._open, None
         self._prev_behavior = None
+        self._switch_pending = False
         self.sampler.reset()
         self.matcher.reset()
         self.relocaliser.reset()

@@ -23,7 +23,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from episodic_air.agent import AIRAgent, goal_for_room
-from episodic_air.config import PRESETS
+from episodic_air.cli import load_air_config
 from episodic_air.demonstration import load_route
 from episodic_air.episodic.likelihood import sigma_vector
 from episodic_air.episodic.matching import Backend, Chain, EventMatcher
@@ -56,7 +56,7 @@ class HistoryTask:
     history: History
     max_history: int
     base_seed: int = 0
-    config: str = "default"
+    config: str = "default"  # a preset name or an AIR config TOML
     time_limit_s: float = 300.0
 
 
@@ -75,7 +75,7 @@ def history_repetition(task: HistoryTask) -> HistoryRepetition:
     route = load_route(ROUTE)
     office = load_map(route.map)
     memory = EpisodicMemory(OBS_DIM)
-    cfg = PRESETS[task.config]().with_(recollection__history=task.history)
+    cfg = load_air_config(task.config).with_(recollection__history=task.history)
     agent = AIRAgent(memory, office, route.goal_room, cfg)
     for k in range(N_DEMOS):
         s = derive_seed(task.base_seed, 8, task.repeat, 0, k)

@@ -1,0 +1,122 @@
+"""AIR's own drives filling its memory: does a configuration keep driving once its runs are recalled?
+
+``python -m episodic_air.experiments.growing_memory --repeats 16 --drives 30
+--variant air-timed=configs/default_timed.toml --out docs/events/growing_memory.json`` (``make docs``)
+
+The repetitions of the history experiments (:func:`~episodic_air.experiments.history.history_repetition`,
+capped history, K = 5): five demonstrations of Room 8 -> Room 2 in a fresh memory, then ``drives``
+drives, each appended to memory as the agent always does -- so from the sixth drive on, the five
+recalled episodes are AIR's own latest runs, failures (300 s of wandering) included. Every
+configuration of one repetition sees the same demonstration and drive seeds (a paired design).
+A configuration that drives well from the demonstrations alone can still cascade here: a few
+failed runs in the recalled five and the next drives fail too (what a ``make docs`` run with the
+duration factor in the default showed in Fig 8-10's capped series; issue 16, README).
+
+The JSON holds, per configuration, the success rate over all drives (Wilson 95 % interval), over
+the drives made from demonstrations only (the first) and from AIR's own runs only (the sixth on),
+the longest run of consecutive failures, and every drive.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+from episodic_air.config import PRESETS
+from episodic_air.evaluation.stats import wilson_ci95
+from episodic_air.experiments.history import N_DEMOS, HistoryTask, history_repetition
+from episodic_air.experiments.runner import make_runner
+
+__all__ = ["growing_memory", "main"]
+
+
+def _rate(drives: list[dict[str, Any]]) -> dict[str, Any]:
+    ok = sum(d["success"] for d in drives)
+    n = len(drives)
+    return {"drives": n, "successes": ok, "success_rate": ok / n if n else None,
+            "success_ci95": list(wilson_ci95(ok, n)) if n else None}
+
+
+def _longest_failure_run(drives: list[dict[str, Any]]) -> int:
+    longest = run = 0
+    for d in drives:
+        run = 0 if d["success"] else run + 1
+        longest = max(longest, run)
+    return longest
+
+
+def growing_memory(variants: dict[str, str], repeats: int, drives: int, base_seed: int = 0,
+                   workers: int = 2) -> dict[str, Any]:
+    """Run ``repeats`` repetitions of ``drives`` drives for each configuration (name -> preset or TOML)."""
+    tasks = [HistoryTask(r, "capped", N_DEMOS + drives - 1, base_seed, config)
+             for config in variants.values() for r in range(repeats)]
+    reps = make_runner(workers).map(history_repetition, tasks)
+    table: dict[str, Any] = {}
+    rows: list[dict[str, Any]] = []
+    for name, config in variants.items():
+        mine = [rep for rep in reps if rep.task.config == config]
+        every = [d for rep in mine for d in rep.drives]
+        table[name] = {
+            "config": config,
+            "all": _rate(every),
+            "from_demonstrations": _rate([d for d in every if d["history"] == N_DEMOS]),
+            "from_own_runs": _rate([d for d in every if d["history"] >= 2 * N_DEMOS]),
+            "longest_failure_run": max(_longest_failure_run(rep.drives) for rep in mine),
+            "per_repeat": ["".join("1" if d["success"] else "0" for d in rep.drives) for rep in mine],
+        }
+        rows.extend({"variant": name, "repeat": rep.task.repeat, **d} for rep in mine for d in rep.drives)
+    return {"settings": {"route": "room8_to_room2", "repeats": repeats, "drives": drives, "base_seed": base_seed,
+                         "history": "capped", "k": 5, "demonstrations": N_DEMOS,
+                         "own_runs_from": "the drive made with 10 episodes in memory (5 demonstrations "
+                                          "+ 5 own runs: the recalled five are all AIR's)"},
+            "variants": table, "drives": rows}
+
+
+def _dumps(res: dict[str, Any]) -> str:
+    head = {k: v for k, v in res.items() if k != "drives"}
+    text = json.dumps(head, indent=1)[:-2]
+    rows = ",\n  ".join(json.dumps(r) for r in res["drives"])
+    return f'{text},\n "drives": [\n  {rows}\n ]\n}}\n'
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--repeats", type=int, default=16)
+    p.add_argument("--drives", type=int, default=30)
+    p.add_argument("--seed", type=int, default=0, help="base seed; every repetition derives its own")
+    p.add_argument("--variant", action="append", default=[], metavar="NAME=CONFIG",
+                   help="a configuration to run beside the default (a preset name or an AIR config TOML)")
+    p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--out", type=Path, default=Path("docs/events/growing_memory.json"))
+    a = p.parse_args(argv)
+    variants = {"air": "default"}
+    problem = None
+    for spec in a.variant:
+        name, sep, config = spec.partition("=")
+        if not sep or not name or not config:
+            problem = f"--variant: expected NAME=CONFIG, got {spec!r}"
+        elif not (config in PRESETS or Path(config).is_file()):
+            problem = f"--variant {name}: {config!r} is neither a preset nor a file"
+        variants[name] = config
+    if problem is None and (a.repeats < 1 or a.drives < N_DEMOS + 1):
+        problem = f"--repeats >= 1 and --drives >= {N_DEMOS + 1}: got {a.repeats} and {a.drives}"
+    if problem is not None:
+        print(f"growing_memory: {problem}", file=sys.stderr)
+        return 2
+    res = growing_memory(variants, a.repeats, a.drives, a.seed, a.workers)
+    a.out.parent.mkdir(parents=True, exist_ok=True)
+    a.out.write_text(_dumps(res), encoding="utf-8")
+    for name, row in res["variants"].items():
+        print(f"{name:12s} all {row['all']['success_rate']:.0%}"
+              f"  from demos {row['from_demonstrations']['success_rate']:.0%}"
+              f"  from own runs {row['from_own_runs']['success_rate']:.0%}  longest failure run "
+              f"{row['longest_failure_run']}  {' '.join(row['per_repeat'])}")
+    print(f"wrote {a.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
