@@ -61,6 +61,7 @@ TIMED_VARIANTS := --variant air-timed=configs/default_timed.toml \
                   --variant air-timed-lognormal=configs/default_timed_lognormal.toml
 EVENT_VARIANTS := $(TIMED_VARIANTS) --variant salient=salient \
                   --variant salient-t3=configs/salient_events_t3.toml --variant salient-timed=configs/salient_timed.toml \
+                  --variant salient-timed-lognormal=configs/salient_timed_lognormal.toml \
                   --variant salient-anticipating=configs/salient_anticipating.toml \
                   --variant salient-clocked=configs/salient_clocked.toml \
                   --variant salient-clocked-hb60=configs/salient_clocked_hb60.toml \
@@ -83,6 +84,8 @@ docs: install
 	$(BIN)/python -m episodic_air.experiments.growing_memory --repeats 16 --drives 30 $(TIMED_VARIANTS) \
 	    --variant salient-timed=configs/salient_timed.toml --variant salient-predictive=configs/salient_predictive.toml \
 	    --out docs/events/growing_memory.json
+	$(BIN)/python -m episodic_air.experiments.growing_memory --repeats 16 --drives 30 --seed 1 \
+	    --variant air-timed=configs/default_timed.toml --out docs/events/growing_memory_seed1.json
 	$(BIN)/python -m episodic_air.experiments.ablation --trials 20 --first-seed 1000 --out docs/ablation
 	$(BIN)/python -m episodic_air.experiments.goal_identity --trials 20 --first-seed 5000 --paper --control \
 	    --out docs/goal_identity.json

@@ -143,6 +143,20 @@ def relocalisation_table(rel: str = "docs/relocalisation.json") -> str:
     return "\n".join(lines)
 
 
+def growing_memory_table(rel: str = "docs/events/growing_memory.json") -> str:
+    """AIR's own runs filling a capped memory: success from the demonstrations, from own runs, cascades."""
+    data = _load(rel)
+    lines = ["| configuration | all drives [95% CI] | first drive (demonstrations only) | drives from own runs "
+             "(10+ episodes) | longest run of failures |", "|---|---|---|---|---|"]
+    for name, v in data["variants"].items():
+        a, d, o = v["all"], v["from_demonstrations"], v["from_own_runs"]
+        lo, hi = a["success_ci95"]
+        lines.append(f"| `{name}` | {_pct(a['success_rate'])} [{100 * lo:.0f}, {100 * hi:.0f}] ({a['drives']}) | "
+                     f"{d['successes']}/{d['drives']} | {_pct(o['success_rate'])} ({o['drives']}) | "
+                     f"{v['longest_failure_run']} |")
+    return "\n".join(lines)
+
+
 def planner_table(rel: str = "docs/planner.json") -> str:
     """Every ordered pair of rooms of each shipped map, demonstrated from the planned legs."""
     data = _load(rel)
@@ -221,6 +235,8 @@ TABLES: dict[str, Callable[[], str]] = {
     "speeds": lambda: speeds_table("docs/speeds/evaluation.json"),
     "events": lambda: evaluation_table("docs/events/evaluation.json"),
     "events-timed": lambda: evaluation_table("docs/events/timed/evaluation.json"),
+    "growing-memory": growing_memory_table,
+    "growing-memory-seed1": lambda: growing_memory_table("docs/events/growing_memory_seed1.json"),
     "demo-summary": json_block("docs/demo_summary.json"),
     "reproduce": reproduce_table,
     "ablation": ablation_table,

@@ -25,6 +25,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from episodic_air.config import PRESETS
 from episodic_air.evaluation.stats import wilson_ci95
 from episodic_air.experiments.history import N_DEMOS, HistoryTask, history_repetition
@@ -51,28 +53,37 @@ def _longest_failure_run(drives: list[dict[str, Any]]) -> int:
 def growing_memory(variants: dict[str, str], repeats: int, drives: int, base_seed: int = 0,
                    workers: int = 2) -> dict[str, Any]:
     """Run ``repeats`` repetitions of ``drives`` drives for each configuration (name -> preset or TOML)."""
-    tasks = [HistoryTask(r, "capped", N_DEMOS + drives - 1, base_seed, config)
-             for config in variants.values() for r in range(repeats)]
-    reps = make_runner(workers).map(history_repetition, tasks)
-    table: dict[str, Any] = {}
-    rows: list[dict[str, Any]] = []
-    for name, config in variants.items():
-        mine = [rep for rep in reps if rep.task.config == config]
-        every = [d for rep in mine for d in rep.drives]
-        table[name] = {
-            "config": config,
-            "all": _rate(every),
-            "from_demonstrations": _rate([d for d in every if d["history"] == N_DEMOS]),
-            "from_own_runs": _rate([d for d in every if d["history"] >= 2 * N_DEMOS]),
-            "longest_failure_run": max(_longest_failure_run(rep.drives) for rep in mine),
-            "per_repeat": ["".join("1" if d["success"] else "0" for d in rep.drives) for rep in mine],
-        }
-        rows.extend({"variant": name, "repeat": rep.task.repeat, **d} for rep in mine for d in rep.drives)
+    named = [(name, HistoryTask(r, "capped", N_DEMOS + drives - 1, base_seed, config))
+             for name, config in variants.items() for r in range(repeats)]
+    reps = make_runner(workers).map(history_repetition, [task for _, task in named])
+    rows = [{"variant": name, "repeat": rep.task.repeat, **d} for (name, _), rep in zip(named, reps, strict=True)
+            for d in rep.drives]
     return {"settings": {"route": "room8_to_room2", "repeats": repeats, "drives": drives, "base_seed": base_seed,
                          "history": "capped", "k": 5, "demonstrations": N_DEMOS,
                          "own_runs_from": "the drive made with 10 episodes in memory (5 demonstrations "
                                           "+ 5 own runs: the recalled five are all AIR's)"},
-            "variants": table, "drives": rows}
+            "variants": summarise(rows, variants), "drives": rows}
+
+
+def summarise(rows: list[dict[str, Any]], variants: dict[str, str]) -> dict[str, Any]:
+    """Per configuration: success rates, the longest failure run, events of failed and successful drives."""
+    table: dict[str, Any] = {}
+    for name, config in variants.items():
+        mine = [d for d in rows if d["variant"] == name]
+        by_repeat = [[d for d in mine if d["repeat"] == r] for r in sorted({d["repeat"] for d in mine})]
+        failed = [d["events"] for d in mine if not d["success"]]
+        succeeded = [d["events"] for d in mine if d["success"]]
+        table[name] = {
+            "config": config,
+            "all": _rate(mine),
+            "from_demonstrations": _rate([d for d in mine if d["history"] == N_DEMOS]),
+            "from_own_runs": _rate([d for d in mine if d["history"] >= 2 * N_DEMOS]),
+            "longest_failure_run": max(_longest_failure_run(r) for r in by_repeat),
+            "events_median_failed": float(np.median(failed)) if failed else None,
+            "events_median_succeeded": float(np.median(succeeded)) if succeeded else None,
+            "per_repeat": ["".join("1" if d["success"] else "0" for d in r) for r in by_repeat],
+        }
+    return table
 
 
 def _dumps(res: dict[str, Any]) -> str:
