@@ -232,7 +232,7 @@ class MatchingConfig:
     duration_stay: DurationStay = "survival"
     """How the duration factor scores a stay (d = 0): ``survival``, the probability that the stored
     gap to the next event has not run out (a hidden semi-Markov model's stay), or ``lognormal``, a
-    move of duration 0 (session 4's form)."""
+    move of duration 0 (the previous round's form)."""
     elapsed_sigma: float = 0.0
     """Departure: s of the elapsed-time factor: every event is also weighed by a log-normal
     likelihood of the ticks since the live episode began given its own tick,

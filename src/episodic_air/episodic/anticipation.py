@@ -16,6 +16,9 @@ Two departures from the paper (issue 16) read it, both off in the ``paper`` conf
   and its duration factor) and a selection -- and stores nothing (no event: memory keeps the
   salient places only). The robot thus decides when its memory says the behavior should change --
   the anticipation of the paper's title -- instead of by a fixed clock (the heartbeat).
+
+Predictive cycles (``sampling.predict_ticks``, :meth:`CycleClock.since`) read the clock without
+moving it: their Delta is counted from the last event, and their prediction is not committed.
 """
 
 from __future__ import annotations

@@ -37,9 +37,9 @@ has not yet run out,
 (Phi the standard normal CDF; the last event of an episode, whose gap is unbounded, gets 1), so
 that a spurious event half-way along a long stored gap keeps the belief where it is, and a robot
 whose events come on a clock (the heartbeat) waits with odds of about 1 : 2 against advancing one
-event instead of 1 : 7. ``lognormal``: the stay is the move of duration D = 0, tau(0, Delta), as
-session 4 measured it (docs/events); it makes a held-up robot's belief run ahead one stored event
-per heartbeat.
+event instead of 1 : 7. ``lognormal``: the stay is the move of duration D = 0, tau(0, Delta), the
+previous round's form (the ``*-lognormal`` rows of docs/events); it makes a held-up robot's belief
+run ahead one stored event per heartbeat.
 
 Who uses it: :class:`~episodic_air.episodic.matching.EventMatcher` (the numpy reference of the band,
 :meth:`MotionModel.predict_banded`; the full O(n^2) matrix, :meth:`MotionModel.matrix`; the numba

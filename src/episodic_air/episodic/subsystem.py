@@ -1,7 +1,9 @@
 """The episodic subsystem: one cycle of Figure 1, read top to bottom in :meth:`EpisodicSubsystem.step`.
 
-    goal (Eq 21) -> event sampling (Eq 6-8) -> [no event: keep the current behavior, or (departure,
-    ``sampling.anticipate``) a cycle with no reading where the memory foresees a switch]
+    goal (Eq 21) -> event sampling (Eq 6-8) -> [no event: keep the current behavior, or (departures)
+    a cycle with no reading where the memory foresees a switch (``sampling.anticipate``) or every
+    ``sampling.predict_ticks`` ticks (a selection on the motion model's prediction); a switch such a
+    cycle decides is recorded as an event at the next tick, with no matching cycle]
     -> reward (Eq 22-23) and the event appended to the open episode
     -> episode recollection (Eq 9-10) -> event matching (Eq 11-17) -> behavior selection (Eq 18-20)
 
