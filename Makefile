@@ -85,7 +85,8 @@ docs: install
 	    --variant salient-timed=configs/salient_timed.toml --variant salient-predictive=configs/salient_predictive.toml \
 	    --out docs/events/growing_memory.json
 	$(BIN)/python -m episodic_air.experiments.growing_memory --repeats 16 --drives 30 --seed 1 \
-	    --variant air-timed=configs/default_timed.toml --out docs/events/growing_memory_seed1.json
+	    --variant air-timed=configs/default_timed.toml --variant air-reached-only=configs/reached_only.toml \
+	    --variant air-timed-reached-only=configs/default_timed_reached_only.toml --out docs/events/growing_memory_seed1.json
 	$(BIN)/python -m episodic_air.experiments.ablation --trials 20 --first-seed 1000 --out docs/ablation
 	$(BIN)/python -m episodic_air.experiments.goal_identity --trials 20 --first-seed 5000 --paper --control \
 	    --out docs/goal_identity.json

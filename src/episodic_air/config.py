@@ -195,12 +195,18 @@ class RecollectionConfig:
     rho_E = f_L(g_cur, g_[E]) >= theta_rho, so two goals that look alike (the office's Rooms 1-8)
     recall each other's episodes. ``name`` (departure): the episode's goal has the current goal's
     name -- two rooms that look alike stay two goals."""
+    reached_only: bool = False
+    """Departure: recall only episodes that ended with their goal reached. A run given up carries no
+    goal reward, so in Eq 18-20 it backs no behavior and only takes a place among the K latest; K
+    failed runs in a row fill the cap and nothing recalled backs any behavior again. False = the
+    paper (every episode of the goal)."""
 
     def validate(self, prefix: str = "recollection") -> None:
         _check(f"{prefix}.theta_rho", 0.0 <= self.theta_rho <= 1.0, "a number in [0, 1]", self.theta_rho)
         _check(f"{prefix}.k", self.k >= 1, "an integer >= 1", self.k)
         _check(f"{prefix}.history", self.history in get_args(HistoryMode), "'capped' or 'full'", self.history)
         _check(f"{prefix}.key", self.key in get_args(RecallKey), "'similarity' or 'name'", self.key)
+        _check(f"{prefix}.reached_only", isinstance(self.reached_only, bool), "true or false", self.reached_only)
 
 
 @dataclass(frozen=True)

@@ -92,3 +92,42 @@ def test_recollector_by_name_needs_the_names() -> None:
     rec = Recollector(RecollectionConfig(key="name"), np.ones(2))
     with pytest.raises(ValueError, match="needs the goal's name"):
         rec(np.zeros(2), np.zeros((1, 2)))
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 2**31), st.integers(1, 6), st.sampled_from(["capped", "full"]),
+       st.sampled_from(["similarity", "name"]))
+def test_reached_only_skips_runs_given_up(seed: int, cap: int, history: str, key: str) -> None:
+    """``reached_only``: the K latest relevant episodes among those that reached their goal, by a naive
+    scan; the incremental Recollector agrees as memory grows; without the flag, the paper's recall."""
+    rng = np.random.default_rng(seed)
+    n = 40
+    goals = rng.choice([0.0, 1.0, 3.0], size=(n, 4))
+    names = [str(x) for x in rng.choice(["a", "b"], n)]
+    reached = rng.uniform(size=n) < 0.6
+    cfg = RecollectionConfig(theta_rho=0.6, k=cap, history=history, key=key, reached_only=True)  # type: ignore[arg-type]
+    inv_sigma = np.ones(4)
+    g = goals[0].copy()
+    rec = Recollector(cfg, inv_sigma)
+    for k in (0, 9, 23, 40):
+        ref = [i for i in range(k - 1, -1, -1) if reached[i] and (
+            names[i] == "a" if key == "name" else similarity(g, goals[i], 1 / inv_sigma) >= 0.6)]
+        ref = ref[:cap] if history == "capped" else ref
+        if key == "name":
+            want = recall_by_name("a", names[:k], cfg, reached[:k])
+            got = rec(g, goals[:k], "a", lambda s, k=k: names[s:k], reached[:k])
+        else:
+            want = recall(g, goals[:k], inv_sigma, cfg, reached[:k])
+            got = rec(g, goals[:k], None, None, reached[:k])
+        assert list(want) == ref and list(got) == ref
+    with pytest.raises(ValueError, match="reached flag"):
+        recall(g, goals, inv_sigma, cfg)
+
+
+def test_reached_only_by_hand() -> None:
+    names = ["room2"] * 7
+    reached = np.array([True, True, False, True, False, False, False])
+    both = RecollectionConfig(k=3, key="name")
+    only = RecollectionConfig(k=3, key="name", reached_only=True)
+    np.testing.assert_array_equal(recall_by_name("room2", names, both, reached), [6, 5, 4])  # flag unread
+    np.testing.assert_array_equal(recall_by_name("room2", names, only, reached), [3, 1, 0])

@@ -264,7 +264,7 @@ class EpisodicSubsystem:
 
     def _recollect(self, goal: Goal) -> list[int]:
         mem = self.memory
-        positions = self.recollector(goal.vector, mem.goals, goal.name, mem.goal_names_since)
+        positions = self.recollector(goal.vector, mem.goals, goal.name, mem.goal_names_since, mem.reached)
         key = (mem.version, positions.tobytes())
         if key == self._recalled_key:  # same memory, same M_rel: the matcher already tracks it
             return self._recalled

@@ -97,7 +97,8 @@ def recalled_goals(agent: AIRAgent, goal: str) -> list[str]:
     """The goal names of the episodes Eq 10 recalls for ``goal`` from the agent's memory, newest first."""
     mem = agent.episodic.memory
     names = mem.goal_names
-    positions = agent.episodic.recollector(agent.goals[goal].vector, mem.goals, goal, mem.goal_names_since)
+    positions = agent.episodic.recollector(agent.goals[goal].vector, mem.goals, goal, mem.goal_names_since,
+                                           mem.reached)
     return [names[int(p)] for p in positions]
 
 

@@ -134,7 +134,8 @@ def replay_timings(
         for h in sizes:
             if h >= len(rep.episodes):
                 continue
-            positions = recall(goal, rep.goals[:h], 1.0 / sigma, cfg.recollection)
+            reached = np.array([e.success for e in rep.episodes[:h]], dtype=bool)
+            positions = recall(goal, rep.goals[:h], 1.0 / sigma, cfg.recollection, reached)
             chains = [Chain(int(p), rep.episodes[int(p)].observations, rep.episodes[int(p)].behaviors)
                       for p in positions]
             matcher = EventMatcher(cfg.matching, sigma, backend=backend)
