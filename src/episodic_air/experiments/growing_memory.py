@@ -14,7 +14,8 @@ duration factor in the default showed in Fig 8-10's capped series; issue 16, REA
 
 The JSON holds, per configuration, the success rate over all drives (Wilson 95 % interval), over
 the drives made from demonstrations only (the first) and from AIR's own runs only (the sixth on),
-the longest run of consecutive failures, and every drive.
+the longest run of consecutive failures, the median events (and behavior changes between stored
+events) of failed and successful drives, and every drive.
 """
 
 from __future__ import annotations
@@ -40,6 +41,10 @@ def _rate(drives: list[dict[str, Any]]) -> dict[str, Any]:
     n = len(drives)
     return {"drives": n, "successes": ok, "success_rate": ok / n if n else None,
             "success_ci95": list(wilson_ci95(ok, n)) if n else None}
+
+
+def _median(values: list[int]) -> float | None:
+    return float(np.median(values)) if values else None
 
 
 def _longest_failure_run(drives: list[dict[str, Any]]) -> int:
@@ -79,8 +84,10 @@ def summarise(rows: list[dict[str, Any]], variants: dict[str, str]) -> dict[str,
             "from_demonstrations": _rate([d for d in mine if d["history"] == N_DEMOS]),
             "from_own_runs": _rate([d for d in mine if d["history"] >= 2 * N_DEMOS]),
             "longest_failure_run": max(_longest_failure_run(r) for r in by_repeat),
-            "events_median_failed": float(np.median(failed)) if failed else None,
-            "events_median_succeeded": float(np.median(succeeded)) if succeeded else None,
+            "events_median_failed": _median(failed),
+            "events_median_succeeded": _median(succeeded),
+            "behavior_changes_median_failed": _median([d["behavior_changes"] for d in mine if not d["success"]]),
+            "behavior_changes_median_succeeded": _median([d["behavior_changes"] for d in mine if d["success"]]),
             "per_repeat": ["".join("1" if d["success"] else "0" for d in r) for r in by_repeat],
         }
     return table

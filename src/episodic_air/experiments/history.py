@@ -88,10 +88,12 @@ def history_repetition(task: HistoryTask) -> HistoryRepetition:
         history = len(memory)
         rec = agent.drive(make_sim(office, s),
                           start_for(office, route.start_room, s), task.time_limit_s)
+        stored = memory.behaviors[memory.episode_slice(len(memory) - 1)]  # the drive, as memory keeps it
         drives.append({"drive": j, "seed": s, "history": history, "success": bool(rec.success),
                        "time_s": float(rec.time_s), "path_length_m": float(rec.path_length_m),
                        "events": int(rec.events), "collisions": int(rec.collisions),
-                       "matching_cycles": len(rec.matching_s)})
+                       "matching_cycles": len(rec.matching_s),
+                       "behavior_changes": int(np.count_nonzero(stored[1:] != stored[:-1]))})
         j += 1
     episodes = []
     for i in range(len(memory)):
