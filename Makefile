@@ -53,7 +53,7 @@ test-ray: install
 	$(BIN)/pip install -q -e '.[ray]'
 	EPISODIC_AIR_TEST_RAY=1 $(BIN)/pytest tests/experiments/test_ray.py
 
-# Every committed figure of the README and the reports, regenerated (about an hour on 2 cores). Each line
+# Every committed figure of the README and the reports, regenerated (about an hour and a quarter on 2 cores). Each line
 # is the named command of one artifact under docs/; the README's tables are then re-rendered from them.
 EVAL_VARIANTS := --variant air-uniform-start=configs/relocalise_uniform_start.toml \
                  --variant air-surprised=configs/relocalise_when_surprised.toml
