@@ -79,6 +79,8 @@ docs: install
 	    --conditions nominal --speeds --out docs/speeds
 	$(BIN)/episodic-air evaluate --trials 20 --first-seed 3000 --controllers air --conditions nominal,perturbed,kidnapped \
 	    $(EVENT_VARIANTS) --out docs/events
+	$(BIN)/episodic-air evaluate --trials 20 --first-seed 4000 --controllers air --conditions nominal,perturbed,kidnapped \
+	    --variant salient-timed=configs/salient_timed.toml --out docs/events/seeds4000
 	$(BIN)/episodic-air evaluate --trials 20 --first-seed 3000 --controllers air --conditions nominal --faults --errands \
 	    $(TIMED_VARIANTS) --out docs/events/timed
 	$(BIN)/python -m episodic_air.experiments.growing_memory --repeats 16 --drives 30 $(TIMED_VARIANTS) \
