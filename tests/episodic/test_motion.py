@@ -7,7 +7,7 @@ import pytest
 import scipy.stats
 
 from episodic_air.config import MatchingConfig
-from episodic_air.episodic.motion import MotionModel, duration_factor, motion_model
+from episodic_air.episodic.motion import MotionModel, duration_factor, log_gap, motion_model, survival_factor
 
 
 def flat(belief: np.ndarray, behaviors: np.ndarray, pads: int) -> tuple[np.ndarray, ...]:
@@ -200,3 +200,18 @@ def test_elapsed_factor_weighs_each_target_by_its_own_tick() -> None:
         want = plain[:, q] * (rho + (1 - rho) * tau_by_hand(tq, 55.0, s, c))
         np.testing.assert_allclose(got[:, q], want, rtol=1e-12)
     assert int(np.argmax(got[0])) == 2  # from the start, T = 55 points at the event stored at tick 50
+
+
+def test_survival_factor_invariants() -> None:
+    """In [rho, 1]; 1/2 (of the non-floor part) exactly at the stored gap; non-increasing in Delta; 1 if unknown."""
+    gaps = np.array([0.0, 7.0, 40.0, np.nan])
+    log_g = log_gap(gaps, 5.0)
+    prev = np.full(4, np.inf)
+    for elapsed in np.linspace(0.0, 200.0, 81):
+        got = survival_factor(log_g, float(elapsed), 0.35, 5.0, floor=0.05)
+        assert np.all((got >= 0.05) & (got <= 1.0)) and got[3] == 1.0
+        assert np.all(got[:3] <= prev[:3] + 1e-15)
+        prev = got
+    at_gap = survival_factor(log_g[:3], 40.0, 0.35, 5.0)
+    assert at_gap[2] == pytest.approx(0.5, abs=1e-15)
+    assert at_gap[0] < at_gap[1] < 0.5  # a shorter stored gap has run out more by Delta = 40
