@@ -33,7 +33,7 @@ from episodic_air.evaluation.stats import wilson_ci95
 from episodic_air.experiments.history import N_DEMOS, HistoryTask, history_repetition
 from episodic_air.experiments.runner import make_runner
 
-__all__ = ["growing_memory", "main"]
+__all__ = ["growing_memory", "main", "summarise"]
 
 
 def _rate(drives: list[dict[str, Any]]) -> dict[str, Any]:
