@@ -65,7 +65,9 @@ EVENT_VARIANTS := $(TIMED_VARIANTS) --variant salient=salient \
                   --variant salient-anticipating=configs/salient_anticipating.toml \
                   --variant salient-clocked=configs/salient_clocked.toml \
                   --variant salient-clocked-hb60=configs/salient_clocked_hb60.toml \
-                  --variant salient-predictive=configs/salient_predictive.toml
+                  --variant salient-predictive=configs/salient_predictive.toml \
+                  --variant salient-timed-hb10=configs/salient_timed_hb10.toml \
+                  --variant air-timed-robust-hb10=configs/default_timed_robust_hb10.toml
 LOGS := src/episodic_air/data/logs
 docs: install
 	$(BIN)/episodic-air demo --out runs/demo
@@ -80,7 +82,8 @@ docs: install
 	$(BIN)/episodic-air evaluate --trials 20 --first-seed 3000 --controllers air --conditions nominal,perturbed,kidnapped \
 	    $(EVENT_VARIANTS) --out docs/events
 	$(BIN)/episodic-air evaluate --trials 20 --first-seed 4000 --controllers air --conditions nominal,perturbed,kidnapped \
-	    --variant salient-timed=configs/salient_timed.toml --out docs/events/seeds4000
+	    --variant salient-timed=configs/salient_timed.toml --variant air-timed-robust-hb10=configs/default_timed_robust_hb10.toml \
+	    --out docs/events/seeds4000
 	$(BIN)/episodic-air evaluate --trials 20 --first-seed 3000 --controllers air --conditions nominal --faults --errands \
 	    $(TIMED_VARIANTS) --out docs/events/timed
 	$(BIN)/python -m episodic_air.experiments.growing_memory --repeats 16 --drives 30 $(TIMED_VARIANTS) \
