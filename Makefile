@@ -88,7 +88,7 @@ docs: install
 	    $(TIMED_VARIANTS) --out docs/events/timed
 	$(BIN)/python -m episodic_air.experiments.growing_memory --repeats 16 --drives 30 $(TIMED_VARIANTS) \
 	    --variant salient-timed=configs/salient_timed.toml --variant salient-predictive=configs/salient_predictive.toml \
-	    --out docs/events/growing_memory.json
+	    --variant air-timed-robust-hb10=configs/default_timed_robust_hb10.toml --out docs/events/growing_memory.json
 	$(BIN)/python -m episodic_air.experiments.growing_memory --repeats 16 --drives 30 --seed 1 \
 	    --variant air-timed=configs/default_timed.toml --variant air-reached-only=configs/reached_only.toml \
 	    --variant air-timed-reached-only=configs/default_timed_reached_only.toml --out docs/events/growing_memory_seed1.json
