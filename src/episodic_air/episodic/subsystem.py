@@ -185,9 +185,7 @@ class EpisodicSubsystem:
         recalled = self._recollect(goal)
         tick = self.sampler.tick - 1
         matches = self.matcher.update(None, executed, self.clock.elapsed(tick), tick)
-        selection = self._decide(matches)
-        self._switch_pending = selection.behavior != executed
-        return Decision(self.behavior, goal.name, None, 0.0, recalled, matches, selection)
+        return self._decide_without_event(goal, recalled, matches, executed)
 
     def _prediction_due(self, tick: int) -> bool:
         """A predictive cycle every ``sampling.predict_ticks`` ticks since the last event (0: never)."""
@@ -202,6 +200,10 @@ class EpisodicSubsystem:
         recalled = self._recollect(goal)
         tick = self.sampler.tick - 1
         matches = self.matcher.predict(executed, self.clock.since(tick), tick)
+        return self._decide_without_event(goal, recalled, matches, executed)
+
+    def _decide_without_event(self, goal: Goal, recalled: list[int], matches: list[Match], executed: int) -> Decision:
+        """The tail of a cycle with no event: selection, and a switch to record at the next tick."""
         selection = self._decide(matches)
         self._switch_pending = selection.behavior != executed
         return Decision(self.behavior, goal.name, None, 0.0, recalled, matches, selection)

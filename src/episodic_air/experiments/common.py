@@ -6,6 +6,7 @@ Profiles scale an experiment without changing its shape: ``full`` (the paper's r
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass, field
 from typing import Any, Literal
@@ -34,6 +35,7 @@ __all__ = [
     "ROUTE",
     "config_for",
     "derive_seed",
+    "dumps_with_rows",
     "start_for",
     "loglog_slope",
     "make_sim",
@@ -179,3 +181,11 @@ def welch_t_test(a: Any, b: Any) -> float:
     if np.allclose(x, x[0]) and np.allclose(y, y[0]):
         return 1.0 if math.isclose(float(x[0]), float(y[0])) else 0.0
     return float(stats.ttest_ind(x, y, equal_var=False).pvalue)
+
+
+def dumps_with_rows(res: dict[str, Any], rows: str) -> str:
+    """An experiment's JSON: everything but ``res[rows]`` indented, then one line per row of it."""
+    head = {k: v for k, v in res.items() if k != rows}
+    text = json.dumps(head, indent=1)[:-2]
+    body = ",\n  ".join(json.dumps(r) for r in res[rows])
+    return f'{text},\n "{rows}": [\n  {body}\n ]\n}}\n'

@@ -21,7 +21,6 @@ events) of failed and successful drives, and every drive.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 from typing import Any
@@ -30,6 +29,7 @@ import numpy as np
 
 from episodic_air.config import PRESETS
 from episodic_air.evaluation.stats import wilson_ci95
+from episodic_air.experiments.common import dumps_with_rows
 from episodic_air.experiments.history import N_DEMOS, HistoryTask, history_repetition
 from episodic_air.experiments.runner import make_runner
 
@@ -93,13 +93,6 @@ def summarise(rows: list[dict[str, Any]], variants: dict[str, str]) -> dict[str,
     return table
 
 
-def _dumps(res: dict[str, Any]) -> str:
-    head = {k: v for k, v in res.items() if k != "drives"}
-    text = json.dumps(head, indent=1)[:-2]
-    rows = ",\n  ".join(json.dumps(r) for r in res["drives"])
-    return f'{text},\n "drives": [\n  {rows}\n ]\n}}\n'
-
-
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--repeats", type=int, default=16)
@@ -126,7 +119,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     res = growing_memory(variants, a.repeats, a.drives, a.seed, a.workers)
     a.out.parent.mkdir(parents=True, exist_ok=True)
-    a.out.write_text(_dumps(res), encoding="utf-8")
+    a.out.write_text(dumps_with_rows(res, "drives"), encoding="utf-8")
     for name, row in res["variants"].items():
         print(f"{name:12s} all {row['all']['success_rate']:.0%}"
               f"  from demos {row['from_demonstrations']['success_rate']:.0%}"

@@ -32,6 +32,7 @@ from episodic_air.config import AIRConfig, RelocaliseMode, default_config
 from episodic_air.demonstration import load_route
 from episodic_air.evaluation.stats import wilson_ci95
 from episodic_air.evaluation.trial import TrialSpec, run_trial
+from episodic_air.experiments.common import dumps_with_rows
 from episodic_air.world.maps import load_map
 
 __all__ = ["ALTERNATIVES", "alternative_config", "main", "relocalisation_trials"]
@@ -109,14 +110,6 @@ def relocalisation_trials(
     }
 
 
-def _dumps(res: dict[str, Any]) -> str:
-    """The JSON with one line per run (the table indented)."""
-    head = {k: v for k, v in res.items() if k != "runs"}
-    text = json.dumps(head, indent=1)[:-2]
-    runs = ",\n  ".join(json.dumps(r) for r in res["runs"])
-    return f'{text},\n "runs": [\n  {runs}\n ]\n}}\n'
-
-
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--trials", type=int, default=20)
@@ -147,7 +140,7 @@ def main(argv: list[str] | None = None) -> int:
     res = relocalisation_trials(range(a.first_seed, a.first_seed + a.trials), alternatives,
                                 time_limit_s=a.time_limit, conditions=conditions)
     a.out.parent.mkdir(parents=True, exist_ok=True)
-    a.out.write_text(_dumps(res), encoding="utf-8")
+    a.out.write_text(dumps_with_rows(res, "runs"), encoding="utf-8")
     print(json.dumps(res["alternatives"], indent=1))
     return 0
 
