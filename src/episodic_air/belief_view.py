@@ -27,22 +27,15 @@ __all__ = ["draw_belief", "episode_event_poses", "latest_belief"]
 FloatArray = NDArray[np.float64]
 
 
-def _pose_at_reading(record: RunRecord, step: int) -> tuple[float, float]:
-    if step == 0 and record.start_pose is not None:
-        return record.start_pose[0], record.start_pose[1]
-    x, y, _ = record.poses[max(step - 1, 0)]
-    return x, y
-
-
 def episode_event_poses(record: RunRecord) -> FloatArray:
     """``(n + 1, 2)``: where the robot was at the virtual event 0 (the start) and at each event of
     the episode ``record`` stored (the sampled events, then the arrival), in order."""
-    pts = [_pose_at_reading(record, 0)]
+    pts = [record.pose_at_reading(0)[:2]]
     for step, d in record.decisions:
         if d.event is not None:
-            pts.append(_pose_at_reading(record, d.event.tick))
+            pts.append(record.pose_at_reading(d.event.tick)[:2])
         if d.closed_episode is not None:
-            pts.append(_pose_at_reading(record, step))
+            pts.append(record.pose_at_reading(step)[:2])
     return np.array(pts, dtype=np.float64)
 
 

@@ -252,6 +252,13 @@ class MatchingConfig:
     (departure: a per-sensor mean, so that 32 sensors do not make the filter overconfident)."""
     temperature: float = 1.0
     """Departure: the sensor log-likelihood is divided by this (1 = the paper)."""
+    outlier: float = 0.0
+    """Departure: w of a robust sensor model (Eq 12). Each sensor's log f_L is truncated at
+    ln(w / (1 - w)): the hard maximum of the mixture ``(1 - w) exp(-d^2 / 2) + w`` of the Gaussian
+    and a uniform outlier term -- the beam model of probabilistic robotics (a hit, or a random
+    reading) -- so that one sonar that disagrees (a dropout, a reading taken at a door's edge a
+    little earlier or later) costs at most ln((1 - w) / w) instead of overruling the other sensors.
+    0 = off (the paper's Gaussian); below 1/2."""
     theta_h: float = 0.9
     """Novelty threshold theta_H of Eq 16 on the *normalised* entropy H / log2(n), in [0, 1]."""
     relocalise: RelocaliseMode = "none"
@@ -299,6 +306,7 @@ class MatchingConfig:
             f"{prefix}.aggregation", self.aggregation in get_args(Aggregation), "'sum' or 'mean'", self.aggregation
         )
         _check(f"{prefix}.temperature", 0.0 < self.temperature <= 1e3, "a number in (0, 1000]", self.temperature)
+        _check(f"{prefix}.outlier", 0.0 <= self.outlier < 0.5, "a number in [0, 0.5) (0 = off)", self.outlier)
         _check(f"{prefix}.theta_h", 0.0 <= self.theta_h <= 1.0, "a number in [0, 1]", self.theta_h)
         _check(
             f"{prefix}.relocalise",

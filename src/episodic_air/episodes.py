@@ -103,6 +103,13 @@ class RunRecord:
     demonstration: Demonstration | None = None
     """The tick-by-tick record of a taught run (demonstrations only)."""
 
+    def pose_at_reading(self, step: int) -> tuple[float, float, float]:
+        """Ground truth when reading ``step`` was taken: the start pose, then the pose after each tick
+        (a step past the last tick, the arrival reading, is where the leg ended)."""
+        if step <= 0 or not self.poses:
+            return self.start_pose
+        return self.poses[min(step, len(self.poses)) - 1]
+
 
 def run_leg(
     sim: Simulation,
@@ -159,10 +166,9 @@ def run_leg(
 
 def attach_log(rec: RunRecord, log: LegLog) -> RunRecord:
     """Copy a controller's :class:`LegLog` into the leg's record (event poses from the tick poses)."""
-    poses = [rec.start_pose, *rec.poses]
     rec.event_ticks = list(log.event_ticks)
     rec.events = log.events
-    rec.event_poses = [poses[min(k, len(poses) - 1)][:2] for k in log.event_ticks]
+    rec.event_poses = [rec.pose_at_reading(k)[:2] for k in log.event_ticks]
     rec.matching_s = list(log.matching_s)
     rec.decisions = list(log.decisions)
     rec.beliefs = list(log.beliefs)

@@ -38,9 +38,11 @@ def assert_same(fast: EventMatcher, ref: EventMatcher, got: list, want: list, rt
 @pytest.mark.parametrize("window", [1, 5, 8, 12])  # <= 8: the unrolled band (zero-padded); 12: the generic loop
 @pytest.mark.parametrize("stay", [0.0, 1.0])
 @pytest.mark.parametrize("agg", ["sum", "mean"])
-def test_kernel_equals_numpy_and_naive(rng: np.random.Generator, stay: float, agg: str, window: int) -> None:
+@pytest.mark.parametrize("outlier", [0.0, 0.2])  # the Gaussian, the robust mixture
+def test_kernel_equals_numpy_and_naive(rng: np.random.Generator, stay: float, agg: str, window: int,
+                                       outlier: float) -> None:
     cfg = MatchingConfig(epsilon_m=1e-3, kappa_m=0.4, stay_weight=stay, aggregation=agg,  # type: ignore[arg-type]
-                         window=window, d_bar=2.5)
+                         window=window, d_bar=2.5, outlier=outlier)
     sigma = rng.uniform(0.3, 0.8, 32)
     obs = corridor_readings(40, 32, rng)
     chain = Chain(3, obs, (np.arange(40) // 5 % 3).astype(np.int32))

@@ -19,7 +19,12 @@ def naive_update(
 ) -> np.ndarray:
     """Eq 11 as written: a double loop over target q and source j (index 0 = virtual start)."""
     n = obs.shape[0]
-    loglik = [sum(-0.5 * ((obs[q, s] - o[s]) / sigma[s]) ** 2 for s in range(obs.shape[1])) for q in range(n)]
+    w_out = cfg.outlier  # the robust kernel: -x truncated at ln(w / (1 - w)); w = 0: the Gaussian
+
+    def kernel(x: float) -> float:
+        return max(-x, math.log(w_out / (1.0 - w_out))) if w_out > 0.0 else -x
+
+    loglik = [sum(kernel(0.5 * ((obs[q, s] - o[s]) / sigma[s]) ** 2) for s in range(obs.shape[1])) for q in range(n)]
     if cfg.aggregation == "mean":
         loglik = [v / obs.shape[1] for v in loglik]
     loglik = [v / cfg.temperature for v in loglik]

@@ -92,7 +92,8 @@ class TrackedArrays(NamedTuple):
     (1 / sigma^2) and ``factor`` are the sensor model (Eq 12), ``motion`` the motion model (Eq 13-14,
     :meth:`~episodic_air.episodic.motion.MotionModel.arrays`), ``theta`` theta_H (Eq 16). ``buf``,
     ``bits``, ``xs`` and ``block_tops`` are scratch (:func:`scratch_for` the longest episode);
-    ``out_int`` and ``out_float`` the outputs (see :func:`limited_update`).
+    ``out_int`` and ``out_float`` the outputs (see :func:`limited_update`); ``outlier`` the w of the
+    robust sensor model (``matching.outlier``; 0: the Gaussian).
 
     The kernels take it as a plain tuple (:meth:`packed`): numba unboxes a plain tuple in C, a
     NamedTuple through Python (~3 us more per call, measured).
@@ -115,6 +116,7 @@ class TrackedArrays(NamedTuple):
     block_tops: NDArray[np.float64]
     out_int: NDArray[np.int64]
     out_float: NDArray[np.float64]
+    outlier: float = 0.0
 
     def packed(self) -> tuple:  # type: ignore[type-arg]
         """The same fields as nested plain tuples, what the kernels are called with."""
@@ -182,16 +184,21 @@ def _predict(
 @njit(cache=True, fastmath=_FAST)
 def _sense(
     obs: np.ndarray, row0: int, v: int, lo: int, hi: int, sq_norms: np.ndarray, wo: np.ndarray, o_norm: float,
-    factor: float, ll: np.ndarray,
+    factor: float, sensing: tuple, ll: np.ndarray,  # type: ignore[type-arg]
 ) -> None:
     """ll[q-lo] = log p(o | e_q) (Eq 12) for q in [lo, hi): one dot product per event, vectorised
     across the m sensors. ``sq_norms`` (at the flat positions of the beliefs) holds ``sum_s w_s x_qs^2``,
     ``wo = w o`` and ``o_norm = o . w o``: ``d2 = sq_norms - 2 x.wo + o_norm``, as in
-    :class:`~episodic_air.episodic.likelihood.SensorModel`."""
+    :class:`~episodic_air.episodic.likelihood.SensorModel`. ``sensing`` = (o, w, outlier): with
+    outlier > 0, the robust (truncated) kernel per sensor instead (``likelihood.robust_log_kernel``)."""
     m = obs.shape[1]
     n = hi - lo
     sq = sq_norms[v + lo : v + hi]
     lls = ll[:n]
+    o, weights, outlier = sensing
+    if outlier > 0.0:
+        _sense_robust(obs, row0 + lo - 1, n, o, weights, outlier, -2.0 * factor, lls)
+        return
     for i in range(n):
         row = row0 + lo - 1 + i
         dot = 0.0
@@ -199,6 +206,23 @@ def _sense(
             dot += obs[row, s] * wo[s]
         d2 = sq[i] - 2.0 * dot + o_norm
         lls[i] = factor * (d2 if d2 > 0.0 else 0.0)  # the expansion can round a true 0 below 0
+
+
+@njit(cache=True, fastmath=_FAST)
+def _sense_robust(obs: np.ndarray, row0: int, n: int, o: np.ndarray, weights: np.ndarray, outlier: float,
+                  scale: float, lls: np.ndarray) -> None:
+    """lls[i] = -scale * sum_s min(x_s, ln((1 - w) / w)), x_s = w_s (x_s - o_s)^2 / 2, for rows
+    row0..row0+n-1: the robust sensor model (``likelihood.robust_log_kernel``), a truncated sum per
+    event (no quadratic form to expand; the min vectorises)."""
+    m = obs.shape[1]
+    cap = math.log1p(-outlier) - math.log(outlier)
+    for i in range(n):
+        row = row0 + i
+        acc = 0.0
+        for s in range(m):
+            d = obs[row, s] - o[s]
+            acc += min(0.5 * weights[s] * d * d, cap)
+        lls[i] = -scale * acc
 
 
 @njit(cache=True, fastmath=_FAST)
@@ -237,8 +261,9 @@ def _entropy(s_sum: float, t_sum: float, n: int) -> float:
 @njit(cache=True, error_model="numpy")
 def _block_log_posterior(
     obs: np.ndarray, row0: int, v: int, lo: int, hi: int, belief: np.ndarray, behaviors: np.ndarray,
-    durations: np.ndarray, sq_norms: np.ndarray, wo: np.ndarray, o_norm: float, factor: float, motion: tuple,  # type: ignore[type-arg]
-    executed: int, floor: float, uniform: bool, buf: np.ndarray, bits: np.ndarray, xs: np.ndarray,
+    durations: np.ndarray, sq_norms: np.ndarray, wo: np.ndarray, o_norm: float, factor: float, sensing: tuple,  # type: ignore[type-arg]
+    motion: tuple, executed: int, floor: float, uniform: bool, buf: np.ndarray, bits: np.ndarray,  # type: ignore[type-arg]
+    xs: np.ndarray,
 ) -> tuple[bool, float, int]:
     """Passes 1-2 for events q in [lo, hi): xs[q-1] = log pred_q + ll_q (or ll_q if ``uniform``);
     returns (any pred > 0, the block's max, its first argmax as an event index - 1).
@@ -252,7 +277,7 @@ def _block_log_posterior(
     any_pos = _predict(v, lo, hi, belief, behaviors, durations, motion, executed, floor, pred)
     if not (any_pos or uniform):
         return False, -np.inf, lo - 1
-    _sense(obs, row0, v, lo, hi, sq_norms, wo, o_norm, factor, ll)
+    _sense(obs, row0, v, lo, hi, sq_norms, wo, o_norm, factor, sensing, ll)
     if uniform:  # the relocalisation sweep: the prediction is uniform, the sensor model decides
         x[:] = ll
     else:
@@ -264,8 +289,8 @@ def _block_log_posterior(
 @njit(cache=True, error_model="numpy")
 def _episode_serial(
     obs: np.ndarray, row0: int, n: int, v: int, belief: np.ndarray, behaviors: np.ndarray, durations: np.ndarray,
-    sq_norms: np.ndarray, wo: np.ndarray, o_norm: float, factor: float, motion: tuple, executed: int,  # type: ignore[type-arg]
-    mass: float, buf: np.ndarray, bits: np.ndarray, xs: np.ndarray, block_tops: np.ndarray,
+    sq_norms: np.ndarray, wo: np.ndarray, o_norm: float, factor: float, sensing: tuple, motion: tuple,  # type: ignore[type-arg]
+    executed: int, mass: float, buf: np.ndarray, bits: np.ndarray, xs: np.ndarray, block_tops: np.ndarray,
 ) -> tuple[float, int, float, bool, float]:
     """One episode, block by block: returns (normalised entropy, argmax, peak, relocalised, new mass).
 
@@ -279,7 +304,7 @@ def _episode_serial(
         for lo in range(1, n + 1, BLOCK):
             pos, t, i = _block_log_posterior(
                 obs, row0, v, lo, min(n + 1, lo + BLOCK), belief, behaviors, durations, sq_norms, wo, o_norm, factor,
-                motion, executed, floor, reloc, buf, bits, xs,
+                sensing, motion, executed, floor, reloc, buf, bits, xs,
             )
             block_tops[(lo - 1) // BLOCK] = t
             any_pos = any_pos or pos
@@ -311,8 +336,8 @@ def _episode_serial(
 @njit(parallel=True, error_model="numpy")
 def _episode_parallel(
     obs: np.ndarray, row0: int, n: int, v: int, belief: np.ndarray, behaviors: np.ndarray, durations: np.ndarray,
-    sq_norms: np.ndarray, wo: np.ndarray, o_norm: float, factor: float, motion: tuple, executed: int,  # type: ignore[type-arg]
-    mass: float, xs: np.ndarray,
+    sq_norms: np.ndarray, wo: np.ndarray, o_norm: float, factor: float, sensing: tuple, motion: tuple,  # type: ignore[type-arg]
+    executed: int, mass: float, xs: np.ndarray,
 ) -> tuple[float, int, float, bool, float]:
     """:func:`_episode_serial` with the blocks spread over the numba threads (each its own scratch)."""
     nblocks = (n + BLOCK - 1) // BLOCK
@@ -328,8 +353,8 @@ def _episode_parallel(
             buf = np.empty((3, hi - lo))
             bits = np.empty(hi - lo, dtype=np.int64)
             p_c, t_c, i_c = _block_log_posterior(
-                obs, row0, v, lo, hi, belief, behaviors, durations, sq_norms, wo, o_norm, factor, motion, executed,
-                floor, reloc, buf, bits, xs,
+                obs, row0, v, lo, hi, belief, behaviors, durations, sq_norms, wo, o_norm, factor, sensing, motion,
+                executed, floor, reloc, buf, bits, xs,
             )
             pos[c] = p_c
             tops[c] = t_c
@@ -407,16 +432,17 @@ def limited_update(obs: np.ndarray, episodes: np.ndarray, o: np.ndarray, execute
     one long episode.
     """
     (rows, sizes, virtual, belief, behaviors, durations, sq_norms, weights, factor, theta, motion, buf, bits, xs,
-     block_tops, out_int, out_float) = tracked
+     block_tops, out_int, out_float, outlier) = tracked
     wo, o_norm = _observation_terms(o, weights)
     if not math.isfinite(o_norm):  # a NaN or inf reading: refuse before any belief is touched
         return -1
+    sensing = (o, weights, outlier)
     relocs = 0
     for i in range(episodes.shape[0]):
         e = episodes[i]
         h, k, peak, reloc, mass = _episode_serial(
-            obs, rows[e], sizes[e], virtual[e], belief, behaviors, durations, sq_norms, wo, o_norm, factor, motion,
-            executed, out_float[2, e], buf, bits, xs, block_tops,
+            obs, rows[e], sizes[e], virtual[e], belief, behaviors, durations, sq_norms, wo, o_norm, factor, sensing,
+            motion, executed, out_float[2, e], buf, bits, xs, block_tops,
         )
         relocs += 1 if reloc else 0
         _store(out_int, out_float, e, theta, h, k, peak, mass)
@@ -431,13 +457,14 @@ def parallel_episode_update(obs: np.ndarray, e: int, o: np.ndarray, executed: in
     own); returns 1 if it relocalised, 0 if not, -1 (touching no belief) if the observation is not finite.
     """
     (rows, sizes, virtual, belief, behaviors, durations, sq_norms, weights, factor, theta, motion, _buf, _bits, xs,
-     _tops, out_int, out_float) = tracked
+     _tops, out_int, out_float, outlier) = tracked
     wo, o_norm = _observation_terms(o, weights)
     if not math.isfinite(o_norm):
         return -1
+    sensing = (o, weights, outlier)
     h, k, peak, reloc, mass = _episode_parallel(
-        obs, rows[e], sizes[e], virtual[e], belief, behaviors, durations, sq_norms, wo, o_norm, factor, motion,
-        executed, out_float[2, e], xs,
+        obs, rows[e], sizes[e], virtual[e], belief, behaviors, durations, sq_norms, wo, o_norm, factor, sensing,
+        motion, executed, out_float[2, e], xs,
     )
     _store(out_int, out_float, e, theta, h, k, peak, mass)
     return 1 if reloc else 0

@@ -68,7 +68,7 @@ from episodic_air.episodic.kernels import (
     scratch_for,
     sq_norms_into,
 )
-from episodic_air.episodic.likelihood import SensorModel
+from episodic_air.episodic.likelihood import SensorModel, sensor_scale
 from episodic_air.episodic.motion import MotionModel, log_gap
 
 __all__ = ["Backend", "Chain", "EventMatcher", "Match", "normalised_entropy"]
@@ -131,8 +131,7 @@ class EventMatcher:
         self._pads = max(self.window, BAND_UNROLL)
         self._motion_arrays = self.motion.arrays(self._pads)
         self._weights = 1.0 / (self.sigma * self.sigma)
-        m = self.sigma.shape[0]
-        self._factor = -0.5 / ((m if config.aggregation == "mean" else 1) * config.temperature)
+        self._factor = -0.5 * sensor_scale(self.sigma.shape[0], config.aggregation, config.temperature)
         self._chains: list[Chain] = []
         self._models: list[SensorModel] = []
         self._groups: list[tuple[FloatArray, IntArray]] = []  # (readings buffer, episode indices)
@@ -210,7 +209,7 @@ class EventMatcher:
             self._rows, self._sizes, self._virtual, self._belief, self._behaviors, self._durations, self._sq_norms,
             self._weights,
             self._factor, self.config.theta_h, self._motion_arrays, self._scratch, self._bits, self._xs,
-            self._block_tops, self._out_int, self._out_float,
+            self._block_tops, self._out_int, self._out_float, float(self.config.outlier),
         )
         self._tracked = tracked.packed()
         self._tracked_blind = tracked._replace(factor=0.0).packed()  # a time update: p(o | e) = 1 everywhere
@@ -228,7 +227,8 @@ class EventMatcher:
         self._models = []
         if self.backend == "numpy" or self.config.transitions == "full":
             self._models = [
-                SensorModel(c.observations, self.sigma, self.config.aggregation, self.config.temperature)
+                SensorModel(c.observations, self.sigma, self.config.aggregation, self.config.temperature,
+                            self.config.outlier)
                 for c in self._chains
             ]
         self._layout(self._chains, carried)

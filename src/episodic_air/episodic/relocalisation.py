@@ -146,7 +146,7 @@ class Relocaliser:
             cfg = self.config
             self._models = {
                 eid: self._models[eid] if eid in self._models
-                else SensorModel(episodes[eid][0], self.sigma, cfg.aggregation, cfg.temperature)
+                else SensorModel(episodes[eid][0], self.sigma, cfg.aggregation, cfg.temperature, cfg.outlier)
                 for eid in ids
             }
         gaps = [

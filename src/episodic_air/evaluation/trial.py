@@ -32,7 +32,8 @@ from episodic_air.world.pioneer import OBS_DIM
 from episodic_air.world.shortest_path import shortest_path_from
 from episodic_air.world.simulation import GroundTruth, OfficeSimulation, start_pose
 
-__all__ = ["TrialResult", "TrialSpec", "leg_floor", "record_demonstrations", "run_trial"]
+__all__ = ["TrialResult", "TrialSpec", "leg_floor", "record_demonstration_runs", "record_demonstrations", "run_trial",
+           "truth_of"]
 
 
 @dataclass(frozen=True)
@@ -102,6 +103,14 @@ def record_demonstrations(office: OfficeMap, route: Route, seeds: Seeds, n: int,
     (``seeds.demonstration(k, route_key)``), by the ground-truth demonstrator; each starts at the
     start room's centre facing its door, or (``from_arrival``) where a robot arriving there stands
     (:func:`~episodic_air.errands.arrival_pose`)."""
+    runs = record_demonstration_runs(office, route, seeds, n, route_key, time_limit_s, first, from_arrival)
+    return [rec.demonstration for rec in runs if rec.demonstration is not None]
+
+
+def record_demonstration_runs(office: OfficeMap, route: Route, seeds: Seeds, n: int, route_key: int = 0,
+                              time_limit_s: float = 300.0, first: int = 0, from_arrival: bool = False
+                              ) -> list[RunRecord]:
+    """:func:`record_demonstrations` with each run's record kept (its poses: where each event was taught)."""
     from episodic_air.errands import arrival_pose
 
     # The operator alone drives each run; every learner is taught from the record afterwards.
@@ -115,7 +124,7 @@ def record_demonstrations(office: OfficeMap, route: Route, seeds: Seeds, n: int,
         rec = demonstrate_leg(sim, route, office, where(office, route.start_room, s.rng("start")), ids, by_id,
                               time_limit_s)
         assert rec.demonstration is not None
-        out.append(rec.demonstration)
+        out.append(rec)
     return out
 
 
@@ -153,7 +162,8 @@ def _record(spec: TrialSpec, controller: Any, rec: RunRecord, behaviors: dict[in
         write_run_bag(path, rec, {i: b.name for i, b in behaviors.items()}, convention="demonstration")
 
 
-def _truth(sim: Any) -> Callable[[], GroundTruth]:
+def truth_of(sim: Any) -> Callable[[], GroundTruth]:
+    """The operator's view of ``sim``: a callable reading its ground truth now."""
     return lambda: sim.truth
 
 
@@ -184,7 +194,7 @@ def run_trial(seed: int, spec: TrialSpec) -> list[dict[str, Any]]:
                 trial = make_trial(office, spec.errands_plan[0], spec.errands_plan[1], seed, cond)
                 sim = trial.simulation(office)
                 ctx = TrialContext(office, seeds, lessons, {room_goal_name(r.goal_room): r for r in legs},
-                                   _truth(sim), spec.config)
+                                   truth_of(sim), spec.config)
                 controller = build(ctx)
                 recs = drive_legs(sim, office, legs, controller, behavior_ids, seeds, trial.pose,  # type: ignore[arg-type]
                                   time_limit_s=spec.time_limit_s)
@@ -194,7 +204,7 @@ def run_trial(seed: int, spec: TrialSpec) -> list[dict[str, Any]]:
                 continue
             trial = make_trial(office, route.start_room, route.goal_room, seed, cond)
             sim = trial.simulation(office)
-            ctx = TrialContext(office, seeds, [main], main_routes, _truth(sim), spec.config)
+            ctx = TrialContext(office, seeds, [main], main_routes, truth_of(sim), spec.config)
             task = Task(office, route.goal_room, trial.pose, route.start_room, spec.time_limit_s, route.goal_depth)
             controller = build(ctx)
             rec = run_leg(sim, task, controller, BehaviorSubsystem(), behavior_ids)

@@ -9,6 +9,7 @@ from __future__ import annotations
 import json
 import math
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
@@ -36,6 +37,7 @@ __all__ = [
     "config_for",
     "derive_seed",
     "dumps_with_rows",
+    "parse_variants",
     "start_for",
     "loglog_slope",
     "make_sim",
@@ -189,3 +191,19 @@ def dumps_with_rows(res: dict[str, Any], rows: str) -> str:
     text = json.dumps(head, indent=1)[:-2]
     body = ",\n  ".join(json.dumps(r) for r in res[rows])
     return f'{text},\n "{rows}": [\n  {body}\n ]\n}}\n'
+
+
+def parse_variants(specs: list[str], first: dict[str, str] | None = None) -> dict[str, str]:
+    """``--variant NAME=CONFIG`` options as name -> config (a preset name or an AIR config TOML),
+    after ``first`` (e.g. ``{"air": "default"}``); a ``ValueError`` names a malformed or unknown one."""
+    variants = dict(first or {})
+    for spec in specs:
+        name, sep, config = spec.partition("=")
+        if not sep or not name or not config:
+            raise ValueError(f"--variant: expected NAME=CONFIG, got {spec!r}")
+        if not (config in PRESETS or Path(config).is_file()):
+            raise ValueError(f"--variant {name}: {config!r} is neither a preset nor a file")
+        if name in variants:
+            raise ValueError(f"--variant {name}: the name is given twice")
+        variants[name] = config
+    return variants

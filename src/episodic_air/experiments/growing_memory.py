@@ -27,9 +27,8 @@ from typing import Any
 
 import numpy as np
 
-from episodic_air.config import PRESETS
 from episodic_air.evaluation.stats import wilson_ci95
-from episodic_air.experiments.common import dumps_with_rows
+from episodic_air.experiments.common import dumps_with_rows, parse_variants
 from episodic_air.experiments.history import N_DEMOS, HistoryTask, history_repetition
 from episodic_air.experiments.runner import make_runner
 
@@ -103,15 +102,11 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--out", type=Path, default=Path("docs/events/growing_memory.json"))
     a = p.parse_args(argv)
-    variants = {"air": "default"}
     problem = None
-    for spec in a.variant:
-        name, sep, config = spec.partition("=")
-        if not sep or not name or not config:
-            problem = f"--variant: expected NAME=CONFIG, got {spec!r}"
-        elif not (config in PRESETS or Path(config).is_file()):
-            problem = f"--variant {name}: {config!r} is neither a preset nor a file"
-        variants[name] = config
+    try:
+        variants = parse_variants(a.variant, {"air": "default"})
+    except ValueError as exc:
+        problem = str(exc)
     if problem is None and (a.repeats < 1 or a.drives < N_DEMOS + 1):
         problem = f"--repeats >= 1 and --drives >= {N_DEMOS + 1}: got {a.repeats} and {a.drives}"
     if problem is not None:

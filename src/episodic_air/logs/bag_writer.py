@@ -126,14 +126,6 @@ def bumper_mask(bumpers: Sequence[float] | np.ndarray) -> int:
     return sum(1 << k for k, b in enumerate(bumpers) if b > 0.5)
 
 
-def _pose_at_reading(record: RunRecord, step: int) -> tuple[float, float, float]:
-    """Ground truth when reading ``step`` was taken: the start pose, then the pose after each tick."""
-    if step == 0:
-        assert record.start_pose is not None
-        return record.start_pose
-    return record.poses[step - 1]
-
-
 def _labels(record: RunRecord, names: Mapping[int, str], convention: str) -> list[str]:
     """The behavior label of each step tick under ``convention`` (see RobotLog)."""
     if convention == "demonstration":
@@ -206,7 +198,7 @@ def write_run_bag(
                     field_of_view=float(SONAR_BEAM_WIDTH), min_range=0.0, max_range=float(SONAR_MAX_RANGE),
                     range=float(o[i])))
             put(BUMPER_TOPIC, "std_msgs/msg/UInt16", t, _msg("std_msgs/msg/UInt16", data=bumper_mask(o[N_SONARS:])))
-            pose = _pose_at_reading(record, t)
+            pose = record.pose_at_reading(t)
             put(ODOM_TOPIC, "nav_msgs/msg/Odometry", t, _odometry(t, pose))
             put(TF_TOPIC, "tf2_msgs/msg/TFMessage", t, _msg("tf2_msgs/msg/TFMessage", transforms=[
                 _transform(t, MAP_FRAME, BASE_FRAME, pose[0], pose[1], 0.0, pose[2])]))

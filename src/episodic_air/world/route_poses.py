@@ -16,7 +16,7 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike
 
-__all__ = ["Pose", "kidnapped_pose"]
+__all__ = ["Pose", "arc_length_along", "kidnapped_pose"]
 
 Pose = tuple[float, float, float]
 """``(x, y, yaw)``: metres, metres, radians in ``[-pi, pi)``."""
@@ -70,3 +70,23 @@ def kidnapped_pose(
     yaw = math.atan2(direction[1], direction[0]) + math.radians(float(rng.uniform(-yaw_jitter_deg, yaw_jitter_deg)))
     yaw = (yaw + math.pi) % (2.0 * math.pi) - math.pi
     return (float(point[0]), float(point[1]), float(yaw))
+
+
+def arc_length_along(polyline: ArrayLike, point: ArrayLike) -> tuple[float, float]:
+    """``(s, d)``: the arc length of ``point``'s nearest point on ``polyline`` and its distance to it (m).
+
+    How far along a route a pose is, wherever it stands beside the centre line: ground truth for
+    "how far ahead or behind" one position on a route is of another. Zero-length segments are skipped.
+    """
+    p = _polyline(polyline)
+    q = np.asarray(point, dtype=np.float64).reshape(-1)[:2]
+    seg = np.diff(p, axis=0)
+    lengths = np.hypot(seg[:, 0], seg[:, 1])
+    keep = lengths > 1e-9
+    seg, lengths, origins = seg[keep], lengths[keep], p[:-1][keep]
+    cum = np.concatenate(([0.0], np.cumsum(lengths)))[:-1]
+    t = np.clip(np.einsum("ij,ij->i", q - origins, seg) / lengths**2, 0.0, 1.0)
+    nearest = origins + t[:, None] * seg
+    dist = np.hypot(*(nearest - q).T)
+    k = int(np.argmin(dist))
+    return float(cum[k] + t[k] * lengths[k]), float(dist[k])
