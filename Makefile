@@ -57,6 +57,7 @@ test-ray: install
 # is the named command of one artifact under docs/; the README's tables are then re-rendered from them.
 EVAL_VARIANTS := --variant air-uniform-start=configs/relocalise_uniform_start.toml \
                  --variant air-surprised=configs/relocalise_when_surprised.toml
+ROBUST_VARIANTS := --variant air-robust=configs/default_robust.toml --variant salient-robust=configs/salient_robust.toml
 TIMED_VARIANTS := --variant air-timed=configs/default_timed.toml \
                   --variant air-timed-lognormal=configs/default_timed_lognormal.toml
 EVENT_VARIANTS := $(TIMED_VARIANTS) --variant salient=salient \
@@ -67,7 +68,10 @@ EVENT_VARIANTS := $(TIMED_VARIANTS) --variant salient=salient \
                   --variant salient-clocked-hb60=configs/salient_clocked_hb60.toml \
                   --variant salient-predictive=configs/salient_predictive.toml \
                   --variant salient-timed-hb10=configs/salient_timed_hb10.toml \
-                  --variant air-timed-robust-hb10=configs/default_timed_robust_hb10.toml
+                  --variant air-timed-robust-hb10=configs/default_timed_robust_hb10.toml $(ROBUST_VARIANTS)
+LOCALISATION_VARIANTS := --variant air-timed=configs/default_timed.toml --variant salient=salient \
+                         --variant salient-timed=configs/salient_timed.toml \
+                         --variant air-timed-robust-hb10=configs/default_timed_robust_hb10.toml $(ROBUST_VARIANTS)
 LOGS := src/episodic_air/data/logs
 docs: install
 	$(BIN)/episodic-air demo --out runs/demo
@@ -83,12 +87,15 @@ docs: install
 	    $(EVENT_VARIANTS) --out docs/events
 	$(BIN)/episodic-air evaluate --trials 20 --first-seed 4000 --controllers air --conditions nominal,perturbed,kidnapped \
 	    --variant salient-timed=configs/salient_timed.toml --variant air-timed-robust-hb10=configs/default_timed_robust_hb10.toml \
-	    --out docs/events/seeds4000
+	    $(ROBUST_VARIANTS) --out docs/events/seeds4000
 	$(BIN)/episodic-air evaluate --trials 20 --first-seed 3000 --controllers air --conditions nominal --faults --errands \
-	    $(TIMED_VARIANTS) --out docs/events/timed
+	    $(TIMED_VARIANTS) --variant air-robust=configs/default_robust.toml --out docs/events/timed
+	$(BIN)/python -m episodic_air.experiments.localisation --trials 20 --first-seed 3000 $(LOCALISATION_VARIANTS) \
+	    --out docs/events/localisation.json
 	$(BIN)/python -m episodic_air.experiments.growing_memory --repeats 16 --drives 30 $(TIMED_VARIANTS) \
 	    --variant salient-timed=configs/salient_timed.toml --variant salient-predictive=configs/salient_predictive.toml \
-	    --variant air-timed-robust-hb10=configs/default_timed_robust_hb10.toml --out docs/events/growing_memory.json
+	    --variant air-timed-robust-hb10=configs/default_timed_robust_hb10.toml $(ROBUST_VARIANTS) \
+	    --out docs/events/growing_memory.json
 	$(BIN)/python -m episodic_air.experiments.growing_memory --repeats 16 --drives 30 --seed 1 \
 	    --variant air-timed=configs/default_timed.toml --variant air-reached-only=configs/reached_only.toml \
 	    --variant air-timed-reached-only=configs/default_timed_reached_only.toml --out docs/events/growing_memory_seed1.json

@@ -79,6 +79,11 @@ def test_belief_errors_hand_case() -> None:
     assert got[0] == pytest.approx((1.5, 1.5, True))  # taught x = 2 against live x = 0.5
     e, a, matched = got[1]  # argmax event 2 (tick 4, x = 4) against live (2.5, 3): 3 m off the line
     assert e == pytest.approx(math.hypot(1.5, 3.0)) and math.isnan(a) and not matched
+    cycles: list[int] = []
+    again = L.belief_errors(live, memory, [taught], line, cycles)
+    assert len(again) == len(got) and again[0] == got[0] and cycles == [1, 3]
+    assert L.first_lost(got, cycles) == 3  # 1.5 m at step 1, then 3.35 m: lost from step 3
+    assert L.first_lost([(2.5, 0.0, True), (1.0, 0.0, True), (2.1, 0.0, True)], [4, 4, 9]) == 9  # all must be
     table = L._stats(got)
     assert table["pairs"] == 2 and table["along_pairs"] == 1 and table["slips_ahead"] == 0.0
 
@@ -105,3 +110,12 @@ def test_main_rejects_bad_input(capsys: pytest.CaptureFixture[str], tmp_path) ->
     assert len(err) == 3 and all(line.startswith("localisation: ") for line in err)
     assert "NAME=CONFIG" in err[0] and "moon" in err[1] and "got 0" in err[2]
     assert not out.exists()
+
+
+def test_region_names_the_hallway_and_rooms() -> None:
+    from episodic_air.world.maps import load_map
+
+    office = load_map("office")
+    assert L.region(office, *office.rooms[8].center) == "room 8"
+    assert L.region(office, *office.door_of(2).outside(1.0)) == "hallway"
+    assert L.region(office, -100.0, -100.0) == "elsewhere"

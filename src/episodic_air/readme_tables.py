@@ -157,6 +157,21 @@ def growing_memory_table(rel: str = "docs/events/growing_memory.json") -> str:
     return "\n".join(lines)
 
 
+def localisation_table(rel: str = "docs/events/localisation.json") -> str:
+    """Where the belief says the robot is: the localisation error of each configuration, per condition."""
+    data = _load(rel)
+    lines = ["| configuration | condition | success | error median m (all / matched) | error p90 m | "
+             "slips ahead / behind (along the hallway) | failed runs: where first lost |", "|---|---|---|---|---|---|---|"]
+    for name, block in data["variants"].items():
+        for cond, r in block.items():
+            a, m = r["all"], r["matched"]
+            lost = ", ".join(f"{k} {v}" for k, v in r["failed_lost_in"].items()) or "-"
+            lines.append(f"| `{name}` | {cond} | {_pct(r['success_rate'])} | {_num(a.get('error_median_m'))} / "
+                         f"{_num(m.get('error_median_m'))} | {_num(a.get('error_p90_m'), '.1f')} | "
+                         f"{_pct(a.get('slips_ahead'))} / {_pct(a.get('slips_behind'))} | {lost} |")
+    return "\n".join(lines)
+
+
 def planner_table(rel: str = "docs/planner.json") -> str:
     """Every ordered pair of rooms of each shipped map, demonstrated from the planned legs."""
     data = _load(rel)
@@ -235,6 +250,8 @@ TABLES: dict[str, Callable[[], str]] = {
     "speeds": lambda: speeds_table("docs/speeds/evaluation.json"),
     "events": lambda: evaluation_table("docs/events/evaluation.json"),
     "events-timed": lambda: evaluation_table("docs/events/timed/evaluation.json"),
+    "events-seeds4000": lambda: evaluation_table("docs/events/seeds4000/evaluation.json"),
+    "localisation": localisation_table,
     "growing-memory": growing_memory_table,
     "growing-memory-seed1": lambda: growing_memory_table("docs/events/growing_memory_seed1.json"),
     "demo-summary": json_block("docs/demo_summary.json"),

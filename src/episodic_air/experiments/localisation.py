@@ -14,7 +14,10 @@ distance from there to where the robot is now. The signed **along-route error** 
 robot, > 0 when the belief is ahead) is the difference of both poses' arc lengths on the route's
 hallway centre line (:func:`~episodic_air.world.route_poses.arc_length_along`), counted when both
 stand within ``HALLWAY_M`` of it. A **slip** is an along-route error of at least ``SLIP_M``: the
-belief nearer another door than the robot's (the office's doors are 4 m apart).
+belief nearer another door than the robot's (the office's doors are 4 m apart). A run is **lost**
+from the first cycle at which every recalled demonstration's belief is ``SLIP_M`` or more from the
+robot; where the robot was then (the hallway, a room) is counted per configuration and condition,
+over all runs and over the failed ones.
 
 The JSON holds, per configuration and condition, the success rate and the pooled errors (median,
 90th percentile, the fractions of slips ahead and behind), over all cycles and over the matched
@@ -26,6 +29,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -47,12 +51,12 @@ from episodic_air.memory import EpisodicMemory
 from episodic_air.planner import hallway_route
 from episodic_air.seeding import Seeds
 from episodic_air.task import Task, room_goal_name
-from episodic_air.world.maps import load_map
+from episodic_air.world.maps import OfficeMap, load_map
 from episodic_air.world.pioneer import OBS_DIM
 from episodic_air.world.route_poses import arc_length_along
 
-__all__ = ["CONDITIONS", "HALLWAY_M", "SLIP_M", "LocalisationTask", "belief_errors", "localisation",
-           "localisation_trial", "main", "summarise"]
+__all__ = ["CONDITIONS", "HALLWAY_M", "SLIP_M", "LocalisationTask", "belief_errors", "first_lost", "localisation",
+           "localisation_trial", "main", "region", "summarise"]
 
 CONDITIONS = ("nominal", "perturbed", "kidnapped")
 HALLWAY_M = 1.0
@@ -72,11 +76,30 @@ class LocalisationTask:
     time_limit_s: float = 300.0
 
 
+def region(office: OfficeMap, x: float, y: float) -> str:
+    """Where a pose is on the map: ``"hallway"``, ``"room N"`` or ``"elsewhere"`` (a wall, a doorway)."""
+    if office.in_hallway(x, y):
+        return "hallway"
+    for n, room in office.rooms.items():
+        if room.contains(x, y):
+            return f"room {n}"
+    return "elsewhere"
+
+
+def first_lost(errors: list[tuple[float, float, bool]], cycles: list[int]) -> int | None:
+    """The step of the first cycle at which every recalled demonstration's belief is ``SLIP_M`` or
+    more from the robot (``cycles[i]`` is the step of ``errors[i]``), or None if it never is."""
+    worst: dict[int, float] = {}
+    for (e, _, _), step in zip(errors, cycles, strict=True):
+        worst[step] = min(worst.get(step, np.inf), e)
+    return next((step for step, e in sorted(worst.items()) if e >= SLIP_M), None)
+
+
 def belief_errors(rec: RunRecord, memory: EpisodicMemory, demonstrations: list[RunRecord],
-                  polyline: np.ndarray) -> list[tuple[float, float, bool]]:
+                  polyline: np.ndarray, cycles: list[int] | None = None) -> list[tuple[float, float, bool]]:
     """``(error m, along-route error m or NaN, matched)`` for every (matching cycle, recalled
     demonstration) of the drive ``rec``; ``demonstrations[p]`` is the run memory's episode ``p`` was
-    taught from (the first episodes of ``memory``)."""
+    taught from (the first episodes of ``memory``). ``cycles``, if given, receives each pair's step."""
     position = {int(memory.episode_ids[p]): p for p in range(len(demonstrations))}
     out = []
     for step, d in rec.decisions:
@@ -93,6 +116,8 @@ def belief_errors(rec: RunRecord, memory: EpisodicMemory, demonstrations: list[R
             s_taught, off_taught = arc_length_along(polyline, taught)
             along = s_taught - s_live if max(off_live, off_taught) <= HALLWAY_M else float("nan")
             out.append((float(np.hypot(taught[0] - live[0], taught[1] - live[1])), along, m.matched))
+            if cycles is not None:
+                cycles.append(step)
     return out
 
 
@@ -107,6 +132,11 @@ def _stats(errors: list[tuple[float, float, bool]]) -> dict[str, Any]:
             "along_median_m": float(np.median(a)) if a.size else None,
             "slips_ahead": float(np.mean(a >= SLIP_M)) if a.size else None,
             "slips_behind": float(np.mean(a <= -SLIP_M)) if a.size else None}
+
+
+def _where(runs: list[dict[str, Any]]) -> dict[str, int]:
+    """How many of ``runs`` were first lost in each region (``never``: not lost), most first."""
+    return dict(Counter(r["lost_in"] or "never" for r in runs).most_common())
 
 
 def localisation_trial(task: LocalisationTask) -> list[dict[str, Any]]:
@@ -128,9 +158,13 @@ def localisation_trial(task: LocalisationTask) -> list[dict[str, Any]]:
             controller: Any = build(ctx)  # AIR's learner: its agent holds the memory the beliefs index
             leg = Task(office, route.goal_room, trial.pose, route.start_room, task.time_limit_s, route.goal_depth)
             rec = run_leg(sim, leg, controller, BehaviorSubsystem(), behavior_ids)
-            errors = belief_errors(rec, controller.agent.episodic.memory, taught, polyline)
+            cycles: list[int] = []
+            errors = belief_errors(rec, controller.agent.episodic.memory, taught, polyline, cycles)
+            lost = first_lost(errors, cycles)
             rows.append({"variant": name, "condition": cond, "seed": task.seed, "success": bool(rec.success),
-                         "events": int(rec.events), "errors": [[round(e, 3), round(a, 3), bool(m)]
+                         "events": int(rec.events),
+                         "lost_in": None if lost is None else region(office, *rec.pose_at_reading(lost)[:2]),
+                         "errors": [[round(e, 3), round(a, 3), bool(m)]
                                                                for e, a, m in errors]})
     return rows
 
@@ -151,6 +185,8 @@ def summarise(rows: list[dict[str, Any]], variants: dict[str, str],
                 "all": _stats(pooled),  # type: ignore[arg-type]
                 "matched": _stats([x for x in pooled if x[2]]),  # type: ignore[arg-type]
                 "failed_runs": _stats([tuple(x) for r in mine if not r["success"] for x in r["errors"]]),  # type: ignore[arg-type]
+                "lost_in": _where(mine),
+                "failed_lost_in": _where([r for r in mine if not r["success"]]),
             }
     return table
 
