@@ -161,7 +161,8 @@ def localisation_table(rel: str = "docs/events/localisation.json") -> str:
     """Where the belief says the robot is: the localisation error of each configuration, per condition."""
     data = _load(rel)
     lines = ["| configuration | condition | success | error median m (all / matched) | error p90 m | "
-             "slips ahead / behind (along the hallway) | failed runs: where first lost |", "|---|---|---|---|---|---|---|"]
+             "slips ahead / behind (along the hallway) | failed runs: where first lost |",
+             "|---|---|---|---|---|---|---|"]
     for name, block in data["variants"].items():
         for cond, r in block.items():
             a, m = r["all"], r["matched"]
