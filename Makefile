@@ -68,7 +68,8 @@ EVENT_VARIANTS := $(TIMED_VARIANTS) --variant salient=salient \
                   --variant salient-clocked-hb60=configs/salient_clocked_hb60.toml \
                   --variant salient-predictive=configs/salient_predictive.toml \
                   --variant salient-timed-hb10=configs/salient_timed_hb10.toml \
-                  --variant air-timed-robust-hb10=configs/default_timed_robust_hb10.toml $(ROBUST_VARIANTS)
+                  --variant air-timed-robust-hb10=configs/default_timed_robust_hb10.toml $(ROBUST_VARIANTS) \
+                  --variant salient-robust-gaussian=configs/salient_robust_gaussian.toml
 LOCALISATION_VARIANTS := --variant air-timed=configs/default_timed.toml --variant salient=salient \
                          --variant salient-timed=configs/salient_timed.toml \
                          --variant air-timed-robust-hb10=configs/default_timed_robust_hb10.toml $(ROBUST_VARIANTS)

@@ -160,15 +160,15 @@ def growing_memory_table(rel: str = "docs/events/growing_memory.json") -> str:
 def localisation_table(rel: str = "docs/events/localisation.json") -> str:
     """Where the belief says the robot is: the localisation error of each configuration, per condition."""
     data = _load(rel)
-    lines = ["| configuration | condition | success | error median m (all / matched) | error p90 m | "
+    lines = ["| configuration | condition | success | error median m | error p90 m | "
              "slips ahead / behind (along the hallway) | failed runs: where first lost |",
              "|---|---|---|---|---|---|---|"]
     for name, block in data["variants"].items():
         for cond, r in block.items():
-            a, m = r["all"], r["matched"]
-            lost = ", ".join(f"{k} {v}" for k, v in r["failed_lost_in"].items()) or "-"
-            lines.append(f"| `{name}` | {cond} | {_pct(r['success_rate'])} | {_num(a.get('error_median_m'))} / "
-                         f"{_num(m.get('error_median_m'))} | {_num(a.get('error_p90_m'), '.1f')} | "
+            a = r["all"]
+            lost = ", ".join(f"{k}: {v}" for k, v in r["failed_lost_in"].items()) or "-"
+            lines.append(f"| `{name}` | {cond} | {_pct(r['success_rate'])} | {_num(a.get('error_median_m'))} | "
+                         f"{_num(a.get('error_p90_m'), '.1f')} | "
                          f"{_pct(a.get('slips_ahead'))} / {_pct(a.get('slips_behind'))} | {lost} |")
     return "\n".join(lines)
 
