@@ -92,8 +92,8 @@ class TrackedArrays(NamedTuple):
     (1 / sigma^2) and ``factor`` are the sensor model (Eq 12), ``motion`` the motion model (Eq 13-14,
     :meth:`~episodic_air.episodic.motion.MotionModel.arrays`), ``theta`` theta_H (Eq 16). ``buf``,
     ``bits``, ``xs`` and ``block_tops`` are scratch (:func:`scratch_for` the longest episode);
-    ``out_int`` and ``out_float`` the outputs (see :func:`limited_update`); ``outlier`` the w of the
-    robust sensor model (``matching.outlier``; 0: the Gaussian).
+    ``out_int`` and ``out_float`` the outputs (see :func:`limited_update`); ``outlier_cap`` the cap of the
+    robust sensor model (``likelihood.robust_cap`` of ``matching.outlier``; 0: off, the Gaussian).
 
     The kernels take it as a plain tuple (:meth:`packed`): numba unboxes a plain tuple in C, a
     NamedTuple through Python (~3 us more per call, measured).
@@ -116,7 +116,7 @@ class TrackedArrays(NamedTuple):
     block_tops: NDArray[np.float64]
     out_int: NDArray[np.int64]
     out_float: NDArray[np.float64]
-    outlier: float = 0.0
+    outlier_cap: float = 0.0
 
     def packed(self) -> tuple:  # type: ignore[type-arg]
         """The same fields as nested plain tuples, what the kernels are called with."""
@@ -189,15 +189,15 @@ def _sense(
     """ll[q-lo] = log p(o | e_q) (Eq 12) for q in [lo, hi): one dot product per event, vectorised
     across the m sensors. ``sq_norms`` (at the flat positions of the beliefs) holds ``sum_s w_s x_qs^2``,
     ``wo = w o`` and ``o_norm = o . w o``: ``d2 = sq_norms - 2 x.wo + o_norm``, as in
-    :class:`~episodic_air.episodic.likelihood.SensorModel`. ``sensing`` = (o, w, outlier): with
-    outlier > 0, the robust (truncated) kernel per sensor instead (``likelihood.robust_log_kernel``)."""
+    :class:`~episodic_air.episodic.likelihood.SensorModel`. ``sensing`` = (o, w, cap): with cap > 0,
+    the robust kernel per sensor instead, truncated at the cap (``likelihood.robust_log_kernel``)."""
     m = obs.shape[1]
     n = hi - lo
     sq = sq_norms[v + lo : v + hi]
     lls = ll[:n]
-    o, weights, outlier = sensing
-    if outlier > 0.0:
-        _sense_robust(obs, row0 + lo - 1, n, o, weights, outlier, -2.0 * factor, lls)
+    o, weights, cap = sensing
+    if cap > 0.0:
+        _sense_robust(obs, row0 + lo - 1, n, o, weights, cap, -2.0 * factor, lls)
         return
     for i in range(n):
         row = row0 + lo - 1 + i
@@ -209,13 +209,12 @@ def _sense(
 
 
 @njit(cache=True, fastmath=_FAST)
-def _sense_robust(obs: np.ndarray, row0: int, n: int, o: np.ndarray, weights: np.ndarray, outlier: float,
+def _sense_robust(obs: np.ndarray, row0: int, n: int, o: np.ndarray, weights: np.ndarray, cap: float,
                   scale: float, lls: np.ndarray) -> None:
-    """lls[i] = -scale * sum_s min(x_s, ln((1 - w) / w)), x_s = w_s (x_s - o_s)^2 / 2, for rows
-    row0..row0+n-1: the robust sensor model (``likelihood.robust_log_kernel``), a truncated sum per
-    event (no quadratic form to expand; the min vectorises)."""
+    """lls[i] = -scale * sum_s min(x_s, cap), x_s = w_s (x_s - o_s)^2 / 2, for rows row0..row0+n-1: the
+    robust sensor model (``likelihood.robust_log_kernel``, cap = ``likelihood.robust_cap(w)``), a
+    truncated sum per event (no quadratic form to expand; the min vectorises)."""
     m = obs.shape[1]
-    cap = math.log1p(-outlier) - math.log(outlier)
     for i in range(n):
         row = row0 + i
         acc = 0.0
@@ -432,11 +431,11 @@ def limited_update(obs: np.ndarray, episodes: np.ndarray, o: np.ndarray, execute
     one long episode.
     """
     (rows, sizes, virtual, belief, behaviors, durations, sq_norms, weights, factor, theta, motion, buf, bits, xs,
-     block_tops, out_int, out_float, outlier) = tracked
+     block_tops, out_int, out_float, cap) = tracked
     wo, o_norm = _observation_terms(o, weights)
     if not math.isfinite(o_norm):  # a NaN or inf reading: refuse before any belief is touched
         return -1
-    sensing = (o, weights, outlier)
+    sensing = (o, weights, cap)
     relocs = 0
     for i in range(episodes.shape[0]):
         e = episodes[i]
@@ -457,11 +456,11 @@ def parallel_episode_update(obs: np.ndarray, e: int, o: np.ndarray, executed: in
     own); returns 1 if it relocalised, 0 if not, -1 (touching no belief) if the observation is not finite.
     """
     (rows, sizes, virtual, belief, behaviors, durations, sq_norms, weights, factor, theta, motion, _buf, _bits, xs,
-     _tops, out_int, out_float, outlier) = tracked
+     _tops, out_int, out_float, cap) = tracked
     wo, o_norm = _observation_terms(o, weights)
     if not math.isfinite(o_norm):
         return -1
-    sensing = (o, weights, outlier)
+    sensing = (o, weights, cap)
     h, k, peak, reloc, mass = _episode_parallel(
         obs, rows[e], sizes[e], virtual[e], belief, behaviors, durations, sq_norms, wo, o_norm, factor, sensing,
         motion, executed, out_float[2, e], xs,

@@ -67,7 +67,7 @@ def robust_log_kernel(half_sq: ArrayLike, outlier: float) -> FloatArray:
     x = np.asarray(half_sq, dtype=np.float64)
     if outlier <= 0.0:
         return -x
-    out: FloatArray = -np.minimum(x, robust_cap(outlier))
+    out: FloatArray = -np.minimum(x, robust_cap(outlier))  # the kernel's loop: kernels._sense_robust
     return out
 
 

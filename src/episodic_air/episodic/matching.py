@@ -68,7 +68,7 @@ from episodic_air.episodic.kernels import (
     scratch_for,
     sq_norms_into,
 )
-from episodic_air.episodic.likelihood import SensorModel, sensor_scale
+from episodic_air.episodic.likelihood import SensorModel, robust_cap, sensor_scale
 from episodic_air.episodic.motion import MotionModel, log_gap
 
 __all__ = ["Backend", "Chain", "EventMatcher", "Match", "normalised_entropy"]
@@ -209,7 +209,8 @@ class EventMatcher:
             self._rows, self._sizes, self._virtual, self._belief, self._behaviors, self._durations, self._sq_norms,
             self._weights,
             self._factor, self.config.theta_h, self._motion_arrays, self._scratch, self._bits, self._xs,
-            self._block_tops, self._out_int, self._out_float, float(self.config.outlier),
+            self._block_tops, self._out_int, self._out_float,
+            robust_cap(self.config.outlier) if self.config.outlier > 0.0 else 0.0,
         )
         self._tracked = tracked.packed()
         self._tracked_blind = tracked._replace(factor=0.0).packed()  # a time update: p(o | e) = 1 everywhere
