@@ -76,14 +76,12 @@ def test_belief_errors_hand_case() -> None:
     ]
     got = L.belief_errors(live, memory, [taught], line)
     assert len(got) == 2  # the unknown episode (eid + 7) is not a demonstration: skipped
-    assert got[0] == pytest.approx((1.5, 1.5, True))  # taught x = 2 against live x = 0.5
-    e, a, matched = got[1]  # argmax event 2 (tick 4, x = 4) against live (2.5, 3): 3 m off the line
-    assert e == pytest.approx(math.hypot(1.5, 3.0)) and math.isnan(a) and not matched
-    cycles: list[int] = []
-    again = L.belief_errors(live, memory, [taught], line, cycles)
-    assert len(again) == len(got) and again[0] == got[0] and cycles == [1, 3]
-    assert L.first_lost(got, cycles) == 3  # 1.5 m at step 1, then 3.35 m: lost from step 3
-    assert L.first_lost([(2.5, 0.0, True), (1.0, 0.0, True), (2.1, 0.0, True)], [4, 4, 9]) == 9  # all must be
+    assert got[0] == pytest.approx((1, 1.5, 1.5, True))  # step 1: taught x = 2 against live x = 0.5
+    step, e, a, matched = got[1]  # argmax event 2 (tick 4, x = 4) against live (2.5, 3): 3 m off the line
+    assert step == 3 and e == pytest.approx(math.hypot(1.5, 3.0)) and math.isnan(a) and not matched
+    assert L.first_lost(got) == 3  # 1.5 m at step 1, then 3.35 m: lost from step 3
+    lost = [L.BeliefError(4, 2.5, 0.0, True), L.BeliefError(4, 1.0, 0.0, True), L.BeliefError(9, 2.1, 0.0, True)]
+    assert L.first_lost(lost) == 9  # every recalled belief must be off
     table = L._stats(got)
     assert table["pairs"] == 2 and table["along_pairs"] == 1 and table["slips_ahead"] == 0.0
 
@@ -98,7 +96,8 @@ def test_a_trial_drives_evaluates_runs_and_the_default_knows_where_it_is() -> No
     assert nominal["all"]["error_median_m"] < 1.0  # the sharp default stays on the right place
     assert nominal["matched"]["pairs"] <= nominal["all"]["pairs"]
     other = L.localisation_trial(L.LocalisationTask(3001, (("air", "default"),), ("nominal",)))
-    assert other[0]["errors"] != rows[0]["errors"]  # another seed, another drive
+    # another seed, another drive (the distances: the along-route errors hold NaN, never equal)
+    assert [x.error_m for x in other[0]["errors"]] != [x.error_m for x in rows[0]["errors"]]
 
 
 def test_main_rejects_bad_input(capsys: pytest.CaptureFixture[str], tmp_path) -> None:  # type: ignore[no-untyped-def]

@@ -62,7 +62,7 @@ def robust_log_kernel(half_sq: ArrayLike, outlier: float) -> FloatArray:
     hard maximum of the log of the Gaussian-outlier mixture ``(1 - w) exp(-x) + w`` (shifted by the
     constant ln(1 - w), which every event shares), within ln 2 of it everywhere. A sensor that
     disagrees costs at most ln((1 - w) / w) however wild its reading. ``w = 0`` gives ``-x``, the
-    Gaussian's log-kernel. (The mixture itself needs an exp and a log per sensor: 50x the cost.)
+    Gaussian's log-kernel. (The mixture itself would need an exp and a log per sensor and event.)
     """
     x = np.asarray(half_sq, dtype=np.float64)
     if outlier <= 0.0:

@@ -38,6 +38,7 @@ __all__ = [
     "derive_seed",
     "dumps_with_rows",
     "parse_variants",
+    "write_with_rows",
     "start_for",
     "loglog_slope",
     "make_sim",
@@ -191,6 +192,12 @@ def dumps_with_rows(res: dict[str, Any], rows: str) -> str:
     text = json.dumps(head, indent=1)[:-2]
     body = ",\n  ".join(json.dumps(r) for r in res[rows])
     return f'{text},\n "{rows}": [\n  {body}\n ]\n}}\n'
+
+
+def write_with_rows(path: Path, res: dict[str, Any], rows: str) -> None:
+    """Write :func:`dumps_with_rows` of ``res`` to ``path``, its folder made if need be."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(dumps_with_rows(res, rows), encoding="utf-8")
 
 
 def parse_variants(specs: list[str], first: dict[str, str] | None = None) -> dict[str, str]:

@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 
 from episodic_air.evaluation.stats import wilson_ci95
-from episodic_air.experiments.common import dumps_with_rows, parse_variants
+from episodic_air.experiments.common import parse_variants, write_with_rows
 from episodic_air.experiments.history import N_DEMOS, HistoryTask, history_repetition
 from episodic_air.experiments.runner import make_runner
 
@@ -113,8 +113,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"growing_memory: {problem}", file=sys.stderr)
         return 2
     res = growing_memory(variants, a.repeats, a.drives, a.seed, a.workers)
-    a.out.parent.mkdir(parents=True, exist_ok=True)
-    a.out.write_text(dumps_with_rows(res, "drives"), encoding="utf-8")
+    write_with_rows(a.out, res, "drives")
     for name, row in res["variants"].items():
         print(f"{name:12s} all {row['all']['success_rate']:.0%}"
               f"  from demos {row['from_demonstrations']['success_rate']:.0%}"

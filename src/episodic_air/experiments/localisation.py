@@ -32,7 +32,7 @@ import sys
 from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -44,8 +44,8 @@ from episodic_air.episodes import RunRecord, run_leg
 from episodic_air.evaluation.conditions import make_trial
 from episodic_air.evaluation.controllers import TrialContext, air_builder
 from episodic_air.evaluation.stats import wilson_ci95
-from episodic_air.evaluation.trial import record_demonstration_runs, truth_of
-from episodic_air.experiments.common import ROUTE, dumps_with_rows, parse_variants
+from episodic_air.evaluation.trial import TrialSpec, record_demonstration_runs, truth_of
+from episodic_air.experiments.common import ROUTE, parse_variants, write_with_rows
 from episodic_air.experiments.runner import make_runner
 from episodic_air.memory import EpisodicMemory
 from episodic_air.planner import hallway_route
@@ -55,15 +55,25 @@ from episodic_air.world.maps import OfficeMap, load_map
 from episodic_air.world.pioneer import OBS_DIM
 from episodic_air.world.route_poses import arc_length_along
 
-__all__ = ["CONDITIONS", "HALLWAY_M", "SLIP_M", "LocalisationTask", "belief_errors", "first_lost", "localisation",
-           "localisation_trial", "main", "region", "summarise"]
+__all__ = ["CONDITIONS", "HALLWAY_M", "SLIP_M", "BeliefError", "LocalisationTask", "belief_errors", "first_lost",
+           "localisation", "localisation_trial", "main", "region", "summarise"]
 
 CONDITIONS = ("nominal", "perturbed", "kidnapped")
 HALLWAY_M = 1.0
 """Both poses within this of the hallway centre line: the along-route error is defined."""
 SLIP_M = 2.0
 """Half the office's door spacing (4 m): an along-route error this large is a door away."""
-N_DEMOS = 5
+N_DEMOS = TrialSpec.demos
+"""The demonstrations per trial: evaluate's."""
+
+
+class BeliefError(NamedTuple):
+    """One (matching cycle, recalled demonstration) of a drive."""
+
+    step: int  # the cycle's step
+    error_m: float  # from where the most probable event was taught to where the robot is
+    along_m: float  # the same along the hallway's centre line (belief minus robot), NaN off it
+    matched: bool  # Eq 16: the belief votes in Eq 18-20
 
 
 @dataclass(frozen=True)
@@ -86,20 +96,20 @@ def region(office: OfficeMap, x: float, y: float) -> str:
     return "elsewhere"
 
 
-def first_lost(errors: list[tuple[float, float, bool]], cycles: list[int]) -> int | None:
+def first_lost(errors: list[BeliefError]) -> int | None:
     """The step of the first cycle at which every recalled demonstration's belief is ``SLIP_M`` or
-    more from the robot (``cycles[i]`` is the step of ``errors[i]``), or None if it never is."""
-    worst: dict[int, float] = {}
-    for (e, _, _), step in zip(errors, cycles, strict=True):
-        worst[step] = min(worst.get(step, np.inf), e)
-    return next((step for step, e in sorted(worst.items()) if e >= SLIP_M), None)
+    more from the robot, or None if it never is."""
+    nearest: dict[int, float] = {}
+    for x in errors:
+        nearest[x.step] = min(nearest.get(x.step, np.inf), x.error_m)
+    return next((step for step, e in sorted(nearest.items()) if e >= SLIP_M), None)
 
 
 def belief_errors(rec: RunRecord, memory: EpisodicMemory, demonstrations: list[RunRecord],
-                  polyline: np.ndarray, cycles: list[int] | None = None) -> list[tuple[float, float, bool]]:
-    """``(error m, along-route error m or NaN, matched)`` for every (matching cycle, recalled
-    demonstration) of the drive ``rec``; ``demonstrations[p]`` is the run memory's episode ``p`` was
-    taught from (the first episodes of ``memory``). ``cycles``, if given, receives each pair's step."""
+                  polyline: np.ndarray) -> list[BeliefError]:
+    """The :class:`BeliefError` of every (matching cycle, recalled demonstration) of the drive ``rec``;
+    ``demonstrations[p]`` is the run memory's episode ``p`` was taught from (the first episodes of
+    ``memory``)."""
     position = {int(memory.episode_ids[p]): p for p in range(len(demonstrations))}
     out = []
     for step, d in rec.decisions:
@@ -115,17 +125,15 @@ def belief_errors(rec: RunRecord, memory: EpisodicMemory, demonstrations: list[R
             taught = demonstrations[p].pose_at_reading(tick)
             s_taught, off_taught = arc_length_along(polyline, taught)
             along = s_taught - s_live if max(off_live, off_taught) <= HALLWAY_M else float("nan")
-            out.append((float(np.hypot(taught[0] - live[0], taught[1] - live[1])), along, m.matched))
-            if cycles is not None:
-                cycles.append(step)
+            out.append(BeliefError(step, float(np.hypot(taught[0] - live[0], taught[1] - live[1])), along, m.matched))
     return out
 
 
-def _stats(errors: list[tuple[float, float, bool]]) -> dict[str, Any]:
+def _stats(errors: list[BeliefError]) -> dict[str, Any]:
     if not errors:
         return {"pairs": 0}
-    e = np.array([x[0] for x in errors])
-    a = np.array([x[1] for x in errors])
+    e = np.array([x.error_m for x in errors])
+    a = np.array([x.along_m for x in errors])
     a = a[np.isfinite(a)]
     return {"pairs": int(e.size), "error_median_m": float(np.median(e)), "error_p90_m": float(np.percentile(e, 90)),
             "along_pairs": int(a.size),
@@ -158,14 +166,13 @@ def localisation_trial(task: LocalisationTask) -> list[dict[str, Any]]:
             controller: Any = build(ctx)  # AIR's learner: its agent holds the memory the beliefs index
             leg = Task(office, route.goal_room, trial.pose, route.start_room, task.time_limit_s, route.goal_depth)
             rec = run_leg(sim, leg, controller, BehaviorSubsystem(), behavior_ids)
-            cycles: list[int] = []
-            errors = belief_errors(rec, controller.agent.episodic.memory, taught, polyline, cycles)
-            lost = first_lost(errors, cycles)
+            errors = belief_errors(rec, controller.agent.episodic.memory, taught, polyline)
+            lost = first_lost(errors)
             rows.append({"variant": name, "condition": cond, "seed": task.seed, "success": bool(rec.success),
                          "events": int(rec.events),
                          "lost_in": None if lost is None else region(office, *rec.pose_at_reading(lost)[:2]),
-                         "errors": [[round(e, 3), round(a, 3), bool(m)]
-                                                               for e, a, m in errors]})
+                         "errors": [x._replace(error_m=round(x.error_m, 3), along_m=round(x.along_m, 3))
+                                    for x in errors]})
     return rows
 
 
@@ -177,14 +184,14 @@ def summarise(rows: list[dict[str, Any]], variants: dict[str, str],
         table[name] = {}
         for cond in conditions:
             mine = [r for r in rows if r["variant"] == name and r["condition"] == cond]
-            pooled = [tuple(x) for r in mine for x in r["errors"]]
+            pooled = [x for r in mine for x in r["errors"]]
             ok = sum(r["success"] for r in mine)
             table[name][cond] = {
                 "runs": len(mine), "success_rate": ok / len(mine) if mine else None,
                 "success_ci95": list(wilson_ci95(ok, len(mine))) if mine else None,
-                "all": _stats(pooled),  # type: ignore[arg-type]
-                "matched": _stats([x for x in pooled if x[2]]),  # type: ignore[arg-type]
-                "failed_runs": _stats([tuple(x) for r in mine if not r["success"] for x in r["errors"]]),  # type: ignore[arg-type]
+                "all": _stats(pooled),
+                "matched": _stats([x for x in pooled if x.matched]),
+                "failed_runs": _stats([x for r in mine if not r["success"] for x in r["errors"]]),
                 "lost_in": _where(mine),
                 "failed_lost_in": _where([r for r in mine if not r["success"]]),
             }
@@ -198,7 +205,7 @@ def localisation(variants: dict[str, str], trials: int, first_seed: int, workers
     rows = [r for block in make_runner(workers).map(localisation_trial, tasks) for r in block]
     table = summarise(rows, variants, conditions)
     # Each run's own figures stand in for its cycles in the JSON (all of them would be tens of MB).
-    runs = [{**{k: v for k, v in r.items() if k != "errors"}, **_stats([tuple(x) for x in r["errors"]])}
+    runs = [{**{k: v for k, v in r.items() if k != "errors"}, **_stats(r["errors"])}
             for r in rows]
     return {"settings": {"route": ROUTE, "trials": trials, "first_seed": first_seed, "conditions": list(conditions),
                          "demonstrations": N_DEMOS, "hallway_m": HALLWAY_M, "slip_m": SLIP_M,
@@ -230,8 +237,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"localisation: {exc}", file=sys.stderr)
         return 2
     res = localisation(variants, a.trials, a.first_seed, a.workers, conditions)
-    a.out.parent.mkdir(parents=True, exist_ok=True)
-    a.out.write_text(dumps_with_rows(res, "runs"), encoding="utf-8")
+    write_with_rows(a.out, res, "runs")
     for name, block in res["variants"].items():
         for cond, row in block.items():
             s = row["all"]

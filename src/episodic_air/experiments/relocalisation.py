@@ -32,7 +32,7 @@ from episodic_air.config import AIRConfig, RelocaliseMode, default_config
 from episodic_air.demonstration import load_route
 from episodic_air.evaluation.stats import wilson_ci95
 from episodic_air.evaluation.trial import TrialSpec, run_trial
-from episodic_air.experiments.common import dumps_with_rows
+from episodic_air.experiments.common import write_with_rows
 from episodic_air.world.maps import load_map
 
 __all__ = ["ALTERNATIVES", "alternative_config", "main", "relocalisation_trials"]
@@ -139,8 +139,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     res = relocalisation_trials(range(a.first_seed, a.first_seed + a.trials), alternatives,
                                 time_limit_s=a.time_limit, conditions=conditions)
-    a.out.parent.mkdir(parents=True, exist_ok=True)
-    a.out.write_text(dumps_with_rows(res, "runs"), encoding="utf-8")
+    write_with_rows(a.out, res, "runs")
     print(json.dumps(res["alternatives"], indent=1))
     return 0
 
