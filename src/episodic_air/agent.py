@@ -15,6 +15,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from episodic_air.behavior.status import Status
 from episodic_air.behavior.subsystem import Behavior, BehaviorLibrary, BehaviorSubsystem, default_library
 from episodic_air.config import AIRConfig, ConfigError, default_config
 from episodic_air.controller import Demonstration
@@ -146,7 +147,7 @@ class AIRAgent:
         self._executed = self.fallback_id
         self._tick = 0
 
-    def act(self, observation: FloatArray) -> int:
+    def act(self, observation: FloatArray, status: Status = Status.RUNNING) -> int:
         """One cycle of Figure 1 on this tick's readings; the behavior to run until the next."""
         self.log.executed.append(self._executed)
         d = self.episodic.step(observation, self._executed)

@@ -22,6 +22,8 @@ from typing import Protocol
 import numpy as np
 from numpy.typing import NDArray
 
+from episodic_air.behavior.status import Status
+
 __all__ = ["Controller", "Demonstration"]
 
 FloatArray = NDArray[np.float64]
@@ -67,8 +69,11 @@ class Controller(Protocol):
     def begin(self, goal: str) -> None:
         """A new leg toward ``goal`` starts (for AIR: the drive of Eq 21 moves to it)."""
 
-    def act(self, observation: FloatArray) -> int:
-        """The behavior id to run during this tick, given this tick's readings."""
+    def act(self, observation: FloatArray, status: Status = Status.RUNNING) -> int:
+        """The behavior id to run during this tick, given this tick's readings and ``status``, the
+        reactive layer's report on the behavior that ran up to them (a manoeuvre done or failed;
+        :class:`~episodic_air.behavior.status.Status`). A controller may ignore it: choosing the
+        same behavior again keeps a manoeuvre going, or holds it once done."""
 
     def end(self, reached: bool, observation: FloatArray | None = None) -> None:
         """The leg ended: its goal was reached (``observation``: the readings on arrival) or the time ran out."""

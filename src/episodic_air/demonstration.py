@@ -27,6 +27,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from episodic_air.behavior.status import Status
 from episodic_air.behavior.subsystem import Behavior, BehaviorLibrary, BehaviorSubsystem
 from episodic_air.controller import Demonstration
 from episodic_air.episodes import RunRecord, Simulation, run_leg
@@ -226,7 +227,7 @@ class Operator:
         self._rows.append((np.array(observation, dtype=np.float64), self.ids[name], switched))
         return self.ids[name]
 
-    def act(self, observation: NDArray[np.float64]) -> int:
+    def act(self, observation: NDArray[np.float64], status: Status = Status.RUNNING) -> int:
         return self._choose(observation)
 
     def end(self, reached: bool, observation: NDArray[np.float64] | None = None) -> None:

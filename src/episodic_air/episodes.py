@@ -142,7 +142,7 @@ def run_leg(
             rec.success = True
             break
         t_act = time.perf_counter()
-        b = controller.act(seen)
+        b = controller.act(seen, behavior.status)
         rec.act_s.append(time.perf_counter() - t_act)
         v, w = behavior.drive(behaviors[b], seen)
         obs = validate_pioneer_observation(sim.step(v, w))  # a broken sensor stream stops here, named

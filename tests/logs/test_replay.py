@@ -8,6 +8,7 @@ from typing import Any
 
 import numpy as np
 
+from episodic_air.behavior.status import Status
 from episodic_air.cli import main
 from episodic_air.logs.csv_log import read_csv, write_csv
 from episodic_air.logs.fixtures import SPEC, fixture_path
@@ -55,7 +56,7 @@ class _Constant:
     def begin(self, goal: str) -> None:
         self.begun += 1
 
-    def act(self, observation: Any) -> int:
+    def act(self, observation: Any, status: Status = Status.RUNNING) -> int:
         self.acts += 1
         return self.b
 

@@ -23,6 +23,7 @@ from numpy.typing import NDArray
 
 from episodic_air.behavior.schemata import Schema, SchemaError, make_schema
 from episodic_air.behavior.sensor_check import SensorCheck
+from episodic_air.behavior.status import Status
 from episodic_air.registry import Registry
 from episodic_air.robot import MAX_OMEGA, MAX_V, N_SONARS
 
@@ -118,10 +119,13 @@ class BehaviorSubsystem:
         self.max_v = max_v
         self.max_omega = max_omega
         self.check = check or SensorCheck()
+        self.status = Status.RUNNING
+        """The report on the behavior driven last (:meth:`drive`), for the controller's next choice."""
 
     def reset(self) -> None:
         """A new run: forget the sensor history."""
         self.check.reset()
+        self.status = Status.RUNNING
 
     def sense(self, observation: FloatArray) -> FloatArray:
         """The readings with implausible ones masked (advances the check by one tick)."""

@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 
 from episodic_air.agent import AIRAgent, behavior_table
+from episodic_air.behavior.status import Status
 from episodic_air.behavior.subsystem import default_library
 from episodic_air.config import AIRConfig, default_config, paper_config
 from episodic_air.controller import Controller, Demonstration
@@ -119,8 +120,8 @@ class _AIRLearner:
             self.agent.remember(d)
         self.agent.begin(goal)
 
-    def act(self, observation: Any) -> int:
-        return self.agent.act(observation)
+    def act(self, observation: Any, status: Status = Status.RUNNING) -> int:
+        return self.agent.act(observation, status)
 
     def end(self, reached: bool, observation: Any = None) -> None:
         self.agent.end(reached, observation)
@@ -156,7 +157,7 @@ class _Replay:
             raise ValueError(f"replay: no demonstration to goal '{goal}' to play back")
         self.now, self.tick = self.played[goal], 0
 
-    def act(self, observation: Any) -> int:
+    def act(self, observation: Any, status: Status = Status.RUNNING) -> int:
         b = int(self.now[min(self.tick, self.now.size - 1)])
         self.tick += 1
         return b
@@ -174,7 +175,7 @@ class _Wander:
     def begin(self, goal: str) -> None:
         pass
 
-    def act(self, observation: Any) -> int:
+    def act(self, observation: Any, status: Status = Status.RUNNING) -> int:
         return self.b
 
     def end(self, reached: bool, observation: Any = None) -> None:
@@ -191,7 +192,7 @@ class _Switching:
     def begin(self, goal: str) -> None:
         self.dem = Demonstrator(self.ctx.routes[goal], self.ctx.office)
 
-    def act(self, observation: Any) -> int:
+    def act(self, observation: Any, status: Status = Status.RUNNING) -> int:
         assert self.dem is not None
         return self.ids[self.dem.behavior(self.ctx.truth())[0]]
 

@@ -27,6 +27,7 @@ import numpy as np
 from numpy.typing import NDArray
 from sklearn.neighbors import KDTree
 
+from episodic_air.behavior.status import Status
 from episodic_air.controller import Demonstration
 from episodic_air.peers.common import FloatArray, group_by_goal, pick_goal, scale_readings
 
@@ -70,7 +71,7 @@ class BCKNN:
     def begin(self, goal: str) -> None:
         self._model = pick_goal(self.name, self.models, goal)
 
-    def act(self, observation: FloatArray) -> int:
+    def act(self, observation: FloatArray, status: Status = Status.RUNNING) -> int:
         """The distance-weighted vote of the k nearest demonstration ticks' behaviors."""
         if self._model is None:
             raise ValueError("bc-knn: act() before begin(goal)")

@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 from sklearn.neural_network import MLPClassifier
 
+from episodic_air.behavior.status import Status
 from episodic_air.controller import Demonstration
 from episodic_air.peers.common import FloatArray, group_by_goal, pick_goal, scale_readings
 
@@ -76,7 +77,7 @@ class BCMLP:
         self._model = pick_goal(self.name, self.models, goal)
         self._history.clear()
 
-    def act(self, observation: FloatArray) -> int:
+    def act(self, observation: FloatArray, status: Status = Status.RUNNING) -> int:
         """The network's behavior for the window ending at this tick."""
         if self._model is None:
             raise ValueError("bc-mlp: act() before begin(goal)")

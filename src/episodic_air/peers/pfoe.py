@@ -46,6 +46,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
+from episodic_air.behavior.status import Status
 from episodic_air.controller import Demonstration
 from episodic_air.peers.common import FloatArray, group_by_goal, pick_goal
 from episodic_air.robot import N_SONARS
@@ -186,7 +187,7 @@ class PFoE:
         self.log_weights = np.full(n, -np.log(n))
         self._first = True
 
-    def act(self, observation: FloatArray) -> int:
+    def act(self, observation: FloatArray, status: Status = Status.RUNNING) -> int:
         """Steps 1-4 of the module docstring on this tick's readings; returns the behavior id."""
         ep = self._ep
         if ep is None:
