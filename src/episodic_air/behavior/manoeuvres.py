@@ -1,0 +1,303 @@
+"""Manoeuvres: behaviors that end on their own perceptual trigger (the reactive half of Figure 1).
+
+A plain behavior (a set of motor schemata, Eq 4) runs until the episodic layer picks another at an
+event, so a turn timed by events is off by about one event (some 30 deg of turn, 0.15 m of travel).
+A *manoeuvre* is a short sequence of schema sets, each ended by what the sonars see
+(:mod:`episodic_air.behavior.perception`) -- a perceptual trigger, as behavioral assemblages are
+sequenced in the motor-schema tradition. It reports :class:`~episodic_air.behavior.status.Status`:
+``RUNNING`` until its last trigger fires (``DONE``) or a phase runs out of time (``FAILED``). Once
+done or failed it *holds*: it keeps running its hold schemata (what a plain behavior of the same
+name would do) until the controller picks something else. Sensors only: no map, pose or coordinates.
+
+Registered kinds (``kind`` of :class:`Manoeuvre`):
+
+* ``ThroughDoor`` -- *face the doorway, then pass it*: rotate in place toward an opening (the deepest
+  on the whole ring, ``target = "deepest"``, e.g. leaving a room whatever the robot faces; or the
+  one nearest ahead, ``"ahead"``, e.g. crossing a hallway into the facing room) until it is
+  centred ahead, then drive through it; done when the forward sonars, having looked through it,
+  read the near wall of the space beyond (a hallway's far side) with the doorway behind.
+* ``TurnOntoHallway`` -- rotate toward ``side`` until the two forward sonars, having read a near
+  wall, read far (the hallway's axis); holds by following the hallway.
+* ``TakeSideDoor`` -- *take the side door*: follow the hallway until an opening on ``side`` is
+  level with the robot (both side sonars far beyond the wall), turn toward it until the forward
+  sonars see through it, then pass it as ``ThroughDoor`` does.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from episodic_air.behavior.behavior import Behavior
+from episodic_air.behavior.perception import FRONT_SECTOR, front_range, gap, openings, side_open, side_range
+from episodic_air.behavior.schemata import Schema, SchemaError, make_schema
+from episodic_air.behavior.status import Status
+from episodic_air.registry import Registry
+
+__all__ = [
+    "MANOEUVRES",
+    "Manoeuvre",
+    "ManoeuvreRun",
+    "TakeSideDoor",
+    "ThroughDoor",
+    "TurnOntoHallway",
+    "make_manoeuvre",
+]
+
+FloatArray = NDArray[np.float64]
+
+# The schema sets the phases blend (those of the plain behaviors of the default library).
+_AVOID = ("AvoidObstacle", {"gain": 1.0, "influence": 0.6, "safety": 0.3})
+_CENTRE = ("AvoidObstacle", {"gain": 0.3, "influence": 2.0, "safety": 0.3, "sector": "diagonal"})
+_FORWARD = ("MoveForward", {"gain": 1.0})
+_PASS_FRONT = ("EnterOpening", {"gain": 1.2, "side": "front", "depth": 1.0})
+ROTATE_FORWARD_GAIN = 0.2
+"""Forward pull while rotating toward something (a turn nearly in place, v about 0.1 m/s)."""
+DOORWAY_WIDTH_M = 1.2
+"""The nearest echoes left and right closer together than this: the robot is in a doorway."""
+BEYOND_WALL_M = 1.6
+"""Through a doorway, a wall nearer than this ahead is the far side of the hallway beyond it."""
+OPENING_DEPTH_M = 1.0
+"""How much farther than the wall beside it an opening must read."""
+ALIGN_TOL_RAD = math.radians(12.0)
+"""An opening this close to straight ahead is centred."""
+NEAR_FRONT_M = 2.0
+"""The forward sonars read a wall nearer than this: the turn is under way."""
+FAR_FRONT_M = 2.5
+"""...and then farther than this: facing along a hallway (:class:`TurnOntoHallway`)."""
+THROUGH_FRONT_M = 2.0
+"""...or farther than this: facing through the side door (:class:`TakeSideDoor`)."""
+SMOOTHING_TICKS = 3
+"""...or farther than this: facing through the side door (:class:`TakeSideDoor`)."""
+
+
+def _schemata(*items: tuple[str, dict[str, Any]]) -> tuple[Schema, ...]:
+    return tuple(make_schema(name, **params) for name, params in items)
+
+
+def _sum(schemata: tuple[Schema, ...], sonar: FloatArray, bumpers: FloatArray) -> FloatArray:
+    total = np.zeros(2)
+    for s in schemata:
+        total += s(sonar, bumpers)
+    return total
+
+
+_FOLLOW = _schemata(_FORWARD, _AVOID, _CENTRE)
+_PASS = _schemata(_FORWARD, _AVOID, _PASS_FRONT)
+_AVOID_ONLY = _schemata(_AVOID)
+
+
+def _rotate(direction: float, sonar: FloatArray, bumpers: FloatArray) -> FloatArray:
+    """Turn toward ``direction`` (+1 left, -1 right) nearly in place, pushed off anything close."""
+    return np.array([ROTATE_FORWARD_GAIN, direction]) + _sum(_AVOID_ONLY, sonar, bumpers)
+
+
+class ManoeuvreRun:
+    """One execution of a manoeuvre: the phase it is in and what its triggers have seen."""
+
+    def __init__(self, limits: dict[str, int]) -> None:
+        self.phase = next(iter(limits))
+        self.ticks = 0  # in the current phase
+        self.status = Status.RUNNING
+        self._limits = limits
+        self._recent: list[FloatArray] = []  # the last SMOOTHING_TICKS sonar readings
+
+    def _smoothed(self, sonar: FloatArray) -> FloatArray:
+        """The per-sonar median of the last :data:`SMOOTHING_TICKS` readings: what the triggers see, so
+        that a dropout (one missed echo, read as the maximum range) opens no wall."""
+        self._recent = [*self._recent[-(SMOOTHING_TICKS - 1):], np.asarray(sonar, dtype=np.float64)]
+        out: FloatArray = np.median(np.stack(self._recent), axis=0)
+        return out
+
+    def _go(self, phase: str) -> None:
+        self.phase, self.ticks = phase, 0
+
+    def step(self, sonar: FloatArray, bumpers: FloatArray) -> tuple[FloatArray, Status]:
+        """The motion vector for this tick's readings and the manoeuvre's status after it."""
+        if self.status is not Status.RUNNING:
+            return self.hold(sonar, bumpers), self.status
+        self.ticks += 1
+        vec = self.advance(sonar, self._smoothed(sonar), bumpers)
+        if self.status is Status.RUNNING and self.ticks > self._limits[self.phase]:
+            self.status = Status.FAILED  # a phase ran out of time: the controller should choose again
+        return vec, self.status
+
+    def advance(self, sonar: FloatArray, seen: FloatArray, bumpers: FloatArray) -> FloatArray:
+        """One tick of the current phase: ``sonar`` drives the schemata, ``seen`` (smoothed) the triggers."""
+        raise NotImplementedError  # pragma: no cover - each kind defines it
+
+    def hold(self, sonar: FloatArray, bumpers: FloatArray) -> FloatArray:
+        """What the manoeuvre does once done or failed, until the controller picks another behavior."""
+        return _sum(_PASS, sonar, bumpers)
+
+
+class _Pass:
+    """Drive through the opening ahead. Done once the forward sonars, having looked through the
+    opening, all read (+-30 deg) the wall across the space beyond it, nearer than
+    :data:`BEYOND_WALL_M`, while the sides are not those of the doorway
+    (:func:`~episodic_air.behavior.perception.gap`)."""
+
+    def __init__(self) -> None:
+        self.seen_through = False
+
+    def __call__(self, sonar: FloatArray, seen: FloatArray, bumpers: FloatArray) -> tuple[FloatArray, bool]:
+        ahead = front_range(seen)
+        if ahead >= THROUGH_FRONT_M:
+            self.seen_through = True
+        wall_ahead = float(np.max(seen[list(FRONT_SECTOR)])) < BEYOND_WALL_M  # no opening left in front
+        done = self.seen_through and wall_ahead and gap(seen) >= DOORWAY_WIDTH_M
+        return _sum(_PASS, sonar, bumpers), done
+
+
+class ThroughDoor(ManoeuvreRun):
+    """Face the doorway (``target``: the deepest opening on the ring, or the one nearest ahead), pass it."""
+
+    def __init__(self, target: str = "deepest") -> None:
+        super().__init__({"align": 80, "pass": 120})
+        self.target = target
+        self.direction = 0.0  # the rotation chosen (+1 left, -1 right), kept while the opening is behind
+        self._pass = _Pass()
+
+    def _opening(self, sonar: FloatArray) -> float | None:
+        ops = openings(sonar, OPENING_DEPTH_M)
+        if self.target == "ahead":
+            ops = [o for o in ops if abs(o.heading) < math.radians(100.0)]
+            ops.sort(key=lambda o: abs(o.heading))
+        return ops[0].heading if ops else None
+
+    def advance(self, sonar: FloatArray, seen: FloatArray, bumpers: FloatArray) -> FloatArray:
+        if self.phase == "align":
+            heading = self._opening(seen)
+            if heading is not None and abs(heading) <= ALIGN_TOL_RAD:
+                self._go("pass")
+            else:
+                if heading is not None and self.direction == 0.0:
+                    # the way round is chosen once, toward the first target: a target seen now on
+                    # one side and now on the other (two look-alike openings) does not stall the turn
+                    self.direction = 1.0 if heading > 0 else -1.0
+                return _rotate(self.direction or 1.0, sonar, bumpers)
+        vec, done = self._pass(sonar, seen, bumpers)
+        if done:
+            self.status = Status.DONE
+        return vec
+
+
+class TurnOntoHallway(ManoeuvreRun):
+    """Rotate toward ``side`` until the forward sonars, having seen a near wall, see far: along a hallway."""
+
+    def __init__(self, side: str = "left") -> None:
+        super().__init__({"turn": 80})
+        self.direction = 1.0 if side == "left" else -1.0
+        self.seen_near = False
+
+    def advance(self, sonar: FloatArray, seen: FloatArray, bumpers: FloatArray) -> FloatArray:
+        ahead = front_range(seen)
+        if ahead < NEAR_FRONT_M:
+            self.seen_near = True
+        elif self.seen_near and ahead >= FAR_FRONT_M:
+            self.status = Status.DONE
+            return self.hold(sonar, bumpers)
+        return _rotate(self.direction, sonar, bumpers)
+
+    def hold(self, sonar: FloatArray, bumpers: FloatArray) -> FloatArray:
+        return _sum(_FOLLOW, sonar, bumpers)
+
+
+class TakeSideDoor(ManoeuvreRun):
+    """Follow the hallway until an opening on ``side`` is level, turn into it, pass it."""
+
+    def __init__(self, side: str = "right") -> None:
+        super().__init__({"follow": 400, "turn": 60, "pass": 120})
+        self.side = side
+        self.direction = 1.0 if side == "left" else -1.0
+        self.wall: float | None = None  # the distance at which this side's wall is seen
+        self.level = 0  # ticks in a row the opening has been level
+        self.seen_near = False
+        self._pass = _Pass()
+
+    def advance(self, sonar: FloatArray, seen: FloatArray, bumpers: FloatArray) -> FloatArray:
+        if self.phase == "follow":
+            near = side_range(seen, self.side)
+            if self.wall is None:
+                self.wall = near
+            if side_open(seen, self.side, self.wall, OPENING_DEPTH_M):
+                self.level += 1
+            else:
+                self.level = 0
+                if near < self.wall + OPENING_DEPTH_M / 2:  # a wall reading: track the wall's distance
+                    self.wall = 0.8 * self.wall + 0.2 * near
+            if self.level < 2:  # two ticks in a row, so that one dropout does not open a wall
+                return _sum(_FOLLOW, sonar, bumpers)
+            self._go("turn")
+        if self.phase == "turn":
+            ahead = front_range(seen)
+            if ahead < NEAR_FRONT_M:
+                self.seen_near = True
+            if not (self.seen_near and ahead >= THROUGH_FRONT_M):
+                return _rotate(self.direction, sonar, bumpers)
+            self._go("pass")
+        vec, done = self._pass(sonar, seen, bumpers)
+        if done:
+            self.status = Status.DONE
+        return vec
+
+
+@dataclass(frozen=True)
+class Manoeuvre(Behavior):
+    """A named manoeuvre of one registered ``kind`` with its parameters; :meth:`start` runs it.
+
+    It stands where a behavior stands (a behavior library entry, an id in the memory). Its
+    ``schemata`` are what a plain behavior of the same name runs (the hold of
+    :meth:`ManoeuvreRun.hold` is of that kind); its :attr:`spec` names the kind and parameters, so
+    two manoeuvres are equal when those are, and never equal to a plain schema set.
+    """
+
+    kind: str = "ThroughDoor"
+    params: tuple[tuple[str, str], ...] = ()
+    factory: Callable[..., ManoeuvreRun] = field(compare=False, repr=False, default=ThroughDoor)
+
+    @property
+    def spec(self) -> str:
+        """Canonical JSON of the manoeuvre: ``[["manoeuvre", kind, {param: value}]]``."""
+        return json.dumps([["manoeuvre", self.kind, dict(self.params)]], sort_keys=True)
+
+    def start(self) -> ManoeuvreRun:
+        """A fresh run of the manoeuvre, in its first phase."""
+        return self.factory(**dict(self.params))
+
+
+class ManoeuvreRegistry(Registry[Callable[..., ManoeuvreRun]]):
+    """Manoeuvre kinds by name; duplicates and unknown names are a SchemaError."""
+
+    kind = "manoeuvre"
+    duplicate_error = SchemaError
+    unknown_error = SchemaError
+
+
+MANOEUVRES = ManoeuvreRegistry()
+MANOEUVRES._add("ThroughDoor", ThroughDoor)
+MANOEUVRES._add("TurnOntoHallway", TurnOntoHallway)
+MANOEUVRES._add("TakeSideDoor", TakeSideDoor)
+
+_CHOICES = {"target": ("deepest", "ahead"), "side": ("left", "right")}
+
+
+def make_manoeuvre(name: str, kind: str, **params: str) -> Manoeuvre:
+    """A manoeuvre of a registered ``kind``; unknown kinds or parameter values are a SchemaError."""
+    factory = MANOEUVRES[kind]
+    for key, value in params.items():
+        if key not in _CHOICES or value not in _CHOICES[key]:
+            raise SchemaError(f"manoeuvre '{name}': parameter '{key}' = {value!r} is not one of {_CHOICES.get(key)}")
+    try:
+        factory(**params)
+    except TypeError as exc:
+        raise SchemaError(f"manoeuvre '{name}' ({kind}): {exc}") from None
+    run = factory(**params)
+    hold = _PASS if isinstance(run, ThroughDoor | TakeSideDoor) else _FOLLOW
+    return Manoeuvre(name, hold, kind, tuple(sorted(params.items())), factory)
