@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 
 from episodic_air.behavior.subsystem import default_library
+from episodic_air.behavior.status import Status
 from episodic_air.demonstration import Demonstrator, Leg, RouteError, load_route, shipped_routes
 from episodic_air.world.maps import load_map
 from episodic_air.world.simulation import GroundTruth
@@ -26,13 +27,12 @@ def test_shipped_routes_load_and_name_known_behaviors(tmp_path: Path) -> None:
         assert route.name == name and route.legs and all(leg.behavior in lib for leg in route.legs)
     tiny = load_route("tiny_room1_to_room2")
     assert (tiny.map, tiny.start_room, tiny.goal_room, tiny.goal_depth) == ("tiny", 1, 2, 1.0)
-    assert tiny.legs[0] == Leg("exit_room", (("in_hallway", True), ("beyond_door", 0.45)))
-    assert [leg.behavior for leg in tiny.legs] == ["exit_room", "turn_left", "follow_hallway", "turn_left",
-                                                    "enter_room"]
+    assert tiny.legs[0] == Leg("exit_room", (("done", True),))
+    assert [leg.behavior for leg in tiny.legs] == ["exit_room", "turn_left", "follow_hallway", "take_door_left"]
     copy = tmp_path / "r.toml"  # the same route from a file path
     copy.write_text(
         'name = "tiny_room1_to_room2"\nmap = "tiny"\nstart_room = 1\ngoal_room = 2\n'
-        '[[legs]]\nbehavior = "exit_room"\nuntil = { in_hallway = true, beyond_door = 0.45 }\n', encoding="utf-8")
+        '[[legs]]\nbehavior = "exit_room"\nuntil = { done = true }\n', encoding="utf-8")
     assert load_route(copy).legs == tiny.legs[:1]
 
 
@@ -53,27 +53,29 @@ def test_switches_leg_by_leg_on_the_tiny_route() -> None:
     """Room 1's door is at (2, 1), facing -y; Room 2 spans x 6..10, y 1..5 (tiny.toml)."""
     dem = Demonstrator(load_route("tiny_room1_to_room2"), load_map("tiny"))
     steps = [
-        (truth(2.0, 3.0, -90), ("exit_room", False)),  # in Room 1
-        (truth(2.0, 0.8, -90), ("exit_room", False)),  # in the hallway, only 0.2 m past the door line
-        (truth(2.0, 0.5, -90), ("turn_left", True)),  # 0.5 >= 0.45 m past it: next leg; heading -90 != 0 +- 25
-        (truth(2.0, 0.5, -30), ("turn_left", False)),  # 30 deg off: still turning
-        (truth(2.5, 0.0, -20), ("follow_hallway", True)),  # within 25 deg of east
-        (truth(7.6, 0.0, 0), ("follow_hallway", False)),  # x not yet above 7.7
-        (truth(7.8, 0.0, 0), ("turn_left", True)),
-        (truth(7.8, 0.0, 85), ("enter_room", True)),  # within 10 deg of north
-        (truth(8.0, 3.0, 90), ("enter_room", False)),  # the last leg never ends; arrival is separate
+        (truth(2.0, 3.0, -90), Status.RUNNING, ("exit_room", False)),  # in Room 1, the manoeuvre running
+        (truth(2.0, 0.5, -90), Status.RUNNING, ("exit_room", False)),  # out of the door: only `done` ends it
+        (truth(2.0, 0.5, -90), Status.DONE, ("turn_left", True)),  # its trigger fired: the next leg
+        (truth(2.0, 0.5, -30), Status.RUNNING, ("turn_left", False)),
+        (truth(2.5, 0.0, 0), Status.DONE, ("follow_hallway", True)),
+        (truth(5.9, 0.0, 0), Status.RUNNING, ("follow_hallway", False)),  # x not yet above 6.0
+        (truth(6.1, 0.0, 0), Status.RUNNING, ("take_door_left", True)),
+        (truth(8.0, 3.0, 90), Status.DONE, ("take_door_left", False)),  # the last leg never ends; arrival is separate
     ]
-    for t, want in steps:
-        assert dem.behavior(t) == want, t
+    for t, status, want in steps:
+        assert dem.behavior(t, status) == want, t
     assert dem.arrived(truth(8.0, 3.0, 90))  # 1 m (goal_depth) inside Room 2 on every side
     assert not dem.arrived(truth(8.0, 1.5, 90)) and not dem.arrived(truth(2.0, 3.0, 90))
 
 
 def test_several_legs_can_end_on_one_tick_and_reset_starts_over() -> None:
     dem = Demonstrator(load_route("tiny_room1_to_room2"), load_map("tiny"))
-    # Past Room 1's door, facing east, beyond x = 7.7: legs 0, 1 and 2 all hold; leg 3 (heading 90) does not.
-    assert dem.behavior(truth(7.8, 0.0, 0)) == ("turn_left", True)
-    assert dem.behavior(truth(7.8, 0.0, 90)) == ("enter_room", True)  # so this is the second turn_left
+    # A report of done ends only the leg it is about: the turn that follows is not ended by it.
+    assert dem.behavior(truth(2.0, 0.5, -90), Status.DONE) == ("turn_left", True)
+    # Beyond x = 6.0 a follow leg ends at once after the turn's done: two legs on one tick.
+    dem.reset()
+    assert dem.behavior(truth(6.5, 0.0, 0), Status.DONE) == ("turn_left", True)
+    assert dem.behavior(truth(6.5, 0.0, 0), Status.DONE) == ("take_door_left", True)
     dem.reset()
     assert dem.behavior(truth(2.0, 3.0, -90)) == ("exit_room", False)
 

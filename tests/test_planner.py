@@ -14,11 +14,15 @@ from episodic_air.planner import hallway_route, junctions, plan_route
 from episodic_air.world.maps import load_map, map_from_dict
 from episodic_air.world.simulation import OfficeSimulation, start_pose
 
-EXIT = Leg("exit_room", (("in_hallway", True), ("beyond_door", 0.45)))
+EXIT = Leg("exit_room", (("done", True),))
 
 
-def turn(side: str, heading: float, tol: float) -> Leg:
-    return Leg(f"turn_{side}", (("heading_deg", heading), ("tol_deg", tol)))
+def turn(side: str) -> Leg:
+    return Leg(f"turn_{side}", (("done", True),))
+
+
+def door(side: str, room: int) -> Leg:
+    return Leg(f"take_door_{side}", (("in_room", room),))
 
 
 def follow(key: str, value: float) -> Leg:
@@ -61,32 +65,31 @@ def test_office_junction_and_polyline() -> None:
 
 def test_hand_derived_legs_left_turns_and_junction_into_the_branch() -> None:
     # Room 2 (door south, x = 6) -> Room 10 (door on its west wall at (18, 7)): out facing south, left to
-    # east, 0.3 m before the junction at x = 17 left to north, 0.3 m before y = 7 right to east, in.
+    # east, 0.3 m before the junction at x = 17 left to north; the side door starts halfway from the
+    # junction (the stretch's start, y = 0) to the door, at most 2 m before it: y = 5; Room 10 is on the right.
     assert plan_route(load_map("office"), 2, 10).legs == (
-        EXIT, turn("left", 0.0, 25.0), follow("x_above", 16.7), turn("left", 90.0, 10.0),
-        follow("y_above", 6.7), turn("right", 0.0, 10.0), enter(10))
+        EXIT, turn("left"), follow("x_above", 16.7), turn("left"), follow("y_above", 5.0), door("right", 10))
 
 
 def test_hand_derived_legs_out_of_the_branch_right_turns() -> None:
     # Room 9 (door on its east wall at (16, 7)) -> Room 2: out facing east, right to south, right to west
-    # 0.3 m before the main hallway's centre line y = 0, right to north 0.3 m before x = 6.
+    # 0.3 m before the main hallway's centre line y = 0; Room 3's door (x = 10) is the opening before
+    # Room 2's (x = 6): the side door starts halfway, at x = 8, on the right.
     assert plan_route(load_map("office"), 9, 2).legs == (
-        EXIT, turn("right", -90.0, 25.0), follow("y_below", 0.3), turn("right", 180.0, 10.0),
-        follow("x_below", 6.3), turn("right", 90.0, 10.0), enter(2))
+        EXIT, turn("right"), follow("y_below", 0.3), turn("right"), follow("x_below", 8.0), door("right", 2))
 
 
 def test_hand_derived_legs_doors_on_north_walls() -> None:
     halls = load_map("two_halls")
-    # Room 1 (north side, door (2, 1)) -> Room 3 (south side, door on its north wall at (6, -1)).
-    assert plan_route(halls, 1, 3).legs == (
-        EXIT, turn("left", 0.0, 25.0), follow("x_above", 5.7), turn("right", -90.0, 10.0), enter(3))
-    # and back: out of Room 3 facing north, left to west, right to north into Room 1.
-    assert plan_route(halls, 3, 1).legs == (
-        EXIT, turn("left", 180.0, 25.0), follow("x_below", 2.3), turn("right", 90.0, 10.0), enter(1))
-    # Room 6 (door on its west wall at (20, 4), branch x-centre 19) -> Room 4 (door (16, -1), north wall).
+    # Room 1 (north side, door (2, 1)) -> Room 3 (south side, door on its north wall at (6, -1)):
+    # halfway from the start door (x = 2), x = 4; the door is on the right going east.
+    assert plan_route(halls, 1, 3).legs == (EXIT, turn("left"), follow("x_above", 4.0), door("right", 3))
+    # and back: out of Room 3 facing north, left to west, Room 1's door on the right.
+    assert plan_route(halls, 3, 1).legs == (EXIT, turn("left"), follow("x_below", 4.0), door("right", 1))
+    # Room 6 (door on its west wall at (20, 4), branch x-centre 19) -> Room 4 (door (16, -1), north wall):
+    # 3 m from the junction to the door, so the side door starts 1.5 m before it; on the left going west.
     assert plan_route(halls, 6, 4).legs == (
-        EXIT, turn("left", -90.0, 25.0), follow("y_below", 0.3), turn("right", 180.0, 10.0),
-        follow("x_below", 16.3), turn("left", -90.0, 10.0), enter(4))
+        EXIT, turn("left"), follow("y_below", 0.3), turn("right"), follow("x_below", 17.5), door("left", 4))
 
 
 def test_doors_facing_each_other_are_crossed_straight() -> None:

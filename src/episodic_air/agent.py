@@ -12,9 +12,12 @@ own, becomes an episode in memory.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 from numpy.typing import NDArray
 
+from episodic_air.behavior.manoeuvres import Manoeuvre
 from episodic_air.behavior.status import Status
 from episodic_air.behavior.subsystem import Behavior, BehaviorLibrary, BehaviorSubsystem, default_library
 from episodic_air.config import AIRConfig, ConfigError, default_config
@@ -22,6 +25,7 @@ from episodic_air.controller import Demonstration
 from episodic_air.demonstration import Route, demonstrate_leg
 from episodic_air.episodes import LegLog, RunRecord, Simulation, attach_log, run_leg
 from episodic_air.episodic.goals import Goal, GoalRegistry
+from episodic_air.episodic.selection import Selection
 from episodic_air.episodic.subsystem import Decision, EpisodicSubsystem
 from episodic_air.memory import EpisodicMemory
 from episodic_air.robot import OBS_DIM, READING_FULL_SCALE
@@ -127,6 +131,7 @@ class AIRAgent:
         self.goal_room = goal_room
         self.log = LegLog()
         self._executed = self.fallback_id
+        self._last_status = Status.RUNNING
         self._tick = 0
         self._resets_at_begin = 0
 
@@ -145,18 +150,48 @@ class AIRAgent:
         self.log = LegLog()
         self._resets_at_begin = self.episodic.relocaliser.resets
         self._executed = self.fallback_id
+        self._last_status = Status.RUNNING
         self._tick = 0
 
     def act(self, observation: FloatArray, status: Status = Status.RUNNING) -> int:
-        """One cycle of Figure 1 on this tick's readings; the behavior to run until the next."""
+        """One cycle of Figure 1 on this tick's readings; the behavior to run until the next.
+
+        ``status`` is the reactive layer's report on the behavior that ran up to this reading. A
+        manoeuvre that is still running is not cut short at an ordinary event: the beliefs are
+        updated (Eq 11-17) but the manoeuvre goes on, unless the cycle is surprised (no recalled
+        episode backs any behavior, Eq 15-17). When a manoeuvre ends (done or failed) an event is
+        sampled there, as the operator's switch at the same trigger forced one in the
+        demonstrations, and the next behavior is chosen; a manoeuvre just done is not chosen again.
+        """
         self.log.executed.append(self._executed)
-        d = self.episodic.step(observation, self._executed)
-        self._executed = d.behavior
+        ended = status is not Status.RUNNING and self._last_status is Status.RUNNING
+        self._last_status = status
+        d = self.episodic.step(observation, self._executed, force_event=ended)
+        if d.selection is not None:
+            self.episodic.behavior = self._choose(d.selection, status, ended)
+            d = replace(d, behavior=self.episodic.behavior)
+        if self.episodic.behavior != self._executed:
+            self._last_status = Status.RUNNING  # a new behavior: its report starts afresh
+        self._executed = self.episodic.behavior
         if d.matches:
             m = self.episodic.matcher
             self.log.matching_s.append(m.last_sensor_s + m.last_motion_s)
         self._note(d)
         return self._executed
+
+    def _choose(self, selection: Selection, status: Status, ended: bool) -> int:
+        """The behavior to run after a matching cycle: Eq 19-20's choice, but a running manoeuvre
+        goes on (unless the cycle found no backing at all), and one that has just ended gives way
+        to the best-scored other behavior (if any is backed)."""
+        current = self._executed
+        is_manoeuvre = isinstance(self.by_id.get(current), Manoeuvre)
+        if is_manoeuvre and status is Status.RUNNING and not selection.fallback:
+            return current  # the manoeuvre ends on its own trigger, not at an ordinary event
+        if ended and selection.behavior == current:
+            others = {b: v for b, v in selection.scores.items() if b != current}
+            if others:
+                return max(others, key=lambda b: (others[b], len(selection.support.get(b, ())), -b))
+        return selection.behavior
 
     def end(self, reached: bool, observation: FloatArray | None = None) -> None:
         """Close the leg's episode; on arrival ``observation`` is its last, rewarded event."""

@@ -11,7 +11,10 @@ Conditions (``until`` tables; all keys of a table must hold):
   d metres past the door line of the start room;
 * ``in_room = N`` -- inside room N by at least the route's ``goal_depth`` when N is the goal;
 * ``heading_deg = a`` with ``tol_deg`` -- the heading is within tolerance of a (0 = +x, 90 = +y);
-* ``x_below``, ``x_above``, ``y_below``, ``y_above`` -- a coordinate has passed a value (m).
+* ``x_below``, ``x_above``, ``y_below``, ``y_above`` -- a coordinate has passed a value (m);
+* ``done = true`` -- the leg's behavior is a manoeuvre and its own trigger has fired (the reactive
+  layer reports :attr:`~episodic_air.behavior.status.Status.DONE`): the operator switches the same
+  manoeuvres that AIR runs, when they end themselves.
 """
 
 from __future__ import annotations
@@ -38,6 +41,7 @@ from episodic_air.world.simulation import GroundTruth
 __all__ = ["Demonstrator", "Leg", "Operator", "Route", "RouteError", "demonstrate_leg", "load_route", "shipped_routes"]
 
 _CONDITIONS = {
+    "done": bool,
     "in_hallway": bool,
     "beyond_door": float,
     "in_room": int,
@@ -169,7 +173,9 @@ class Demonstrator:
         """The route's task says the robot has arrived (inside the goal room by ``goal_depth``)."""
         return Task(self.map, self.route.goal_room, None, goal_depth=self.route.goal_depth).arrived(truth)
 
-    def _holds(self, key: str, value: Any, truth: GroundTruth, until: dict[str, Any]) -> bool:
+    def _holds(self, key: str, value: Any, truth: GroundTruth, until: dict[str, Any], status: Status) -> bool:
+        if key == "done":
+            return (status is Status.DONE) == bool(value)
         if key == "in_hallway":
             return self.map.in_hallway(truth.x, truth.y) == bool(value)
         if key == "beyond_door":
@@ -188,15 +194,17 @@ class Demonstrator:
         coord = truth.x if key[0] == "x" else truth.y
         return coord < value if key.endswith("below") else coord > value
 
-    def behavior(self, truth: GroundTruth) -> tuple[str, bool]:
-        """The behavior to run now, and whether the operator just switched to it."""
+    def behavior(self, truth: GroundTruth, status: Status = Status.RUNNING) -> tuple[str, bool]:
+        """The behavior to run now, and whether the operator just switched to it. ``status`` is the
+        reactive layer's report on the behavior that ran up to now (the current leg's)."""
         switched = False
         while self.leg < len(self.route.legs) - 1:
             leg = self.route.legs[self.leg]
             until = dict(leg.until)
-            if all(self._holds(k, v, truth, until) for k, v in leg.until):
+            if all(self._holds(k, v, truth, until, status) for k, v in leg.until):
                 self.leg += 1
                 switched = True
+                status = Status.RUNNING  # the report was on the leg just ended, not on the next one
             else:
                 break
         return self.route.legs[self.leg].behavior, switched
@@ -222,13 +230,13 @@ class Operator:
         self.goal, self.reached, self._rows = goal, False, []
         self.demonstrator.reset()
 
-    def _choose(self, observation: NDArray[np.float64]) -> int:
-        name, switched = self.demonstrator.behavior(self.truth())
+    def _choose(self, observation: NDArray[np.float64], status: Status = Status.RUNNING) -> int:
+        name, switched = self.demonstrator.behavior(self.truth(), status)
         self._rows.append((np.array(observation, dtype=np.float64), self.ids[name], switched))
         return self.ids[name]
 
     def act(self, observation: NDArray[np.float64], status: Status = Status.RUNNING) -> int:
-        return self._choose(observation)
+        return self._choose(observation, status)
 
     def end(self, reached: bool, observation: NDArray[np.float64] | None = None) -> None:
         self.reached = reached and observation is not None

@@ -25,7 +25,6 @@ import json
 import math
 import os
 from collections.abc import Callable, Sequence
-from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -81,26 +80,14 @@ def check_plan(office: OfficeMap, plan: Sequence[int], option: str = "--plan") -
     return routes
 
 
-TURN_TO_DOOR_TOL_DEG = 20.0
-"""A leg that starts where the last one arrived first turns until it faces its door within this."""
-
-
 def errand_route(office: OfficeMap, start_room: int, goal_room: int, *, from_arrival: bool) -> Route:
-    """The demonstrator's route of one leg: the planned route (:func:`~episodic_air.planner.plan_route`),
-    and -- for a leg that starts where the last one arrived (just inside the door, facing into the
-    room) -- a first leg that turns until the robot faces the door, so that ``exit_room`` finds it.
-    From a room's centre facing its door (:func:`~episodic_air.world.simulation.start_pose`) that
-    first leg ends at once."""
-    from episodic_air.demonstration import Leg
+    """The demonstrator's route of one leg: the planned route (:func:`~episodic_air.planner.plan_route`).
+    A leg that starts where the last one arrived (just inside the door, facing into the room) needs
+    no leg of its own to face the door: ``exit_room`` rotates until the doorway is centred ahead.
+    ``from_arrival`` is kept for the callers that say where a leg starts."""
     from episodic_air.planner import plan_route
 
-    route = plan_route(office, start_room, goal_room)
-    if not from_arrival:
-        return route
-    nx, ny = office.door_of(start_room).normal
-    face = Leg("turn_left", (("heading_deg", round(math.degrees(math.atan2(ny, nx)), 6)),
-                             ("tol_deg", TURN_TO_DOOR_TOL_DEG)))
-    return replace(route, name=f"{route.name}_from_arrival", legs=(face, *route.legs))
+    return plan_route(office, start_room, goal_room)
 
 
 def arrival_pose(office: OfficeMap, room: int, rng: np.random.Generator, depth_m: float = DEFAULT_GOAL_DEPTH_M,

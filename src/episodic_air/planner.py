@@ -9,22 +9,23 @@ same legs for any two rooms of any map:
    *junctions*: two perpendicular hallways that overlap or touch meet where their centre lines cross.
    Edges join consecutive nodes along each hallway's centre line; their weight is the distance.
    Dijkstra gives the shortest hallway route, :func:`hallway_route` (a polyline).
-2. **The legs**, the rule of the shipped Room 8 -> Room 2 file generalised:
+2. **The legs**, the rule of the shipped Room 8 -> Room 2 file generalised. The turns and the door
+   are manoeuvres (:mod:`episodic_air.behavior.manoeuvres`) that end on their own sonar trigger,
+   so the operator switches on ``done`` and times only the follows:
 
-   * ``exit_room`` until in the hallway and :data:`EXIT_BEYOND_DOOR_M` past the door line;
+   * ``exit_room`` until done (through the door, the hallway's far wall ahead);
    * a turn onto the first stretch of hallway (``turn_left`` or ``turn_right``: the sign of the
-     turn from the door's outward normal to the direction of travel), until the heading is within
-     :data:`TURN_OUT_TOL_DEG` of the travel direction;
+     turn from the door's outward normal to the direction of travel), until done;
    * at each junction where the route changes hallway: ``follow_hallway`` until the robot is
-     :data:`LEAD_M` before the junction centre (along the direction of travel), then a turn within
-     :data:`TURN_JUNCTION_TOL_DEG` of the new direction;
-   * ``follow_hallway`` until :data:`LEAD_M` before the goal door's centre (``x_below = 6.3`` for a
-     door at x = 6 m approached westward), a turn until within :data:`TURN_IN_TOL_DEG` of the heading
-     into the goal room (the door's inward normal), and ``enter_room`` until in the goal room.
+     :data:`LEAD_M` before the junction centre (along the direction of travel), then a turn until done;
+   * ``follow_hallway`` until :func:`door_lead` before the goal door's centre (``x_below = 8.0``
+     for the door at x = 6 m approached westward, Room 3's door 4 m before it), then
+     ``take_door_left`` or ``take_door_right`` (the side the goal door is on) until in the goal room:
+     the manoeuvre follows on to the door, turns in and passes it.
 
    When the goal door faces the start door across the hallway (its hallway point within
    :data:`ACROSS_M` of the start door's along the hallway), the robot crosses straight over:
-   ``exit_room`` then ``enter_room``.
+   ``exit_room`` until done, then ``enter_room``.
 
 Only the existing conditions of :mod:`episodic_air.demonstration` are used; the behaviors are those
 of :func:`~episodic_air.behavior.subsystem.default_library`.
@@ -42,23 +43,18 @@ from episodic_air.world.office_map import Hallway, OfficeMap
 
 __all__ = [
     "ACROSS_M",
-    "EXIT_BEYOND_DOOR_M",
+    "DOOR_LEAD_MAX_M",
     "LEAD_M",
-    "TURN_IN_TOL_DEG",
-    "TURN_JUNCTION_TOL_DEG",
-    "TURN_OUT_TOL_DEG",
     "check_room",
     "check_rooms",
+    "door_lead",
     "hallway_route",
     "junctions",
     "plan_route",
 ]
 
-EXIT_BEYOND_DOOR_M = 0.45  # m past the start door's line before turning onto the hallway
-LEAD_M = 0.3  # m before a door or junction centre (along the travel direction) a turn begins
-TURN_OUT_TOL_DEG = 25.0  # turning out of a room: follow_hallway centres the rest
-TURN_JUNCTION_TOL_DEG = 10.0  # turning into another hallway at a junction
-TURN_IN_TOL_DEG = 10.0  # turning toward the goal door: enter_room needs the door in front
+LEAD_M = 0.3  # m before a junction centre (along the travel direction) the turn begins
+DOOR_LEAD_MAX_M = 2.0  # m: the most before the goal door that the side-door manoeuvre is started
 ACROSS_M = 1.0  # m: a goal door this close along the hallway is crossed to straight
 
 _EPS = 1e-6
@@ -193,23 +189,52 @@ def _direction(a: np.ndarray, b: np.ndarray) -> tuple[int, int]:
     return (int(np.sign(d[0])), int(np.sign(d[1])))
 
 
-def _turn(before: tuple[int, int], after: tuple[int, int], tol_deg: float, where: str) -> Leg:
-    """The turn from travel direction ``before`` to ``after`` (unit axis vectors)."""
+def _side(before: tuple[int, int], after: tuple[int, int], where: str) -> str:
+    """``left`` or ``right``: the turn from travel direction ``before`` to ``after`` (unit axis vectors)."""
     cross = before[0] * after[1] - before[1] * after[0]
     if cross == 0:
         raise RouteError(f"{where}: the route turns back on itself (no behavior for a U-turn)")
-    behavior = "turn_left" if cross > 0 else "turn_right"
-    return Leg(behavior, (("heading_deg", _HEADINGS[after]), ("tol_deg", tol_deg)))
+    return "left" if cross > 0 else "right"
 
 
-def _until_before(point: np.ndarray, direction: tuple[int, int]) -> Leg:
-    """``follow_hallway`` until :data:`LEAD_M` before ``point`` along ``direction``."""
+def _turn(before: tuple[int, int], after: tuple[int, int], where: str) -> Leg:
+    """The turn manoeuvre from travel direction ``before`` to ``after``, until it is done."""
+    return Leg(f"turn_{_side(before, after, where)}", (("done", True),))
+
+
+def _until_before(point: np.ndarray, direction: tuple[int, int], lead: float = LEAD_M) -> Leg:
+    """``follow_hallway`` until ``lead`` m before ``point`` along ``direction``."""
     dx, dy = direction
     if dx:
-        key, value = ("x_above", point[0] - LEAD_M) if dx > 0 else ("x_below", point[0] + LEAD_M)
+        key, value = ("x_above", point[0] - lead) if dx > 0 else ("x_below", point[0] + lead)
     else:
-        key, value = ("y_above", point[1] - LEAD_M) if dy > 0 else ("y_below", point[1] + LEAD_M)
+        key, value = ("y_above", point[1] - lead) if dy > 0 else ("y_below", point[1] + lead)
     return Leg("follow_hallway", ((key, round(float(value), 9)),))
+
+
+def door_lead(office_map: OfficeMap, goal_room: int, start: np.ndarray, travel: tuple[int, int]) -> float:
+    """How far before the goal door the side-door manoeuvre starts on the stretch from ``start``.
+
+    Halfway between the goal door and the opening before it on the stretch (the stretch's start --
+    the start door or a junction --, another door on the goal door's wall, a junction centre),
+    at most :data:`DOOR_LEAD_MAX_M`: the manoeuvre takes the first side opening it comes to, so it
+    must start after the one before the goal's.
+    """
+    goal = np.asarray(office_map.hallway_point(goal_room), dtype=float)
+    axis = 0 if travel[0] else 1
+    sign = travel[axis]
+    along = float((goal[axis] - start[axis]) * sign)  # distance from the stretch's start to the goal door
+    normal = office_map.door_of(goal_room).normal
+    before = [0.0]
+    for n in office_map.rooms:
+        p = np.asarray(office_map.hallway_point(n), dtype=float)
+        if n != goal_room and office_map.door_of(n).normal == normal and abs(p[1 - axis] - goal[1 - axis]) < _EPS:
+            before.append(float((p[axis] - start[axis]) * sign))
+    for _, _, c in junctions(office_map):
+        if abs(c[1 - axis] - goal[1 - axis]) < 1.0:
+            before.append(float((c[axis] - start[axis]) * sign))
+    prev = max(d for d in before if d < along - _EPS)
+    return min(DOOR_LEAD_MAX_M, (along - prev) / 2.0)
 
 
 def plan_route(office_map: OfficeMap, start_room: int, goal_room: int, *, goal_depth: float = 1.0) -> Route:
@@ -224,21 +249,19 @@ def plan_route(office_map: OfficeMap, start_room: int, goal_room: int, *, goal_d
     out_dir = (int(round(start_door.normal[0])), int(round(start_door.normal[1])))
     in_dir = (-int(round(goal_door.normal[0])), -int(round(goal_door.normal[1])))
     where = f"map '{office_map.name}', room {start_room} -> room {goal_room}"
-    legs = [Leg("exit_room", (("in_hallway", True), ("beyond_door", EXIT_BEYOND_DOOR_M)))]
+    legs = [Leg("exit_room", (("done", True),))]
     if float(np.abs(poly[-1] - poly[0]).sum()) < ACROSS_M and len(poly) <= 2 and in_dir == out_dir:
         legs.append(Leg("enter_room", (("in_room", goal_room),)))  # straight across the hallway
     else:
         heading = out_dir
         for k in range(len(poly) - 1):
             travel = _direction(poly[k], poly[k + 1])
-            if k == 0:
-                legs.append(_turn(heading, travel, TURN_OUT_TOL_DEG, where))
-            else:
+            if k > 0:
                 legs.append(_until_before(poly[k], heading))
-                legs.append(_turn(heading, travel, TURN_JUNCTION_TOL_DEG, where))
+            legs.append(_turn(heading, travel, where))
             heading = travel
-        legs.append(_until_before(poly[-1], heading))
-        legs.append(_turn(heading, in_dir, TURN_IN_TOL_DEG, where))
-        legs.append(Leg("enter_room", (("in_room", goal_room),)))
+        lead = door_lead(office_map, goal_room, poly[-2] if len(poly) >= 2 else poly[0], heading)
+        legs.append(_until_before(poly[-1], heading, lead))
+        legs.append(Leg(f"take_door_{_side(heading, in_dir, where)}", (("in_room", goal_room),)))
     name = f"{office_map.name}_room{start_room}_to_room{goal_room}"
     return Route(name, office_map.name, start_room, goal_room, tuple(legs), float(goal_depth))

@@ -90,7 +90,7 @@ def test_behavior_spec_is_canonical_and_errors_named() -> None:
     lib = default_library()
     with pytest.raises(SchemaError, match="already registered"):
         lib.register(lib["wander"])
-    assert len({x.spec for x in lib}) == len(lib.names()) - 1  # exit_room and enter_room share a set
+    assert len({x.spec for x in lib}) == len(lib.names())  # every behavior and manoeuvre is its own set
 
 
 def test_stuck_bumper_is_masked_only_when_nothing_is_near() -> None:

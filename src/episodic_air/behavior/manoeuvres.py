@@ -35,7 +35,16 @@ import numpy as np
 from numpy.typing import NDArray
 
 from episodic_air.behavior.behavior import Behavior
-from episodic_air.behavior.perception import FRONT_SECTOR, front_range, gap, openings, side_open, side_range
+from episodic_air.behavior.perception import (
+    FRONT_SECTOR,
+    LEFT_PAIR,
+    RIGHT_PAIR,
+    front_range,
+    gap,
+    openings,
+    side_open,
+    side_range,
+)
 from episodic_air.behavior.schemata import Schema, SchemaError, make_schema
 from episodic_air.behavior.status import Status
 from episodic_air.registry import Registry
@@ -61,6 +70,9 @@ ROTATE_FORWARD_GAIN = 0.2
 """Forward pull while rotating toward something (a turn nearly in place, v about 0.1 m/s)."""
 DOORWAY_WIDTH_M = 1.2
 """The nearest echoes left and right closer together than this: the robot is in a doorway."""
+ALONG_HALLWAY_M = 2.5
+"""Both side sonars of one side farther than this: out in a hallway, seen along its axis (a room
+narrower than twice this, entered through a door in its middle, never shows it)."""
 BEYOND_WALL_M = 1.6
 """Through a doorway, a wall nearer than this ahead is the far side of the hallway beyond it."""
 OPENING_DEPTH_M = 1.0
@@ -143,15 +155,21 @@ class _Pass:
     :data:`BEYOND_WALL_M`, while the sides are not those of the doorway
     (:func:`~episodic_air.behavior.perception.gap`)."""
 
-    def __init__(self) -> None:
+    def __init__(self, out_to_hallway: bool) -> None:
         self.seen_through = False
+        self.out_to_hallway = out_to_hallway  # passing out of a room: a hallway seen along its axis ends it too
 
     def __call__(self, sonar: FloatArray, seen: FloatArray, bumpers: FloatArray) -> tuple[FloatArray, bool]:
         ahead = front_range(seen)
         if ahead >= THROUGH_FRONT_M:
             self.seen_through = True
+        width = gap(seen)
         wall_ahead = float(np.max(seen[list(FRONT_SECTOR)])) < BEYOND_WALL_M  # no opening left in front
-        done = self.seen_through and wall_ahead and gap(seen) >= DOORWAY_WIDTH_M
+        # ...or far along one side at both side sonars: out in a hallway, seen along its axis (the
+        # far side may be another door, two rooms facing each other across a hallway)
+        along = self.out_to_hallway and any(
+            min(float(seen[a]), float(seen[b])) >= ALONG_HALLWAY_M for a, b in (LEFT_PAIR, RIGHT_PAIR))
+        done = self.seen_through and width >= DOORWAY_WIDTH_M and (wall_ahead or along)
         return _sum(_PASS, sonar, bumpers), done
 
 
@@ -161,8 +179,8 @@ class ThroughDoor(ManoeuvreRun):
     def __init__(self, target: str = "deepest") -> None:
         super().__init__({"align": 80, "pass": 120})
         self.target = target
-        self.direction = 0.0  # the rotation chosen (+1 left, -1 right), kept while the opening is behind
-        self._pass = _Pass()
+        self.direction = 0.0  # the rotation chosen (+1 left, -1 right), kept once chosen
+        self._pass = _Pass(out_to_hallway=target == "deepest")
 
     def _opening(self, sonar: FloatArray) -> float | None:
         ops = openings(sonar, OPENING_DEPTH_M)
@@ -219,7 +237,7 @@ class TakeSideDoor(ManoeuvreRun):
         self.wall: float | None = None  # the distance at which this side's wall is seen
         self.level = 0  # ticks in a row the opening has been level
         self.seen_near = False
-        self._pass = _Pass()
+        self._pass = _Pass(out_to_hallway=False)
 
     def advance(self, sonar: FloatArray, seen: FloatArray, bumpers: FloatArray) -> FloatArray:
         if self.phase == "follow":

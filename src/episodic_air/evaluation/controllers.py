@@ -194,7 +194,7 @@ class _Switching:
 
     def act(self, observation: Any, status: Status = Status.RUNNING) -> int:
         assert self.dem is not None
-        return self.ids[self.dem.behavior(self.ctx.truth())[0]]
+        return self.ids[self.dem.behavior(self.ctx.truth(), status)[0]]
 
     def end(self, reached: bool, observation: Any = None) -> None:
         pass
