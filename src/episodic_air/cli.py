@@ -14,52 +14,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from episodic_air.config import load_air_config
+from episodic_air.outputs import out_dir
 from episodic_air.robot import OBS_DIM
 
-__all__ = ["build_parser", "load_air_config", "main"]
-
-
-def load_air_config(path: str | None) -> Any:
-    """``--config``: a preset name (``paper``, ``default``), a TOML path, or ``None`` (the default)."""
-    from episodic_air.config import PRESETS, load_config
-
-    if path is None:
-        return PRESETS["default"]()
-    if path in PRESETS:
-        return PRESETS[path]()
-    return load_config(path)
-
-
-def _seeds(seeds: Any) -> Any:
-    from episodic_air.seeding import Seeds
-
-    return Seeds(seeds) if isinstance(seeds, int) else seeds
-
-
-def _sim(office: Any, seeds: Any) -> Any:
-    """The office with the CLI's sonar noise, from the run's own noise stream (``seeds``: Seeds or a seed)."""
-    from episodic_air.evaluation.conditions import NOISE_DROPOUT, NOISE_SIGMA
-    from episodic_air.world.simulation import OfficeSimulation
-
-    seeds = _seeds(seeds)
-    return OfficeSimulation(office, seed=seeds.int_seed("noise"), sonar_noise_sigma=NOISE_SIGMA,
-                            dropout_prob=NOISE_DROPOUT)
-
-
-def _pose(office: Any, room: int, seeds: Any) -> Any:
-    """A start pose in ``room`` from the run's own start stream (``seeds``: Seeds or a seed)."""
-    from episodic_air.world.simulation import start_pose
-
-    seeds = _seeds(seeds)
-    return start_pose(office, room, seeds.rng("start"))
-
-
-def _out_dir(path: str) -> Path:
-    out = Path(path)
-    if out.exists() and not out.is_dir():
-        raise ValueError(f"--out: {out} exists and is not a folder")
-    out.mkdir(parents=True, exist_ok=True)
-    return out
+__all__ = ["build_parser", "main"]
 
 
 @dataclass(frozen=True)
@@ -145,8 +104,10 @@ def _setup(memory: Any, plan: _Plan) -> Any:
 
 
 def _start(plan: _Plan, seeds: Any) -> Any:
+    from episodic_air.world.noisy import seeded_start
+
     """The start pose: ``--start``, or the seeded pose in the route's start room."""
-    return plan.pose if plan.pose is not None else _pose(plan.office, plan.route.start_room, seeds)
+    return plan.pose if plan.pose is not None else seeded_start(plan.office, plan.route.start_room, seeds)
 
 
 def _summary(run: Any, plan: _Plan, memory: Any, demos: list[Any]) -> dict[str, Any]:
@@ -194,9 +155,10 @@ def _demo(args: argparse.Namespace) -> int:
 
     from episodic_air.memory import EpisodicMemory
     from episodic_air.seeding import Seeds
+    from episodic_air.world.noisy import noisy_simulation, seeded_start
 
     plan = _plan(args)
-    out = _out_dir(args.out)
+    out = out_dir(args.out)
     mem_path = out / "memory.sqlite"
     for suffix in ("", "-wal", "-shm"):
         Path(str(mem_path) + suffix).unlink(missing_ok=True)
@@ -207,8 +169,9 @@ def _demo(args: argparse.Namespace) -> int:
         seeds = Seeds(args.seed)
         for k in tqdm(range(args.demos), desc="demonstrations", disable=None):
             s = seeds.demonstration(k)  # each demonstration has its own noise and start streams
-            demos.append(agent.demonstrate(_sim(office, s), route, _pose(office, route.start_room, s)))
-        run = agent.drive(_sim(office, seeds), _pose(office, route.start_room, seeds))
+            start = seeded_start(office, route.start_room, s)
+            demos.append(agent.demonstrate(noisy_simulation(office, s), route, start))
+        run = agent.drive(noisy_simulation(office, seeds), seeded_start(office, route.start_room, seeds))
         summary = _summary(run, plan, memory, demos)
     files = _write_outputs(out, summary, agent, office, run, demos, gif=not args.no_gif)
     print(json.dumps(summary, indent=2))
@@ -220,12 +183,13 @@ def _train(args: argparse.Namespace) -> int:
     from episodic_air.errands import RouteLedger
     from episodic_air.memory import EpisodicMemory
     from episodic_air.seeding import Seeds
+    from episodic_air.world.noisy import noisy_simulation
 
     plan = _plan(args)
     with EpisodicMemory.open(args.memory, OBS_DIM) as memory:
         agent = _setup(memory, plan)
         seeds = Seeds(args.seed)
-        rec = agent.demonstrate(_sim(plan.office, seeds), plan.route, _start(plan, seeds))
+        rec = agent.demonstrate(noisy_simulation(plan.office, seeds), plan.route, _start(plan, seeds))
         if rec.episode_id is not None:  # errands know which routes the memory has been taught
             ledger = RouteLedger(Path(args.memory), {int(i) for i in memory.episode_ids})
             ledger.add(plan.route.start_room, plan.route.goal_room, rec.episode_id)
@@ -238,17 +202,18 @@ def _train(args: argparse.Namespace) -> int:
 def _run(args: argparse.Namespace) -> int:
     from episodic_air.memory import EpisodicMemory, MemoryFileError
     from episodic_air.seeding import Seeds
+    from episodic_air.world.noisy import noisy_simulation
 
     if not Path(args.memory).exists():
         raise MemoryFileError(f"{args.memory}: no such memory file (record one with 'episodic-air train')")
     plan = _plan(args)
-    out = _out_dir(args.out)
+    out = out_dir(args.out)
     with EpisodicMemory.open(args.memory) as memory:
         if memory.m != OBS_DIM:
             raise MemoryFileError(f"{args.memory}: stores m={memory.m} readings, the Pioneer gives {OBS_DIM}")
         agent = _setup(memory, plan)
         seeds = Seeds(args.seed)
-        run = agent.drive(_sim(plan.office, seeds), _start(plan, seeds))
+        run = agent.drive(noisy_simulation(plan.office, seeds), _start(plan, seeds))
         summary = _summary(run, plan, memory, [])
     files = _write_outputs(out, summary, agent, plan.office, run, [], gif=args.gif)
     print(json.dumps(summary, indent=2))

@@ -564,3 +564,16 @@ def config_to_dict(config: AIRConfig) -> dict[str, Any]:
 def save_config(config: AIRConfig, path: str | Path) -> None:
     """Write a TOML file that :func:`load_config` reads back to an equal config (unset fields stay unset)."""
     Path(path).write_text(tomli_w.dumps(config_to_dict(config)), encoding="utf-8")
+
+
+def load_air_config(choice: str | None) -> AIRConfig:
+    """The ``--config`` of a command: a preset name (a key of :data:`PRESETS`: ``paper``, ``default``,
+    ``salient``), a TOML path (:func:`load_config`), or ``None`` for the ``default`` preset."""
+    if choice is None:
+        return PRESETS["default"]()
+    if choice in PRESETS:
+        return PRESETS[choice]()
+    return load_config(choice)
+
+
+__all__ += ["load_air_config"]

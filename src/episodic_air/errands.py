@@ -235,7 +235,7 @@ def _main(args: argparse.Namespace) -> int:
     office = load_map(args.map)
     plan = repeat_plan(parse_plan(args.plan), args.repeat)
     legs = check_plan(office, plan)
-    from episodic_air.cli import load_air_config
+    from episodic_air.config import load_air_config
 
     config = load_air_config(args.config)
     out = Path(args.out)

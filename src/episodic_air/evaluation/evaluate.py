@@ -24,7 +24,7 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
-from episodic_air.config import AIRConfig, load_config
+from episodic_air.config import AIRConfig, load_air_config, load_config
 from episodic_air.evaluation.conditions import (
     ALL_CONDITIONS,
     CONDITIONS,
@@ -228,8 +228,6 @@ def _main(args: argparse.Namespace) -> int:
             raise ValueError(f"--variant: expected NAME=CONFIG (a preset or a TOML), got {v!r}")
         if name in CONTROLLERS:
             raise ValueError(f"--variant: {name!r} is already a controller's name")
-        from episodic_air.cli import load_air_config
-
         variants.append((name, load_air_config(cfg)))
     planned = None
     if args.map is not None or args.from_room is not None or args.to_room is not None:

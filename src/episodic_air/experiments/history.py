@@ -23,7 +23,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from episodic_air.agent import AIRAgent, goal_for_room
-from episodic_air.cli import load_air_config
+from episodic_air.config import load_air_config
 from episodic_air.demonstration import load_route
 from episodic_air.episodic.likelihood import sigma_vector
 from episodic_air.episodic.matching import Backend, Chain, EventMatcher

@@ -38,7 +38,7 @@ import numpy as np
 
 from episodic_air.agent import behavior_table
 from episodic_air.behavior.subsystem import BehaviorSubsystem, default_library
-from episodic_air.cli import load_air_config
+from episodic_air.config import load_air_config
 from episodic_air.demonstration import load_route
 from episodic_air.episodes import RunRecord, run_leg
 from episodic_air.evaluation.conditions import make_trial

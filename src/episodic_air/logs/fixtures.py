@@ -34,12 +34,12 @@ def fixture_path(name: str) -> Path:
 def write_fixtures(out: Path) -> list[Path]:
     """Record the demonstrations and write them with their spec into ``out``."""
     from episodic_air.agent import AIRAgent
-    from episodic_air.cli import _pose, _sim
     from episodic_air.config import default_config
     from episodic_air.demonstration import load_route
     from episodic_air.logs.csv_log import write_csv
     from episodic_air.memory import EpisodicMemory
     from episodic_air.world.maps import load_map
+    from episodic_air.world.noisy import noisy_simulation, seeded_start
 
     route = load_route(ROUTE)
     office = load_map(route.map)
@@ -49,7 +49,7 @@ def write_fixtures(out: Path) -> list[Path]:
     out.mkdir(parents=True, exist_ok=True)
     files = []
     for seed in SEEDS:
-        rec = agent.demonstrate(_sim(office, seed), route, _pose(office, route.start_room, seed))
+        rec = agent.demonstrate(noisy_simulation(office, seed), route, seeded_start(office, route.start_room, seed))
         end = len(rec.readings) - 1 if rec.success else None
         files.append(write_csv(out / f"tiny_demo_seed{seed}.csv", np.array(rec.readings),
                                [names[b] for b in rec.executed], reached_at=end, columns=COLUMNS, digits=3))

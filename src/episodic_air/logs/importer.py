@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from episodic_air.behavior.subsystem import BehaviorLibrary, default_library
-from episodic_air.config import AIRConfig, default_config
+from episodic_air.config import AIRConfig, default_config, load_air_config
 from episodic_air.episodic.goals import Goal, GoalRegistry
 from episodic_air.episodic.subsystem import EpisodicSubsystem
 from episodic_air.logs.robot_log import RobotLog
@@ -157,7 +157,6 @@ def read_log(bag: str | None, csv_path: str | None, topics: str | None, behavior
 
 
 def _main(args: argparse.Namespace) -> int:
-    from episodic_air.cli import load_air_config
     from episodic_air.logs.topics import load_spec
 
     log = read_log(args.bag, args.csv, args.topics, args.behavior_column)

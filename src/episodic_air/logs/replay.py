@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 
 from episodic_air.behavior.subsystem import BehaviorLibrary, default_library
-from episodic_air.config import AIRConfig
+from episodic_air.config import AIRConfig, load_air_config
 from episodic_air.controller import Controller, Demonstration
 from episodic_air.episodic.goals import Goal, GoalRegistry
 from episodic_air.episodic.subsystem import EpisodicSubsystem
@@ -36,6 +36,7 @@ from episodic_air.logs.importer import DEFAULT_GOAL, add_log_arguments, config_f
 from episodic_air.logs.robot_log import RobotLog
 from episodic_air.logs.topics import LogError
 from episodic_air.memory import EpisodicMemory, MemoryFileError
+from episodic_air.outputs import out_dir
 
 __all__ = ["AIR", "add_parser", "memory_in_ram", "replay_log", "replay_png"]
 
@@ -202,7 +203,6 @@ def replay_png(path: str | Path, report: dict[str, Any], log: RobotLog) -> Path:
 
 
 def _main(args: argparse.Namespace) -> int:
-    from episodic_air.cli import _out_dir, load_air_config
     from episodic_air.logs.importer import read_log
     from episodic_air.logs.topics import load_spec
 
@@ -222,7 +222,7 @@ def _main(args: argparse.Namespace) -> int:
         peers = {n: make_peer(n, demos, args.seed) for n in names}
     report = replay_log(log, memory, load_air_config(args.config), labels=labels, peers=peers)
     report["memory"] = str(args.memory)
-    out = _out_dir(args.out)
+    out = out_dir(args.out)
     (out / "replay.json").write_text(json.dumps(report, indent=1) + "\n")
     png = replay_png(out / "replay.png", report, log)
     air = report["controllers"][AIR]
