@@ -53,7 +53,7 @@ def run() -> dict[str, float]:
     for _ in range(20):
         tick()
     # The matching alone: a second matcher over the same five episodes, fed the same readings.
-    alone = EventMatcher(sub.config.matching, sub.sigma)
+    alone = EventMatcher.from_config(sub.config, sub.sigma)
     alone.track([Chain(int(mem.episode_ids[p]), mem.observations[mem.episode_slice(p)],
                        mem.behaviors[mem.episode_slice(p)]) for p in range(len(mem) - 1, -1, -1)])
     state_m = {"t": 1}

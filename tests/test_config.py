@@ -27,9 +27,10 @@ def test_unknown_key_named() -> None:
         ("sampling", "lam", 1.0),
         ("likelihood", "sigma", [-1.0]),
         ("matching", "theta_h", "high"),
-        ("matching", "relocalise", "sometimes"),
-        ("matching", "relocalise_patience", 0),
-        ("matching", "relocalise_nats", 0.0),
+        ("likelihood", "aggregation", "median"),
+        ("likelihood", "temperature", 0.0),
+        ("experimental", "threshold", -1.0),
+        ("experimental", "event_test", "cusum"),
     ],
 )
 def test_out_of_range_named(section: str, key: str, value: object) -> None:
@@ -130,18 +131,33 @@ def test_every_shipped_config_loads_and_round_trips(path: Path, tmp_path: Path) 
 
 
 def test_shipped_configs_are_found() -> None:
-    assert len(SHIPPED) >= 10 and any(p.name == "salient_clocked.toml" for p in SHIPPED)
+    assert len(SHIPPED) >= 6 and any(p.name == "1_paper.toml" for p in SHIPPED)
 
 
 @pytest.mark.parametrize(("text", "needle"), [
-    ("[sampling]\nanticipate = 1\n", "sampling.anticipate': expected true or false, got 1"),
-    ("[matching]\nduration_sigma = -0.1\n", "matching.duration_sigma"),
-    ("[matching]\nduration_floor = 1.0\n", "matching.duration_floor"),
-    ("[matching]\nelapsed_floor = -1\n", "matching.elapsed_floor"),
-    ("[matching]\nduration_offset = 0\n", "matching.duration_offset"),
+    ("[matching]\naggregation = 'mean'\n",
+     "config key 'matching.aggregation': moved, write it as 'likelihood.aggregation'"),
+    ("[matching]\ntemperature = 0.1\n", "write it as 'likelihood.temperature'"),
+    ("[sampling]\ndetector = 'robust_peak'\n", "write it as 'experimental.event_test'"),
+    ("[sampling]\nthreshold = 6.0\n", "write it as 'experimental.threshold'"),
 ])
-def test_event_time_fields_are_checked(text: str, needle: str) -> None:
+def test_moved_keys_name_the_new_key(text: str, needle: str) -> None:
     import tomllib
 
-    with pytest.raises(ConfigError, match=needle.replace("(", r"\(")):
+    with pytest.raises(ConfigError, match=needle.replace("(", r"\(").replace(".", r"\.")) as err:
         config_from_dict(tomllib.loads(text))
+    assert len(str(err.value).splitlines()) == 1
+
+
+@pytest.mark.parametrize("key", ["sampling.rms_floor", "sampling.anticipate", "sampling.predict_ticks",
+                                 "recollection.reached_only", "matching.duration_sigma", "matching.elapsed_sigma",
+                                 "matching.outlier", "matching.relocalise", "selection.combine"])
+def test_retired_keys_say_so(key: str) -> None:
+    section, name = key.split(".")
+    with pytest.raises(ConfigError, match=f"config key '{key}': removed .*docs/experimental.md"):
+        config_from_dict({section: {name: 0}})
+
+
+def test_the_moved_sensor_model_loads_from_its_new_section() -> None:
+    cfg = config_from_dict({"likelihood": {"aggregation": "mean", "temperature": 0.1}})
+    assert (cfg.likelihood.aggregation, cfg.likelihood.temperature) == ("mean", 0.1)

@@ -128,7 +128,6 @@ class AIRAgent:
         self.log = LegLog()
         self._executed = self.fallback_id
         self._tick = 0
-        self._resets_at_begin = 0
 
     @property
     def goal(self) -> Goal:
@@ -143,7 +142,6 @@ class AIRAgent:
             raise ValueError(f"goal '{goal}' is not one of the map's rooms ({', '.join(self.goals.names())})")
         self.episodic.mu = {goal: 1.0}
         self.log = LegLog()
-        self._resets_at_begin = self.episodic.relocaliser.resets
         self._executed = self.fallback_id
         self._tick = 0
 
@@ -168,7 +166,6 @@ class AIRAgent:
             self.log.episode_id = self.episodic.close_episode(reached=False)
 
     def _note(self, d: Decision) -> None:
-        self.log.relocalisations = self.episodic.relocaliser.resets - self._resets_at_begin
         if d.event is not None or d.closed_episode is not None:
             m = self.episodic.matcher
             self.log.decisions.append((self._tick, d))

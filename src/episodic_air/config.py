@@ -5,7 +5,11 @@ configuration is a tree of frozen dataclasses; :func:`load_config` / :func:`save
 write TOML, rejecting unknown keys and out-of-range values with an error that names the key.
 
 Two named presets exist: ``paper`` (the text as written) and ``default`` (our departures where
-the text is fragile; each departure is a field whose docstring says what it changes).
+the text is fragile; each departure is a field whose docstring says what it changes). Plug-ins that
+were measured and not adopted have their own section, :class:`ExperimentalConfig` (code in
+:mod:`episodic_air.experimental`, verdicts in ``docs/experimental.md``), off in both presets; the
+``salient`` preset turns one on. Keys of departures that were retired are refused with an error
+that says so, keys that moved with one that names the new key.
 
 A field that depends on the robot (``sampling.sensor_max``, ``selection.fallback_behavior``) is
 *unset* by default (an empty list, or absent from the TOML): the agent derives it from the robot and
@@ -27,14 +31,17 @@ import tomli_w
 __all__ = [
     "AIRConfig",
     "ConfigError",
+    "ExperimentalConfig",
     "GoalConfig",
     "LikelihoodConfig",
+    "MOVED_KEYS",
     "MatchingConfig",
     "RecollectionConfig",
     "RewardConfig",
     "SamplingConfig",
     "SelectionConfig",
     "PRESETS",
+    "RETIRED_KEYS",
     "UNSET_FALLBACK_BEHAVIOR",
     "UNSET_SENSOR_MAX",
     "config_from_dict",
@@ -50,12 +57,7 @@ TransitionsMode = Literal["limited", "full"]
 HistoryMode = Literal["capped", "full"]
 RecallKey = Literal["similarity", "name"]
 Aggregation = Literal["sum", "mean"]
-DurationStay = Literal["survival", "lognormal"]
-Detector = Literal["eq8", "robust_peak", "cusum"]
-RelocaliseMode = Literal[
-    "none", "uniform_start", "uniform_when_novel", "uniform_when_surprised", "uniform_start_and_when_surprised",
-    "uniform_start_and_local_first_when_surprised",
-]
+EventTest = Literal["eq8", "robust_peak"]
 
 
 class ConfigError(ValueError):
@@ -69,7 +71,7 @@ def _check(key: str, ok: bool, expected: str, got: object) -> None:
 
 UNSET_SENSOR_MAX = 5.0
 """Full scale of every reading when ``sampling.sensor_max`` is unset and there is no robot to derive it
-from (the library on its own; the value the field had before it could be unset)."""
+from (the library on its own: the range of the Pioneer's sonar)."""
 
 UNSET_FALLBACK_BEHAVIOR = 0
 """The fallback behavior id when ``selection.fallback_behavior`` is unset and there is no behavior
@@ -94,40 +96,11 @@ class SamplingConfig:
     paper). The default uses the side sonars, so that events mark places, not the robot's weaving."""
     median_window: int = 1
     """Departure: odd window of a running median on each reading before TD(lambda) (1 = off)."""
-    rms_floor: float = 0.0
-    """Departure: an RMS peak below this value (scaled units) samples no event (0 = paper)."""
     heartbeat_ticks: int = 0
     """Departure: force an event after this many ticks without one (0 = off, as the paper)."""
     min_gap_ticks: int = 0
     """Departure: a peak closer than this many ticks to the previous event samples nothing
     (0 = off, as the paper); keeps episodes at the paper's 20-200 events on a noisy sonar."""
-    detector: Detector = "eq8"
-    """Which test on the RMS error samples an event: ``eq8`` (the paper: every local maximum),
-    or the departures of :mod:`episodic_air.episodic.detectors`: ``robust_peak`` (an Eq 8 peak
-    whose robust score against the recent errors exceeds ``threshold``) or ``cusum`` (a one-sided
-    CUSUM of the robust scores crossing ``threshold``)."""
-    spread_window: int = 50
-    """Ticks of past RMS errors whose median and MAD score the current one (``robust_peak``, ``cusum``)."""
-    spread_floor: float = 0.002
-    """Lower bound on the error's spread (scaled units) so that a noise-free, near-constant error
-    does not turn rounding into events (``robust_peak``, ``cusum``)."""
-    threshold: float = 8.0
-    """``robust_peak``: the score (robust standard deviations above the median) a peak must exceed;
-    ``cusum``: the alarm level of the CUSUM statistic."""
-    cusum_drift: float = 3.0
-    """``cusum``: the score subtracted per tick (scores below it drain the statistic)."""
-    anticipate: bool = False
-    """Departure: also sample an event when the recalled episodes expect one -- when the ticks since
-    the last event reach the stored gap after the matched events (the median over the matched
-    episodes; :mod:`episodic_air.episodic.anticipation`). With no expectation (nothing matched, or
-    episodes without ticks) the heartbeat, if any, keeps the clock. False = the paper."""
-    predict_ticks: int = 0
-    """Departure: every this many ticks since the last event, a predictive cycle -- behavior
-    selection on where the motion model (with its duration factor) says the robot is by now, from
-    the beliefs of the last event; no event is stored and the beliefs are not changed
-    (:meth:`~episodic_air.episodic.matching.EventMatcher.predict`). It replaces the heartbeat's role
-    of re-deciding between salient events without storing clock events. 0 = off (the paper)."""
-
     @property
     def full_scale(self) -> tuple[float, ...]:
         """``sensor_max``, or (:data:`UNSET_SENSOR_MAX`,) if it is unset and no robot filled it in."""
@@ -149,27 +122,22 @@ class SamplingConfig:
             "an odd integer >= 1",
             self.median_window,
         )
-        _check(f"{prefix}.rms_floor", self.rms_floor >= 0.0, "a number >= 0", self.rms_floor)
         _check(f"{prefix}.heartbeat_ticks", self.heartbeat_ticks >= 0, "an integer >= 0", self.heartbeat_ticks)
         _check(f"{prefix}.min_gap_ticks", self.min_gap_ticks >= 0, "an integer >= 0", self.min_gap_ticks)
-        _check(f"{prefix}.detector", self.detector in get_args(Detector), "'eq8', 'robust_peak' or 'cusum'",
-               self.detector)
-        _check(f"{prefix}.spread_window", self.spread_window >= 10, "an integer >= 10", self.spread_window)
-        _check(f"{prefix}.spread_floor", self.spread_floor > 0.0, "a number > 0", self.spread_floor)
-        _check(f"{prefix}.threshold", self.threshold > 0.0 and math.isfinite(self.threshold), "a number > 0",
-               self.threshold)
-        _check(f"{prefix}.cusum_drift", self.cusum_drift >= 0.0, "a number >= 0", self.cusum_drift)
-        _check(f"{prefix}.anticipate", isinstance(self.anticipate, bool), "true or false", self.anticipate)
-        _check(f"{prefix}.predict_ticks", self.predict_ticks >= 0, "an integer >= 0 (0 = off)", self.predict_ticks)
 
 
 @dataclass(frozen=True)
 class LikelihoodConfig:
-    """The Gaussian likelihood f_L used by Eq 9, 12 and 22."""
+    """The Gaussian likelihood f_L of Eq 9, 12 and 22, and the whole sensor model of Eq 12."""
 
     sigma: tuple[float, ...] = (0.5,)
     """Per-sensor standard deviation of f_L (units of the reading, e.g. m for sonar). One value is
     broadcast to all m sensors; otherwise the length must equal m."""
+    aggregation: Aggregation = "sum"
+    """The sensor model of Eq 12, log f_L over sensors: ``sum`` (the paper's product of Gaussians) or
+    ``mean`` (departure: a per-sensor mean, so that 32 sensors do not make the filter overconfident)."""
+    temperature: float = 1.0
+    """Departure: the sensor model's log-likelihood (Eq 12) is divided by this (1 = the paper)."""
 
     def validate(self, prefix: str = "likelihood") -> None:
         _check(
@@ -178,6 +146,10 @@ class LikelihoodConfig:
             "a non-empty list of positive numbers",
             self.sigma,
         )
+        _check(
+            f"{prefix}.aggregation", self.aggregation in get_args(Aggregation), "'sum' or 'mean'", self.aggregation
+        )
+        _check(f"{prefix}.temperature", 0.0 < self.temperature <= 1e3, "a number in (0, 1000]", self.temperature)
 
 
 @dataclass(frozen=True)
@@ -195,18 +167,11 @@ class RecollectionConfig:
     rho_E = f_L(g_cur, g_[E]) >= theta_rho, so two goals that look alike (the office's Rooms 1-8)
     recall each other's episodes. ``name`` (departure): the episode's goal has the current goal's
     name -- two rooms that look alike stay two goals."""
-    reached_only: bool = False
-    """Departure: recall only episodes that ended with their goal reached. A run given up carries no
-    goal reward, so in Eq 18-20 it backs no behavior and only takes a place among the K latest; K
-    failed runs in a row fill the cap and nothing recalled backs any behavior again. False = the
-    paper (every episode of the goal)."""
-
     def validate(self, prefix: str = "recollection") -> None:
         _check(f"{prefix}.theta_rho", 0.0 <= self.theta_rho <= 1.0, "a number in [0, 1]", self.theta_rho)
         _check(f"{prefix}.k", self.k >= 1, "an integer >= 1", self.k)
         _check(f"{prefix}.history", self.history in get_args(HistoryMode), "'capped' or 'full'", self.history)
         _check(f"{prefix}.key", self.key in get_args(RecallKey), "'similarity' or 'name'", self.key)
-        _check(f"{prefix}.reached_only", isinstance(self.reached_only, bool), "true or false", self.reached_only)
 
 
 @dataclass(frozen=True)
@@ -225,58 +190,8 @@ class MatchingConfig:
     """Floor epsilon_m of Eq 13 added to every transition (0 in the utilities, footnote of Eq 19)."""
     stay_weight: float = 0.0
     """Departure: weight of a d = 0 "stay" term (relative to Poisson(0; d_bar)); 0 = the paper."""
-    duration_sigma: float = 0.0
-    """Departure: s of the duration factor (:mod:`episodic_air.episodic.motion`): each transition is
-    also weighed by a log-normal likelihood of the ticks since the last cycle given the stored events'
-    ticks, ``exp(-(ln((Delta + c) / (D + c)))^2 / (2 s^2))``. 0 = off (the paper: events are counted,
-    not timed)."""
-    duration_offset: float = 5.0
-    """c of the duration factor, in ticks (> 0): durations much shorter than it look alike."""
-    duration_floor: float = 0.0
-    """rho of the duration factor, in [0, 1): the weight of its uniform outlier term (a missed or
-    spurious event makes the live duration uninformative)."""
-    duration_stay: DurationStay = "survival"
-    """How the duration factor scores a stay (d = 0): ``survival``, the probability that the stored
-    gap to the next event has not run out (a hidden semi-Markov model's stay), or ``lognormal``, a
-    move of duration 0 (the previous round's form)."""
-    elapsed_sigma: float = 0.0
-    """Departure: s of the elapsed-time factor: every event is also weighed by a log-normal
-    likelihood of the ticks since the live episode began given its own tick,
-    ``rho + (1 - rho) exp(-(ln((T + c) / (t_q + c)))^2 / (2 s^2))`` (c = ``duration_offset``,
-    rho = ``elapsed_floor``). 0 = off."""
-    elapsed_floor: float = 0.0
-    """rho of the elapsed-time factor, in [0, 1) (a robot that starts elsewhere than the
-    demonstrations did: its clock is uninformative)."""
-    aggregation: Aggregation = "sum"
-    """Sensor model log f_L over sensors: ``sum`` (the paper's product of Gaussians) or ``mean``
-    (departure: a per-sensor mean, so that 32 sensors do not make the filter overconfident)."""
-    temperature: float = 1.0
-    """Departure: the sensor log-likelihood is divided by this (1 = the paper)."""
-    outlier: float = 0.0
-    """Departure: w of a robust sensor model (Eq 12). Each sensor's log f_L is truncated at
-    ln(w / (1 - w)): the hard maximum of the mixture ``(1 - w) exp(-d^2 / 2) + w`` of the Gaussian
-    and a uniform outlier term -- the beam model of probabilistic robotics (a hit, or a random
-    reading) -- so that one sonar that disagrees (a dropout, a reading taken at a door's edge a
-    little earlier or later) costs at most ln((1 - w) / w) instead of overruling the other sensors.
-    0 = off (the paper's Gaussian); below 1/2."""
     theta_h: float = 0.9
     """Novelty threshold theta_H of Eq 16 on the *normalised* entropy H / log2(n), in [0, 1]."""
-    relocalise: RelocaliseMode = "none"
-    """Departure: when the beliefs of Eq 11 are spread over whole episodes (global re-localisation,
-    :mod:`episodic_air.episodic.relocalisation`). ``none`` (the paper): never; each episode starts on
-    its virtual event 0. ``uniform_start``: the first belief of a run is uniform over e_1..e_n
-    instead (a start anywhere on the route). ``uniform_when_novel``: reset to uniform and re-match
-    the event when every recalled episode fails Eq 16 (all novel, M^_rel of Eq 17 empty).
-    ``uniform_when_surprised``: reset when, in every recalled episode, the belief's best event
-    explains the reading ``relocalise_nats`` worse (Eq 12 log-likelihood) than the episode's best
-    event anywhere, on ``relocalise_patience`` events in a row -- a look-alike door explains it
-    as well as the true one, so look-alikes never trigger it. ``uniform_start_and_when_surprised``: both.
-    ``uniform_start_and_local_first_when_surprised``: a surprise first spreads the belief over +-10
-    events only (a lagging belief, without losing the count of doors); a second one soon after, globally."""
-    relocalise_nats: float = 5.0
-    """Log-likelihood gap (nats of Eq 12, after aggregation and temperature) of ``uniform_when_surprised``."""
-    relocalise_patience: int = 2
-    """Events in a row the trigger must hold before a reset; also the events between two resets."""
 
     def validate(self, prefix: str = "matching") -> None:
         _check(f"{prefix}.d_bar", 0.0 < self.d_bar <= 10.0, "a number in (0, 10]", self.d_bar)
@@ -290,34 +205,7 @@ class MatchingConfig:
         _check(f"{prefix}.kappa_m", 0.0 <= self.kappa_m <= 1.0, "a number in [0, 1]", self.kappa_m)
         _check(f"{prefix}.epsilon_m", 0.0 <= self.epsilon_m < 1.0, "a number in [0, 1)", self.epsilon_m)
         _check(f"{prefix}.stay_weight", 0.0 <= self.stay_weight <= 10.0, "a number in [0, 10]", self.stay_weight)
-        _check(f"{prefix}.duration_sigma", 0.0 <= self.duration_sigma < math.inf, "a number >= 0 (0 = off)",
-               self.duration_sigma)
-        _check(f"{prefix}.duration_offset", 0.0 < self.duration_offset < math.inf, "a number > 0",
-               self.duration_offset)
-        _check(f"{prefix}.duration_floor", 0.0 <= self.duration_floor < 1.0, "a number in [0, 1)",
-               self.duration_floor)
-        _check(f"{prefix}.duration_stay", self.duration_stay in get_args(DurationStay), "'survival' or 'lognormal'",
-               self.duration_stay)
-        _check(f"{prefix}.elapsed_sigma", 0.0 <= self.elapsed_sigma < math.inf, "a number >= 0 (0 = off)",
-               self.elapsed_sigma)
-        _check(f"{prefix}.elapsed_floor", 0.0 <= self.elapsed_floor < 1.0, "a number in [0, 1)",
-               self.elapsed_floor)
-        _check(
-            f"{prefix}.aggregation", self.aggregation in get_args(Aggregation), "'sum' or 'mean'", self.aggregation
-        )
-        _check(f"{prefix}.temperature", 0.0 < self.temperature <= 1e3, "a number in (0, 1000]", self.temperature)
-        _check(f"{prefix}.outlier", 0.0 <= self.outlier < 0.5, "a number in [0, 0.5) (0 = off)", self.outlier)
         _check(f"{prefix}.theta_h", 0.0 <= self.theta_h <= 1.0, "a number in [0, 1]", self.theta_h)
-        _check(
-            f"{prefix}.relocalise",
-            self.relocalise in get_args(RelocaliseMode),
-            " or ".join(repr(a) for a in get_args(RelocaliseMode)),
-            self.relocalise,
-        )
-        _check(f"{prefix}.relocalise_nats", 0.0 < self.relocalise_nats < math.inf, "a number > 0",
-               self.relocalise_nats)
-        _check(f"{prefix}.relocalise_patience", self.relocalise_patience >= 1, "an integer >= 1",
-               self.relocalise_patience)
 
 
 @dataclass(frozen=True)
@@ -330,10 +218,6 @@ class SelectionConfig:
     """Behavior id executed when Gamma+(b) is empty for every b (a novel state); recorded as usual.
     None (absent from the TOML) = unset: the agent derives it from its behavior library (``wander``);
     without one (a bare ``EpisodicSubsystem``) it is :data:`UNSET_FALLBACK_BEHAVIOR` (:attr:`fallback`)."""
-    combine: Literal["gamma", "matched"] = "gamma"
-    """How Eq 20 combines episodes: ``gamma`` divides by |Gamma+(b)| (the paper); ``matched``
-    (departure) divides by the number of matched episodes, so a behavior backed by one
-    demonstration does not outvote one backed by four with a slightly lower utility."""
 
     @property
     def fallback(self) -> int:
@@ -348,7 +232,6 @@ class SelectionConfig:
             "an integer >= 0 (or unset: derived from the behavior library)",
             self.fallback_behavior,
         )
-        _check(f"{prefix}.combine", self.combine in ("gamma", "matched"), "'gamma' or 'matched'", self.combine)
 
 
 @dataclass(frozen=True)
@@ -390,6 +273,32 @@ class GoalConfig:
 
 
 @dataclass(frozen=True)
+class ExperimentalConfig:
+    """Plug-ins measured and not adopted (:mod:`episodic_air.experimental`; verdicts in
+    ``docs/experimental.md``), each off in the ``paper`` and ``default`` configurations."""
+
+    event_test: EventTest = "eq8"
+    """Which test on the RMS error of Eq 8 samples an event: ``eq8`` (the paper: every local maximum)
+    or ``robust_peak`` (an Eq 8 peak whose robust score against the recent errors exceeds
+    ``threshold``: :class:`episodic_air.experimental.RobustPeak`)."""
+    spread_window: int = 50
+    """``robust_peak``: ticks of past RMS errors whose median and MAD score the current one."""
+    spread_floor: float = 0.002
+    """``robust_peak``: lower bound on the error's spread (scaled units), so that a noise-free,
+    near-constant error does not turn rounding into events."""
+    threshold: float = 8.0
+    """``robust_peak``: the score (robust standard deviations above the median) a peak must exceed."""
+
+    def validate(self, prefix: str = "experimental") -> None:
+        _check(f"{prefix}.event_test", self.event_test in get_args(EventTest), "'eq8' or 'robust_peak'",
+               self.event_test)
+        _check(f"{prefix}.spread_window", self.spread_window >= 10, "an integer >= 10", self.spread_window)
+        _check(f"{prefix}.spread_floor", self.spread_floor > 0.0, "a number > 0", self.spread_floor)
+        _check(f"{prefix}.threshold", self.threshold > 0.0 and math.isfinite(self.threshold), "a number > 0",
+               self.threshold)
+
+
+@dataclass(frozen=True)
 class AIRConfig:
     """The whole episodic subsystem's configuration."""
 
@@ -400,6 +309,7 @@ class AIRConfig:
     selection: SelectionConfig = field(default_factory=SelectionConfig)
     reward: RewardConfig = field(default_factory=RewardConfig)
     goals: GoalConfig = field(default_factory=GoalConfig)
+    experimental: ExperimentalConfig = field(default_factory=ExperimentalConfig)
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -424,25 +334,16 @@ def paper_config() -> AIRConfig:
 
 
 def default_config() -> AIRConfig:
-    """Our default: the paper plus the departures measured in DESIGN.md and the issue notes.
+    """Our default: the paper plus the departures where the text is fragile.
 
-    * events on the four side sonars (+-90 deg), median of 3, a refractory gap of 5 ticks and a
-      heartbeat after 5 ticks without an event (Eq 8): ~180 events per Room 8 -> Room 2
-      demonstration, inside the paper's 20-200. Most of them (69-92 %) are heartbeats, so the
-      default in effect samples by the clock, every 0.5 s (measured in the Fig 2 report). That
-      clock lets the belief count look-alike doors: the noise-adaptive ``robust_peak`` events of
-      :func:`salient_events_config` fall at doors but drive worse, even with the event-time
-      departures (duration and elapsed-time factors, anticipated cycles; issue 16, README);
+    * events on the four side sonars (+-90 deg), a running median of 3, a refractory gap of 5 ticks
+      and a heartbeat after 5 ticks without an event (Eq 8), so that an episode keeps the paper's
+      20-200 events and no stretch of route goes unsampled;
     * epsilon_m = 0 and a d = 0 stay term of weight 2 (Eq 13): no teleporting between look-alike
-      doors, and the belief can wait when the robot is slower than the demonstrations (60 trials,
-      seeds 2000-2059: perturbed 83 % with weight 1, 90 % with weight 2, nominal 93 % both);
+      doors, and the belief can wait when the robot is slower than the demonstrations;
     * the sensor model as the mean per-sensor log-likelihood at temperature 0.1 (Eq 12);
     * episodes recalled by their goal's name, not its look (Eq 10), so that look-alike rooms stay
       distinct goals in one memory.
-
-    The duration factor of the motion model (``matching.duration_sigma``, issue 16) is measured but
-    not on: ``configs/default_timed.toml`` gains in ``evaluate``'s conditions (docs/events/) but the
-    capped-history drives of Fig 8-10 cascade once AIR's own failed runs fill the K = 5 cap (README).
     """
     return AIRConfig().with_(
         sampling__sensors=(0, 7, 8, 15),
@@ -451,21 +352,20 @@ def default_config() -> AIRConfig:
         sampling__min_gap_ticks=5,
         matching__epsilon_m=0.0,
         matching__stay_weight=2.0,
-        matching__aggregation="mean",
-        matching__temperature=0.1,
+        likelihood__aggregation="mean",
+        likelihood__temperature=0.1,
         recollection__key="name",
     )
 
 
 def salient_events_config() -> AIRConfig:
-    """The default with events only where the world changes (issue 16; measured, not adopted).
+    """The default with events only where the world changes (an experimental plug-in, not adopted).
 
-    The noise-adaptive ``robust_peak`` test (an Eq 8 peak more than 6 robust standard deviations
-    above the median of the last 50 errors) and no heartbeat: events cluster at doors and the
-    junction under sonar noise (Fig 2) with ~35 events per demonstration, but AIR drives worse
-    (docs/events/): without the heartbeat's clock the belief must count look-alike doors.
+    The noise-adaptive ``robust_peak`` event test (an Eq 8 peak more than 6 robust standard
+    deviations above the median of the last 50 errors, :class:`episodic_air.experimental.RobustPeak`)
+    and no heartbeat. Its measured verdict is in ``docs/experimental.md``.
     """
-    return default_config().with_(sampling__detector="robust_peak", sampling__threshold=6.0,
+    return default_config().with_(experimental__event_test="robust_peak", experimental__threshold=6.0,
                                   sampling__heartbeat_ticks=0)
 
 
@@ -504,11 +404,36 @@ def _coerce(key: str, tp: Any, value: Any) -> Any:
     raise ConfigError(f"config key '{key}': unsupported type {tp}")  # pragma: no cover
 
 
+MOVED_KEYS = {
+    "matching.aggregation": "likelihood.aggregation",
+    "matching.temperature": "likelihood.temperature",
+    "sampling.detector": "experimental.event_test",
+    "sampling.spread_window": "experimental.spread_window",
+    "sampling.spread_floor": "experimental.spread_floor",
+    "sampling.threshold": "experimental.threshold",
+}
+"""Keys that now live elsewhere: a file that uses the old one is refused with an error naming the new one."""
+
+RETIRED_KEYS = frozenset({
+    "sampling.rms_floor", "sampling.cusum_drift", "sampling.anticipate", "sampling.predict_ticks",
+    "recollection.reached_only", "matching.duration_sigma", "matching.duration_offset", "matching.duration_floor",
+    "matching.duration_stay", "matching.elapsed_sigma", "matching.elapsed_floor", "matching.outlier",
+    "matching.relocalise", "matching.relocalise_nats", "matching.relocalise_patience", "selection.combine",
+})
+"""Keys of departures that were measured, not adopted and removed (docs/experimental.md)."""
+
+
 def _build(cls: Any, data: Any, prefix: str) -> Any:
     _check(prefix or "<root>", isinstance(data, dict), "a table", data)
     hints = get_type_hints(cls)
     names = {f.name for f in fields(cls)}
     unknown = sorted(set(data) - names)
+    for name in unknown:
+        full = f"{prefix}.{name}" if prefix else str(name)
+        if full in MOVED_KEYS:
+            raise ConfigError(f"config key '{full}': moved, write it as '{MOVED_KEYS[full]}'")
+        if full in RETIRED_KEYS:
+            raise ConfigError(f"config key '{full}': removed (measured, not adopted; see docs/experimental.md)")
     if unknown:
         where = f"{prefix}." if prefix else ""
         shown = unknown[0] if unknown[0].isprintable() else repr(unknown[0])[1:-1]  # the message stays one line

@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from episodic_air.config import MatchingConfig
+from episodic_air.config import LikelihoodConfig, MatchingConfig
 from episodic_air.episodic.matching import Chain, EventMatcher, normalised_entropy
 from episodic_air.episodic.selection import utilities
 from episodic_air.memory import Episode, EpisodicMemory
@@ -16,9 +16,11 @@ from tests.episodic.test_matching import naive_update
 
 
 def pair(
-    cfg: MatchingConfig, sigma: np.ndarray, chains: list[Chain], parallel: bool = False
+    cfg: MatchingConfig, sigma: np.ndarray, chains: list[Chain], parallel: bool = False,
+    sensor: LikelihoodConfig | None = None,
 ) -> tuple[EventMatcher, EventMatcher]:
-    fast, ref = EventMatcher(cfg, sigma, backend="numba"), EventMatcher(cfg, sigma, backend="numpy")
+    fast = EventMatcher(cfg, sigma, backend="numba", sensor=sensor)
+    ref = EventMatcher(cfg, sigma, backend="numpy", sensor=sensor)
     if parallel:
         fast.parallel_min_events = 1  # every episode takes the prange path (in chunks of up to 16384)
     fast.track(chains)
@@ -38,22 +40,20 @@ def assert_same(fast: EventMatcher, ref: EventMatcher, got: list, want: list, rt
 @pytest.mark.parametrize("window", [1, 5, 8, 12])  # <= 8: the unrolled band (zero-padded); 12: the generic loop
 @pytest.mark.parametrize("stay", [0.0, 1.0])
 @pytest.mark.parametrize("agg", ["sum", "mean"])
-@pytest.mark.parametrize("outlier", [0.0, 0.2])  # the Gaussian, the robust mixture
-def test_kernel_equals_numpy_and_naive(rng: np.random.Generator, stay: float, agg: str, window: int,
-                                       outlier: float) -> None:
-    cfg = MatchingConfig(epsilon_m=1e-3, kappa_m=0.4, stay_weight=stay, aggregation=agg,  # type: ignore[arg-type]
-                         window=window, d_bar=2.5, outlier=outlier)
+def test_kernel_equals_numpy_and_naive(rng: np.random.Generator, stay: float, agg: str, window: int) -> None:
+    cfg = MatchingConfig(epsilon_m=1e-3, kappa_m=0.4, stay_weight=stay, window=window, d_bar=2.5)
+    sensor = LikelihoodConfig(aggregation=agg)  # type: ignore[arg-type]
     sigma = rng.uniform(0.3, 0.8, 32)
     obs = corridor_readings(40, 32, rng)
     chain = Chain(3, obs, (np.arange(40) // 5 % 3).astype(np.int32))
-    fast, ref = pair(cfg, sigma, [chain])
+    fast, ref = pair(cfg, sigma, [chain], sensor=sensor)
     belief = fast.belief(0)
     for tau in range(10):
         o = obs[min(2 * tau, 39)] + rng.normal(0, 0.05, 32)
         b = int(chain.behaviors[min(2 * tau, 39)])
         got, want = fast.update(o, b), ref.update(o, b)
         assert_same(fast, ref, got, want)
-        belief = naive_update(belief, obs, chain.behaviors, o, b, sigma, cfg, window=cfg.window)
+        belief = naive_update(belief, obs, chain.behaviors, o, b, sigma, cfg, window=cfg.window, sensor=sensor)
         np.testing.assert_allclose(fast.belief(0), belief, rtol=1e-12, atol=1e-14)
 
 
@@ -91,8 +91,8 @@ def test_parallel_path_equals_serial(rng: np.random.Generator) -> None:
     n = 50_000 + 1234
     obs = np.repeat(corridor_readings(200, 4, rng), n // 200 + 1, axis=0)[:n] + rng.normal(0, 0.05, (n, 4))
     chain = Chain(1, obs, rng.integers(0, 3, n).astype(np.int32))
-    cfg = MatchingConfig(aggregation="mean", temperature=0.2)
-    fast, ref = pair(cfg, np.full(4, 0.5), [chain])
+    fast, ref = pair(MatchingConfig(), np.full(4, 0.5), [chain],
+                     sensor=LikelihoodConfig(aggregation="mean", temperature=0.2))
     fast.parallel_min_events = 50_000  # 4 chunks, the last one short
     for tau in range(3):
         o = obs[7 * tau]
@@ -131,8 +131,8 @@ def test_kernel_invariants_and_reference(
               rng.integers(0, 3, n).astype(np.int32))
         for i, n in enumerate(sizes)
     ]
-    cfg = MatchingConfig(epsilon_m=eps, aggregation=agg, stay_weight=stay)  # type: ignore[arg-type]
-    fast, ref = pair(cfg, np.full(32, sigma), chains, parallel)
+    cfg = MatchingConfig(epsilon_m=eps, stay_weight=stay)
+    fast, ref = pair(cfg, np.full(32, sigma), chains, parallel, sensor=LikelihoodConfig(aggregation=agg))  # type: ignore[arg-type]
     for _ in range(5):
         o = rng.choice([0.0, 0.2, 5.0], size=32) + rng.uniform(0, 0.01, 32)
         b = int(rng.integers(0, 3))
@@ -156,8 +156,8 @@ def test_long_episode_beside_a_short_one_equals_numpy(rng: np.random.Generator) 
     obs = np.repeat(corridor_readings(200, 8, rng), n // 200, axis=0) + rng.normal(0, 0.05, (n, 8))
     short = Chain(2, corridor_readings(50, 8, rng), rng.integers(0, 3, 50).astype(np.int32))
     chain = Chain(1, obs, rng.integers(0, 3, n).astype(np.int32))
-    fast, ref = pair(MatchingConfig(aggregation="mean", temperature=0.1, stay_weight=2.0, epsilon_m=0.0),
-                     np.full(8, 0.5), [short, chain])
+    fast, ref = pair(MatchingConfig(stay_weight=2.0, epsilon_m=0.0), np.full(8, 0.5), [short, chain],
+                     sensor=LikelihoodConfig(aggregation="mean", temperature=0.1))
     for tau in range(4):
         o = obs[11 * tau]
         assert_same(fast, ref, fast.update(o, 1), ref.update(o, 1), rtol=1e-10)
@@ -219,100 +219,45 @@ def test_parallel_kernels_are_not_cached_on_disk() -> None:
     assert "_episode_parallel" not in kernels.limited_update.py_func.__code__.co_names
 
 
-@pytest.mark.parametrize("window", [5, 12])
-@pytest.mark.parametrize("stay", [0.0, 2.0])
-@pytest.mark.parametrize(("duration", "since_start"), [(0.4, 0.0), (0.4, 0.3), (0.0, 0.3)])
-def test_timed_kernel_equals_numpy_and_full(rng: np.random.Generator, window: int, stay: float, duration: float,
-                                            since_start: float) -> None:
-    """The duration and elapsed-time factors: the kernel, the numpy band and the full matrix (a band as
-    wide as the episode)."""
-    cfg = MatchingConfig(epsilon_m=1e-3, kappa_m=0.4, stay_weight=stay, window=window, d_bar=1.0,
-                         aggregation="mean", temperature=0.5, duration_sigma=duration, duration_floor=0.01,
-                         elapsed_sigma=since_start, elapsed_floor=0.02)
-    sigma = rng.uniform(0.3, 0.8, 32)
-    n = 12
-    obs = corridor_readings(n, 32, rng)
-    ticks = np.cumsum(rng.integers(1, 25, n))
-    timed = Chain(3, obs, (np.arange(n) // 3 % 2).astype(np.int32), ticks)
-    untimed = Chain(4, obs[::-1].copy(), (np.arange(n) // 4 % 2).astype(np.int32))
-    fast, ref = pair(cfg, sigma, [timed, untimed])
-    full = EventMatcher(MatchingConfig(**{**cfg.__dict__, "window": n, "transitions": "full"}), sigma, backend="numpy")
-    wide = EventMatcher(MatchingConfig(**{**cfg.__dict__, "window": n}), sigma, backend="numpy")
-    full.track([timed])
-    wide.track([timed])
-    last = 0
-    for k in range(8):
-        q = min(k + k // 3, n - 1)
-        o = obs[q] + rng.normal(0, 0.05, 32)
-        elapsed = float(ticks[q] - last) + rng.normal(0, 2.0) if k != 5 else None
-        elapsed = None if elapsed is None else max(elapsed, 0.0)
-        last = int(ticks[q])
-        now = float(ticks[q]) * rng.uniform(0.8, 1.2)
-        b = int(timed.behaviors[q])
-        assert_same(fast, ref, fast.update(o, b, elapsed, now), ref.update(o, b, elapsed, now))
-        full.update(o, b, elapsed, now)
-        wide.update(o, b, elapsed, now)
-        np.testing.assert_allclose(wide.belief(0), full.belief(0), rtol=1e-10, atol=1e-14)
-    with pytest.raises(ValueError, match="elapsed"):
-        fast.update(obs[0], 0, -1.0)
-
-
-def test_duration_factor_changes_the_belief(rng: np.random.Generator) -> None:
-    """The factor is live: the same readings with another elapsed time give another belief."""
-    cfg = MatchingConfig(epsilon_m=0.0, stay_weight=2.0, aggregation="mean", duration_sigma=0.15)
-    obs = np.tile(rng.uniform(1, 4, 32), (10, 1))  # look-alike events: only time can tell them apart
-    chain = Chain(1, obs, np.zeros(10, np.int32), (np.arange(10) + 1) * 20)
-    beliefs = []
-    for elapsed in (20.0, 40.0, 60.0):
-        m = EventMatcher(cfg, np.full(32, 0.5))
-        m.track([chain])
-        m.update(obs[0], 0, elapsed)
-        beliefs.append(int(np.argmax(m.belief(0))))
-    assert beliefs == [1, 2, 3]
-
-
 def test_a_time_update_is_the_normalised_prediction(rng: np.random.Generator) -> None:
-    """``update(None, ...)`` (an anticipated cycle): Eq 11 with p(o | e) = 1, in both backends."""
-    cfg = MatchingConfig(epsilon_m=0.0, stay_weight=2.0, aggregation="mean", duration_sigma=0.35, duration_floor=0.01)
+    """``update(None, ...)``: Eq 11 with p(o | e) = 1, in both backends, equal to the band of the matrix."""
+    cfg = MatchingConfig(epsilon_m=0.0, stay_weight=2.0)
     n = 15
     obs = corridor_readings(n, 32, rng)
-    ticks = np.cumsum(rng.integers(1, 30, n))
-    chain = Chain(2, obs, (np.arange(n) // 4 % 2).astype(np.int32), ticks)
-    fast, ref = pair(cfg, np.full(32, 0.5), [chain])
+    chain = Chain(2, obs, (np.arange(n) // 4 % 2).astype(np.int32))
+    fast, ref = pair(cfg, np.full(32, 0.5), [chain], sensor=LikelihoodConfig(aggregation="mean"))
     for o in (obs[0], obs[2]):
-        assert_same(fast, ref, fast.update(o, 0, 10.0), ref.update(o, 0, 10.0))
+        assert_same(fast, ref, fast.update(o, 0), ref.update(o, 0))
     before = fast.belief(0)
-    elapsed = 17.0
-    want = before @ fast.motion.matrix(chain.behaviors, 1, ticks, elapsed)  # the band is 5 <= n: compare within it
-    got_f, got_r = fast.update(None, 1, elapsed), ref.update(None, 1, elapsed)
+    matrix = fast.motion.matrix(chain.behaviors, 1)
+    got_f, got_r = fast.update(None, 1), ref.update(None, 1)
     assert_same(fast, ref, got_f, got_r)
     banded = np.zeros(n + 1)
     for j in range(n + 1):  # the band of the limited mode: d = 0 (stay) .. window
         for q in range(max(j, 1), min(n, j + cfg.window) + 1):
-            banded[q] += before[j] * fast.motion.matrix(chain.behaviors, 1, ticks, elapsed)[j, q]
+            banded[q] += before[j] * matrix[j, q]
     np.testing.assert_allclose(fast.belief(0), banded / banded.sum(), rtol=1e-10, atol=1e-14)
-    assert not np.allclose(want[1:] / want[1:].sum(), before[1:])  # the time update moved the belief
+    assert not np.allclose(fast.belief(0), before)  # the time update moved the belief
 
 
 @pytest.mark.parametrize("backend", ["numba", "numpy"])
 def test_predict_is_the_time_update_and_changes_nothing(rng: np.random.Generator, backend: str) -> None:
-    """``predict`` (a predictive cycle) returns the matches of ``update(None, ...)``; afterwards the
-    beliefs, the relocalisation count and the next update are those of a matcher that never predicted."""
-    cfg = MatchingConfig(epsilon_m=0.0, stay_weight=2.0, aggregation="mean", duration_sigma=0.35, duration_floor=0.01)
+    """``predict`` returns the matches of ``update(None, ...)``; afterwards the beliefs, the
+    relocalisation count and the next update are those of a matcher that never predicted."""
+    cfg = MatchingConfig(epsilon_m=0.0, stay_weight=2.0)
+    sensor = LikelihoodConfig(aggregation="mean")
     n = 15
     obs = corridor_readings(n, 32, rng)
-    ticks = np.cumsum(rng.integers(5, 30, n))
-    chain = Chain(3, obs, (np.arange(n) // 4 % 2).astype(np.int32), ticks)
-    a, b, c = (EventMatcher(cfg, np.full(32, 0.5), backend=backend) for _ in range(3))
+    chain = Chain(3, obs, (np.arange(n) // 4 % 2).astype(np.int32))
+    a, b, c = (EventMatcher(cfg, np.full(32, 0.5), backend=backend, sensor=sensor) for _ in range(3))  # type: ignore[arg-type]
     for m in (a, b, c):
         m.track([chain])
-        m.update(obs[1], 0, float(ticks[1]))
+        m.update(obs[1], 0)
     before = a.belief(0)
-    predicted = [a.predict(0, elapsed) for elapsed in (5.0, 40.0, 90.0)]
+    predicted = [a.predict(0) for _ in range(3)]
     np.testing.assert_array_equal(a.belief(0), before)
     assert a.relocalisations == b.relocalisations
-    assert predicted[2] == c.update(None, 0, 90.0)  # the same matches as a committed time update
-    assert predicted[0][0].argmax != predicted[2][0].argmax  # the prediction moves with the time since the event
-    after_a, after_b = a.update(obs[3], 1, 40.0), b.update(obs[3], 1, 40.0)
+    assert predicted[0] == predicted[2] == c.update(None, 0)  # the same matches as a committed time update
+    after_a, after_b = a.update(obs[3], 1), b.update(obs[3], 1)
     assert after_a == after_b
     np.testing.assert_array_equal(a.belief(0), b.belief(0))

@@ -7,7 +7,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from episodic_air.config import MatchingConfig
+from episodic_air.config import LikelihoodConfig, MatchingConfig
 from episodic_air.episodic.matching import Chain, EventMatcher, normalised_entropy
 from episodic_air.episodic.motion import MotionModel, poisson_pmf
 from tests.episodic.synthetic import corridor_readings
@@ -15,19 +15,15 @@ from tests.episodic.synthetic import corridor_readings
 
 def naive_update(
     belief: np.ndarray, obs: np.ndarray, behaviors: np.ndarray, o: np.ndarray, executed: int,
-    sigma: np.ndarray, cfg: MatchingConfig, window: int | None = None,
+    sigma: np.ndarray, cfg: MatchingConfig, window: int | None = None, sensor: LikelihoodConfig | None = None,
 ) -> np.ndarray:
     """Eq 11 as written: a double loop over target q and source j (index 0 = virtual start)."""
     n = obs.shape[0]
-    w_out = cfg.outlier  # the robust kernel: -x truncated at ln(w / (1 - w)); w = 0: the Gaussian
-
-    def kernel(x: float) -> float:
-        return max(-x, math.log(w_out / (1.0 - w_out))) if w_out > 0.0 else -x
-
-    loglik = [sum(kernel(0.5 * ((obs[q, s] - o[s]) / sigma[s]) ** 2) for s in range(obs.shape[1])) for q in range(n)]
-    if cfg.aggregation == "mean":
+    sensor = LikelihoodConfig() if sensor is None else sensor
+    loglik = [sum(-0.5 * ((obs[q, s] - o[s]) / sigma[s]) ** 2 for s in range(obs.shape[1])) for q in range(n)]
+    if sensor.aggregation == "mean":
         loglik = [v / obs.shape[1] for v in loglik]
-    loglik = [v / cfg.temperature for v in loglik]
+    loglik = [v / sensor.temperature for v in loglik]
     top = max(loglik)
     post = np.zeros(n + 1)
     for q in range(1, n + 1):
@@ -70,16 +66,18 @@ def test_full_equals_naive_loop(rng: np.random.Generator, stay: float) -> None:
 
 
 def test_limited_equals_naive_band(rng: np.random.Generator) -> None:
-    cfg = MatchingConfig(transitions="limited", epsilon_m=1e-3, aggregation="mean", temperature=0.1)
+    cfg = MatchingConfig(transitions="limited", epsilon_m=1e-3)
+    sensor = LikelihoodConfig(aggregation="mean", temperature=0.1)
     sigma = np.full(32, 0.5)
     chain = one_chain(25, rng)
-    matcher = EventMatcher(cfg, sigma)
+    matcher = EventMatcher(cfg, sigma, sensor=sensor)
     matcher.track([chain])
     belief = matcher.belief(0)
     for tau in range(6):
         o = chain.observations[tau * 3] + rng.normal(0, 0.05, 32)
         matcher.update(o, 1)
-        belief = naive_update(belief, chain.observations, chain.behaviors, o, 1, sigma, cfg, window=cfg.window)
+        belief = naive_update(belief, chain.observations, chain.behaviors, o, 1, sigma, cfg, window=cfg.window,
+                              sensor=sensor)
         np.testing.assert_allclose(matcher.belief(0), belief, rtol=1e-12, atol=1e-12)
 
 
@@ -182,7 +180,8 @@ def test_entropy_bounds_and_novelty() -> None:
         assert match.matched is matched and match.event == (0 if matched else -1) and match.argmax == 0
     # Distinct events and the reading of e_1: the belief is sharp, the event is matched.
     obs = np.repeat(np.arange(50.0)[:, None], 2, axis=1)
-    sharp = EventMatcher(MatchingConfig(theta_h=0.5, aggregation="sum", epsilon_m=0.0), np.full(2, 0.1))
+    sharp = EventMatcher(MatchingConfig(theta_h=0.5, epsilon_m=0.0), np.full(2, 0.1),
+                         sensor=LikelihoodConfig(aggregation="sum"))
     sharp.track([Chain(2, obs, np.zeros(50, np.int32))])
     (hit,) = sharp.update(obs[0], 0)
     assert hit.matched and hit.event == 0 and hit.entropy < 0.5 and hit.peak > 0.99
@@ -215,8 +214,9 @@ readings = st.one_of(st.just(0.0), st.just(5.0), st.floats(0.0, 5.0))
 def test_belief_invariants(n: int, seed: int, mode: str, eps: float, agg: str, observations: np.ndarray) -> None:
     rng = np.random.default_rng(seed)
     obs = rng.choice([0.0, 0.2, 5.0], size=(n, 32)) + rng.uniform(0, 0.01, (n, 32))
-    cfg = MatchingConfig(transitions=mode, epsilon_m=eps, aggregation=agg)  # type: ignore[arg-type]
-    mt = EventMatcher(cfg, np.full(32, 0.05))  # sharp: likelihoods of -10^5 nats
+    cfg = MatchingConfig(transitions=mode, epsilon_m=eps)  # type: ignore[arg-type]
+    sensor = LikelihoodConfig(aggregation=agg)  # type: ignore[arg-type]
+    mt = EventMatcher(cfg, np.full(32, 0.05), sensor=sensor)  # sharp: likelihoods of -10^5 nats
     mt.track([Chain(0, obs, rng.integers(0, 3, n).astype(np.int32))])
     for o in observations:
         (match,) = mt.update(o, int(rng.integers(0, 3)))

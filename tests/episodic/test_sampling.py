@@ -61,9 +61,9 @@ def test_sensor_subset_ignores_other_sensors() -> None:
     assert run(EventSampler(cfg, 2), stream) == [30]
 
 
-def test_heartbeat_and_floor() -> None:
+def test_heartbeat_on_a_flat_stream() -> None:
     flat = np.full((50, 3), 2.0)
-    cfg = SamplingConfig(heartbeat_ticks=10, rms_floor=0.05)
+    cfg = SamplingConfig(heartbeat_ticks=10)
     ticks = run(EventSampler(cfg, 3), flat)
     assert ticks == [9, 19, 29, 39]
     assert np.all(np.diff(ticks) == 10)

@@ -5,7 +5,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from episodic_air.config import MatchingConfig, SelectionConfig
-from episodic_air.episodic.matching import Match
+from episodic_air.episodic.matching import Chain, Match
 from episodic_air.episodic.selection import UtilityCache, expected_utility, select_behavior, utilities
 
 
@@ -48,13 +48,18 @@ def episodes_fixture() -> dict[int, tuple[np.ndarray, np.ndarray]]:
     return {1: (r, beh_a), 2: (r.copy(), beh_b), 3: (np.zeros(10), beh_a)}
 
 
+def as_chains(eps: dict[int, tuple[np.ndarray, np.ndarray]]) -> dict[int, Chain]:
+    """The recalled episodes selection reads (no readings needed: one dummy sensor)."""
+    return {k: Chain(k, np.zeros((r.shape[0], 1)), b, r) for k, (r, b) in eps.items()}
+
+
 def test_select_by_hand() -> None:
     eps = episodes_fixture()
     cfg = MatchingConfig()
     cache = UtilityCache(cfg)
     # Episode 1 matched at event 1 -> next stores 1; episode 2 at event 1 -> next stores 2.
     ms = [Match(1, 1, 1, 0.1, 0.9), Match(2, 1, 1, 0.1, 0.9), Match(3, -1, 4, 0.95, 0.05)]
-    sel = select_behavior(ms, eps, cache, SelectionConfig())
+    sel = select_behavior(ms, as_chains(eps), cache, SelectionConfig())
     u1 = utilities(*eps[1], cfg)
     u2 = utilities(*eps[2], cfg)
     q1 = sum(scipy.stats.poisson.pmf(d, 1.0) * (1 if eps[1][1][1 + d] == 1 else 0.5) * u1[1 + d] for d in range(1, 9))
@@ -70,7 +75,7 @@ def test_gamma_plus_averages_over_episodes() -> None:
     eps = episodes_fixture()
     cache = UtilityCache(MatchingConfig())
     ms = [Match(1, 3, 3, 0.1, 0.9), Match(3, 3, 3, 0.1, 0.9)]  # both: next event stores 1
-    sel = select_behavior(ms, eps, cache, SelectionConfig())
+    sel = select_behavior(ms, as_chains(eps), cache, SelectionConfig())
     e1 = expected_utility(cache.get(1, *eps[1]), eps[1][1], 3, 1, MatchingConfig())
     assert sel.scores[1] == pytest.approx(e1 / 2)  # episode 3 has no reward: utility 0
     assert sel.support[1] == [1, 3]
@@ -80,7 +85,7 @@ def test_fallback_when_nothing_matched() -> None:
     eps = episodes_fixture()
     cache = UtilityCache(MatchingConfig())
     ms = [Match(1, -1, 2, 0.99, 0.01), Match(2, 9, 9, 0.0, 1.0)]  # novel, and matched at the last event
-    sel = select_behavior(ms, eps, cache, SelectionConfig(fallback_behavior=4))
+    sel = select_behavior(ms, as_chains(eps), cache, SelectionConfig(fallback_behavior=4))
     assert sel.fallback and sel.behavior == 4 and sel.scores == {}
 
 
@@ -105,16 +110,3 @@ def test_cached_q_equals_expected_utility(n: int, seed: int, kappa: float) -> No
     for i in range(n - 1):
         ref = expected_utility(u, behaviors, i, int(behaviors[i + 1]), cfg)
         assert q[i] == pytest.approx(ref, rel=1e-9, abs=1e-12)
-
-
-def test_combine_matched_weights_by_votes() -> None:
-    eps = episodes_fixture()
-    cache = UtilityCache(MatchingConfig())
-    # Episodes 1 and 3 back behavior 1 (3 has no reward), episode 2 backs behavior 2.
-    ms = [Match(1, 3, 3, 0.1, 0.9), Match(3, 3, 3, 0.1, 0.9), Match(2, 3, 3, 0.1, 0.9)]
-    q1 = cache.q(1, *eps[1])[3]
-    q2 = cache.q(2, *eps[2])[3]
-    gamma = select_behavior(ms, eps, cache, SelectionConfig(combine="gamma"))
-    matched = select_behavior(ms, eps, cache, SelectionConfig(combine="matched"))
-    assert gamma.scores == pytest.approx({1: q1 / 2, 2: q2})
-    assert matched.scores == pytest.approx({1: q1 / 3, 2: q2 / 3})

@@ -20,29 +20,23 @@ is a loop LLVM vectorises:
    prediction is > 0: the filter relocalises on the sensor model), its max and first argmax;
 3. ``e_q = exp(x_q - max)``, ``S = sum e_q`` and ``T = sum e_q (x_q - max)``
    (:func:`~episodic_air.episodic.vmath.exp_shifted`; terms under ``exp(-700)`` are flushed to 0, so no
-   belief goes subnormal -- subnormal arithmetic is ~100x slower);
+   belief goes subnormal -- subnormal arithmetic is much slower);
 4. the belief is left as ``e_q`` with its sum ``S`` beside it (``bel_q = e_q / S`` is taken when it is
    read): the next prediction is linear in it, so its log only shifts by ``log S``, which the max-shift
    cancels, and the epsilon_m floor uses ``S`` as the mass -- no pass is spent normalising. The entropy
    needs no third log: ``H = -sum p ln p = ln S - T / S`` (nats), divided by ``ln n`` (Eq 15,
    normalised); the peak is ``e_argmax / S``.
 
-With the duration factor on (``durations`` has rows), :func:`_predict` takes a plain loop over
-(event, d) that multiplies each band term by its factor; the factors are computed in numpy once per
-cycle (:meth:`~episodic_air.episodic.motion.MotionModel.durations`).
-
 Departures from a direct transcription, each for speed, each held to the reference by the tests: the
 log and exp are :mod:`~episodic_air.episodic.vmath`'s (within 1 ulp of numpy's; libm's scalar calls
-cost ~7 ns per event each and kept the loops scalar); the band is zero-padded to
+kept the loops scalar); the band is zero-padded to
 :data:`BAND_UNROLL` events so that its loop has a fixed length; sums are reassociated into SIMD lanes.
-Measured on K = 5 x 200 events, m = 32 (``make bench``): 28 us per update with scalar libm calls and
-a fused loop, ~15 us now.
 
 Episodes of at least ``EventMatcher.parallel_min_events`` events (default :data:`PARALLEL_MIN_EVENTS`:
 off) go to :func:`parallel_episode_update`, which spreads their blocks over the numba threads
-(``prange``) and merges the blocks' maxima and sums. On a loaded machine a parallel region waits for
-its slowest thread, so the threshold is a knob. The parallel functions are not cached on disk (see
-:func:`_episode_parallel`).
+(``prange``) and merges the blocks' maxima and sums. A parallel region waits for its slowest
+thread, so on a shared machine it can be slower than one thread: the threshold is a knob. The
+parallel functions are not cached on disk (see :func:`_episode_parallel`).
 """
 
 from __future__ import annotations
@@ -63,13 +57,11 @@ __all__ = [
 ]
 
 PARALLEL_MIN_EVENTS = 1 << 62
-"""Default threshold of the ``prange`` path: off. On the shared 2-core box a parallel region waits for
-a thread descheduled by other work (10^6 events: 13 ms idle, 66 ms loaded, vs 24 ms on one thread);
-set ``EventMatcher.parallel_min_events`` (e.g. 50_000) on a dedicated machine."""
+"""Default threshold of the ``prange`` path: off (a parallel region waits for a thread descheduled by
+other work); set ``EventMatcher.parallel_min_events`` (e.g. 50_000) on a dedicated machine."""
 
 BAND_UNROLL = 8
-"""A band of up to this many events is zero-padded to it: a fixed-length loop the compiler unrolls
-(0.7 ms instead of 3.3 ms for 10^6 events)."""
+"""A band of up to this many events is zero-padded to it: a fixed-length loop the compiler unrolls."""
 
 BLOCK = 2_048
 """Events per block: each block's scratch (3 rows + int64 bits, 64 KB) stays in cache, so a long
@@ -86,17 +78,14 @@ class TrackedArrays(NamedTuple):
     Episode ``e`` has ``sizes[e]`` events in rows ``rows[e]:rows[e] + sizes[e]`` of its readings
     buffer; its belief is ``belief[virtual[e]:virtual[e] + 1 + sizes[e]]`` (virtual event first, the
     band's zero pads before it), the behaviors stored in its events are ``behaviors`` at the same flat
-    positions, ``durations[q, d]`` is the duration factor of the move from q - d to q
-    (:func:`~episodic_air.episodic.motion.duration_factor`; zero rows: off), and ``sq_norms`` there
-    holds ``sum_s w_s x_qs^2`` (:func:`sq_norms_into`). ``weights``
+    positions, and ``sq_norms`` there holds ``sum_s w_s x_qs^2`` (:func:`sq_norms_into`). ``weights``
     (1 / sigma^2) and ``factor`` are the sensor model (Eq 12), ``motion`` the motion model (Eq 13-14,
     :meth:`~episodic_air.episodic.motion.MotionModel.arrays`), ``theta`` theta_H (Eq 16). ``buf``,
     ``bits``, ``xs`` and ``block_tops`` are scratch (:func:`scratch_for` the longest episode);
-    ``out_int`` and ``out_float`` the outputs (see :func:`limited_update`); ``outlier_cap`` the cap of the
-    robust sensor model (``likelihood.robust_cap`` of ``matching.outlier``; 0: off, the Gaussian).
+    ``out_int`` and ``out_float`` the outputs (see :func:`limited_update`).
 
     The kernels take it as a plain tuple (:meth:`packed`): numba unboxes a plain tuple in C, a
-    NamedTuple through Python (~3 us more per call, measured).
+    NamedTuple through Python, which costs a few microseconds per call.
     """
 
     rows: NDArray[np.int64]
@@ -104,7 +93,6 @@ class TrackedArrays(NamedTuple):
     virtual: NDArray[np.int64]
     belief: NDArray[np.float64]
     behaviors: NDArray[np.int32]
-    durations: NDArray[np.float64]
     sq_norms: NDArray[np.float64]
     weights: NDArray[np.float64]
     factor: float
@@ -116,11 +104,10 @@ class TrackedArrays(NamedTuple):
     block_tops: NDArray[np.float64]
     out_int: NDArray[np.int64]
     out_float: NDArray[np.float64]
-    outlier_cap: float = 0.0
 
     def packed(self) -> tuple:  # type: ignore[type-arg]
         """The same fields as nested plain tuples, what the kernels are called with."""
-        return (*self[:10], tuple(self.motion), *self[11:])
+        return (*self[:9], tuple(self.motion), *self[10:])
 
 
 @njit(cache=True, inline="always")
@@ -131,28 +118,16 @@ def _behavior_weight(stored: int, executed: int, kappa: float) -> float:
 
 @njit(cache=True, fastmath=_FAST)
 def _predict(
-    v: int, lo: int, hi: int, belief: np.ndarray, behaviors: np.ndarray, durations: np.ndarray,
-    motion: tuple, executed: int, floor: float, pred: np.ndarray,  # type: ignore[type-arg]
+    v: int, lo: int, hi: int, belief: np.ndarray, behaviors: np.ndarray, motion: tuple,  # type: ignore[type-arg]
+    executed: int, floor: float, pred: np.ndarray,
 ) -> bool:
     """pred[q-lo] = the prediction of event q (Eq 13, limited) for q in [lo, hi); True if any is > 0.
 
     ``motion`` is :class:`~episodic_air.episodic.motion.MotionArrays` as a plain tuple; ``floor`` is
-    epsilon_m times the belief's mass; ``durations`` the duration factor per (flat position, d), or
-    no rows (off)."""
+    epsilon_m times the belief's mass."""
     band, stay, kappa, _ = motion
     window = band.shape[0] - 1
     n = hi - lo
-    if durations.shape[0] > 0:  # departure: each move also weighed by its duration factor
-        fac = durations[v + lo : v + hi]
-        for i in range(n):
-            acc = stay * belief[v + lo + i] * fac[i, 0]
-            for d in range(1, window + 1):
-                acc += band[d] * belief[v + lo + i - d] * fac[i, d]
-            pred[i] = acc * _behavior_weight(behaviors[v + lo + i], executed, kappa) + floor
-        top = 0.0
-        for i in range(n):
-            top = pred[i] if pred[i] > top else top
-        return top > 0.0
     # The band, vectorised across events: bel[i + window] is the belief of event lo + i; the pads
     # before the virtual event are 0, so no sum reaches into the episode before.
     bel = belief[v + lo - window : v + hi]
@@ -184,21 +159,16 @@ def _predict(
 @njit(cache=True, fastmath=_FAST)
 def _sense(
     obs: np.ndarray, row0: int, v: int, lo: int, hi: int, sq_norms: np.ndarray, wo: np.ndarray, o_norm: float,
-    factor: float, sensing: tuple, ll: np.ndarray,  # type: ignore[type-arg]
+    factor: float, ll: np.ndarray,
 ) -> None:
     """ll[q-lo] = log p(o | e_q) (Eq 12) for q in [lo, hi): one dot product per event, vectorised
     across the m sensors. ``sq_norms`` (at the flat positions of the beliefs) holds ``sum_s w_s x_qs^2``,
     ``wo = w o`` and ``o_norm = o . w o``: ``d2 = sq_norms - 2 x.wo + o_norm``, as in
-    :class:`~episodic_air.episodic.likelihood.SensorModel`. ``sensing`` = (o, w, cap): with cap > 0,
-    the robust kernel per sensor instead, truncated at the cap (``likelihood.robust_log_kernel``)."""
+    :class:`~episodic_air.episodic.likelihood.SensorModel`."""
     m = obs.shape[1]
     n = hi - lo
     sq = sq_norms[v + lo : v + hi]
     lls = ll[:n]
-    o, weights, cap = sensing
-    if cap > 0.0:
-        _sense_robust(obs, row0 + lo - 1, n, o, weights, cap, -2.0 * factor, lls)
-        return
     for i in range(n):
         row = row0 + lo - 1 + i
         dot = 0.0
@@ -206,22 +176,6 @@ def _sense(
             dot += obs[row, s] * wo[s]
         d2 = sq[i] - 2.0 * dot + o_norm
         lls[i] = factor * (d2 if d2 > 0.0 else 0.0)  # the expansion can round a true 0 below 0
-
-
-@njit(cache=True, fastmath=_FAST)
-def _sense_robust(obs: np.ndarray, row0: int, n: int, o: np.ndarray, weights: np.ndarray, cap: float,
-                  scale: float, lls: np.ndarray) -> None:
-    """lls[i] = -scale * sum_s min(x_s, cap), x_s = w_s (x_s - o_s)^2 / 2, for rows row0..row0+n-1: the
-    robust sensor model (``likelihood.robust_log_kernel``, cap = ``likelihood.robust_cap(w)``), a
-    truncated sum per event (no quadratic form to expand; the min vectorises)."""
-    m = obs.shape[1]
-    for i in range(n):
-        row = row0 + i
-        acc = 0.0
-        for s in range(m):
-            d = obs[row, s] - o[s]
-            acc += min(0.5 * weights[s] * d * d, cap)
-        lls[i] = -scale * acc
 
 
 @njit(cache=True, fastmath=_FAST)
@@ -260,7 +214,7 @@ def _entropy(s_sum: float, t_sum: float, n: int) -> float:
 @njit(cache=True, error_model="numpy")
 def _block_log_posterior(
     obs: np.ndarray, row0: int, v: int, lo: int, hi: int, belief: np.ndarray, behaviors: np.ndarray,
-    durations: np.ndarray, sq_norms: np.ndarray, wo: np.ndarray, o_norm: float, factor: float, sensing: tuple,  # type: ignore[type-arg]
+    sq_norms: np.ndarray, wo: np.ndarray, o_norm: float, factor: float,
     motion: tuple, executed: int, floor: float, uniform: bool, buf: np.ndarray, bits: np.ndarray,  # type: ignore[type-arg]
     xs: np.ndarray,
 ) -> tuple[bool, float, int]:
@@ -273,10 +227,10 @@ def _block_log_posterior(
     n = hi - lo
     pred, ll, tmp, ib = buf[0, :n], buf[1, :n], buf[2, :n], bits[:n]
     x = xs[lo - 1 : hi - 1]
-    any_pos = _predict(v, lo, hi, belief, behaviors, durations, motion, executed, floor, pred)
+    any_pos = _predict(v, lo, hi, belief, behaviors, motion, executed, floor, pred)
     if not (any_pos or uniform):
         return False, -np.inf, lo - 1
-    _sense(obs, row0, v, lo, hi, sq_norms, wo, o_norm, factor, sensing, ll)
+    _sense(obs, row0, v, lo, hi, sq_norms, wo, o_norm, factor, ll)
     if uniform:  # the relocalisation sweep: the prediction is uniform, the sensor model decides
         x[:] = ll
     else:
@@ -287,8 +241,8 @@ def _block_log_posterior(
 
 @njit(cache=True, error_model="numpy")
 def _episode_serial(
-    obs: np.ndarray, row0: int, n: int, v: int, belief: np.ndarray, behaviors: np.ndarray, durations: np.ndarray,
-    sq_norms: np.ndarray, wo: np.ndarray, o_norm: float, factor: float, sensing: tuple, motion: tuple,  # type: ignore[type-arg]
+    obs: np.ndarray, row0: int, n: int, v: int, belief: np.ndarray, behaviors: np.ndarray,
+    sq_norms: np.ndarray, wo: np.ndarray, o_norm: float, factor: float, motion: tuple,  # type: ignore[type-arg]
     executed: int, mass: float, buf: np.ndarray, bits: np.ndarray, xs: np.ndarray, block_tops: np.ndarray,
 ) -> tuple[float, int, float, bool, float]:
     """One episode, block by block: returns (normalised entropy, argmax, peak, relocalised, new mass).
@@ -302,8 +256,8 @@ def _episode_serial(
         any_pos = False
         for lo in range(1, n + 1, BLOCK):
             pos, t, i = _block_log_posterior(
-                obs, row0, v, lo, min(n + 1, lo + BLOCK), belief, behaviors, durations, sq_norms, wo, o_norm, factor,
-                sensing, motion, executed, floor, reloc, buf, bits, xs,
+                obs, row0, v, lo, min(n + 1, lo + BLOCK), belief, behaviors, sq_norms, wo, o_norm, factor,
+                motion, executed, floor, reloc, buf, bits, xs,
             )
             block_tops[(lo - 1) // BLOCK] = t
             any_pos = any_pos or pos
@@ -334,8 +288,8 @@ def _episode_serial(
 # parallel_episode_update from Python, and only when a user turns the prange path on.
 @njit(parallel=True, error_model="numpy")
 def _episode_parallel(
-    obs: np.ndarray, row0: int, n: int, v: int, belief: np.ndarray, behaviors: np.ndarray, durations: np.ndarray,
-    sq_norms: np.ndarray, wo: np.ndarray, o_norm: float, factor: float, sensing: tuple, motion: tuple,  # type: ignore[type-arg]
+    obs: np.ndarray, row0: int, n: int, v: int, belief: np.ndarray, behaviors: np.ndarray,
+    sq_norms: np.ndarray, wo: np.ndarray, o_norm: float, factor: float, motion: tuple,  # type: ignore[type-arg]
     executed: int, mass: float, xs: np.ndarray,
 ) -> tuple[float, int, float, bool, float]:
     """:func:`_episode_serial` with the blocks spread over the numba threads (each its own scratch)."""
@@ -352,7 +306,7 @@ def _episode_parallel(
             buf = np.empty((3, hi - lo))
             bits = np.empty(hi - lo, dtype=np.int64)
             p_c, t_c, i_c = _block_log_posterior(
-                obs, row0, v, lo, hi, belief, behaviors, durations, sq_norms, wo, o_norm, factor, sensing, motion,
+                obs, row0, v, lo, hi, belief, behaviors, sq_norms, wo, o_norm, factor, motion,
                 executed, floor, reloc, buf, bits, xs,
             )
             pos[c] = p_c
@@ -430,17 +384,16 @@ def limited_update(obs: np.ndarray, episodes: np.ndarray, o: np.ndarray, execute
     observation is not finite. One thread; :func:`parallel_episode_update` is the ``prange`` path for
     one long episode.
     """
-    (rows, sizes, virtual, belief, behaviors, durations, sq_norms, weights, factor, theta, motion, buf, bits, xs,
-     block_tops, out_int, out_float, cap) = tracked
+    (rows, sizes, virtual, belief, behaviors, sq_norms, weights, factor, theta, motion, buf, bits, xs,
+     block_tops, out_int, out_float) = tracked
     wo, o_norm = _observation_terms(o, weights)
     if not math.isfinite(o_norm):  # a NaN or inf reading: refuse before any belief is touched
         return -1
-    sensing = (o, weights, cap)
     relocs = 0
     for i in range(episodes.shape[0]):
         e = episodes[i]
         h, k, peak, reloc, mass = _episode_serial(
-            obs, rows[e], sizes[e], virtual[e], belief, behaviors, durations, sq_norms, wo, o_norm, factor, sensing,
+            obs, rows[e], sizes[e], virtual[e], belief, behaviors, sq_norms, wo, o_norm, factor,
             motion, executed, out_float[2, e], buf, bits, xs, block_tops,
         )
         relocs += 1 if reloc else 0
@@ -455,14 +408,13 @@ def parallel_episode_update(obs: np.ndarray, e: int, o: np.ndarray, executed: in
     Same arguments and outputs (``tracked``'s scratch but ``xs`` is unused: each block allocates its
     own); returns 1 if it relocalised, 0 if not, -1 (touching no belief) if the observation is not finite.
     """
-    (rows, sizes, virtual, belief, behaviors, durations, sq_norms, weights, factor, theta, motion, _buf, _bits, xs,
-     _tops, out_int, out_float, cap) = tracked
+    (rows, sizes, virtual, belief, behaviors, sq_norms, weights, factor, theta, motion, _buf, _bits, xs,
+     _tops, out_int, out_float) = tracked
     wo, o_norm = _observation_terms(o, weights)
     if not math.isfinite(o_norm):
         return -1
-    sensing = (o, weights, cap)
     h, k, peak, reloc, mass = _episode_parallel(
-        obs, rows[e], sizes[e], virtual[e], belief, behaviors, durations, sq_norms, wo, o_norm, factor, sensing,
+        obs, rows[e], sizes[e], virtual[e], belief, behaviors, sq_norms, wo, o_norm, factor,
         motion, executed, out_float[2, e], xs,
     )
     _store(out_int, out_float, e, theta, h, k, peak, mass)

@@ -11,10 +11,8 @@ so that each factor lies in (0, 1]. Two forms are derived from it:
   thresholds such as theta_rho independent of the number of sensors m (a product of 32 kernels
   underflows and would make every threshold meaningless);
 * the **sensor model** log p(o | e) (Eq 12): ``sum_s log k_s`` (the product of the Gaussians, as
-  the paper), or the mean over sensors divided by a temperature (a departure, see
-  :class:`~episodic_air.config.MatchingConfig`). With ``matching.outlier`` = w > 0 (a departure),
-  each sensor's kernel is truncated, ``max(log k_s, ln(w / (1 - w)))`` (:func:`robust_log_kernel`,
-  the hard maximum of the Gaussian-outlier mixture): a sensor that disagrees costs at most ln((1 - w) / w).
+  the paper), or the mean over sensors divided by a temperature (a departure); the whole sensor
+  model is the config's ``likelihood`` section (:class:`~episodic_air.config.LikelihoodConfig`).
 
 :class:`SensorModel` evaluates the log-likelihood of one observation against *all* stored events
 with one matrix-vector product: with readings pre-scaled by 1/sigma,
@@ -24,14 +22,12 @@ sensor model a single BLAS pass over the readings, the O(n) memory-bandwidth flo
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from episodic_air.config import Aggregation
 
-__all__ = ["SensorModel", "log_kernel", "robust_cap", "robust_log_kernel", "sensor_scale", "sigma_vector", "similarity"]
+__all__ = ["SensorModel", "log_kernel", "sensor_scale", "sigma_vector", "similarity"]
 
 FloatArray = NDArray[np.float64]
 
@@ -53,27 +49,6 @@ def log_kernel(sample: ArrayLike, measurement: ArrayLike, sigma: ArrayLike) -> F
     d = (x - y) / np.asarray(sigma, dtype=np.float64)
     out: FloatArray = -0.5 * d * d
     return out
-
-
-def robust_log_kernel(half_sq: ArrayLike, outlier: float) -> FloatArray:
-    """Per-sensor ``-min(x, ln((1 - w) / w))`` of the robust sensor model, x = ((x_s - y_s) / sigma_s)^2 / 2.
-
-    The truncated quadratic (Blake and Zisserman's robust cost, the "TLS" cost of robust SLAM): the
-    hard maximum of the log of the Gaussian-outlier mixture ``(1 - w) exp(-x) + w`` (shifted by the
-    constant ln(1 - w), which every event shares), within ln 2 of it everywhere. A sensor that
-    disagrees costs at most ln((1 - w) / w) however wild its reading. ``w = 0`` gives ``-x``, the
-    Gaussian's log-kernel. (The mixture itself would need an exp and a log per sensor and event.)
-    """
-    x = np.asarray(half_sq, dtype=np.float64)
-    if outlier <= 0.0:
-        return -x
-    out: FloatArray = -np.minimum(x, robust_cap(outlier))  # the kernel's loop: kernels._sense_robust
-    return out
-
-
-def robust_cap(outlier: float) -> float:
-    """ln((1 - w) / w): the most one sensor can cost in the robust sensor model (w in (0, 1/2))."""
-    return math.log1p(-outlier) - math.log(outlier)
 
 
 def sensor_scale(m: int, aggregation: Aggregation, temperature: float) -> float:
@@ -108,9 +83,6 @@ class SensorModel:
     aggregation, temperature:
         ``sum`` gives the paper's product of Gaussians; ``mean`` divides by m; both are then
         divided by ``temperature``.
-    outlier:
-        w of the robust (truncated) per-sensor kernel (:func:`robust_log_kernel`); 0: the Gaussian, one
-        gemv. The truncation is not a quadratic form, so it costs an (n, m) pass.
     """
 
     def __init__(
@@ -119,7 +91,6 @@ class SensorModel:
         sigma: FloatArray,
         aggregation: Aggregation = "sum",
         temperature: float = 1.0,
-        outlier: float = 0.0,
     ) -> None:
         obs = np.asarray(observations, dtype=np.float64)
         if obs.ndim != 2 or obs.shape[1] != sigma.shape[0]:
@@ -129,20 +100,12 @@ class SensorModel:
         self.sq_norms: FloatArray = (obs * obs) @ self.weights
         self.scale = sensor_scale(obs.shape[1], aggregation, temperature)
         self.factor = -0.5 * self.scale
-        self.outlier = float(outlier)
 
     def __len__(self) -> int:
         return int(self.observations.shape[0])
 
     def log_likelihood(self, observation: FloatArray, out: FloatArray | None = None) -> FloatArray:
         """(n,) log p(o | e_q) for every stored event q (Eq 12, in log space)."""
-        if self.outlier > 0.0:
-            half_sq = 0.5 * (self.observations - observation) ** 2 * self.weights
-            ll = robust_log_kernel(half_sq, self.outlier).sum(axis=1) * self.scale
-            if out is None:
-                return ll
-            out[:] = ll
-            return out
         wo = observation * self.weights
         d2 = np.subtract(self.sq_norms, 2.0 * (self.observations @ wo), out=out)
         d2 += float(observation @ wo)

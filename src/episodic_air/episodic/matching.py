@@ -26,13 +26,7 @@ Novelty (Eq 15-16): the entropy of a uniform belief is log2(n), so the test comp
 *normalised* entropy H / log2(n) with theta_H; the matched event is the argmax (Eq 16) and the
 matched set M^_rel (Eq 17) is the episodes that pass.
 
-Time (departures, issue 16): a chain may carry its events' ticks. With ``matching.duration_sigma``
-or ``elapsed_sigma`` on, :meth:`EventMatcher.update` takes ``elapsed`` (the ticks since the last
-cycle) and ``episode_tick`` (since the live episode began) and weighs the transitions by the
-duration and elapsed-time factors of :mod:`~episodic_air.episodic.motion`, computed once per cycle
-into one (positions x band) array that both backends read; chains without ticks get factor 1, and a
-recalled set with no ticks at all keeps the vectorised band. ``update(None, ...)`` is a time update
-(no reading).
+``update(None, ...)`` is a time update (no reading): :meth:`EventMatcher.predict`.
 
 Backends: ``backend="numba"`` (the default) runs the limited update as one compiled kernel per
 group of episodes sharing a readings buffer (:func:`episodic_air.episodic.kernels.limited_update`:
@@ -49,7 +43,6 @@ by the sensor model alone -- and the event is counted in ``relocalisations``.
 
 from __future__ import annotations
 
-import math
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -58,7 +51,7 @@ from typing import Literal, NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
-from episodic_air.config import MatchingConfig
+from episodic_air.config import AIRConfig, LikelihoodConfig, MatchingConfig
 from episodic_air.episodic.kernels import (
     BAND_UNROLL,
     PARALLEL_MIN_EVENTS,
@@ -68,8 +61,8 @@ from episodic_air.episodic.kernels import (
     scratch_for,
     sq_norms_into,
 )
-from episodic_air.episodic.likelihood import SensorModel, robust_cap, sensor_scale
-from episodic_air.episodic.motion import MotionModel, log_gap
+from episodic_air.episodic.likelihood import SensorModel, sensor_scale
+from episodic_air.episodic.motion import MotionModel
 
 __all__ = ["Backend", "Chain", "EventMatcher", "Match", "normalised_entropy"]
 
@@ -91,12 +84,13 @@ def normalised_entropy(belief: FloatArray) -> float:
 
 @dataclass(frozen=True)
 class Chain:
-    """One recalled episode as the matcher sees it: views into the memory's columnar arrays."""
+    """One recalled episode: views into the memory's columnar arrays, read by matching (Eq 11-17)
+    and by selection (Eq 18-20, which needs the rewards)."""
 
     episode_id: int
     observations: FloatArray  # (n, m)
     behaviors: NDArray[np.int32]  # (n,)
-    ticks: NDArray[np.int64] | None = None  # (n,) the events' ticks since the episode began; -1 / None: unknown
+    rewards: FloatArray | None = None  # (n,); None: a chain that is matched only, never selected on
 
 
 class Match(NamedTuple):
@@ -116,10 +110,14 @@ class Match(NamedTuple):
 class EventMatcher:
     """Beliefs over the recalled episodes, carried from one event-matching cycle to the next."""
 
-    def __init__(self, config: MatchingConfig, sigma: FloatArray, backend: Backend = "numba") -> None:
+    def __init__(self, config: MatchingConfig, sigma: FloatArray, backend: Backend = "numba", *,
+                 sensor: LikelihoodConfig | None = None) -> None:
+        """``config`` is the motion model and the novelty test, ``sigma`` (m,) and ``sensor`` the sensor
+        model of Eq 12 (None: the paper's, a sum at temperature 1)."""
         if backend not in ("numba", "numpy"):
             raise ValueError(f"EventMatcher.backend: expected 'numba' or 'numpy', got {backend!r}")
         self.config = config
+        self.sensor = LikelihoodConfig() if sensor is None else sensor
         self.backend: Backend = backend
         # Episodes at least this long are updated on all numba threads (a knob: see kernels).
         self.parallel_min_events = PARALLEL_MIN_EVENTS
@@ -131,7 +129,7 @@ class EventMatcher:
         self._pads = max(self.window, BAND_UNROLL)
         self._motion_arrays = self.motion.arrays(self._pads)
         self._weights = 1.0 / (self.sigma * self.sigma)
-        self._factor = -0.5 * sensor_scale(self.sigma.shape[0], config.aggregation, config.temperature)
+        self._factor = -0.5 * sensor_scale(self.sigma.shape[0], self.sensor.aggregation, self.sensor.temperature)
         self._chains: list[Chain] = []
         self._models: list[SensorModel] = []
         self._groups: list[tuple[FloatArray, IntArray]] = []  # (readings buffer, episode indices)
@@ -140,6 +138,12 @@ class EventMatcher:
         self.last_sensor_s = 0.0
         self.last_motion_s = 0.0
         self._layout(())
+
+    @classmethod
+    def from_config(cls, config: AIRConfig, sigma: FloatArray, backend: Backend = "numba") -> EventMatcher:
+        """The matcher of a whole configuration: its motion model (``matching``) and sensor model
+        (``likelihood``, all of Eq 12)."""
+        return cls(config.matching, sigma, backend, sensor=config.likelihood)
 
     # ------------------------------------------------------------ layout
 
@@ -168,23 +172,6 @@ class EventMatcher:
             else:
                 self._belief[v] = 1.0
         self._sizes = sizes
-        # The duration factor (departure, motion.py): ln(D + c) of every move, once per recalled set;
-        # tau itself once per cycle (update's ``elapsed``).
-        self._log_dur = np.zeros((0, w + 1))
-        self._log_ticks = np.zeros(0)
-        # Only episodes that carry ticks need the factors (an untimed memory keeps the vectorised band).
-        self._timed = self.motion.timed and any(c.ticks is not None for c in chains)
-        if self._timed:
-            ticks = np.zeros(total)
-            last = np.zeros(total, dtype=bool)  # each episode's last event (no next gap)
-            for i, c in enumerate(chains):
-                v, n = int(self._virtual[i]), int(sizes[i])
-                t = np.full(n, -1, np.int64) if c.ticks is None else np.asarray(c.ticks, dtype=np.int64)
-                ticks[v + 1 : v + 1 + n] = np.where(t >= 0, t, np.nan)
-                last[v + n] = True
-            self._log_dur = self.motion.log_durations(ticks, w + 1, last)
-            self._log_ticks = log_gap(ticks, self.motion.duration_offset)  # ln(t_q + c), NaN where unknown
-        self._durations = np.ones_like(self._log_dur)
         kernel = self.backend == "numba" and self.config.transitions == "limited"
         self._loglik = np.zeros(0 if kernel else total)  # the log-likelihoods of the numpy paths
         # The kernel's scratch (one episode at a time) and its outputs: (event, argmax), (entropy, peak).
@@ -206,11 +193,9 @@ class EventMatcher:
                     v, n = int(self._virtual[i]), int(sizes[i])
                     sq_norms_into(obs, int(self._rows[i]), n, self._weights, self._sq_norms[v + 1 : v + 1 + n])
         tracked = TrackedArrays(
-            self._rows, self._sizes, self._virtual, self._belief, self._behaviors, self._durations, self._sq_norms,
-            self._weights,
+            self._rows, self._sizes, self._virtual, self._belief, self._behaviors, self._sq_norms, self._weights,
             self._factor, self.config.theta_h, self._motion_arrays, self._scratch, self._bits, self._xs,
             self._block_tops, self._out_int, self._out_float,
-            robust_cap(self.config.outlier) if self.config.outlier > 0.0 else 0.0,
         )
         self._tracked = tracked.packed()
         self._tracked_blind = tracked._replace(factor=0.0).packed()  # a time update: p(o | e) = 1 everywhere
@@ -219,7 +204,7 @@ class EventMatcher:
         """Set the recalled episodes; beliefs of episodes tracked before are carried over."""
         ids = [c.episode_id for c in chains]
         if ids == [c.episode_id for c in self._chains] and all(
-            a.observations.shape == b.observations.shape and (a.ticks is None) == (b.ticks is None)
+            a.observations.shape == b.observations.shape
             for a, b in zip(chains, self._chains, strict=True)
         ):
             return
@@ -228,8 +213,7 @@ class EventMatcher:
         self._models = []
         if self.backend == "numpy" or self.config.transitions == "full":
             self._models = [
-                SensorModel(c.observations, self.sigma, self.config.aggregation, self.config.temperature,
-                            self.config.outlier)
+                SensorModel(c.observations, self.sigma, self.sensor.aggregation, self.sensor.temperature)
                 for c in self._chains
             ]
         self._layout(self._chains, carried)
@@ -244,7 +228,7 @@ class EventMatcher:
         Global re-localisation (``weight = 1``: where the robot was is forgotten; the next update
         weighs every event by the sensor model alone, through the motion model of a uniform belief).
         ``episodes`` are tracked indices (default: all). The belief stays normalised and >= 0; the
-        policy of when to call it lives in :mod:`episodic_air.episodic.relocalisation`.
+        policy of when to call it is the caller's.
         """
         if not 0.0 <= weight <= 1.0:
             raise ValueError(f"EventMatcher.relocalise: weight: expected a number in [0, 1], got {weight!r}")
@@ -279,27 +263,21 @@ class EventMatcher:
         """sum_j p(e_q | b_tau, e_j) bel(e_j) with d = 1..window (Eq 13, limited), all episodes."""
         return self.motion.predict_banded(
             self._belief, self._behaviors, executed, self._starts, self._episode_of, self._is_event,
-            self._durations if self._timed else None,
         )
 
-    def _predict_full(self, executed: int, elapsed: float | None, episode_tick: float | None) -> FloatArray:
+    def _predict_full(self, executed: int) -> FloatArray:
         pred = np.zeros_like(self._belief)
         for i, c in enumerate(self._chains):
             v, n = int(self._virtual[i]), int(self._sizes[i])
-            t = self.motion.matrix(c.behaviors, executed, c.ticks, elapsed, episode_tick)
+            t = self.motion.matrix(c.behaviors, executed)
             pred[v : v + 1 + n] = self._belief[v : v + 1 + n] @ t
         return pred
 
-    def update(self, observation: FloatArray | None, executed_behavior: int,
-               elapsed: float | None = None, episode_tick: float | None = None) -> list[Match]:
+    def update(self, observation: FloatArray | None, executed_behavior: int) -> list[Match]:
         """One event-matching cycle over every tracked episode (Eq 11-17).
 
-        ``elapsed``: the ticks since the previous cycle (since the episode began, for the first), read
-        by the duration factor (``matching.duration_sigma > 0``); None: no factor (tau = 1).
-        ``episode_tick``: the ticks since the live episode began (the elapsed-time factor,
-        ``matching.elapsed_sigma > 0``); None: no factor. ``observation=None`` is a time update
-        alone (departure: an anticipated cycle, :mod:`episodic_air.episodic.anticipation`): Eq 11 with
-        p(o | e_q) = 1, the motion model moves the belief and nothing is sensed.
+        ``observation=None`` is a time update alone: Eq 11 with p(o | e_q) = 1, the motion model
+        moves the belief and nothing is sensed.
         """
         if not self._chains:
             return []
@@ -307,15 +285,6 @@ class EventMatcher:
         o = np.zeros(self.sigma.shape) if blind else np.ascontiguousarray(observation, dtype=np.float64)
         if o.shape != self.sigma.shape:
             raise ValueError(f"EventMatcher.update: observation: expected shape {self.sigma.shape}, got {o.shape}")
-        if elapsed is not None and not (math.isfinite(elapsed) and elapsed >= 0):
-            raise ValueError(f"EventMatcher.update: elapsed: expected a number of ticks >= 0, got {elapsed!r}")
-        if self._timed:
-            if elapsed is None:
-                self._durations.fill(1.0)
-            else:
-                self.motion.durations(self._log_dur, elapsed, out=self._durations)
-            if episode_tick is not None and self.motion.elapsed_sigma > 0.0:
-                self._durations *= self.motion.elapsed_factor(self._log_ticks, episode_tick)[:, None]
         if self.backend == "numba" and self.config.transitions == "limited":
             return self._update_kernel(o, int(executed_behavior), self._tracked_blind if blind else self._tracked)
         if not np.isfinite(o).all():
@@ -332,25 +301,23 @@ class EventMatcher:
         if self.config.transitions == "limited":
             pred = self._predict_limited(executed_behavior)
         else:
-            pred = self._predict_full(executed_behavior, elapsed, episode_tick)
+            pred = self._predict_full(executed_behavior)
         t2 = time.perf_counter()
         self._posterior(pred)
         self.last_sensor_s = t1 - t0
         self.last_motion_s = t2 - t1
         return self.matches()
 
-    def predict(self, executed_behavior: int, elapsed: float | None = None,
-                episode_tick: float | None = None) -> list[Match]:
-        """Eq 15-17 on the predictive beliefs ``elapsed`` ticks after the last update; nothing changes.
+    def predict(self, executed_behavior: int) -> list[Match]:
+        """Eq 15-17 on the predictive beliefs one cycle after the last update; nothing changes.
 
-        The prediction step of Eq 11 alone (the motion model and its duration factor, p(o | e) = 1):
-        where the robot should be by now, given what it sensed up to its last event (departure: a
-        predictive cycle, ``sampling.predict_ticks``). The beliefs, the relocalisation count and the
-        next :meth:`update` are as if it had not been called.
+        The prediction step of Eq 11 alone (the motion model, p(o | e) = 1): where the robot should be
+        one event on, given what it sensed up to its last event. The beliefs, the relocalisation count
+        and the next :meth:`update` are as if it had not been called.
         """
         saved = (self._belief.copy(), self._out_int.copy(), self._out_float.copy(), self.relocalisations)
         try:
-            return self.update(None, executed_behavior, elapsed, episode_tick)
+            return self.update(None, executed_behavior)
         finally:
             belief, out_int, out_float, self.relocalisations = saved
             self._belief[:] = belief

@@ -2,8 +2,7 @@
 
 Eq 9 computes rho_E = f_L(g_cur, g_[E]) for every stored episode -- here one vectorised pass over
 the memory's (k, m) goal array -- and Eq 10 keeps the K latest episodes with rho_E >= theta_rho.
-With ``history = "full"`` the cap is lifted (the full-history condition of Section IV.C). With
-``reached_only`` (departure) an episode that did not reach its goal is never relevant.
+With ``history = "full"`` the cap is lifted (the full-history condition of Section IV.C).
 """
 
 from __future__ import annotations
@@ -69,51 +68,32 @@ def _latest_within(goals: FloatArray, goal: FloatArray, w: FloatArray, max_msd: 
     return out[:found]
 
 
-def _reached_mask(config: RecollectionConfig, reached: NDArray[np.bool_] | None, k: int) -> NDArray[np.bool_] | None:
-    """Which of the k stored episodes may be relevant under ``reached_only`` (None: all of them)."""
-    if not config.reached_only:
-        return None
-    if reached is None or reached.shape != (k,):
-        got = None if reached is None else reached.shape
-        raise ValueError(f"recall: recollection.reached_only needs each episode's reached flag, ({k},), got {got}")
-    return np.asarray(reached, dtype=bool)
-
-
 def recall(
     goal: FloatArray,
     goals: FloatArray,
     inv_sigma: FloatArray,
     config: RecollectionConfig,
-    reached: NDArray[np.bool_] | None = None,
 ) -> IntArray:
     """Positions of the relevant episodes M_rel (Eq 10), newest first.
 
     ``goals`` is the memory's (k, m) array in storage order (oldest first). At most K positions
     come back in ``capped`` mode; every relevant one in ``full`` mode. rho >= theta_rho is tested
     as ``mean_s w_s (g - g_E)^2 <= -2 ln theta_rho`` (no exp), scanning from the newest episode and
-    stopping at the K-th relevant one, as Eq 10 asks for "the K latest". ``reached`` (the memory's
-    per-episode flags) is read with ``reached_only``.
+    stopping at the K-th relevant one, as Eq 10 asks for "the K latest".
     """
     if goal.shape != (goals.shape[1],):
         raise ValueError(f"recall: expected a goal of length m={goals.shape[1]}, got shape {goal.shape}")
     cap = config.k if config.history == "capped" else goals.shape[0]
-    mask = _reached_mask(config, reached, goals.shape[0])
-    if mask is None:
-        return _relevant(goal, goals, inv_sigma, config.theta_rho, cap)
-    kept = np.flatnonzero(mask)
-    out: IntArray = kept[_relevant(goal, goals[kept], inv_sigma, config.theta_rho, cap)]
-    return out
+    return _relevant(goal, goals, inv_sigma, config.theta_rho, cap)
 
 
-def recall_by_name(name: str, names: Sequence[str], config: RecollectionConfig,
-                   reached: NDArray[np.bool_] | None = None) -> IntArray:
+def recall_by_name(name: str, names: Sequence[str], config: RecollectionConfig) -> IntArray:
     """Positions of M_rel keyed by identity (Eq 10 with ``recollection.key = "name"``), newest first.
 
     An episode is relevant when its goal's name is ``name``; the K latest (``capped``) or all
     (``full``) come back, as :func:`recall` returns them.
     """
-    mask = _reached_mask(config, reached, len(names))
-    rel = [i for i in range(len(names) - 1, -1, -1) if names[i] == name and (mask is None or mask[i])]
+    rel = [i for i in range(len(names) - 1, -1, -1) if names[i] == name]
     cap = config.k if config.history == "capped" else len(rel)
     return np.asarray(rel[:cap], dtype=np.int64)
 
@@ -150,14 +130,12 @@ class Recollector:
         self._relevant: list[int] = []
 
     def __call__(self, goal: FloatArray, goals: FloatArray, name: str | None = None,
-                 names_since: Callable[[int], Sequence[str]] | None = None,
-                 reached: NDArray[np.bool_] | None = None) -> IntArray:
+                 names_since: Callable[[int], Sequence[str]] | None = None) -> IntArray:
         """Positions of M_rel, newest first (as :func:`recall`, or :func:`recall_by_name` when keyed by name).
 
         ``name`` and ``names_since(start)`` (the stored goal names from position ``start`` on) are
-        needed with ``key = "name"``; ``reached`` (each stored episode's flag) with ``reached_only``.
+        needed with ``key = "name"``.
         """
-        mask = _reached_mask(self.config, reached, goals.shape[0])
         if goal.shape != (goals.shape[1],):
             raise ValueError(f"recall: expected a goal of length m={goals.shape[1]}, got shape {goal.shape}")
         by_name = self.config.key == "name"
@@ -175,7 +153,7 @@ class Recollector:
                 new = goals[self._seen :]
                 found = _relevant(goal, new, self.inv_sigma, self.config.theta_rho, new.shape[0])
                 fresh = (self._seen + found[::-1]).tolist()
-            self._relevant.extend(p for p in fresh if mask is None or mask[p])
+            self._relevant.extend(fresh)
             self._seen = goals.shape[0]
         rel = self._relevant[-self.config.k :] if self.config.history == "capped" else self._relevant
         return np.asarray(rel[::-1], dtype=np.int64)

@@ -10,8 +10,9 @@ Eq 8 samples an event at t when the RMS prediction error at t is a peak: ``>=`` 
 tick t reports a peak at t - 1 and returns the observation *of t - 1*; the caller stores
 ``(o_{t-1}, b_{t-1}, r_{t-1})``.
 
-``sampling.detector`` other than ``eq8`` replaces the peak test by a noise-adaptive one
-(:mod:`episodic_air.episodic.detectors`); the refractory gap and the heartbeat apply to any test.
+The peak test is one extension point: an :class:`EventTest` handed to the sampler replaces Eq 8's
+(the experimental ``robust_peak``, :mod:`episodic_air.experimental`); the refractory gap and the
+heartbeat apply to any test.
 
 Choices where the paper is silent: the weights start at 1 (predict "no change"), the trace at 0,
 and the first tick has zero error (nothing to predict from).
@@ -22,16 +23,31 @@ from __future__ import annotations
 import math
 from collections import deque
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 from numpy.typing import NDArray
 
 from episodic_air.config import SamplingConfig
-from episodic_air.episodic.detectors import Cusum, RobustScore
 
-__all__ = ["EventSampler", "SampledObservation"]
+__all__ = ["EventSampler", "EventTest", "SampledObservation", "eq8_peak"]
 
 FloatArray = NDArray[np.float64]
+
+
+def eq8_peak(tick: int, f_before: float, f_peak: float, f_after: float) -> bool:
+    """Eq 8 for tick t - 1, known at tick t: f(t-1) >= f(t-2) and f(t-1) > f(t) (from t = 2 on)."""
+    return tick >= 2 and f_peak >= f_before and f_peak > f_after
+
+
+class EventTest(Protocol):
+    """A test on the RMS error that says whether tick t - 1 is an event (Eq 8 by default)."""
+
+    def reset(self) -> None:
+        """Forget the stream (a new run)."""
+
+    def __call__(self, tick: int, f_before: float, f_peak: float, f_after: float) -> bool:
+        """At tick t: f(t-2), f(t-1), f(t); True if t - 1 is an event."""
 
 
 @dataclass(frozen=True)
@@ -45,10 +61,14 @@ class SampledObservation:
 
 
 class EventSampler:
-    """Streaming TD(lambda) over m sensors; :meth:`update` once per control tick (Eq 6-8)."""
+    """Streaming TD(lambda) over m sensors; :meth:`update` once per control tick (Eq 6-8).
 
-    def __init__(self, config: SamplingConfig, m: int) -> None:
+    ``test`` replaces the peak test of Eq 8 (:class:`EventTest`; None: Eq 8 itself).
+    """
+
+    def __init__(self, config: SamplingConfig, m: int, test: EventTest | None = None) -> None:
         self.config = config
+        self.test = test
         self.m = m
         scale = np.asarray(config.full_scale, dtype=np.float64)
         if scale.size not in (1, m):
@@ -58,8 +78,6 @@ class EventSampler:
         if sensors.size and (sensors.max() >= m):
             raise ValueError(f"sampling.sensors: index {int(sensors.max())} out of range for m={m}")
         self._sensors = sensors if sensors.size else np.arange(m)
-        self._score = RobustScore(config.spread_window, config.spread_floor)
-        self._cusum = Cusum(config.cusum_drift, config.threshold)
         self.reset()
 
     def reset(self) -> None:
@@ -74,9 +92,8 @@ class EventSampler:
         self.tick = -1
         self._last_event_tick = -1
         self.last_rms = 0.0
-        self.last_score = 0.0  # robust score of f at t-1 (detectors other than eq8)
-        self._score.reset()
-        self._cusum.reset()
+        if self.test is not None:
+            self.test.reset()
 
     def _filtered(self, z: FloatArray) -> FloatArray:
         if self.config.median_window == 1:
@@ -96,21 +113,6 @@ class EventSampler:
         out: FloatArray = self.w * self._prev_z
         return out
 
-    def _test(self, rms: float) -> bool:
-        """Is t-1 an event, by the configured test, now that f(t) = ``rms`` is known?"""
-        # Eq 8 for the previous tick: f(t-1) >= f(t-2) and f(t-1) > f(t).
-        eq8 = self.tick >= 2 and self._rms_prev >= self._rms_prev2 and self._rms_prev > rms
-        detector = self.config.detector
-        if detector == "eq8":
-            return eq8
-        if self.tick < 1:
-            return False  # no f(t-1) yet
-        # Departure: f(t-1) against the median and MAD of the errors before it.
-        self.last_score = self._score.score(self._rms_prev)
-        if detector == "robust_peak":
-            return eq8 and self.last_score > self.config.threshold
-        return self._cusum.update(self.last_score)  # "cusum"
-
     def update(self, observation: FloatArray, *, force: bool = False) -> SampledObservation | None:
         """Feed o_t; return the observation of t-1 if Eq 8 finds a peak there (or one is forced).
 
@@ -126,9 +128,10 @@ class EventSampler:
             rms = math.sqrt(float(np.add.reduce(sel * sel)) / sel.size)  # f_rms of Eq 8 (np.mean's sum)
             self.trace = self.config.lam * self.trace + self._prev_z  # eligibility, gradient z_{t-1}
             self.w = self.w + self.config.alpha * delta * self.trace  # Eq 7
-        peak = self._test(rms)
-        if peak and self._rms_prev < self.config.rms_floor:
-            peak = False  # departure: peaks of pure noise are ignored
+        if self.test is None:
+            peak = eq8_peak(self.tick, self._rms_prev2, self._rms_prev, rms)
+        else:
+            peak = self.test(self.tick, self._rms_prev2, self._rms_prev, rms)
         if peak and self._last_event_tick >= 0 and self.tick - 1 - self._last_event_tick < self.config.min_gap_ticks:
             peak = False  # departure: a refractory gap after each event
         reason = "peak"

@@ -23,7 +23,7 @@ the argmax. With no matched episode at all the configured fallback behavior is r
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -31,7 +31,7 @@ from numpy.typing import NDArray
 
 from episodic_air.config import MatchingConfig, SelectionConfig
 from episodic_air.episodic.kernels import utilities_backward
-from episodic_air.episodic.matching import Match
+from episodic_air.episodic.matching import Chain, Match
 from episodic_air.episodic.motion import motion_model
 
 __all__ = ["Selection", "UtilityCache", "expected_utility", "select_behavior", "utilities"]
@@ -135,13 +135,13 @@ class Selection:
 
 def select_behavior(
     matches: Sequence[Match],
-    episodes: dict[int, tuple[FloatArray, NDArray[np.int32]]],
+    episodes: Mapping[int, Chain],
     cache: UtilityCache,
     config: SelectionConfig,
 ) -> Selection:
     """b* = argmax_b mean_{E in Gamma+(b)} sum_{e'} p(e' | b, e^_[E]) U(e')  (Eq 19-20).
 
-    ``episodes`` maps episode id -> (rewards, behaviors) for every matched episode.
+    ``episodes`` maps episode id -> the recalled episode (with its rewards) for every matched episode.
     Ties go to the behavior with more supporting episodes, then the smaller id.
     """
     values: dict[int, list[float]] = {}
@@ -149,7 +149,10 @@ def select_behavior(
     for m in matches:
         if not m.matched:
             continue
-        rewards, behaviors = episodes[m.episode_id]
+        chain = episodes[m.episode_id]
+        rewards, behaviors = chain.rewards, chain.behaviors
+        if rewards is None:
+            raise ValueError(f"select_behavior: episode {m.episode_id} was recalled without its rewards")
         if m.event + 1 >= behaviors.shape[0]:
             continue  # the matched event is the last one: no e_{i+1}, not in any Gamma+(b)
         b = int(behaviors[m.event + 1])  # Eq 19: the behavior stored in the next event
@@ -157,11 +160,6 @@ def select_behavior(
         support.setdefault(b, []).append(m.episode_id)
     if not values:
         return Selection(config.fallback, fallback=True)
-    if config.combine == "gamma":
-        scores = {b: sum(v) / len(v) for b, v in values.items()}  # Eq 20: mean over Gamma+(b)
-    else:
-        # Departure: the expected utility over every matched episode, 0 for those that do not back b.
-        voters = sum(len(v) for v in values.values())
-        scores = {b: sum(v) / voters for b, v in values.items()}
+    scores = {b: sum(v) / len(v) for b, v in values.items()}  # Eq 20: mean over Gamma+(b)
     best = max(scores, key=lambda b: (scores[b], len(support[b]), -b))
     return Selection(best, scores, support)

@@ -1,16 +1,15 @@
 """The episodic subsystem: one cycle of Figure 1, read top to bottom in :meth:`EpisodicSubsystem.step`.
 
-    goal (Eq 21) -> event sampling (Eq 6-8) -> [no event: keep the current behavior, or (departures)
-    a cycle with no reading where the memory foresees a switch (``sampling.anticipate``) or every
-    ``sampling.predict_ticks`` ticks (a selection on the motion model's prediction); a switch such a
-    cycle decides is recorded as an event at the next tick, with no matching cycle]
+    goal (Eq 21) -> event sampling (Eq 6-8) -> [no event: keep the current behavior]
     -> reward (Eq 22-23) and the event appended to the open episode
     -> episode recollection (Eq 9-10) -> event matching (Eq 11-17) -> behavior selection (Eq 18-20)
 
 Episodes (Eq 1): one opens when the robot starts pursuing a goal; it closes when the goal changes,
 is reached (``goal_reached=True``, or the goal similarity passes ``goals.theta_goal``), or the
 caller gives up (:meth:`close_episode`). A closed episode is appended to the memory atomically.
-The open episode is never recalled; only closed ones are.
+The open episode is never recalled; only closed ones are. A recalled episode has one shape, a
+:class:`~episodic_air.episodic.matching.Chain` (views of its readings, behaviors and rewards in the
+memory), read by matching and selection alike.
 """
 
 from __future__ import annotations
@@ -22,14 +21,13 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from episodic_air.config import AIRConfig
-from episodic_air.episodic.anticipation import CycleClock
 from episodic_air.episodic.goals import Goal, GoalRegistry, Motivation, RewardFunction, choose_goal, drive_motivation
 from episodic_air.episodic.likelihood import sigma_vector, similarity
 from episodic_air.episodic.matching import Chain, EventMatcher, Match
 from episodic_air.episodic.recollection import Recollector
-from episodic_air.episodic.relocalisation import Relocaliser
 from episodic_air.episodic.sampling import EventSampler, SampledObservation
 from episodic_air.episodic.selection import Selection, UtilityCache, select_behavior
+from episodic_air.experimental import event_test
 from episodic_air.memory import Episode, EpisodicMemory
 
 __all__ = ["Decision", "EpisodicSubsystem", "ObservationError"]
@@ -95,21 +93,18 @@ class EpisodicSubsystem:
         self.motivation = motivation
         self.sigma = sigma_vector(config.likelihood.sigma, self.m)
         self._inv_sigma = 1.0 / self.sigma
-        self.sampler = EventSampler(config.sampling, self.m)
-        self.matcher = EventMatcher(config.matching, self.sigma)
-        self.relocaliser = Relocaliser(config.matching, self.sigma)  # matching.relocalise (off in the paper)
-        self.clock = CycleClock(config.sampling.min_gap_ticks)  # Delta and anticipated events (off in the paper)
+        # The event test is Eq 8's unless an experimental plug-in replaces it (experimental.event_test).
+        self.sampler = EventSampler(config.sampling, self.m, event_test(config.experimental))
+        self.matcher = EventMatcher.from_config(config, self.sigma)
         self.utilities = UtilityCache(config.matching, config.selection.utility_window)
         self.reward_fn = RewardFunction(config.reward, self.sigma, innate)
         self.behavior = config.selection.fallback  # the behavior currently selected
         self._open: _OpenEpisode | None = None
         self._prev_behavior: int | None = None  # b_{t-1}, stored with the sampled o_{t-1}
-        self._switch_pending = False  # a cycle without an event switched behavior: an event next tick
         self._predicted: list[FloatArray] = []  # o''_[E] for E in Gamma+(b') (Eq 23)
-        # Recalled episode id -> views of its (observations, rewards, behaviors) in the memory, made
-        # once per recall (episodes are immutable) instead of once per cycle.
-        self._views: dict[int, tuple[FloatArray, FloatArray, NDArray[np.int32]]] = {}
-        self._ticks: dict[int, NDArray[np.int64] | None] = {}  # the events' ticks of each recalled episode
+        # Recalled episode id -> its views in the memory, made once per recall (episodes are
+        # immutable) instead of once per cycle.
+        self.recalled_episodes: dict[int, Chain] = {}
         self.recollector = Recollector(config.recollection, self._inv_sigma)
         self._recalled_key: tuple[int, bytes] | None = None
         self._recalled: list[int] = []
@@ -137,24 +132,13 @@ class EpisodicSubsystem:
 
         goal = self._goal(o)  # Eq 21 (may close the episode of a goal given up)
         closed: int | None = None
-
-        # A switch decided on a cycle without an event (anticipated, predictive) is stored at the next
-        # tick as an event, as an operator's switch is in a demonstration: an own run recalled later
-        # still says where its behavior changed. It is recorded only (no matching cycle), as the live
-        # robot meets the demonstrations' switch events: by the motion model, not by a reading.
-        record_switch = self._switch_pending and not force_event
-        self._switch_pending = False
-        sampled = self.sampler.update(o, force=force_event or record_switch)  # Eq 6-8
+        sampled = self.sampler.update(o, force=force_event)  # Eq 6-8
         event_behavior = self._prev_behavior if self._prev_behavior is not None else b_exec
         self._prev_behavior = b_exec
         theta_goal = self.config.goals.theta_goal
         # A similarity never exceeds 1: with theta_goal > 1 only the caller can say "reached".
         reached = goal_reached or (theta_goal <= 1.0 and float(similarity(goal.vector, o, self.sigma)) >= theta_goal)
         if sampled is None and not reached:
-            if select and self.config.sampling.anticipate and self.clock.due(self.sampler.tick - 1):
-                return self._anticipated(goal, b_exec)  # departure: a cycle where a switch is foreseen
-            if select and self._prediction_due(self.sampler.tick - 1):
-                return self._predictive(goal, b_exec)  # departure: re-decide on where the robot is by now
             return Decision(self.behavior, goal.name)  # no new event: keep executing
 
         reward = 0.0
@@ -167,53 +151,16 @@ class EpisodicSubsystem:
             self._append(o, b_exec, reward, self.sampler.tick)
             closed = self.close_episode(reached=True)
             return Decision(self.behavior, goal.name, sampled, reward, closed_episode=closed)
-        if not select or record_switch:
+        if not select:
             return Decision(self.behavior, goal.name, sampled, reward)
 
         assert sampled is not None  # every other path has returned above
         recalled = self._recollect(goal)  # Eq 9-10
         executed = event_behavior  # b_tau: what ran up to this event
-        elapsed = self.clock.elapsed(sampled.tick)  # Delta of the duration factor (if on)
-        matches = self.relocaliser.match(self.matcher, sampled.observation, executed, self._views, elapsed,
-                                         sampled.tick)  # Eq 11-17
-        selection = self._decide(matches)  # Eq 18-20
-        return Decision(self.behavior, goal.name, sampled, reward, recalled, matches, selection)
-
-    def _anticipated(self, goal: Goal, executed: int) -> Decision:
-        """An anticipated cycle (:mod:`episodic_air.episodic.anticipation`): a time update of the
-        beliefs (Eq 11 with no reading), selection (Eq 18-20); no event is stored."""
-        recalled = self._recollect(goal)
-        tick = self.sampler.tick - 1
-        matches = self.matcher.update(None, executed, self.clock.elapsed(tick), tick)
-        return self._decide_without_event(goal, recalled, matches, executed)
-
-    def _prediction_due(self, tick: int) -> bool:
-        """A predictive cycle every ``sampling.predict_ticks`` ticks since the last event (0: never)."""
-        every = self.config.sampling.predict_ticks
-        since = self.clock.since(tick)
-        return every > 0 and since > 0 and since % every == 0
-
-    def _predictive(self, goal: Goal, executed: int) -> Decision:
-        """A predictive cycle (``sampling.predict_ticks``): the beliefs of the last event carried
-        forward by the motion model to now (:meth:`EventMatcher.predict`, nothing changed), then
-        selection (Eq 18-20); no event is stored."""
-        recalled = self._recollect(goal)
-        tick = self.sampler.tick - 1
-        matches = self.matcher.predict(executed, self.clock.since(tick), tick)
-        return self._decide_without_event(goal, recalled, matches, executed)
-
-    def _decide_without_event(self, goal: Goal, recalled: list[int], matches: list[Match], executed: int) -> Decision:
-        """The tail of a cycle with no event: selection, and a switch to record at the next tick."""
-        selection = self._decide(matches)
-        self._switch_pending = selection.behavior != executed
-        return Decision(self.behavior, goal.name, None, 0.0, recalled, matches, selection)
-
-    def _decide(self, matches: list[Match]) -> Selection:
-        """Behavior selection (Eq 18-20) on a cycle's matches; the clock then expects the next switch."""
-        selection = self._select(matches)
+        matches = self.matcher.update(sampled.observation, executed)  # Eq 11-17
+        selection = self._select(matches)  # Eq 18-20
         self.behavior = selection.behavior
-        self.clock.expect(matches, self._ticks, self._views)
-        return selection
+        return Decision(self.behavior, goal.name, sampled, reward, recalled, matches, selection)
 
     def record(
         self,
@@ -259,39 +206,32 @@ class EpisodicSubsystem:
             self._open = _OpenEpisode(goal)
             self.sampler.reset()
             self.matcher.reset()
-            self.relocaliser.reset()
-            self.clock.reset()
             self._predicted = []
         return goal
 
     def _recollect(self, goal: Goal) -> list[int]:
         mem = self.memory
-        positions = self.recollector(goal.vector, mem.goals, goal.name, mem.goal_names_since, mem.reached)
+        positions = self.recollector(goal.vector, mem.goals, goal.name, mem.goal_names_since)
         key = (mem.version, positions.tobytes())
         if key == self._recalled_key:  # same memory, same M_rel: the matcher already tracks it
             return self._recalled
         chains = []
-        self._views = {}
-        self._ticks = {}
-        observations, rewards, behaviors, ticks = mem.observations, mem.rewards, mem.behaviors, mem.ticks
+        observations, rewards, behaviors = mem.observations, mem.rewards, mem.behaviors
         for p in positions:
             sl = mem.episode_slice(int(p))
-            eid = int(mem.episode_ids[p])
-            self._views[eid] = (observations[sl], rewards[sl], behaviors[sl])
-            t = ticks[sl]
-            self._ticks[eid] = t if t.size and int(t.min()) >= 0 else None  # None: stored without times
-            chains.append(Chain(eid, observations[sl], behaviors[sl], self._ticks[eid]))
+            chains.append(Chain(int(mem.episode_ids[p]), observations[sl], behaviors[sl], rewards[sl]))
+        self.recalled_episodes = {c.episode_id: c for c in chains}
         self.matcher.track(chains)
         self._recalled_key, self._recalled = key, [c.episode_id for c in chains]
         return self._recalled
 
     def _select(self, matches: list[Match]) -> Selection:
-        views = self._views
-        data = {m.episode_id: views[m.episode_id][1:] for m in matches if m.matched}
-        selection = select_behavior(matches, data, self.utilities, self.config.selection)
+        episodes = self.recalled_episodes
+        selection = select_behavior(matches, episodes, self.utilities, self.config.selection)  # Eq 18-20
         # Eq 23: remember o''_[E] for the episodes that back the chosen behavior.
         event = {m.episode_id: m.event for m in matches}
-        self._predicted = [views[eid][0][event[eid] + 1] for eid in selection.support.get(selection.behavior, [])]
+        support = selection.support.get(selection.behavior, [])
+        self._predicted = [episodes[eid].observations[event[eid] + 1] for eid in support]
         return selection
 
     # ------------------------------------------------------------ episodes
@@ -314,11 +254,8 @@ class EpisodicSubsystem:
         """End the open episode; store it (atomically) if it has events. Returns its id."""
         ep, self._open = self._open, None
         self._prev_behavior = None
-        self._switch_pending = False
         self.sampler.reset()
         self.matcher.reset()
-        self.relocaliser.reset()
-        self.clock.reset()
         if ep is None or not ep.behaviors or not store:
             return None
         episode = Episode(

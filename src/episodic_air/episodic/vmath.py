@@ -1,7 +1,7 @@
 """exp and log as loops LLVM can vectorise, for the numba kernels of :mod:`.kernels`.
 
 A call to libm's scalar ``exp`` or ``log`` keeps LLVM from vectorising the loop around it, and the
-two cost ~7 ns per event each -- more than the rest of a limited-mode update. These are written in
+two cost more per event than the rest of a limited-mode update. These are written in
 plain float and integer arithmetic (no calls, no branches the vectoriser cannot turn into selects),
 so each loop runs 4-8 lanes wide; the exponent of a float is set or read through an int64 *view* of
 a scratch buffer (the only bit cast numba offers), which is why they take scratch arrays.

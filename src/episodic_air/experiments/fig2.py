@@ -33,6 +33,7 @@ from scipy import stats
 from episodic_air.behavior.subsystem import BehaviorSubsystem, default_library
 from episodic_air.demonstration import Demonstrator, load_route
 from episodic_air.episodic.sampling import EventSampler
+from episodic_air.experimental import event_test
 from episodic_air.experiments.common import (
     NOISY,
     ROUTE,
@@ -99,7 +100,8 @@ def corridor_pass(task: PassTask) -> dict[str, Any]:
     office = load_map(route.map)
     sim = make_sim(office, task.seed, task.noisy)
     obs = sim.reset(start_for(office, route.start_room, task.seed))
-    sampler = EventSampler(config_for(task.config).sampling, OBS_DIM)
+    cfg = config_for(task.config)
+    sampler = EventSampler(cfg.sampling, OBS_DIM, event_test(cfg.experimental))  # salient: robust_peak
     dem = Demonstrator(route, office)
     xs, ys, rms = [], [], []
     events: list[tuple[int, str]] = []

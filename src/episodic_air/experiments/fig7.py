@@ -125,13 +125,14 @@ def run(ctx: Context) -> FigureResult:
         point: dict[str, Any] = {"n": n}
         for mode in ("limited", "full") if n in sizes else ("limited",):
             c, r = _counts(n, mode, cycles, repeats, budget, floor)
-            m = EventMatcher(replace(cfg.matching, transitions=mode), sigma, backend="numpy")  # type: ignore[arg-type]
+            m = EventMatcher(replace(cfg.matching, transitions=mode), sigma, backend="numpy",  # type: ignore[arg-type]
+                             sensor=cfg.likelihood)
             t = time_matching(m, chain, streams, c, r)
             point[f"{mode}_measurements"] = len(t["total"])
             for part in ("total", "sensor", "motion"):
                 point[f"{mode}_{part}"] = float(np.median(t[part]))
                 point[f"{mode}_{part}_mean"] = float(np.mean(t[part]))
-        nb = EventMatcher(replace(cfg.matching, transitions="limited"), sigma, backend="numba")
+        nb = EventMatcher(replace(cfg.matching, transitions="limited"), sigma, backend="numba", sensor=cfg.likelihood)
         t = time_matching(nb, chain, streams, cycles, repeats)
         point["limited_total_numba"] = float(np.median(t["total"]))
         points.append(point)

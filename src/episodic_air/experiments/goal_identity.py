@@ -11,7 +11,7 @@ Method, per trial seed ``s`` (:func:`run_trial`):
 
 1. record ``demos`` demonstrations Room 8 -> Room 2 and ``demos`` Room 8 -> Room 5 by the ground-truth
    demonstrator on the planned routes (:func:`~episodic_air.planner.plan_route`), in the nominal world
-   (:func:`~episodic_air.evaluation.trial.record_demonstrations`, route keys 1 and 2 of ``Seeds(s)``);
+   (:func:`~episodic_air.teaching.record_demonstrations`, route keys 1 and 2 of ``Seeds(s)``);
 2. for every configuration and every goal, build a fresh memory and remember the demonstrations
    interleaved (2, 5, 2, 5, ...) -- the same memory each time, so the order of the drives does not
    matter -- and note which goals the episodes recalled for that goal (Eq 10) belong to;
@@ -45,13 +45,14 @@ from episodic_air.config import AIRConfig, default_config, paper_config
 from episodic_air.controller import Demonstration
 from episodic_air.evaluation.conditions import NOISE_DROPOUT, NOISE_SIGMA
 from episodic_air.evaluation.stats import wilson_ci95
-from episodic_air.evaluation.trial import leg_floor, record_demonstrations
 from episodic_air.memory import EpisodicMemory
 from episodic_air.planner import plan_route
 from episodic_air.seeding import Seeds
 from episodic_air.task import DEFAULT_TIME_LIMIT_S, room_goal_name
+from episodic_air.teaching import record_demonstrations
 from episodic_air.world.maps import OfficeMap, load_map
 from episodic_air.world.pioneer import OBS_DIM
+from episodic_air.world.shortest_path import leg_floor
 from episodic_air.world.simulation import OfficeSimulation, start_pose
 
 __all__ = ["ALONE", "CONFIGS", "config_named", "interleaved", "recalled_goals", "rooms_entered", "run_trial",
@@ -97,8 +98,7 @@ def recalled_goals(agent: AIRAgent, goal: str) -> list[str]:
     """The goal names of the episodes Eq 10 recalls for ``goal`` from the agent's memory, newest first."""
     mem = agent.episodic.memory
     names = mem.goal_names
-    positions = agent.episodic.recollector(agent.goals[goal].vector, mem.goals, goal, mem.goal_names_since,
-                                           mem.reached)
+    positions = agent.episodic.recollector(agent.goals[goal].vector, mem.goals, goal, mem.goal_names_since)
     return [names[int(p)] for p in positions]
 
 
@@ -133,7 +133,7 @@ def run_trial(seed: int, office: OfficeMap, start_room: int, goal_rooms: Sequenc
             agent.begin(goal)
             rec = agent.drive(sim, pose, time_limit_s, goal_room=g)
             end = rec.poses[-1] if rec.poses else rec.start_pose
-            floor = leg_floor(office, rec, g)
+            floor = leg_floor(office, rec.start_pose, g)
             rows.append({
                 "seed": seed, "config": cname, "goal_room": g, "success": bool(rec.success),
                 "path_length_m": round(rec.path_length_m, 3), "shortest_path_m": round(floor, 3),

@@ -136,11 +136,10 @@ def replay_timings(
         for h in sizes:
             if h >= len(rep.episodes):
                 continue
-            reached = np.array([e.success for e in rep.episodes[:h]], dtype=bool)
-            positions = recall(goal, rep.goals[:h], 1.0 / sigma, cfg.recollection, reached)
+            positions = recall(goal, rep.goals[:h], 1.0 / sigma, cfg.recollection)
             chains = [Chain(int(p), rep.episodes[int(p)].observations, rep.episodes[int(p)].behaviors)
                       for p in positions]
-            matcher = EventMatcher(cfg.matching, sigma, backend=backend)
+            matcher = EventMatcher.from_config(cfg, sigma, backend=backend)
             matcher.track(chains)
             stream = rep.episodes[h]
             n = stream.behaviors.size - 1
