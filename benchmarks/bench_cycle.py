@@ -1,4 +1,4 @@
-"""A whole AIR cycle and recollection (issue 7).
+"""A whole AIR cycle and recollection.
 
 * ``air_cycle_k5_n200_us``: ``EpisodicSubsystem.step`` on an event-sampling tick (``force_event``:
   goal, sampling, reward, recollection, matching, selection) with K = 5 recalled episodes of 200

@@ -1,4 +1,4 @@
-"""Event matching speed (issue 7): the limited update against its floor, hmmlearn and the full mode.
+"""Event matching speed: the limited update against its floor, hmmlearn and the full mode.
 
 * ``matching_k5_n200_us``: one ``EventMatcher.update`` (limited, numba) over K = 5 recalled
   episodes of 200 events, m = 32, the episodes living in one ``EpisodicMemory``;

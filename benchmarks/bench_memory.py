@@ -1,4 +1,4 @@
-"""Resident memory of 10^6 stored events (issue 7), measured in a fresh subprocess.
+"""Resident memory of 10^6 stored events, measured in a fresh subprocess.
 
 ``rss_ratio_1e6``: RSS growth (``/proc/self/statm``) from an empty interpreter with everything
 imported and the kernels compiled, to an ``EpisodicMemory`` holding one episode of 10^6 events

@@ -237,7 +237,7 @@ def run(ctx: Context) -> FigureResult:
         notes=["Corridor part only (robot on hallway floor). The base rate is high because the office's doors are "
                "4 m apart: a third to a half of the corridor is within 1.5 m of a door or the junction.",
                "`salient` is not the default: it samples where the world changes, but AIR drives worse on its events "
-               "(the README's issue-16 paragraph; docs/events/)."],
+               "(docs/experimental.md)."],
     )
 
 

@@ -1,7 +1,7 @@
 """AIR's own drives filling its memory: does a configuration keep driving once its runs are recalled?
 
-``python -m episodic_air.experiments.growing_memory --repeats 16 --drives 30
---variant air-timed=configs/default_timed.toml --out docs/events/growing_memory.json`` (``make docs``)
+``python -m episodic_air.experiments.growing_memory --repeats 16 --drives 30 [--variant NAME=CONFIG]
+--out FILE.json``
 
 The repetitions of the history experiments (:func:`~episodic_air.experiments.history.history_repetition`,
 capped history, K = 5): five demonstrations of Room 8 -> Room 2 in a fresh memory, then ``drives``
@@ -9,8 +9,7 @@ drives, each appended to memory as the agent always does -- so from the sixth dr
 recalled episodes are AIR's own latest runs, failures (300 s of wandering) included. Every
 configuration of one repetition sees the same demonstration and drive seeds (a paired design).
 A configuration that drives well from the demonstrations alone can still cascade here: a few
-failed runs in the recalled five and the next drives fail too (what a ``make docs`` run with the
-duration factor in the default showed in Fig 8-10's capped series; issue 16, README).
+failed runs in the recalled five and the next drives fail too.
 
 The JSON holds, per configuration, the success rate over all drives (Wilson 95 % interval), over
 the drives made from demonstrations only (the first) and from AIR's own runs only (the sixth on),
@@ -100,7 +99,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--variant", action="append", default=[], metavar="NAME=CONFIG",
                    help="a configuration to run beside the default (a preset name or an AIR config TOML)")
     p.add_argument("--workers", type=int, default=2)
-    p.add_argument("--out", type=Path, default=Path("docs/events/growing_memory.json"))
+    p.add_argument("--out", type=Path, default=Path("runs/growing_memory.json"))
     a = p.parse_args(argv)
     problem = None
     try:
