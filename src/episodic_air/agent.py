@@ -133,6 +133,7 @@ class AIRAgent:
         self._executed = self.fallback_id
         self._last_status = Status.RUNNING
         self._tick = 0
+        self._spreads_at_begin = 0
 
     @property
     def goal(self) -> Goal:
@@ -147,6 +148,7 @@ class AIRAgent:
             raise ValueError(f"goal '{goal}' is not one of the map's rooms ({', '.join(self.goals.names())})")
         self.episodic.mu = {goal: 1.0}
         self.log = LegLog()
+        self._spreads_at_begin = self.episodic.recovery.spreads
         self._executed = self.fallback_id
         self._last_status = Status.RUNNING
         self._tick = 0
@@ -199,8 +201,10 @@ class AIRAgent:
             self._note(d)
         else:
             self.log.episode_id = self.episodic.close_episode(reached=False)
+            self.episodic.recovery.forget_start()  # the next leg starts wherever this one gave up
 
     def _note(self, d: Decision) -> None:
+        self.log.relocalisations = self.episodic.recovery.spreads - self._spreads_at_begin
         if d.event is not None or d.closed_episode is not None:
             m = self.episodic.matcher
             self.log.decisions.append((self._tick, d))

@@ -37,6 +37,7 @@ __all__ = [
     "MOVED_KEYS",
     "MatchingConfig",
     "RecollectionConfig",
+    "RecoveryConfig",
     "RewardConfig",
     "SamplingConfig",
     "SelectionConfig",
@@ -57,6 +58,7 @@ TransitionsMode = Literal["limited", "full"]
 HistoryMode = Literal["capped", "full"]
 RecallKey = Literal["similarity", "name"]
 Aggregation = Literal["sum", "mean"]
+SelectionRule = Literal["eq20", "belief"]
 EventTest = Literal["eq8", "robust_peak"]
 
 
@@ -218,6 +220,12 @@ class SelectionConfig:
     """Behavior id executed when Gamma+(b) is empty for every b (a novel state); recorded as usual.
     None (absent from the TOML) = unset: the agent derives it from its behavior library (``wander``);
     without one (a bare ``EpisodicSubsystem``) it is :data:`UNSET_FALLBACK_BEHAVIOR` (:attr:`fallback`)."""
+    rule: SelectionRule = "eq20"
+    """How the episodes' utilities are combined. ``eq20`` (the paper): the mean over Gamma+(b) of
+    the expected utility at each episode's matched event, so one episode whose belief is an event
+    ahead (nearer the reward) outvotes the rest. ``belief`` (departure): every matched episode casts
+    one vote, spread over the behaviors that follow its believed events by belief
+    (:func:`~episodic_air.episodic.selection.select_by_belief`)."""
 
     @property
     def fallback(self) -> int:
@@ -232,6 +240,7 @@ class SelectionConfig:
             "an integer >= 0 (or unset: derived from the behavior library)",
             self.fallback_behavior,
         )
+        _check(f"{prefix}.rule", self.rule in get_args(SelectionRule), "'eq20' or 'belief'", self.rule)
 
 
 @dataclass(frozen=True)
@@ -255,6 +264,38 @@ class RewardConfig:
             "a list of finite numbers",
             self.kappa_omega,
         )
+
+
+@dataclass(frozen=True)
+class RecoveryConfig:
+    """When the beliefs of Eq 11 are spread over every event again (global re-localisation).
+
+    The paper starts each belief on the episode's first event and never spreads it, so a robot that
+    starts elsewhere, or whose belief has run off the end of every episode, stays lost
+    (:mod:`episodic_air.episodic.recovery`). Both rules are departures; both off in the paper."""
+
+    spread_unknown_start: bool = False
+    """Spread the first belief of a run uniformly over every event when the start is unknown: after
+    a leg that did not arrive (the caller says so), or when the first reading fits no recalled
+    episode's first events (``start_misfit_nats``)."""
+    start_misfit_nats: float = 3.0
+    """The first reading fits the recalled episodes' first ``start_events`` events this much worse
+    (Eq 12 log-likelihood, nats, after aggregation and temperature) than their best event anywhere,
+    in most of them: the robot does not stand where the demonstrations started."""
+    start_events: int = 5
+    """How many first events of an episode count as its start."""
+    relocalise_when_lost: bool = False
+    """Spread every belief over all events and match the event again when, on ``lost_events`` events
+    in a row, every recalled belief sits on its episode's last events (no next behavior to take)
+    or no episode is matched (Eq 16: all novel)."""
+    lost_events: int = 3
+    """Events in a row the lost condition must hold; also the least number of events between two spreads."""
+
+    def validate(self, prefix: str = "recovery") -> None:
+        _check(f"{prefix}.start_misfit_nats", self.start_misfit_nats > 0.0 and math.isfinite(self.start_misfit_nats),
+               "a number > 0", self.start_misfit_nats)
+        _check(f"{prefix}.start_events", self.start_events >= 1, "an integer >= 1", self.start_events)
+        _check(f"{prefix}.lost_events", self.lost_events >= 1, "an integer >= 1", self.lost_events)
 
 
 @dataclass(frozen=True)
@@ -309,6 +350,7 @@ class AIRConfig:
     selection: SelectionConfig = field(default_factory=SelectionConfig)
     reward: RewardConfig = field(default_factory=RewardConfig)
     goals: GoalConfig = field(default_factory=GoalConfig)
+    recovery: RecoveryConfig = field(default_factory=RecoveryConfig)
     experimental: ExperimentalConfig = field(default_factory=ExperimentalConfig)
 
     def __post_init__(self) -> None:
@@ -342,8 +384,12 @@ def default_config() -> AIRConfig:
     * epsilon_m = 0 and a d = 0 stay term of weight 2 (Eq 13): no teleporting between look-alike
       doors, and the belief can wait when the robot is slower than the demonstrations;
     * the sensor model as the mean per-sensor log-likelihood at temperature 0.1 (Eq 12);
+    * one vote per recalled episode in Eq 20, spread over the next behaviors by belief
+      (``selection.rule = "belief"``), so that one episode an event ahead does not decide alone;
     * episodes recalled by their goal's name, not its look (Eq 10), so that look-alike rooms stay
-      distinct goals in one memory.
+      distinct goals in one memory;
+    * the beliefs spread over every event when the start is unknown or the robot is lost
+      (``recovery``).
     """
     return AIRConfig().with_(
         sampling__sensors=(0, 7, 8, 15),
@@ -355,6 +401,9 @@ def default_config() -> AIRConfig:
         likelihood__aggregation="mean",
         likelihood__temperature=0.1,
         recollection__key="name",
+        selection__rule="belief",
+        recovery__spread_unknown_start=True,
+        recovery__relocalise_when_lost=True,
     )
 
 

@@ -63,7 +63,7 @@ class LegLog:
     episode_id: int | None = None
     """The episode the leg was stored as, if any."""
     relocalisations: int = 0
-    """Global re-localisations of the belief during the leg (``matching.relocalise``)."""
+    """Global re-localisations of the belief during the leg (``recovery``: an unknown start, a lost belief)."""
 
 
 @dataclass

@@ -16,6 +16,8 @@ discount factor.
 1e-18 of its peak -- terms that cannot change a float64 sum -- so the pass is O(n) even for
 10^6 events; the test checks it against a direct linear solve of the full system.
 
+:func:`select_by_belief` is the departure of ``selection.rule = "belief"``: one vote per episode.
+
 Gamma+(b) (Eq 19) is the set of matched episodes whose event after the matched one stores b;
 Eq 20 averages the expected utility ``sum_{e'} p(e' | b, e^_[E]) U(e')`` over Gamma+(b) and takes
 the argmax. With no matched episode at all the configured fallback behavior is returned.
@@ -34,7 +36,7 @@ from episodic_air.episodic.kernels import utilities_backward
 from episodic_air.episodic.matching import Chain, Match
 from episodic_air.episodic.motion import motion_model
 
-__all__ = ["Selection", "UtilityCache", "expected_utility", "select_behavior", "utilities"]
+__all__ = ["Selection", "UtilityCache", "expected_utility", "select_behavior", "select_by_belief", "utilities"]
 
 FloatArray = NDArray[np.float64]
 
@@ -161,5 +163,64 @@ def select_behavior(
     if not values:
         return Selection(config.fallback, fallback=True)
     scores = {b: sum(v) / len(v) for b, v in values.items()}  # Eq 20: mean over Gamma+(b)
+    best = max(scores, key=lambda b: (scores[b], len(support[b]), -b))
+    return Selection(best, scores, support)
+
+
+def select_by_belief(
+    matches: Sequence[Match],
+    beliefs: Mapping[int, FloatArray],
+    episodes: Mapping[int, Chain],
+    cache: UtilityCache,
+    config: SelectionConfig,
+) -> Selection:
+    """Eq 19-20 with one vote per matched episode, spread by belief (departure: ``selection.rule = "belief"``).
+
+    Each matched episode E casts one vote, shared among the behaviors stored in the events that
+    follow its believed events, in proportion to the belief on the events from which the reward
+    is still expected (Eq 20's expected utility Q_i > 0, Q_i = U_i - r_i of Eq 18):
+
+        pi_E(b) = sum_i bel_E(e_i) [b_{i+1} = b] [Q_i > 0] / sum_i bel_E(e_i) [Q_i > 0]
+
+    (the virtual event 0 is followed by e_1), and b* = argmax_b mean_E pi_E(b): what most of the
+    belief agrees on. Utility gates but does not weigh, because it grows geometrically toward the
+    reward (by about 1 / (1 - e^-1) per event): weighed by it, one episode -- or one mode of a belief
+    split over look-alike doors -- an event nearer the reward outvotes all the rest. An episode that
+    never reached its goal (every Q_i = 0) casts no vote; with no vote at all the fallback runs, as
+    with an empty Gamma+(b). ``beliefs`` maps episode id -> belief over
+    (virtual 0, e_1..e_n), as :meth:`~episodic_air.episodic.matching.EventMatcher.belief` gives it.
+    """
+    scores: dict[int, float] = {}
+    support: dict[int, list[int]] = {}
+    voters = 0
+    for m in matches:
+        if not m.matched:
+            continue
+        chain = episodes[m.episode_id]
+        if chain.rewards is None:
+            raise ValueError(f"select_by_belief: episode {m.episode_id} was recalled without its rewards")
+        behaviors = chain.behaviors
+        n = behaviors.shape[0]
+        if n < 2:
+            continue
+        u = cache.get(m.episode_id, chain.rewards, behaviors)
+        q = np.asarray(cache.q(m.episode_id, chain.rewards, behaviors))
+        bel = beliefs[m.episode_id]
+        # successor value of each believed position: the virtual event (followed by e_1, worth U_1)
+        # and e_1..e_{n-1} (followed by e_{i+1}, worth Q_i); e_n has no successor
+        weight = np.concatenate(([bel[0] * (u[0] > 0.0)], bel[1:n] * (q[: n - 1] > 0.0)))
+        nxt = behaviors  # the behavior stored in the next event of each position
+        total = float(weight.sum())
+        if not total > 0.0:
+            continue
+        voters += 1
+        for b in np.unique(nxt):
+            share = float(weight[nxt == b].sum()) / total
+            if share > 0.0:
+                scores[int(b)] = scores.get(int(b), 0.0) + share
+                support.setdefault(int(b), []).append(m.episode_id)
+    if not voters:
+        return Selection(config.fallback, fallback=True)
+    scores = {b: v / voters for b, v in scores.items()}
     best = max(scores, key=lambda b: (scores[b], len(support[b]), -b))
     return Selection(best, scores, support)

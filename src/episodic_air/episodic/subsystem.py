@@ -25,8 +25,9 @@ from episodic_air.episodic.goals import Goal, GoalRegistry, Motivation, RewardFu
 from episodic_air.episodic.likelihood import sigma_vector, similarity
 from episodic_air.episodic.matching import Chain, EventMatcher, Match
 from episodic_air.episodic.recollection import Recollector
+from episodic_air.episodic.recovery import Recovery
 from episodic_air.episodic.sampling import EventSampler, SampledObservation
-from episodic_air.episodic.selection import Selection, UtilityCache, select_behavior
+from episodic_air.episodic.selection import Selection, UtilityCache, select_behavior, select_by_belief
 from episodic_air.experimental import event_test
 from episodic_air.memory import Episode, EpisodicMemory
 
@@ -96,6 +97,7 @@ class EpisodicSubsystem:
         # The event test is Eq 8's unless an experimental plug-in replaces it (experimental.event_test).
         self.sampler = EventSampler(config.sampling, self.m, event_test(config.experimental))
         self.matcher = EventMatcher.from_config(config, self.sigma)
+        self.recovery = Recovery(config.recovery, config.likelihood, self.sigma)  # off in the paper
         self.utilities = UtilityCache(config.matching, config.selection.utility_window)
         self.reward_fn = RewardFunction(config.reward, self.sigma, innate)
         self.behavior = config.selection.fallback  # the behavior currently selected
@@ -157,7 +159,10 @@ class EpisodicSubsystem:
         assert sampled is not None  # every other path has returned above
         recalled = self._recollect(goal)  # Eq 9-10
         executed = event_behavior  # b_tau: what ran up to this event
+        self.recovery.before_update(self.matcher, self.recalled_episodes, sampled.observation)  # an unknown start
         matches = self.matcher.update(sampled.observation, executed)  # Eq 11-17
+        if self.recovery.lost(self.matcher, matches):  # every belief at its episode's end: spread, match again
+            matches = self.matcher.update(sampled.observation, executed)
         selection = self._select(matches)  # Eq 18-20
         self.behavior = selection.behavior
         return Decision(self.behavior, goal.name, sampled, reward, recalled, matches, selection)
@@ -206,6 +211,7 @@ class EpisodicSubsystem:
             self._open = _OpenEpisode(goal)
             self.sampler.reset()
             self.matcher.reset()
+            self.recovery.reset()
             self._predicted = []
         return goal
 
@@ -227,11 +233,17 @@ class EpisodicSubsystem:
 
     def _select(self, matches: list[Match]) -> Selection:
         episodes = self.recalled_episodes
-        selection = select_behavior(matches, episodes, self.utilities, self.config.selection)  # Eq 18-20
+        if self.config.selection.rule == "belief":  # departure: one vote per matched episode, spread by belief
+            ids = self.matcher.episode_ids
+            beliefs = {eid: self.matcher.belief(i) for i, eid in enumerate(ids)}
+            selection = select_by_belief(matches, beliefs, episodes, self.utilities, self.config.selection)
+        else:
+            selection = select_behavior(matches, episodes, self.utilities, self.config.selection)  # Eq 18-20
         # Eq 23: remember o''_[E] for the episodes that back the chosen behavior.
         event = {m.episode_id: m.event for m in matches}
         support = selection.support.get(selection.behavior, [])
-        self._predicted = [episodes[eid].observations[event[eid] + 1] for eid in support]
+        self._predicted = [episodes[eid].observations[event[eid] + 1] for eid in support
+                           if event[eid] + 1 < episodes[eid].behaviors.shape[0]]
         return selection
 
     # ------------------------------------------------------------ episodes
@@ -256,6 +268,7 @@ class EpisodicSubsystem:
         self._prev_behavior = None
         self.sampler.reset()
         self.matcher.reset()
+        self.recovery.reset()
         if ep is None or not ep.behaviors or not store:
             return None
         episode = Episode(

@@ -1,0 +1,113 @@
+"""Recovery: spreading the beliefs of Eq 11 over every event when the robot's place is unknown.
+
+With epsilon_m = 0 (the default's Eq 13) a belief only moves forward by a few events per cycle, so
+two situations never resolve by filtering alone:
+
+* **an unknown start** -- the paper's belief starts on each episode's first event. A robot put down
+  elsewhere on the route (or left wherever a failed leg ended) is believed in the start room.
+  :meth:`Recovery.before_update` spreads the first belief of a run uniformly over e_1..e_n (the
+  next update then weighs every event by the sensor model of Eq 12) when the caller said the start
+  is unknown (:meth:`Recovery.forget_start`) or when the first reading fits the recalled episodes'
+  first events much worse than their best event anywhere:
+
+      misfit_E = max_q log p(o | e_q) - max_{q <= k} log p(o | e_q)     (Eq 12, nats)
+
+  in more than half of the recalled episodes (``recovery.start_misfit_nats``, k = ``start_events``);
+* **a lost belief** -- once every recalled belief sits on its episode's last events, no next
+  behavior is backed (Eq 19) and the fallback runs until the time limit. :meth:`Recovery.lost`
+  says when to spread every belief again and match the same event once more: on
+  ``recovery.lost_events`` events in a row every tracked belief has half its mass or more on its
+  episode's last two events, or no episode is matched at all (Eq 16 novel everywhere).
+
+Nothing here changes the filter between those moments.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+
+from episodic_air.config import LikelihoodConfig, RecoveryConfig
+from episodic_air.episodic.likelihood import SensorModel
+from episodic_air.episodic.matching import Chain, EventMatcher, Match
+
+__all__ = ["END_EVENTS", "Recovery", "start_misfit"]
+
+FloatArray = NDArray[np.float64]
+
+END_EVENTS = 2
+"""A belief with half its mass on its episode's last this-many events is at the episode's end."""
+
+
+def start_misfit(log_likelihood: FloatArray, start_events: int) -> float:
+    """max over all events minus max over the first ``start_events`` events (nats, >= 0)."""
+    return float(log_likelihood.max() - log_likelihood[:start_events].max())
+
+
+class Recovery:
+    """The ``recovery`` rules around one :class:`~episodic_air.episodic.matching.EventMatcher` (see the module doc)."""
+
+    def __init__(self, config: RecoveryConfig, likelihood: LikelihoodConfig, sigma: FloatArray) -> None:
+        self.config = config
+        self.likelihood = likelihood
+        self.sigma = sigma
+        self.spreads = 0  # global re-localisations since construction (all runs)
+        self._models: dict[int, SensorModel] = {}
+        self._first = True
+        self._unknown = False
+        self._streak = 0
+        self._since = config.lost_events
+
+    def reset(self) -> None:
+        """A new episode: its first matching cycle is a start again (a forgotten start stays forgotten)."""
+        self._first = True
+        self._streak = 0
+        self._since = self.config.lost_events
+
+    def forget_start(self) -> None:
+        """The next run's start is unknown (e.g. the last leg did not arrive): its first belief is spread."""
+        self._unknown = True
+
+    def _model(self, chain: Chain) -> SensorModel:
+        model = self._models.get(chain.episode_id)
+        if model is None:
+            lk = self.likelihood
+            model = SensorModel(chain.observations, self.sigma, lk.aggregation, lk.temperature)
+            self._models[chain.episode_id] = model
+        return model
+
+    def before_update(self, matcher: EventMatcher, chains: Mapping[int, Chain], observation: FloatArray) -> bool:
+        """At a run's first matching cycle, spread every belief if the start is unknown; True if it did."""
+        if not self._first:
+            return False
+        self._first = False
+        unknown, self._unknown = self._unknown, False
+        ids = matcher.episode_ids
+        if not self.config.spread_unknown_start or not ids:
+            return False
+        if not unknown:
+            k = self.config.start_events
+            misfits = [start_misfit(self._model(chains[eid]).log_likelihood(observation), k) for eid in ids]
+            unknown = sum(g > self.config.start_misfit_nats for g in misfits) * 2 > len(misfits)
+        if unknown:
+            matcher.relocalise(1.0)
+            self.spreads += 1
+        return unknown
+
+    def lost(self, matcher: EventMatcher, matches: Sequence[Match]) -> bool:
+        """After an update: True when the beliefs should be spread and the event matched again (and
+        they are then spread here); see the module doc."""
+        if not self.config.relocalise_when_lost or not matches:
+            return False
+        self._since += 1
+        at_end = not any(m.matched for m in matches) or all(
+            float(matcher.belief(i)[-END_EVENTS:].sum()) >= 0.5 for i in range(len(matches)))
+        self._streak = self._streak + 1 if at_end else 0
+        if self._streak < self.config.lost_events or self._since < self.config.lost_events:
+            return False
+        matcher.relocalise(1.0)
+        self.spreads += 1
+        self._streak, self._since = 0, 0
+        return True

@@ -1,0 +1,147 @@
+"""Each manoeuvre on its own, in the simulator, from a spread of poses: success rate and end heading.
+
+``python -m episodic_air.experiments.manoeuvres --trials 30 --out docs/manoeuvres.json`` runs, on every
+shipped map (sonar noise and dropouts as in ``evaluate``):
+
+* ``exit+turn`` -- from a room's centre (+-0.3 m, +-15 deg facing the door, as a demonstration
+  starts) ``exit_room`` then the turn onto the hallway toward a random side where the hallway runs
+  on for 3 m or more (a route never turns toward a dead end); success: both done, the
+  robot in the hallway, heading within 25 deg of the hallway's axis;
+* ``exit-from-arrival`` -- the same from where a robot that just arrived stands (1.1-1.4 m inside
+  the door, facing into the room, as an errand's next leg starts);
+* ``take_door`` -- from the hallway 1.0-2.0 m before a door (heading along the hallway +-10 deg,
+  no other opening on the door's side in between), the side-door manoeuvre; success: done (or
+  arrived 1 m inside the room) with the heading error against the door's inward normal reported.
+
+Every start is drawn from the trial's own stream; rows carry Wilson 95 % intervals.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from episodic_air.behavior.status import Status
+from episodic_air.behavior.subsystem import BehaviorSubsystem, default_library
+from episodic_air.errands import arrival_pose
+from episodic_air.evaluation.stats import wilson_ci95
+from episodic_air.experiments.common import write_with_rows
+from episodic_air.world.maps import MAPS, OfficeMap, load_map
+from episodic_air.world.noisy import NOISE_DROPOUT, NOISE_SIGMA
+from episodic_air.world.simulation import OfficeSimulation, Pose, start_pose
+
+__all__ = ["drive_manoeuvre", "main", "measure_map"]
+
+FAR_TICKS = 400  # 40 s: far longer than any manoeuvre takes
+
+
+def _wrap(a: float) -> float:
+    return (a + math.pi) % (2 * math.pi) - math.pi
+
+
+def drive_manoeuvre(sim: OfficeSimulation, name: str, pose: Pose | None, ticks: int = FAR_TICKS) -> Status:
+    """Run the manoeuvre ``name`` of the default library from ``pose`` (None: where the robot is)
+    until it reports done or failed (or ``ticks`` pass); its final status."""
+    lib = default_library()
+    obs = sim.reset(pose) if pose is not None else sim.observation
+    bs = BehaviorSubsystem()
+    for _ in range(ticks):
+        v, w = bs.drive(lib[name], bs.sense(obs))
+        obs = sim.step(v, w)
+        if bs.status is not Status.RUNNING:
+            break
+    return bs.status
+
+
+def _rate(ok: list[bool], errors: list[float]) -> dict[str, Any]:
+    n, k = len(ok), int(sum(ok))
+    lo, hi = wilson_ci95(k, n) if n else (0.0, 0.0)
+    return {"trials": n, "success": k, "rate": round(k / n, 3) if n else None, "ci95": [round(lo, 3), round(hi, 3)],
+            "heading_error_deg_median": round(float(np.median(errors)), 1) if errors else None,
+            "heading_error_deg_max": round(float(np.max(errors)), 1) if errors else None}
+
+
+def _travel_axis(office: OfficeMap, room: int) -> tuple[float, float]:
+    nx, ny = office.door_of(room).normal
+    return (-ny, nx)  # along the hallway the door opens onto
+
+
+def measure_map(map_name: str, trials: int, seed: int) -> list[dict[str, Any]]:
+    """The rows of one map: each scenario of the module docstring, ``trials`` starts each."""
+    office = load_map(map_name)
+    rng = np.random.default_rng(seed)
+    rooms = sorted(office.rooms)
+    rows = []
+    for scenario in ("exit+turn", "exit-from-arrival", "take_door"):
+        ok: list[bool] = []
+        errors: list[float] = []
+        for _ in range(trials):
+            sim = OfficeSimulation(office, seed=int(rng.integers(2**31)), sonar_noise_sigma=NOISE_SIGMA,
+                                   dropout_prob=NOISE_DROPOUT)
+            room = int(rng.choice(rooms))
+            door = office.door_of(room)
+            if scenario == "take_door":
+                ax, ay = _travel_axis(office, room)
+                sign = float(rng.choice([-1.0, 1.0]))
+                hx, hy = office.hallway_point(room)
+                d = float(rng.uniform(1.0, 2.0))
+                x, y = hx - sign * ax * d, hy - sign * ay * d
+                others = [n for n in rooms if n != room and office.door_of(n).normal == door.normal
+                          and math.dist(office.hallway_point(n), (hx, hy)) < d + 1.0]
+                if not office.in_hallway(x, y) or others:
+                    continue  # no clean approach from this side
+                yaw = math.atan2(sign * ay, sign * ax) + math.radians(float(rng.uniform(-10, 10)))
+                tx, ty = sign * ax, sign * ay
+                side = "left" if tx * -door.normal[1] - ty * -door.normal[0] > 0 else "right"
+                status = drive_manoeuvre(sim, f"take_door_{side}", (x, y, yaw))
+                t = sim.truth
+                inside = office.rooms[room].contains(t.x, t.y, margin=0.5)
+                ok.append(inside and status is not Status.FAILED)
+                errors.append(abs(math.degrees(_wrap(t.yaw - math.atan2(-door.normal[1], -door.normal[0])))))
+                continue
+            pose = (start_pose(office, room, rng) if scenario == "exit+turn"
+                    else arrival_pose(office, room, rng))
+            nx, ny = door.normal
+            hx, hy = office.hallway_point(room)
+            # a side the route can go: the hallway runs on at least 3 m that way (never toward a dead end)
+            sides = [s for s, (dx, dy) in (("left", (-ny, nx)), ("right", (ny, -nx)))
+                     if office.in_hallway(hx + 3.0 * dx, hy + 3.0 * dy)]
+            if not sides:
+                continue
+            first = drive_manoeuvre(sim, "exit_room", pose)
+            side = str(rng.choice(sides))
+            second = drive_manoeuvre(sim, f"turn_{side}", None)
+            t = sim.truth
+            want = math.atan2(nx, -ny) if side == "left" else math.atan2(-nx, ny)  # the normal turned 90 deg
+            err = abs(math.degrees(_wrap(t.yaw - want)))
+            errors.append(err)
+            ok.append(first is Status.DONE and second is Status.DONE and office.in_hallway(t.x, t.y) and err < 25.0)
+        rows.append({"map": map_name, "scenario": scenario, **_rate(ok, errors)})
+    return rows
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(prog="python -m episodic_air.experiments.manoeuvres",
+                                description="Each manoeuvre on its own, from a spread of poses.")
+    p.add_argument("--trials", type=int, default=30, help="starts per map and scenario (default 30)")
+    p.add_argument("--seed", type=int, default=0, help="the starts' stream (default 0)")
+    p.add_argument("--out", default="docs/manoeuvres.json", help="the JSON written (default docs/manoeuvres.json)")
+    args = p.parse_args(argv)
+    if args.trials < 1:
+        p.error(f"--trials: expected an integer >= 1, got {args.trials}")
+    rows = [r for name in MAPS.names() for r in measure_map(name, args.trials, args.seed)]
+    for r in rows:
+        print(f"{r['map']:10} {r['scenario']:18} {r['success']}/{r['trials']}  ci95 {r['ci95']}  "
+              f"heading err median {r['heading_error_deg_median']} deg")
+    command = (f"python -m episodic_air.experiments.manoeuvres --trials {args.trials} --seed {args.seed} "
+               f"--out {args.out}")
+    write_with_rows(Path(args.out), {"command": command, "rows": rows}, "rows")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
