@@ -1,0 +1,91 @@
+"""Belief-weighted selection (selection.rule = "belief") and recovery (an unknown start, a lost belief)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from episodic_air.config import AIRConfig, SelectionConfig, default_config
+from episodic_air.episodic.likelihood import sigma_vector
+from episodic_air.episodic.matching import Chain, EventMatcher, Match
+from episodic_air.episodic.recovery import Recovery, start_misfit
+from episodic_air.episodic.selection import UtilityCache, select_behavior, select_by_belief
+
+
+def _chain(eid: int, rewards: list[float], m: int = 2) -> Chain:
+    n = len(rewards)
+    return Chain(eid, np.zeros((n, m)), np.array([0, 0, 1, 1], dtype=np.int32)[:n], np.array(rewards))
+
+
+def test_one_vote_per_episode_by_hand_and_the_paper_form_against_it() -> None:
+    cfg = default_config()
+    cache = UtilityCache(cfg.matching)
+    a, b, c = _chain(1, [0, 0, 0, 1]), _chain(2, [0, 0, 0, 1]), _chain(3, [0, 0, 0, 0])
+    episodes = {1: a, 2: b, 3: c}
+    # A is half on e_1 (next: behavior 0) and half on e_2 (next: behavior 1); B is on e_1; C never
+    # reached its goal (every Q = 0): pi_A = {0: .5, 1: .5}, pi_B = {0: 1}, C no vote -> {0: .75, 1: .25}
+    beliefs = {1: np.array([0, .5, .5, 0, 0]), 2: np.array([0, 1.0, 0, 0, 0]), 3: np.array([0, 0, 1.0, 0, 0])}
+    matches = [Match(1, 1, 1, 0.1, 0.5), Match(2, 0, 0, 0.1, 1.0), Match(3, 1, 1, 0.1, 1.0)]
+    sel = select_by_belief(matches, beliefs, episodes, cache, cfg.selection)
+    assert sel.behavior == 0 and not sel.fallback
+    assert sel.scores == pytest.approx({0: 0.75, 1: 0.25})
+    assert sorted(sel.support[0]) == [1, 2] and sel.support[1] == [1]
+    # Eq 20 as printed: A's matched event e_2 (one event nearer the reward) alone backs behavior 1 and wins
+    paper = select_behavior(matches[:2], episodes, cache, SelectionConfig())
+    assert paper.behavior == 1
+    # nothing votes (only the failed episode matched): the fallback, as with an empty Gamma+(b)
+    only_c = select_by_belief([matches[2]], beliefs, episodes, cache, SelectionConfig(fallback_behavior=7))
+    assert only_c.fallback and only_c.behavior == 7
+
+
+def test_start_misfit_closed_form() -> None:
+    assert start_misfit(np.array([-5.0, -4.0, -1.0, -0.5]), 2) == pytest.approx(3.5)
+    assert start_misfit(np.array([-0.1, -4.0, -1.0]), 2) == 0.0
+
+
+def _matcher(cfg: AIRConfig) -> tuple[EventMatcher, dict[int, Chain], np.ndarray]:
+    sigma = sigma_vector(cfg.likelihood.sigma, 2)
+    # two episodes along one line of readings 0.0, 0.5, ..., 4.5 (distinct places)
+    obs = np.stack([np.linspace(0, 4.5, 10), np.linspace(0, 4.5, 10)], axis=1)
+    chains = {eid: Chain(eid, obs, np.zeros(10, dtype=np.int32), np.zeros(10)) for eid in (1, 2)}
+    m = EventMatcher.from_config(cfg, sigma, backend="numpy")
+    m.track(list(chains.values()))
+    return m, chains, sigma
+
+
+def test_an_unknown_start_is_spread_and_a_known_one_is_not() -> None:
+    cfg = default_config()
+    m, chains, sigma = _matcher(cfg)
+    rec = Recovery(cfg.recovery, cfg.likelihood, sigma)
+    middle = np.array([3.0, 3.0])  # the place of e_7: far from the first 5 events' readings
+    assert rec.before_update(m, chains, middle)
+    assert m.update(middle, 0)[0].argmax == 6  # spread, then the sensor model finds e_7 at once
+    assert not rec.before_update(m, chains, middle)  # only a run's first cycle is a start
+    m, chains, _ = _matcher(cfg)
+    rec = Recovery(cfg.recovery, cfg.likelihood, sigma)
+    assert not rec.before_update(m, chains, np.array([0.0, 0.0]))  # the episodes' own start: kept
+    assert m.belief(0)[0] == 1.0  # still on the virtual event 0
+    m, chains, _ = _matcher(cfg)
+    rec.reset()
+    rec.forget_start()  # the caller says the start is unknown: spread whatever the reading
+    assert rec.before_update(m, chains, np.array([0.0, 0.0])) and m.belief(0)[0] == 0.0
+    off = Recovery(AIRConfig().recovery, cfg.likelihood, sigma)  # the paper: never
+    m, chains, _ = _matcher(cfg)
+    assert not off.before_update(m, chains, middle)
+
+
+def test_a_belief_at_every_episodes_end_is_spread_after_lost_events() -> None:
+    cfg = default_config()
+    m, chains, sigma = _matcher(cfg)
+    rec = Recovery(cfg.recovery, cfg.likelihood, sigma)
+    end = np.array([4.5, 4.5])
+    fired = []
+    for _ in range(6):
+        matches = m.update(end, 0)
+        fired.append(rec.lost(m, matches))
+        if fired[-1]:
+            belief = m.belief(0)
+            assert np.all(belief[1:] == pytest.approx(0.1)) and belief[0] == 0.0  # uniform over e_1..e_10
+    assert fired.index(True) >= cfg.recovery.lost_events - 1  # not before lost_events events in a row
+    assert fired.count(True) >= 1
+    assert fired[fired.index(True) + 1] is False  # and not again on the next event
