@@ -38,7 +38,7 @@ def main() -> None:
             for o, beh in zip(b.observations, b.behaviors, strict=True):
                 one = EventMatcher(dataclasses.replace(mc, transitions="limited"), sigma)
                 one.track([chain])
-                one._belief[:] = full._belief  # the same prior as the full filter (same layout)
+                one.set_belief(0, full.belief(0))  # the same prior as the full filter
                 one.update(o, int(beh))
                 lim.update(o, int(beh))
                 full.update(o, int(beh))

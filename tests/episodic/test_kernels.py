@@ -69,8 +69,8 @@ def test_kernel_over_memory_views_is_one_group(rng: np.random.Generator) -> None
         sl = mem.episode_slice(p)
         chains.append(Chain(int(mem.episode_ids[p]), mem.observations[sl], mem.behaviors[sl]))
     fast, ref = pair(MatchingConfig(), np.full(32, 0.5), chains[::-1])
-    assert len(fast._groups) == 1
-    assert np.shares_memory(fast._groups[0][0], mem.observations)
+    assert len(fast.layout.groups) == 1
+    assert np.shares_memory(fast.layout.groups[0][0], mem.observations)
     for _ in range(8):
         o = rng.uniform(0, 5, 32)
         assert_same(fast, ref, fast.update(o, 1), ref.update(o, 1))
@@ -191,7 +191,7 @@ def test_blocks_no_prediction_reaches_are_skipped_exactly(rng: np.random.Generat
         o = obs[tau]
         assert_same(fast, ref, fast.update(o, 1), ref.update(o, 1))
         if not parallel:
-            assert np.isneginf(fast._block_tops[1:]).all() and np.isfinite(fast._block_tops[0])
+            assert np.isneginf(fast._scratch.block_tops[1:]).all() and np.isfinite(fast._scratch.block_tops[0])
         assert np.all(fast.belief(0)[2049:] == 0.0)
     # Mass left in a block that nothing reaches any more must be cleared, not kept: half the belief on
     # event 10, half on the last event (its block gets no prediction with the stay term off).
@@ -199,8 +199,7 @@ def test_blocks_no_prediction_reaches_are_skipped_exactly(rng: np.random.Generat
     prior = np.zeros(n + 1)
     prior[10] = prior[n] = 0.5
     for m in (fast, ref):
-        v = int(m._virtual[0])
-        m._belief[v : v + n + 1] = prior
+        m.set_belief(0, prior)
     assert_same(fast, ref, fast.update(obs[11], 1), ref.update(obs[11], 1))
     assert fast.belief(0)[n] == 0.0 and fast.belief(0)[11:16].sum() == pytest.approx(1.0)
 
@@ -230,7 +229,7 @@ def test_a_time_update_is_the_normalised_prediction(rng: np.random.Generator) ->
         assert_same(fast, ref, fast.update(o, 0), ref.update(o, 0))
     before = fast.belief(0)
     matrix = fast.motion.matrix(chain.behaviors, 1)
-    got_f, got_r = fast.update(None, 1), ref.update(None, 1)
+    got_f, got_r = fast.update(None, 1), ref.predict(1)  # update(None, b) is the prediction step
     assert_same(fast, ref, got_f, got_r)
     banded = np.zeros(n + 1)
     for j in range(n + 1):  # the band of the limited mode: d = 0 (stay) .. window
@@ -241,23 +240,32 @@ def test_a_time_update_is_the_normalised_prediction(rng: np.random.Generator) ->
 
 
 @pytest.mark.parametrize("backend", ["numba", "numpy"])
-def test_predict_is_the_time_update_and_changes_nothing(rng: np.random.Generator, backend: str) -> None:
-    """``predict`` returns the matches of ``update(None, ...)``; afterwards the beliefs, the
-    relocalisation count and the next update are those of a matcher that never predicted."""
-    cfg = MatchingConfig(epsilon_m=0.0, stay_weight=2.0)
-    sensor = LikelihoodConfig(aggregation="mean")
-    n = 15
-    obs = corridor_readings(n, 32, rng)
-    chain = Chain(3, obs, (np.arange(n) // 4 % 2).astype(np.int32))
-    a, b, c = (EventMatcher(cfg, np.full(32, 0.5), backend=backend, sensor=sensor) for _ in range(3))  # type: ignore[arg-type]
-    for m in (a, b, c):
-        m.track([chain])
-        m.update(obs[1], 0)
-    before = a.belief(0)
-    predicted = [a.predict(0) for _ in range(3)]
-    np.testing.assert_array_equal(a.belief(0), before)
-    assert a.relocalisations == b.relocalisations
-    assert predicted[0] == predicted[2] == c.update(None, 0)  # the same matches as a committed time update
-    after_a, after_b = a.update(obs[3], 1), b.update(obs[3], 1)
-    assert after_a == after_b
-    np.testing.assert_array_equal(a.belief(0), b.belief(0))
+@pytest.mark.parametrize(("eps", "stay"), [(1e-3, 0.0), (0.0, 2.0)])
+def test_predict_then_correct_is_the_update(rng: np.random.Generator, backend: str, eps: float, stay: float) -> None:
+    """The two steps of Eq 11 one after the other give the fused update's beliefs and matches, and the
+    correction alone is Bayes' rule on the current belief (a naive product, normalised)."""
+    cfg = MatchingConfig(epsilon_m=eps, stay_weight=stay, kappa_m=0.4)
+    sensor = LikelihoodConfig(aggregation="mean", temperature=0.5)
+    sigma = rng.uniform(0.3, 0.8, 32)
+    chains = [Chain(i, corridor_readings(n, 32, rng), (np.arange(n) // 4 % 3).astype(np.int32))
+              for i, n in enumerate((30, 12))]
+    fused, split = (EventMatcher(cfg, sigma, backend=backend, sensor=sensor) for _ in range(2))  # type: ignore[arg-type]
+    fused.track(chains)
+    split.track(chains)
+    for tau in range(6):
+        o = chains[0].observations[2 * tau] + rng.normal(0, 0.05, 32)
+        b = int(chains[0].behaviors[2 * tau])
+        before = split.belief(0)
+        want = fused.update(o, b)
+        split.predict(b)
+        prior = split.belief(0)
+        got = split.correct(o)
+        for i in range(2):
+            np.testing.assert_allclose(split.belief(i), fused.belief(i), rtol=1e-10, atol=1e-14)
+        assert [(m.event, m.argmax) for m in got] == [(m.event, m.argmax) for m in want]
+        ll = np.array([-0.5 * np.sum(((chains[0].observations[q] - o) / sigma) ** 2) / 32 / 0.5 for q in range(30)])
+        bayes = prior[1:] * np.exp(ll - ll.max())
+        np.testing.assert_allclose(split.belief(0)[1:], bayes / bayes.sum(), rtol=1e-9, atol=1e-14)
+        if tau:
+            assert not np.allclose(prior, before)  # the prediction moved the belief
+    assert split.relocalisations == fused.relocalisations

@@ -105,7 +105,7 @@ def test_limited_close_to_full_on_200_events(rng: np.random.Generator) -> None:
         b = int(chain.behaviors[q])
         shared = EventMatcher(MatchingConfig(transitions="limited"), sigma)
         shared.track([chain])
-        shared._belief[:] = full._belief
+        shared.set_belief(0, full.belief(0))
         shared.update(o, b)
         lim.update(o, b)
         full.update(o, b)

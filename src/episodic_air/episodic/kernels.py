@@ -52,7 +52,7 @@ from episodic_air.episodic.motion import MotionArrays
 from episodic_air.episodic.vmath import exp_shifted, log_add
 
 __all__ = [
-    "BAND_UNROLL", "BLOCK", "PARALLEL_MIN_EVENTS", "TrackedArrays",
+    "BAND_UNROLL", "BLOCK", "PARALLEL_MIN_EVENTS", "EpisodeArrays", "KernelArgs", "Outputs", "Scratch", "SensorArrays",
     "limited_update", "parallel_episode_update", "scratch_for", "sq_norms_into", "utilities_backward",
 ]
 
@@ -70,22 +70,13 @@ episode streams its readings once and touches each per-event array only a few ti
 _FAST = {"reassoc", "contract"}  # lets the compiler reassociate sums into SIMD lanes; no finite-math assumption
 
 
-class TrackedArrays(NamedTuple):
-    """Everything the update kernels read and write besides the call's readings, observation and
-    executed behavior: the one prepared structure of :func:`limited_update` and
-    :func:`parallel_episode_update` (the matcher rebuilds it when the recalled set changes).
+class EpisodeArrays(NamedTuple):
+    """What the update kernels read and write of the recalled episodes (the matcher's layout).
 
     Episode ``e`` has ``sizes[e]`` events in rows ``rows[e]:rows[e] + sizes[e]`` of its readings
     buffer; its belief is ``belief[virtual[e]:virtual[e] + 1 + sizes[e]]`` (virtual event first, the
     band's zero pads before it), the behaviors stored in its events are ``behaviors`` at the same flat
-    positions, and ``sq_norms`` there holds ``sum_s w_s x_qs^2`` (:func:`sq_norms_into`). ``weights``
-    (1 / sigma^2) and ``factor`` are the sensor model (Eq 12), ``motion`` the motion model (Eq 13-14,
-    :meth:`~episodic_air.episodic.motion.MotionModel.arrays`), ``theta`` theta_H (Eq 16). ``buf``,
-    ``bits``, ``xs`` and ``block_tops`` are scratch (:func:`scratch_for` the longest episode);
-    ``out_int`` and ``out_float`` the outputs (see :func:`limited_update`).
-
-    The kernels take it as a plain tuple (:meth:`packed`): numba unboxes a plain tuple in C, a
-    NamedTuple through Python, which costs a few microseconds per call.
+    positions, and ``sq_norms`` there holds ``sum_s w_s x_qs^2`` (:func:`sq_norms_into`).
     """
 
     rows: NDArray[np.int64]
@@ -94,20 +85,56 @@ class TrackedArrays(NamedTuple):
     belief: NDArray[np.float64]
     behaviors: NDArray[np.int32]
     sq_norms: NDArray[np.float64]
+
+
+class SensorArrays(NamedTuple):
+    """The sensor model of Eq 12 as the kernels read it: log p(o | e_q) = factor * sum_s w_s (x_qs - o_s)^2,
+    ``weights`` = w = 1 / sigma^2 and ``factor`` = -1/2 times the aggregation and temperature scale
+    (0: a time update, p(o | e) = 1)."""
+
     weights: NDArray[np.float64]
     factor: float
-    theta: float
-    motion: MotionArrays
+
+
+class Scratch(NamedTuple):
+    """Scratch of one kernel call (:func:`scratch_for` the longest episode): three rows of a block
+    (prediction, log-likelihood, temporary), its int64 bits, x_q of the whole episode, each block's max."""
+
     buf: NDArray[np.float64]
     bits: NDArray[np.int64]
     xs: NDArray[np.float64]
     block_tops: NDArray[np.float64]
-    out_int: NDArray[np.int64]
-    out_float: NDArray[np.float64]
+
+
+class Outputs(NamedTuple):
+    """Per episode e: ``events[0, e]`` the matched event (Eq 16; -1: novel), ``events[1, e]`` the argmax;
+    ``values[0, e]`` the normalised entropy (Eq 15), ``values[1, e]`` the peak and ``values[2, e]`` the
+    belief's mass (the kernels leave each belief unnormalised, its sum here)."""
+
+    events: NDArray[np.int64]
+    values: NDArray[np.float64]
+
+
+class KernelArgs(NamedTuple):
+    """Everything an update kernel reads besides the call's readings, observation and behavior, by name.
+
+    The kernels take it as :meth:`packed`, plain nested tuples (numba unboxes a plain tuple in C, a
+    NamedTuple through Python, which costs a few microseconds per call); each kernel unpacks the
+    group it needs into named variables.
+    """
+
+    episodes: EpisodeArrays
+    sensor: SensorArrays
+    motion: MotionArrays
+    theta: float
+    """theta_H of Eq 16."""
+    scratch: Scratch
+    out: Outputs
 
     def packed(self) -> tuple:  # type: ignore[type-arg]
-        """The same fields as nested plain tuples, what the kernels are called with."""
-        return (*self[:9], tuple(self.motion), *self[10:])
+        """The same groups as plain tuples, what the kernels are called with."""
+        return (tuple(self.episodes), tuple(self.sensor), tuple(self.motion), self.theta, tuple(self.scratch),
+                tuple(self.out))
 
 
 @njit(cache=True, inline="always")
@@ -213,24 +240,26 @@ def _entropy(s_sum: float, t_sum: float, n: int) -> float:
 
 @njit(cache=True, error_model="numpy")
 def _block_log_posterior(
-    obs: np.ndarray, row0: int, v: int, lo: int, hi: int, belief: np.ndarray, behaviors: np.ndarray,
-    sq_norms: np.ndarray, wo: np.ndarray, o_norm: float, factor: float,
-    motion: tuple, executed: int, floor: float, uniform: bool, buf: np.ndarray, bits: np.ndarray,  # type: ignore[type-arg]
-    xs: np.ndarray,
+    obs: np.ndarray, e: int, lo: int, hi: int, episodes: tuple, o_terms: tuple, factor: float,  # type: ignore[type-arg]
+    motion: tuple, executed: int, floor: float, uniform: bool, scratch: tuple,  # type: ignore[type-arg]
 ) -> tuple[bool, float, int]:
-    """Passes 1-2 for events q in [lo, hi): xs[q-1] = log pred_q + ll_q (or ll_q if ``uniform``);
-    returns (any pred > 0, the block's max, its first argmax as an event index - 1).
+    """Passes 1-2 for events q in [lo, hi) of episode ``e``: xs[q-1] = log pred_q + ll_q (or ll_q if
+    ``uniform``); returns (any pred > 0, the block's max, its first argmax as an event index - 1).
 
     A block no prediction reaches (all 0: epsilon_m = 0 and no belief within the band) is skipped --
     no sensor model, no log -- and returns a max of -inf; ``xs`` is then not written for it.
     """
+    rows, _sizes, virtual, belief, behaviors, sq_norms = episodes
+    wo, o_norm = o_terms
+    buf, bits, xs, _tops = scratch
+    v = virtual[e]
     n = hi - lo
     pred, ll, tmp, ib = buf[0, :n], buf[1, :n], buf[2, :n], bits[:n]
     x = xs[lo - 1 : hi - 1]
     any_pos = _predict(v, lo, hi, belief, behaviors, motion, executed, floor, pred)
     if not (any_pos or uniform):
         return False, -np.inf, lo - 1
-    _sense(obs, row0, v, lo, hi, sq_norms, wo, o_norm, factor, ll)
+    _sense(obs, rows[e], v, lo, hi, sq_norms, wo, o_norm, factor, ll)
     if uniform:  # the relocalisation sweep: the prediction is uniform, the sensor model decides
         x[:] = ll
     else:
@@ -241,23 +270,27 @@ def _block_log_posterior(
 
 @njit(cache=True, error_model="numpy")
 def _episode_serial(
-    obs: np.ndarray, row0: int, n: int, v: int, belief: np.ndarray, behaviors: np.ndarray,
-    sq_norms: np.ndarray, wo: np.ndarray, o_norm: float, factor: float, motion: tuple,  # type: ignore[type-arg]
-    executed: int, mass: float, buf: np.ndarray, bits: np.ndarray, xs: np.ndarray, block_tops: np.ndarray,
+    obs: np.ndarray, e: int, episodes: tuple, o_terms: tuple, factor: float, motion: tuple,  # type: ignore[type-arg]
+    executed: int, mass: float, scratch: tuple,  # type: ignore[type-arg]
 ) -> tuple[float, int, float, bool, float]:
     """One episode, block by block: returns (normalised entropy, argmax, peak, relocalised, new mass).
 
-    ``block_tops`` (>= the number of blocks) receives each block's max; -inf marks a skipped block.
+    ``scratch``'s ``block_tops`` (>= the number of blocks) receives each block's max; -inf marks a
+    skipped block.
     """
-    floor = motion[3] * mass  # epsilon_m of Eq 13 over the belief's mass
+    _rows, sizes, virtual, belief, _behaviors, _sq = episodes
+    buf, bits, xs, block_tops = scratch
+    _band, _stay, _kappa, epsilon = motion
+    n, v = sizes[e], virtual[e]
+    floor = epsilon * mass  # epsilon_m of Eq 13 over the belief's mass
     reloc = False
     top, k = -np.inf, 0
     for _sweep in range(2):  # a second sweep only if no prediction was > 0 (relocalisation)
         any_pos = False
         for lo in range(1, n + 1, BLOCK):
             pos, t, i = _block_log_posterior(
-                obs, row0, v, lo, min(n + 1, lo + BLOCK), belief, behaviors, sq_norms, wo, o_norm, factor,
-                motion, executed, floor, reloc, buf, bits, xs,
+                obs, e, lo, min(n + 1, lo + BLOCK), episodes, o_terms, factor, motion, executed, floor, reloc,
+                scratch,
             )
             block_tops[(lo - 1) // BLOCK] = t
             any_pos = any_pos or pos
@@ -288,13 +321,15 @@ def _episode_serial(
 # parallel_episode_update from Python, and only when a user turns the prange path on.
 @njit(parallel=True, error_model="numpy")
 def _episode_parallel(
-    obs: np.ndarray, row0: int, n: int, v: int, belief: np.ndarray, behaviors: np.ndarray,
-    sq_norms: np.ndarray, wo: np.ndarray, o_norm: float, factor: float, motion: tuple,  # type: ignore[type-arg]
+    obs: np.ndarray, e: int, episodes: tuple, o_terms: tuple, factor: float, motion: tuple,  # type: ignore[type-arg]
     executed: int, mass: float, xs: np.ndarray,
 ) -> tuple[float, int, float, bool, float]:
     """:func:`_episode_serial` with the blocks spread over the numba threads (each its own scratch)."""
+    _rows, sizes, virtual, belief, _behaviors, _sq = episodes
+    _band, _stay, _kappa, epsilon = motion
+    n, v = sizes[e], virtual[e]
     nblocks = (n + BLOCK - 1) // BLOCK
-    floor = motion[3] * mass
+    floor = epsilon * mass
     tops = np.full(nblocks, -np.inf)
     firsts = np.zeros(nblocks, dtype=np.int64)
     pos = np.zeros(nblocks, dtype=np.bool_)
@@ -303,11 +338,9 @@ def _episode_parallel(
         for c in prange(nblocks):
             lo = 1 + c * BLOCK
             hi = min(n + 1, lo + BLOCK)
-            buf = np.empty((3, hi - lo))
-            bits = np.empty(hi - lo, dtype=np.int64)
+            scratch = (np.empty((3, hi - lo)), np.empty(hi - lo, dtype=np.int64), xs, tops)
             p_c, t_c, i_c = _block_log_posterior(
-                obs, row0, v, lo, hi, belief, behaviors, sq_norms, wo, o_norm, factor, motion,
-                executed, floor, reloc, buf, bits, xs,
+                obs, e, lo, hi, episodes, o_terms, factor, motion, executed, floor, reloc, scratch,
             )
             pos[c] = p_c
             tops[c] = t_c
@@ -340,12 +373,12 @@ def _episode_parallel(
     return _entropy(s_sum, t_sum, n), k, belief[v + 1 + k] / s_sum, reloc, s_sum
 
 
-def scratch_for(longest: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def scratch_for(longest: int) -> Scratch:
     """The scratch :func:`limited_update` needs for episodes of up to ``longest`` events: float
     (3, min(longest, BLOCK)), int64 (min(longest, BLOCK),), float (longest,) and float (blocks,)."""
     b = min(longest, BLOCK)
     blocks = (longest + BLOCK - 1) // BLOCK
-    return np.empty((3, b)), np.empty(b, dtype=np.int64), np.empty(longest), np.empty(blocks)
+    return Scratch(np.empty((3, b)), np.empty(b, dtype=np.int64), np.empty(longest), np.empty(blocks))
 
 
 @njit(cache=True)  # no reassociation: the same sum, in the same order, for both entry points
@@ -371,53 +404,51 @@ def _store(
 
 
 @njit(cache=True)
-def limited_update(obs: np.ndarray, episodes: np.ndarray, o: np.ndarray, executed: int, tracked: tuple) -> int:  # type: ignore[type-arg]
+def limited_update(obs: np.ndarray, episodes: np.ndarray, o: np.ndarray, executed: int, args: tuple) -> int:  # type: ignore[type-arg]
     """One limited-mode update of the episodes ``episodes`` whose readings are rows of ``obs``.
 
-    ``o`` is the observation, ``executed`` the behavior b_tau, ``tracked`` the prepared
-    :class:`TrackedArrays` (:meth:`TrackedArrays.packed`). Writes the new beliefs *unnormalised* (their
-    max is 1; ``out_float[2, e]`` holds the sum, read before the update as the old belief's mass and
-    written after it), and per episode ``out_int[0, e]`` = the matched event (Eq 16: the argmax if the
-    normalised entropy is <= theta, else -1), ``out_int[1, e]`` = the argmax, ``out_float[0, e]`` = the
-    normalised entropy and ``out_float[1, e]`` = the peak (normalised); returns the number of
-    relocalisations (episodes whose prediction was all zero), or -1, touching no belief, if the
-    observation is not finite. One thread; :func:`parallel_episode_update` is the ``prange`` path for
-    one long episode.
+    ``o`` is the observation, ``executed`` the behavior b_tau, ``args`` the prepared
+    :class:`KernelArgs` (:meth:`KernelArgs.packed`). Writes the new beliefs *unnormalised* (their
+    max is 1; the outputs' mass, read before the update as the old belief's mass, is written after it)
+    and per episode the matched event (Eq 16: the argmax if the normalised entropy is <= theta, else
+    -1), the argmax, the normalised entropy and the peak (normalised) into :class:`Outputs`; returns
+    the number of relocalisations (episodes whose prediction was all zero), or -1, touching no belief,
+    if the observation is not finite. One thread; :func:`parallel_episode_update` is the ``prange``
+    path for one long episode.
     """
-    (rows, sizes, virtual, belief, behaviors, sq_norms, weights, factor, theta, motion, buf, bits, xs,
-     block_tops, out_int, out_float) = tracked
+    layout, sensor, motion, theta, scratch, out = args
+    weights, factor = sensor
+    events, values = out
     wo, o_norm = _observation_terms(o, weights)
     if not math.isfinite(o_norm):  # a NaN or inf reading: refuse before any belief is touched
         return -1
+    o_terms = (wo, o_norm)
     relocs = 0
     for i in range(episodes.shape[0]):
         e = episodes[i]
-        h, k, peak, reloc, mass = _episode_serial(
-            obs, rows[e], sizes[e], virtual[e], belief, behaviors, sq_norms, wo, o_norm, factor,
-            motion, executed, out_float[2, e], buf, bits, xs, block_tops,
-        )
+        h, k, peak, reloc, mass = _episode_serial(obs, e, layout, o_terms, factor, motion, executed, values[2, e],
+                                                  scratch)
         relocs += 1 if reloc else 0
-        _store(out_int, out_float, e, theta, h, k, peak, mass)
+        _store(events, values, e, theta, h, k, peak, mass)
     return relocs
 
 
 @njit(error_model="numpy")  # not cached (see _episode_parallel); the prange loops are in it
-def parallel_episode_update(obs: np.ndarray, e: int, o: np.ndarray, executed: int, tracked: tuple) -> int:  # type: ignore[type-arg]
+def parallel_episode_update(obs: np.ndarray, e: int, o: np.ndarray, executed: int, args: tuple) -> int:  # type: ignore[type-arg]
     """:func:`limited_update` of the one episode ``e``, its blocks spread over the numba threads.
 
-    Same arguments and outputs (``tracked``'s scratch but ``xs`` is unused: each block allocates its
-    own); returns 1 if it relocalised, 0 if not, -1 (touching no belief) if the observation is not finite.
+    Same arguments and outputs (of the scratch only ``xs`` is used: each block allocates its own);
+    returns 1 if it relocalised, 0 if not, -1 (touching no belief) if the observation is not finite.
     """
-    (rows, sizes, virtual, belief, behaviors, sq_norms, weights, factor, theta, motion, _buf, _bits, xs,
-     _tops, out_int, out_float) = tracked
+    layout, sensor, motion, theta, scratch, out = args
+    weights, factor = sensor
+    events, values = out
     wo, o_norm = _observation_terms(o, weights)
     if not math.isfinite(o_norm):
         return -1
-    h, k, peak, reloc, mass = _episode_parallel(
-        obs, rows[e], sizes[e], virtual[e], belief, behaviors, sq_norms, wo, o_norm, factor,
-        motion, executed, out_float[2, e], xs,
-    )
-    _store(out_int, out_float, e, theta, h, k, peak, mass)
+    h, k, peak, reloc, mass = _episode_parallel(obs, e, layout, (wo, o_norm), factor, motion, executed,
+                                                values[2, e], scratch[2])
+    _store(events, values, e, theta, h, k, peak, mass)
     return 1 if reloc else 0
 
 

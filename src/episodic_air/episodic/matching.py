@@ -12,9 +12,9 @@ not the executed b_tau; epsilon_m is added to every pair.
 Two transition modes (Section IV.B):
 
 * ``limited`` evaluates d = 1..window only (a band) and adds the epsilon_m floor as
-  ``epsilon_m * sum(belief)`` -- O(n) per episode. All recalled episodes live in one flat array,
-  each block preceded by ``window`` zeros, so one set of shifted adds serves every episode at once
-  and no shift crosses from one episode into the next.
+  ``epsilon_m * sum(belief)`` -- O(n) per episode. All recalled episodes live in one flat array
+  (:class:`~episodic_air.episodic.layout.FilterLayout`), so one set of shifted adds serves every
+  episode at once.
 * ``full`` builds the (n+1) x (n+1) transition matrix every update and multiplies -- the O(n^2)
   baseline of a naive implementation.
 
@@ -26,7 +26,10 @@ Novelty (Eq 15-16): the entropy of a uniform belief is log2(n), so the test comp
 *normalised* entropy H / log2(n) with theta_H; the matched event is the argmax (Eq 16) and the
 matched set M^_rel (Eq 17) is the episodes that pass.
 
-``update(None, ...)`` is a time update (no reading): :meth:`EventMatcher.predict`.
+The two steps of Eq 11 are separate methods, as in filterpy: :meth:`EventMatcher.predict` (the sum
+over j, the motion model) and :meth:`EventMatcher.correct` (eta p(o | e_q), the sensor model);
+:meth:`EventMatcher.update` is one cycle, the two fused in one pass over the readings (the same
+beliefs as the two steps, to rounding).
 
 Backends: ``backend="numba"`` (the default) runs the limited update as one compiled kernel per
 group of episodes sharing a readings buffer (:func:`episodic_air.episodic.kernels.limited_update`:
@@ -55,14 +58,16 @@ from episodic_air.config import AIRConfig, LikelihoodConfig, MatchingConfig
 from episodic_air.episodic.kernels import (
     BAND_UNROLL,
     PARALLEL_MIN_EVENTS,
-    TrackedArrays,
+    KernelArgs,
+    Outputs,
+    SensorArrays,
     limited_update,
     parallel_episode_update,
     scratch_for,
-    sq_norms_into,
 )
+from episodic_air.episodic.layout import FilterLayout
 from episodic_air.episodic.likelihood import SensorModel, sensor_scale
-from episodic_air.episodic.motion import MotionModel
+from episodic_air.episodic.motion import MotionArrays, MotionModel
 
 __all__ = ["Backend", "Chain", "EventMatcher", "Match", "normalised_entropy"]
 
@@ -128,12 +133,14 @@ class EventMatcher:
         # (vectorised), and as many zero pads stand before each episode's virtual event.
         self._pads = max(self.window, BAND_UNROLL)
         self._motion_arrays = self.motion.arrays(self._pads)
-        self._weights = 1.0 / (self.sigma * self.sigma)
-        self._factor = -0.5 * sensor_scale(self.sigma.shape[0], self.sensor.aggregation, self.sensor.temperature)
+        # The identity motion (pred = bel): the kernel's update with it is the correction step alone.
+        self._identity_motion = MotionArrays(np.zeros(self._pads + 1), 1.0, 1.0, 0.0)
+        self._sensor_arrays = SensorArrays(
+            1.0 / (self.sigma * self.sigma),
+            -0.5 * sensor_scale(self.sigma.shape[0], self.sensor.aggregation, self.sensor.temperature),
+        )
         self._chains: list[Chain] = []
         self._models: list[SensorModel] = []
-        self._groups: list[tuple[FloatArray, IntArray]] = []  # (readings buffer, episode indices)
-        self._rows = np.zeros(0, dtype=np.int64)
         self.relocalisations = 0
         self.last_sensor_s = 0.0
         self.last_motion_s = 0.0
@@ -147,58 +154,32 @@ class EventMatcher:
 
     # ------------------------------------------------------------ layout
 
+    @property
+    def _kernel(self) -> bool:
+        """Does the numba kernel run the update (the limited mode), or the numpy code?"""
+        return self.backend == "numba" and self.config.transitions == "limited"
+
     def _layout(self, chains: Sequence[Chain], carried: dict[int, FloatArray] | None = None) -> None:
-        w = self._pads
-        sizes = np.array([c.observations.shape[0] for c in chains], dtype=np.int64)
-        block = sizes + 1 + w  # w pads, the virtual event 0, n events
-        self._starts = np.concatenate(([0], np.cumsum(block)[:-1])).astype(np.int64)
-        self._virtual = self._starts + w  # flat position of each episode's virtual event
-        total = int(block.sum())
-        self._belief = np.zeros(total)
-        self._behaviors = np.full(total, -1, dtype=np.int32)
-        reference = self.backend == "numpy"
-        # Only the numpy reference needs the per-position masks (the kernel walks episode by episode).
-        self._is_event = np.zeros(total if reference else 0, dtype=bool)
-        self._episode_of = np.zeros(total if reference else 0, dtype=np.int64)
-        for i, c in enumerate(chains):
-            v, n = int(self._virtual[i]), int(sizes[i])
-            self._behaviors[v + 1 : v + 1 + n] = c.behaviors
-            if reference:
-                self._is_event[v + 1 : v + 1 + n] = True
-                self._episode_of[self._starts[i] : v + 1 + n] = i
-            prior = None if carried is None else carried.get(c.episode_id)
-            if prior is not None and prior.shape[0] == n + 1:
-                self._belief[v : v + 1 + n] = prior
-            else:
-                self._belief[v] = 1.0
-        self._sizes = sizes
-        kernel = self.backend == "numba" and self.config.transitions == "limited"
-        self._loglik = np.zeros(0 if kernel else total)  # the log-likelihoods of the numpy paths
-        # The kernel's scratch (one episode at a time) and its outputs: (event, argmax), (entropy, peak).
-        longest = int(sizes.max()) if sizes.size else 0
-        self._scratch, self._bits, self._xs, self._block_tops = scratch_for(longest if kernel else 0)
+        kernel = self._kernel
+        self.layout = FilterLayout.build(chains, self._pads, self.sigma.shape[0], masks=self.backend == "numpy",
+                                         weights=self._sensor_arrays.weights if kernel else None, carried=carried)
+        lay = self.layout
+        self._loglik = np.zeros(0 if kernel else lay.belief.shape[0])  # the log-likelihoods of the numpy paths
         k = len(chains)
-        self._out_int = np.zeros((2, k), dtype=np.int64)
-        self._out_float = np.zeros((3, k))  # (entropy, peak, mass): the kernel's beliefs are unnormalised
-        self._out_float[2] = 1.0
-        self._ids = [c.episode_id for c in chains]
-        self._groups, self._rows = _reading_groups(chains, self.sigma.shape[0])
+        # The outputs: (event, argmax) and (entropy, peak, mass): the kernel's beliefs are unnormalised.
+        self._out = Outputs(np.zeros((2, k), dtype=np.int64), np.zeros((3, k)))
+        self._out.values[2] = 1.0
         self._split: list[tuple[FloatArray, IntArray, IntArray]] = []  # (readings, one-thread, prange) episodes
         self._split_for: int | None = None  # the parallel_min_events the split was made for
-        # The kernel's cached term of the sensor model, sum_s w_s x_qs^2, at each event's flat position.
-        self._sq_norms = np.zeros(total if kernel else 0)
-        if kernel:
-            for obs, episodes in self._groups:
-                for i in episodes.tolist():
-                    v, n = int(self._virtual[i]), int(sizes[i])
-                    sq_norms_into(obs, int(self._rows[i]), n, self._weights, self._sq_norms[v + 1 : v + 1 + n])
-        tracked = TrackedArrays(
-            self._rows, self._sizes, self._virtual, self._belief, self._behaviors, self._sq_norms, self._weights,
-            self._factor, self.config.theta_h, self._motion_arrays, self._scratch, self._bits, self._xs,
-            self._block_tops, self._out_int, self._out_float,
-        )
-        self._tracked = tracked.packed()
-        self._tracked_blind = tracked._replace(factor=0.0).packed()  # a time update: p(o | e) = 1 everywhere
+        # The kernel's scratch, one episode at a time, sized by the longest.
+        longest = int(lay.sizes.max()) if lay.sizes.size else 0
+        self._scratch = scratch_for(longest if kernel else 0)
+        args = KernelArgs(lay.kernel_arrays(), self._sensor_arrays, self._motion_arrays, self.config.theta_h,
+                          self._scratch, self._out)
+        self._args = args.packed()  # the update: predict and correct fused
+        # The predict step alone: p(o | e) = 1 everywhere; the correct step alone: the identity motion.
+        self._args_predict = args._replace(sensor=self._sensor_arrays._replace(factor=0.0)).packed()
+        self._args_correct = args._replace(motion=self._identity_motion).packed()
 
     def track(self, chains: Sequence[Chain]) -> None:
         """Set the recalled episodes; beliefs of episodes tracked before are carried over."""
@@ -211,7 +192,7 @@ class EventMatcher:
         carried = {c.episode_id: self.belief(i) for i, c in enumerate(self._chains)}
         self._chains = list(chains)
         self._models = []
-        if self.backend == "numpy" or self.config.transitions == "full":
+        if not self._kernel:
             self._models = [
                 SensorModel(c.observations, self.sigma, self.sensor.aggregation, self.sensor.temperature)
                 for c in self._chains
@@ -234,18 +215,17 @@ class EventMatcher:
             raise ValueError(f"EventMatcher.relocalise: weight: expected a number in [0, 1], got {weight!r}")
         for i in range(len(self._chains)) if episodes is None else episodes:
             mixed = (1.0 - weight) * self.belief(i)
-            mixed[1:] += weight / int(self._sizes[i])
+            mixed[1:] += weight / int(self.layout.sizes[i])
             self.set_belief(i, mixed)
 
     def set_belief(self, i: int, belief: FloatArray) -> None:
         """Replace the belief of the i-th tracked episode over (virtual event 0, e_1..e_n), normalised."""
         b = np.asarray(belief, dtype=np.float64)
-        n = int(self._sizes[i])
+        n = int(self.layout.sizes[i])
         if b.shape != (n + 1,) or not np.isfinite(b).all() or (b < 0).any() or not b.sum() > 0.0:
             raise ValueError(f"EventMatcher.set_belief: expected {n + 1} finite values >= 0, not all 0")
-        v = int(self._virtual[i])
-        self._belief[v : v + 1 + n] = b / b.sum()
-        self._out_float[2, i] = 1.0  # the kernel's belief mass: this belief is normalised
+        self.layout.belief[self.layout.span(i)] = b / b.sum()
+        self._out.values[2, i] = 1.0  # the kernel's belief mass: this belief is normalised
 
     @property
     def episode_ids(self) -> list[int]:
@@ -253,95 +233,102 @@ class EventMatcher:
 
     def belief(self, i: int) -> FloatArray:
         """Belief of the i-th tracked episode over (virtual event 0, e_1..e_n): a copy."""
-        v = int(self._virtual[i])
-        # The kernel leaves its beliefs unnormalised with their sum in _out_float[2] (1 elsewhere).
-        return self._belief[v : v + 1 + int(self._sizes[i])] / self._out_float[2, i]
+        # The kernel leaves its beliefs unnormalised with their sum in the outputs' mass (1 elsewhere).
+        return self.layout.belief[self.layout.span(i)] / self._out.values[2, i]
 
     # ------------------------------------------------------------ the filter
 
     def _predict_limited(self, executed: int) -> FloatArray:
         """sum_j p(e_q | b_tau, e_j) bel(e_j) with d = 1..window (Eq 13, limited), all episodes."""
-        return self.motion.predict_banded(
-            self._belief, self._behaviors, executed, self._starts, self._episode_of, self._is_event,
-        )
+        lay = self.layout
+        return self.motion.predict_banded(lay.belief, lay.behaviors, executed, lay.starts, lay.episode_of,
+                                          lay.is_event)
 
     def _predict_full(self, executed: int) -> FloatArray:
-        pred = np.zeros_like(self._belief)
+        pred = np.zeros_like(self.layout.belief)
         for i, c in enumerate(self._chains):
-            v, n = int(self._virtual[i]), int(self._sizes[i])
-            t = self.motion.matrix(c.behaviors, executed)
-            pred[v : v + 1 + n] = self._belief[v : v + 1 + n] @ t
+            span = self.layout.span(i)
+            pred[span] = self.layout.belief[span] @ self.motion.matrix(c.behaviors, executed)
         return pred
 
     def update(self, observation: FloatArray | None, executed_behavior: int) -> list[Match]:
-        """One event-matching cycle over every tracked episode (Eq 11-17).
+        """One event-matching cycle over every tracked episode (Eq 11-17): :meth:`predict` with the
+        executed behavior b_tau, then :meth:`correct` with the observation, in one pass.
 
-        ``observation=None`` is a time update alone: Eq 11 with p(o | e_q) = 1, the motion model
-        moves the belief and nothing is sensed.
+        ``observation=None`` is the time update alone (:meth:`predict`).
         """
-        if not self._chains:
-            return []
-        blind = observation is None
-        o = np.zeros(self.sigma.shape) if blind else np.ascontiguousarray(observation, dtype=np.float64)
+        if observation is None:
+            return self.predict(executed_behavior)
+        return self._step(self._checked(observation), int(executed_behavior), "update")
+
+    def predict(self, executed_behavior: int) -> list[Match]:
+        """The prediction step of Eq 11: bel(e_q) <- eta sum_j p(e_q | b_tau, e_j) bel(e_j) (Eq 13-14),
+        nothing sensed; then Eq 15-17 on the predicted beliefs."""
+        return self._step(np.zeros(self.sigma.shape), int(executed_behavior), "predict")
+
+    def correct(self, observation: FloatArray) -> list[Match]:
+        """The correction step of Eq 11: bel(e_q) <- eta p(o_tau | e_q) bel(e_q) (Eq 12); then Eq 15-17.
+
+        An episode with no belief on its events (all of it on the virtual event 0, before any
+        :meth:`predict`) is weighed by the sensor model alone, as a relocalisation.
+        """
+        return self._step(self._checked(observation), 0, "correct")
+
+    def _checked(self, observation: FloatArray) -> FloatArray:
+        o = np.ascontiguousarray(observation, dtype=np.float64)
         if o.shape != self.sigma.shape:
             raise ValueError(f"EventMatcher.update: observation: expected shape {self.sigma.shape}, got {o.shape}")
-        if self.backend == "numba" and self.config.transitions == "limited":
-            return self._update_kernel(o, int(executed_behavior), self._tracked_blind if blind else self._tracked)
+        return o
+
+    def _step(self, o: FloatArray, executed: int, step: Literal["update", "predict", "correct"]) -> list[Match]:
+        """One of the three steps over every tracked episode, by the kernel or by numpy."""
+        if not self._chains:
+            return []
+        if self._kernel:
+            args = {"update": self._args, "predict": self._args_predict, "correct": self._args_correct}[step]
+            return self._update_kernel(o, executed, args)
         if not np.isfinite(o).all():
             raise ValueError("EventMatcher.update: observation: expected finite readings, got NaN or inf")
         t0 = time.perf_counter()
         for i, model in enumerate(self._models):  # sensor model, Eq 12
-            v = int(self._virtual[i])
-            ll = self._loglik[v + 1 : v + 1 + int(self._sizes[i])]
-            if blind:
+            ll = self._loglik[self.layout.events(i)]
+            if step == "predict":
                 ll.fill(0.0)
             else:
                 model.log_likelihood(o, out=ll)
         t1 = time.perf_counter()
-        if self.config.transitions == "limited":
-            pred = self._predict_limited(executed_behavior)
+        if step == "correct":
+            pred = np.zeros_like(self.layout.belief)  # the identity motion: the belief over the events
+            for i in range(len(self._chains)):
+                pred[self.layout.events(i)] = self.layout.belief[self.layout.events(i)]
+        elif self.config.transitions == "limited":
+            pred = self._predict_limited(executed)
         else:
-            pred = self._predict_full(executed_behavior)
+            pred = self._predict_full(executed)
         t2 = time.perf_counter()
         self._posterior(pred)
         self.last_sensor_s = t1 - t0
         self.last_motion_s = t2 - t1
         return self.matches()
 
-    def predict(self, executed_behavior: int) -> list[Match]:
-        """Eq 15-17 on the predictive beliefs one cycle after the last update; nothing changes.
-
-        The prediction step of Eq 11 alone (the motion model, p(o | e) = 1): where the robot should be
-        one event on, given what it sensed up to its last event. The beliefs, the relocalisation count
-        and the next :meth:`update` are as if it had not been called.
-        """
-        saved = (self._belief.copy(), self._out_int.copy(), self._out_float.copy(), self.relocalisations)
-        try:
-            return self.update(None, executed_behavior)
-        finally:
-            belief, out_int, out_float, self.relocalisations = saved
-            self._belief[:] = belief
-            self._out_int[:] = out_int
-            self._out_float[:] = out_float
-
-    def _update_kernel(self, o: FloatArray, executed: int, tracked: tuple) -> list[Match]:  # type: ignore[type-arg]
+    def _update_kernel(self, o: FloatArray, executed: int, args: tuple) -> list[Match]:  # type: ignore[type-arg]
         """The numba path: one kernel call per readings buffer (one for a memory's episodes)."""
         t0 = time.perf_counter()
         if self._split_for != self.parallel_min_events:
             cut = self.parallel_min_events
-            sizes = self._sizes
-            self._split = [(obs, eps[sizes[eps] < cut], eps[sizes[eps] >= cut]) for obs, eps in self._groups]
+            sizes = self.layout.sizes
+            self._split = [(obs, eps[sizes[eps] < cut], eps[sizes[eps] >= cut]) for obs, eps in self.layout.groups]
             self._split_for = cut
         for obs, serial, parallel in self._split:
             if serial.size:
-                self._count_relocalisations(limited_update(obs, serial, o, executed, tracked))
-            for e in parallel.tolist():  # long episodes on every numba thread (off by default)
-                self._count_relocalisations(parallel_episode_update(obs, e, o, executed, tracked))
+                self._count_relocalisations(limited_update(obs, serial, o, executed, args))
+            for e in parallel.tolist():  # long episodes on every numba threads (off by default)
+                self._count_relocalisations(parallel_episode_update(obs, e, o, executed, args))
         self.last_sensor_s = time.perf_counter() - t0  # sensor model and motion model are fused
         self.last_motion_s = 0.0
-        event, argmax = self._out_int.tolist()
-        entropy, peak, _ = self._out_float.tolist()
-        return list(map(Match._make, zip(self._ids, event, argmax, entropy, peak, strict=True)))
+        event, argmax = self._out.events.tolist()
+        entropy, peak, _ = self._out.values.tolist()
+        return list(map(Match._make, zip(self.layout.ids, event, argmax, entropy, peak, strict=True)))
 
     def _count_relocalisations(self, relocs: int) -> None:
         if relocs < 0:  # the kernels check before writing anything, so no belief has changed
@@ -351,9 +338,10 @@ class EventMatcher:
     def _posterior(self, pred: FloatArray) -> None:
         """eta p(o|e_q) pred(e_q), normalised per episode in log space (Eq 11)."""
         for i in range(len(self._chains)):
-            v, n = int(self._virtual[i]), int(self._sizes[i])
-            p = pred[v + 1 : v + 1 + n]
-            ll = self._loglik[v + 1 : v + 1 + n]
+            n = int(self.layout.sizes[i])
+            events = self.layout.events(i)
+            p = pred[events]
+            ll = self._loglik[events]
             if not np.any(p > 0.0):
                 # Nothing can move forward (epsilon_m = 0, mass at the end): relocalise on the sensor model.
                 p = np.ones(n)
@@ -365,15 +353,14 @@ class EventMatcher:
             # goes subnormal, and both backends agree on which events keep any mass at all.
             post = np.where(y > -700.0, np.exp(np.maximum(y, -700.0)), 0.0)
             post /= post.sum()
-            self._belief[v] = 0.0
-            self._belief[v + 1 : v + 1 + n] = post
+            self.layout.belief[self.layout.virtual[i]] = 0.0
+            self.layout.belief[events] = post
 
     def matches(self) -> list[Match]:
         """Eq 15-17 on the current beliefs: the matched event of each episode, or -1 if novel."""
         out = []
         for i, c in enumerate(self._chains):
-            v = int(self._virtual[i])
-            if self._belief[v] > 0.0:  # not updated yet: still on the virtual event 0
+            if self.layout.belief[self.layout.virtual[i]] > 0.0:  # not updated yet: still on the virtual event 0
                 out.append(Match(c.episode_id, -1, -1, 1.0, 0.0))
                 continue
             post = self.belief(i)[1:]
@@ -382,38 +369,3 @@ class EventMatcher:
             event = k if h <= self.config.theta_h else -1  # Eq 16
             out.append(Match(c.episode_id, event, k, h, float(post[k])))
         return out
-
-
-def _buffer_rows(a: FloatArray, m: int) -> tuple[FloatArray, int] | None:
-    """(the C-contiguous (N, m) array ``a`` is a row slice of, first row) or None."""
-    root = a
-    while isinstance(root.base, np.ndarray):
-        root = root.base
-    if root.ndim != 2 or root.shape[1] != m or root.dtype != np.float64 or not root.flags.c_contiguous:
-        return None
-    if a.shape[0] and a.strides != root.strides:
-        return None
-    delta = a.__array_interface__["data"][0] - root.__array_interface__["data"][0]
-    row, rest = divmod(delta, root.strides[0])
-    if rest or row < 0 or row + a.shape[0] > root.shape[0]:
-        return None
-    return root, int(row)
-
-
-def _reading_groups(chains: Sequence[Chain], m: int) -> tuple[list[tuple[FloatArray, IntArray]], IntArray]:
-    """Group the episodes by the buffer their readings are rows of: no copy of a memory's readings.
-
-    The episodes of an :class:`~episodic_air.memory.EpisodicMemory` are row slices of one array, so
-    they form one group and one kernel call serves them all; readings that are not such a slice
-    (another layout, another dtype) are made C-contiguous on their own.
-    """
-    groups: dict[int, tuple[FloatArray, list[int]]] = {}
-    rows = np.zeros(len(chains), dtype=np.int64)
-    for i, c in enumerate(chains):
-        found = _buffer_rows(c.observations, m)
-        if found is None:
-            own = np.ascontiguousarray(c.observations, dtype=np.float64).reshape(-1, m)
-            found = (own, 0)
-        root, rows[i] = found
-        groups.setdefault(id(root), (root, []))[1].append(i)
-    return [(root, np.asarray(ix, dtype=np.int64)) for root, ix in groups.values()], rows
