@@ -149,14 +149,28 @@ def test_a_csv_with_a_non_numeric_reading(existing: Path, tmp_path: Path, capsys
              "bad.csv", "row 3", "column 's1'", "'abc'")
 
 
-def test_a_csv_with_an_unknown_behavior_label(existing: Path, tmp_path: Path, capsys: Any) -> None:
-    rows = ["s0,s1,act", "1.0,2.0,exit_room", "1.1,2.2,moonwalk"]
-    (tmp_path / "bad.csv").write_text("\n".join(rows) + "\n")
-    _refused(["import", "--memory", str(existing), "--csv", str(tmp_path / "bad.csv"), "--behavior-column", "act"],
-             existing, capsys, "bad.csv", "row 3", "'moonwalk'")
-    # the right column name is required too
-    _refused(["import", "--memory", str(existing), "--csv", str(tmp_path / "bad.csv")], existing, capsys,
-             "no behavior column 'behavior'")
+def test_a_label_naming_no_behavior_is_opaque_and_a_missing_column_is_refused(
+        existing: Path, tmp_path: Path, capsys: Any) -> None:
+    rows = ["s0,s1,act", "1.0,2.0,exit_room", "1.1,2.2,moonwalk", "1.2,2.4,moonwalk"]
+    (tmp_path / "odd.csv").write_text("\n".join(rows) + "\n")
+    mem = tmp_path / "two.sqlite"
+    assert main(["import", "--memory", str(mem), "--csv", str(tmp_path / "odd.csv"), "--behavior-column", "act"]) == 0
+    from episodic_air.logs.importer import opaque_label
+
+    specs = inspect_memory(mem)["behaviors"]
+    assert sorted(lb for lb in (opaque_label(s) for s in specs.values()) if lb) == ["moonwalk"]
+    # the right column name is required
+    _refused(["import", "--memory", str(existing), "--csv", str(tmp_path / "odd.csv")], existing, capsys,
+             "odd.csv", "row 1", "no behavior column 'behavior'")
+
+
+def test_a_label_mapped_onto_no_behavior(
+        existing: Path, tmp_path: Path, capsys: Any) -> None:
+    rows = ["s0,s1,behavior", "1.0,2.0,exit_room", "1.1,2.2,fwd"]
+    (tmp_path / "m.csv").write_text("\n".join(rows) + "\n")
+    (tmp_path / "m.toml").write_text('[labels]\nfwd = "flying"\n')
+    _refused(["import", "--memory", str(existing), "--csv", str(tmp_path / "m.csv"), "--topics",
+              str(tmp_path / "m.toml")], existing, capsys, "row 3", "'fwd' is mapped to 'flying'")
 
 
 def test_a_log_of_another_size_than_the_memory(existing: Path, tmp_path: Path, capsys: Any) -> None:
@@ -188,4 +202,4 @@ def test_an_unknown_label_in_a_bag_names_the_topic_and_message(runs: Any, tmp_pa
     (tmp_path / "s.toml").write_text('scan = "/scan"\n[labels]\nfollow_hallway = "flying"\n')
     mem = tmp_path / "m.sqlite"
     argv = ["import", "--memory", str(mem), "--bag", str(bag), "--topics", str(tmp_path / "s.toml")]
-    _refused(argv, mem, capsys, "topic /air/behavior, message 0", "'follow_hallway'")
+    _refused(argv, mem, capsys, "topic /air/behavior, message 0", "'follow_hallway' is mapped to 'flying'")

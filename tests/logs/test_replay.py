@@ -43,7 +43,9 @@ def test_replaying_airs_own_drive_reproduces_its_choices(runs: Any, tmp_path: Pa
     for row, (_, d) in zip(report["trace"], selected, strict=True):
         assert row["chosen"][AIR].split("/")[0] == names[d.behavior]
         assert [(m["episode"], m["event"]) for m in row["matches"]] == [(m.episode_id, m.event) for m in d.matches]
-    assert report["controllers"][AIR]["accuracy"] == 1.0
+    # told no label, AIR's b_tau is its own previous choice, as when it drove: every tick is its drive's
+    assert report["chosen"][AIR][:-1] == [int(b) for b in rec.behaviors]
+    assert report["controllers"][AIR]["all"]["accuracy"] == 1.0 and report["controllers"][AIR]["macro_f1"] == 1.0
     assert len(mem) == 1  # nothing remembered
 
 
@@ -80,15 +82,17 @@ def test_the_shipped_logs_replay_with_a_peer_column(tmp_path: Path) -> None:
     peer = _Constant(hallway)
     report = replay_log(log, memory_in_ram(mem), peers={"constant": peer})
     assert peer.begun == 1 and peer.acts == len(log)
-    trace = report["trace"]
-    for name in (AIR, "constant"):
+    recorded = report["recorded"]
+    assert len(recorded) == len(log) == report["ticks"]
+    for name in (AIR, "constant", "persistence", "majority"):
         col = report["controllers"][name]
-        naive = sum(r["recorded"] == r["chosen"][name] for r in trace)
-        assert col["correct"] == naive and col["accuracy"] == naive / len(trace)
-        assert sum(sum(v.values()) for v in col["confusion"].values()) == len(trace)
-    recorded = [r["recorded"] for r in trace]
-    assert report["controllers"]["constant"]["correct"] == recorded.count("follow_hallway")
-    assert report["controllers"][AIR]["accuracy"] > report["controllers"]["constant"]["accuracy"]
+        naive = sum(r == c for r, c in zip(recorded, report["chosen"][name], strict=True))
+        assert col["all"]["correct"] == naive and col["all"]["accuracy"] == naive / len(log)
+        assert sum(sum(v.values()) for v in col["confusion"].values()) == len(log)
+    assert report["chosen"]["constant"] == [hallway] * len(log)
+    assert report["controllers"]["constant"]["all"]["correct"] == recorded.count(hallway)
+    assert report["controllers"][AIR]["all"]["accuracy"] > report["controllers"]["constant"]["all"]["accuracy"]
+    assert report["controllers"]["persistence"]["switch"]["correct"] == 0 < report["switch_ticks"]
     # the CLI writes the same report and a picture, and leaves the memory as it was
     out = tmp_path / "out"
     assert main(["replay", "--memory", str(mem), "--csv", str(fixture_path("tiny_demo_seed3.csv")),
@@ -98,7 +102,7 @@ def test_the_shipped_logs_replay_with_a_peer_column(tmp_path: Path) -> None:
     assert mem.read_bytes() == before
     # another held-out log, another trace
     other = replay_log(read_csv(fixture_path("tiny_demo_seed2.csv"), load_spec(spec)), memory_in_ram(mem))
-    assert [r["matches"] for r in other["trace"]] != [r["matches"] for r in trace]
+    assert [r["matches"] for r in other["trace"]] != [r["matches"] for r in report["trace"]]
 
 
 def test_replay_refuses_a_log_of_another_size(tmp_path: Path, capsys: Any) -> None:
@@ -120,8 +124,8 @@ def test_the_shipped_logs_are_what_their_command_writes(tmp_path: Path) -> None:
 
 
 def test_replay_scores_the_peers_trained_on_logs(tmp_path: Path, capsys: Any) -> None:
-    """`replay --peers ... --train LOG...`: the peers learn the training logs tick by tick. bc-knn replaying
-    one of its own training logs finds each reading itself (distance 0), so it agrees at every event."""
+    """`replay --peers ... --train LOG...`: the peers learn the training logs tick by tick. The kNN replaying
+    one of its own training logs finds each reading itself (distance 0), so it agrees at every tick."""
     spec = fixture_path(SPEC)
     mem = tmp_path / "m.sqlite"
     train = [str(fixture_path(f"tiny_demo_seed{s}.csv")) for s in (1, 2)]
@@ -130,14 +134,15 @@ def test_replay_scores_the_peers_trained_on_logs(tmp_path: Path, capsys: Any) ->
     for held_out, own in ((train[0], True), (str(fixture_path("tiny_demo_seed3.csv")), False)):
         out = tmp_path / ("own" if own else "held_out")
         assert main(["replay", "--memory", str(mem), "--csv", held_out, "--topics", str(spec), "--out", str(out),
-                     "--peers", "bc-knn,pfoe", "--train", *train]) == 0
+                     "--peers", "bc-knn-memoryless,pfoe", "--train", *train, "--no-tune"]) == 0
         report = json.loads((out / "replay.json").read_text())
-        assert set(report["controllers"]) == {AIR, "bc-knn", "pfoe"}
+        assert set(report["controllers"]) == {AIR, "bc-knn-memoryless", "pfoe", "persistence", "majority"}
         for name, col in report["controllers"].items():
-            naive = sum(r["recorded"] == r["chosen"][name] for r in report["trace"])
-            assert col["correct"] == naive
+            naive = sum(r == c for r, c in zip(report["recorded"], report["chosen"][name], strict=True))
+            assert col["all"]["correct"] == naive
+        assert report["peers"]["pfoe"]["redraw_prob"] == 0.1
         if own:
-            assert report["controllers"]["bc-knn"]["accuracy"] == 1.0
+            assert report["controllers"]["bc-knn-memoryless"]["all"]["accuracy"] == 1.0
     capsys.readouterr()
     code = main(["replay", "--memory", str(mem), "--csv", train[0], "--topics", str(spec), "--peers", "pfoe"])
     assert code == 2 and "--train" in capsys.readouterr().err

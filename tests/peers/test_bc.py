@@ -9,7 +9,9 @@ from episodic_air.controller import Demonstration
 from episodic_air.peers import make_peer
 from episodic_air.peers.bc_knn import BCKNN, distance_vote
 from episodic_air.peers.bc_mlp import BCMLP, stack_window
-from episodic_air.peers.common import scale_readings
+from episodic_air.peers.common import Sensors, scale_readings
+
+PIONEER = Sensors.pioneer()
 
 
 def _random_demos(rng: np.random.Generator, n: int = 3, t: int = 80) -> list[Demonstration]:
@@ -39,19 +41,19 @@ def test_knn_against_a_naive_distance_loop_and_sklearn() -> None:
     demos = _random_demos(rng)
     peer = BCKNN(demos, k=5)
     peer.begin("room2")
-    x = scale_readings(np.concatenate([d.observations for d in demos]))
+    x = scale_readings(np.concatenate([d.observations for d in demos]), PIONEER)
     ref = KNeighborsClassifier(n_neighbors=5, weights="distance").fit(x, np.concatenate([d.behaviors for d in demos]))
     for _ in range(40):
         z = np.hstack([rng.uniform(0.0, 5.0, 16), rng.integers(0, 2, 16)])
         got = peer.act(z)
         assert got == _naive_knn(demos, z, 5)
-        assert got == int(ref.predict(scale_readings(z[None, :]))[0])
+        assert got == int(ref.predict(scale_readings(z[None, :], PIONEER))[0])
 
 
 def test_knn_exact_match_wins_and_no_memory_of_time() -> None:
     rng = np.random.default_rng(1)
     demos = _random_demos(rng)
-    peer = make_peer("bc-knn", demos, 0)
+    peer = make_peer("bc-knn-memoryless", demos, 0)
     peer.begin("room2")
     z = demos[1].observations[17]
     first = peer.act(z)

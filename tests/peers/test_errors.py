@@ -9,13 +9,19 @@ from episodic_air.controller import Demonstration
 from episodic_air.peers import PEERS, make_peer
 from tests.peers.conftest import ramp_demonstration
 
-NAMES = ["pfoe", "pfoe-replay", "bc-knn", "bc-mlp"]
+NAMES = ["pfoe", "pfoe-1pct", "pfoe-advance", "pfoe-mode", "pfoe-replay", "bc-gbt", "bc-history",
+         "bc-knn-memoryless", "bc-mlp-1s"]
 
 
 def test_registry_names() -> None:
-    assert PEERS.names() == NAMES
-    with pytest.raises(ValueError, match=r"unknown peer 'bc-rnn' \(known: pfoe, pfoe-replay, bc-knn, bc-mlp\)"):
+    from episodic_air.evaluation.controllers import CONTROLLERS, PEER_NAMES
+
+    assert PEERS.names() == NAMES == list(PEER_NAMES)
+    assert set(NAMES) <= set(CONTROLLERS.names())  # evaluate can run every one closed-loop
+    with pytest.raises(ValueError, match=r"unknown peer 'bc-rnn' \(known: pfoe, pfoe-1pct, .*, bc-mlp-1s\)"):
         make_peer("bc-rnn", [ramp_demonstration()], 0)
+    with pytest.raises(ValueError, match=r"^bc-gbt: bad parameters \{'depth': 3\}"):
+        make_peer("bc-gbt", [ramp_demonstration()], 0, params={"depth": 3})
 
 
 @pytest.mark.parametrize("name", NAMES)
@@ -48,7 +54,7 @@ def test_empty_and_mixed_width_demonstrations(name: str) -> None:
         make_peer(name, [ramp_demonstration(), Demonstration("room2", np.zeros((0, 32)), np.zeros(0, np.int32))], 0)
     narrow = Demonstration("room2", np.ones((5, 8)), np.array([0, 1, 0, 1, 0], np.int32))
     with pytest.raises(ValueError, match=f"^{name}: demonstration 1 toward goal 'room2' has 8 readings per tick, "
-                                         "demonstration 0 has 32"):
+                                         "the sensors have 32"):
         make_peer(name, [ramp_demonstration(), narrow], 0)
 
 
@@ -69,6 +75,22 @@ def test_config_names_the_peer_and_its_settings(name: str) -> None:
     peer = make_peer(name, [ramp_demonstration()], 3)
     cfg = peer.config()  # type: ignore[attr-defined]
     assert cfg["peer"] == name
-    expected = {"pfoe": ("redraw_prob", 0.01), "pfoe-replay": ("redraw_prob", 1 / 11), "bc-knn": ("k", 5),
-                "bc-mlp": ("window_ticks", 10)}[name]
-    assert cfg[expected[0]] == pytest.approx(expected[1])
+    expected = {"pfoe": ("redraw_prob", 0.1), "pfoe-1pct": ("redraw_prob", 0.01), "pfoe-advance": ("redraw_prob", 0.1),
+                "pfoe-mode": ("vote", "mode-event"), "pfoe-replay": ("redraw_prob", 1 / 11),
+                "bc-gbt": ("learning_rate", 0.1), "bc-history": ("hold_ticks", 3), "bc-knn-memoryless": ("k", 5),
+                "bc-mlp-1s": ("window_ticks", 10)}[name]
+    assert cfg[expected[0]] == (expected[1] if isinstance(expected[1], str) else pytest.approx(expected[1]))
+
+
+def test_the_pfoe_variants_are_one_change_each() -> None:
+    from dataclasses import asdict
+
+    from episodic_air.peers.pfoe import VARIANTS
+
+    base = asdict(VARIANTS["pfoe"])
+    assert base["redraw_prob"] == 0.1  # the authors' redraw
+    for name in ("pfoe-1pct", "pfoe-advance", "pfoe-mode"):
+        changed = {k for k, v in asdict(VARIANTS[name]).items() if v != base[k]}
+        assert len(changed) == 1, (name, changed)
+    assert {k for k, v in asdict(VARIANTS["pfoe-replay"]).items() if v != base[k]} == {
+        "redraw_prob", "advance_probs", "vote"}

@@ -81,7 +81,8 @@ def test_weight_against_a_naive_loop_of_the_formula() -> None:
     stored[3, 2] = 0.0  # a zero reading: floored before the log
     z = np.hstack([rng.uniform(0.0, 5.0, 16), rng.integers(0, 2, 16)])
     floor = 0.05
-    got = log_likelihood(pfoe_features(z, floor), pfoe_features(stored, floor))
+    ranges = np.arange(32) < 16
+    got = log_likelihood(pfoe_features(z, floor, ranges), pfoe_features(stored, floor, ranges))
     for row in range(stored.shape[0]):
         w = 1.0
         for s in range(32):

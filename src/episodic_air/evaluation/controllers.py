@@ -3,8 +3,9 @@
 * ``air``        -- AIR with the default configuration (limited transitions, capped history);
 * ``air-paper``  -- AIR with the paper's configuration, as the text reads;
 * ``air-full``   -- the default with full transitions and full history;
-* ``pfoe``, ``bc-knn``, ``bc-mlp`` -- the field's peers (:mod:`episodic_air.peers`): Particle Filter
-  on Episode, nearest-neighbour behaviour cloning, an MLP on a window of readings;
+* ``pfoe`` and its one-change variants, ``bc-gbt``, ``bc-history``, ``bc-knn-memoryless``, ``bc-mlp-1s``
+  -- the field's peers (:mod:`episodic_air.peers`): Particle Filter on Episode, behaviour cloning
+  (memoryless trees, trees with history, nearest neighbours, an MLP on a 1 s window);
 * ``replay``     -- the leg's first demonstration's behaviors played back by clock time (open loop);
 * ``wander``     -- the reactive ``wander`` behavior alone, no memory;
 * ``switching``  -- the demonstrator's ground-truth switching: a measure of the schemata alone.
@@ -215,15 +216,18 @@ def ids_for(ctx: TrialContext) -> dict[str, int]:
 
 def _peer(name: str) -> Builder:
     def build(ctx: TrialContext) -> Controller:
-        from episodic_air.peers import make_peer
+        from episodic_air.peers import Sensors, make_peer
 
-        return make_peer(name, ctx.demonstrations, ctx.seeds.int_seed("peer", bits=32))
+        return make_peer(name, ctx.demonstrations, ctx.seeds.int_seed("peer", bits=32), Sensors.pioneer())
 
     return build
 
 
-PEER_NAMES = ("pfoe", "pfoe-replay", "bc-knn", "bc-mlp")
-"""The peers of :mod:`episodic_air.peers` (imported when one is built: scikit-learn is slow to load)."""
+PEER_NAMES = ("pfoe", "pfoe-1pct", "pfoe-advance", "pfoe-mode", "pfoe-replay", "bc-gbt", "bc-history",
+              "bc-knn-memoryless", "bc-mlp-1s")
+"""The peers of :mod:`episodic_air.peers` (imported when one is built: scikit-learn is slow to load), each
+with its default settings (:mod:`episodic_air.peers.tuning` records its grid; replay tunes on its
+training logs)."""
 
 for _name in PEER_NAMES:
     register_controller(_name)(_peer(_name))

@@ -118,6 +118,7 @@ def read_bag(path: str | Path, spec: LogSpec | None = None) -> RobotLog:
         scan = np.where(np.isfinite(scan), np.minimum(scan, top), top)
         columns.extend(scan.T)
         full_scale.extend([float(held[0].range_max)] * n)
+    bumpers: tuple[int, ...] = ()
     if spec.bumpers and spec.bumpers in msgs:
         held = _held(msgs[spec.bumpers], ticks, source, spec.bumpers)
         if types[spec.bumpers] == "std_msgs/msg/UInt16":
@@ -129,6 +130,7 @@ def read_bag(path: str | Path, spec: LogSpec | None = None) -> RobotLog:
                     raise LogError(f"{source}: topic {spec.bumpers}: message {k} has {len(m.data)} bumpers, "
                                    f"the first had {n} (mismatched length)")
             bits = (np.array([np.asarray(m.data, dtype=np.float64) for m in held]) > 0).astype(np.float64)
+        bumpers = tuple(range(len(columns), len(columns) + bits.shape[1]))
         columns.extend(bits.T)
         full_scale.extend([1.0] * bits.shape[1])
     readings = np.stack(columns, axis=1)
@@ -158,6 +160,7 @@ def read_bag(path: str | Path, spec: LogSpec | None = None) -> RobotLog:
         ends=ends,
         sensor_max=tuple(float(v) for v in sensor_max),
         sampling_sensors=None if sampling is None else tuple(int(i) for i in sampling),
+        bumpers=bumpers if spec.bumper_readings is None else spec.bumper_readings,
         convention=spec.convention or info.get("convention", "demonstration"),
         initial_label=info.get("initial_behavior"),
         goal_name=spec.goal or goal.get("name"),

@@ -7,7 +7,8 @@ goal, 0 or empty elsewhere; an optional ``time`` column is ignored. Every other 
 reading, in column order: ranges of any count and unit, bumpers as 0/1.
 
 Full scales (``sampling.sensor_max``) come from the topic spec (``sensor_max``), else from the
-log itself: each column's largest value (1 for a column that never leaves 0).
+log itself: each column's largest value (1 for a column that never leaves 0). Which readings are
+bumpers (0/1, not ranges) comes from the spec's ``bumper_readings`` (default: none).
 """
 
 from __future__ import annotations
@@ -87,6 +88,10 @@ def read_csv(path: str | Path, spec: LogSpec | None = None, behavior_column: str
     if not labels:
         raise LogError(f"{p}: no data rows after the header")
     arr = np.array(readings, dtype=np.float64)
+    bumpers = spec.bumper_readings or ()
+    bad = [i for i in bumpers if i >= arr.shape[1]]
+    if bad:
+        raise LogError(f"{p}: bumper_readings: reading {bad[0]} is out of range for {arr.shape[1]} readings")
     if spec.sensor_max is not None:
         scale = spec.sensor_max
     else:
@@ -99,6 +104,7 @@ def read_csv(path: str | Path, spec: LogSpec | None = None, behavior_column: str
         ends=ends,
         sensor_max=tuple(scale),
         sampling_sensors=spec.sampling_sensors,
+        bumpers=tuple(bumpers),
         convention=spec.convention or "demonstration",
         goal_name=spec.goal,
         rows=tuple(lines),

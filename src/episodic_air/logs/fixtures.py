@@ -59,6 +59,7 @@ def write_fixtures(out: Path) -> list[Path]:
         "# What the columns of tiny_demo_seed*.csv are (python -m episodic_air.logs.fixtures regenerates both).\n"
         f"sensor_max = [{', '.join(['5.0'] * N_SONARS + ['1.0'] * N_BUMPERS)}]\n"
         f"sampling_sensors = [{sensors}]   # the default config's side sonars\n"
+        f"bumper_readings = [{', '.join(str(N_SONARS + i) for i in range(N_BUMPERS))}]   # 0/1, not ranges\n"
         f'goal = "{agent.goal.name}"\n'
         'convention = "demonstration"\n')
     return [*files, spec]

@@ -13,7 +13,8 @@ RAM: an error leaves an existing file byte-identical and creates no new one.
 from __future__ import annotations
 
 import argparse
-from collections.abc import Mapping
+import json
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -29,7 +30,7 @@ from episodic_air.logs.topics import LogError
 from episodic_air.memory import Episode, EpisodicMemory, MemoryFileError, inspect_memory
 
 __all__ = ["ImportResult", "add_parser", "build_episodes", "config_for_log", "episodes_equal", "import_log",
-           "label_ids", "read_log"]
+           "label_ids", "opaque_label", "opaque_spec", "read_log", "refuse_opaque", "require_a_change"]
 
 DEFAULT_GOAL = "goal"
 
@@ -53,35 +54,81 @@ def config_for_log(log: RobotLog, base: AIRConfig | None = None) -> AIRConfig:
     bad = [i for i in sensors if i >= log.m]
     if bad:
         raise LogError(f"{log.source}: sampling sensor {bad[0]} is out of range for {log.m} readings")
+    bad = [i for i in log.bumpers if not 0 <= i < log.m]
+    if bad:
+        raise LogError(f"{log.source}: bumper reading {bad[0]} is out of range for {log.m} readings")
     return cfg.with_(sampling__sensor_max=tuple(scale), sampling__sensors=tuple(sensors))
+
+
+OPAQUE_KEY = "label"
+
+
+def opaque_spec(label: str) -> str:
+    """The memory's description of a behavior known only by a log's label (no schema: not executable).
+
+    A JSON object, where a behavior of the library is a JSON list of schemata, so the two never meet.
+    """
+    return json.dumps({OPAQUE_KEY: label}, ensure_ascii=False)
+
+
+def opaque_label(spec: str) -> str | None:
+    """The label of an opaque behavior's ``spec`` (:func:`opaque_spec`), ``None`` for any other spec."""
+    if not spec.startswith("{"):
+        return None
+    try:
+        value = json.loads(spec)
+    except json.JSONDecodeError:
+        return None
+    label = value.get(OPAQUE_KEY) if isinstance(value, dict) else None
+    return label if isinstance(label, str) else None
+
+
+def refuse_opaque(specs: Sequence[str], source: str) -> None:
+    """A one-line :class:`LogError` when a memory holds behaviors known only by a label (``run`` cannot
+    execute them: they name no motor schema)."""
+    opaque = [lb for lb in (opaque_label(s) for s in specs) if lb is not None]
+    if opaque:
+        shown = ", ".join(repr(lb) for lb in opaque[:4]) + (", ..." if len(opaque) > 4 else "")
+        raise LogError(f"{source}: {len(opaque)} behavior(s) of this memory name no motor schema ({shown}): "
+                       "they came from a log's labels and can be replayed, not executed")
 
 
 def label_ids(log: RobotLog, library: BehaviorLibrary, labels: Mapping[str, str],
               specs: list[str]) -> tuple[list[int], int]:
     """The behavior id of each tick's label (and of the initial label) in a memory whose specs are ``specs``.
 
-    A label is a behavior of the library, or mapped to one by ``labels``; unknown ones are an error
-    naming the first tick that carries one. The library's specs missing from ``specs`` are appended
-    in library order (their ids follow), as :class:`~episodic_air.agent.AIRAgent` registers them.
+    A label names a behavior of the library, or is mapped to one by ``labels`` (a mapping onto a
+    name the library lacks is an error naming the first tick that carries it); any other label is an
+    *opaque* behavior (:func:`opaque_spec`): replayable and scoreable, not executable. When every label
+    names a library behavior (a log of ours), the library's specs missing from ``specs`` are appended
+    in library order first (their ids follow), as :class:`~episodic_air.agent.AIRAgent` registers
+    them; opaque behaviors are appended in order of first appearance.
     """
-    for b in library:  # every behavior of the library, in its order, as AIRAgent numbers them
-        if b.spec not in specs:
-            specs.append(b.spec)
-    cache: dict[str, int] = {}
-
-    def one(label: str, where: str) -> int:
-        if label in cache:
-            return cache[label]
+    def resolve(label: str, where: str) -> str:
         name = labels.get(label, label)
-        if name not in library:
+        if name in library:
+            return library[name].spec
+        if label in labels:
             known = ", ".join(library.names())
-            raise LogError(f"{log.source}: {where}: unknown behavior label {label!r} (known: {known})")
-        spec = library[name].spec
-        cache[label] = specs.index(spec)
-        return cache[label]
+            raise LogError(f"{log.source}: {where}: label {label!r} is mapped to {name!r}, "
+                           f"which names no behavior (known: {known})")
+        return opaque_spec(label)
 
-    ids = [one(lb, log.where(k)) for k, lb in enumerate(log.labels)]
-    initial = one(log.initial_label, "initial behavior") if log.initial_label else ids[0]
+    cache: dict[str, str] = {}
+    for k, lb in enumerate(log.labels):
+        if lb not in cache:
+            cache[lb] = resolve(lb, log.where(k))
+    if log.initial_label and log.initial_label not in cache:
+        cache[log.initial_label] = resolve(log.initial_label, "initial behavior")
+    if all(opaque_label(sp) is None for sp in cache.values()):
+        for b in library:  # every behavior of the library, in its order, as AIRAgent numbers them
+            if b.spec not in specs:
+                specs.append(b.spec)
+    for sp in cache.values():
+        if sp not in specs:
+            specs.append(sp)
+    ids = [specs.index(cache[lb]) for lb in log.labels]
+    initial = specs.index(cache[log.initial_label]) if log.initial_label else ids[0]
     return ids, initial
 
 
@@ -108,13 +155,21 @@ def build_episodes(log: RobotLog, config: AIRConfig, ids: list[int], initial: in
     return out
 
 
+def require_a_change(log: RobotLog) -> None:
+    """A one-line :class:`LogError` for a held-out log whose label never changes: no switch to score
+    (``replay``; ``import`` takes such a log: a drive that never switched is an episode all the same)."""
+    if log.labels and all(lb == log.labels[0] for lb in log.labels):
+        raise LogError(f"{log.source}: every one of its {len(log.labels)} ticks has the label "
+                       f"{log.labels[0]!r}: no behavior change to score")
+
+
 def import_log(log: RobotLog, memory_path: str | Path, config: AIRConfig | None = None,
                library: BehaviorLibrary | None = None, labels: Mapping[str, str] | None = None,
                end_reached: bool = True) -> ImportResult:
     """Store the episodes of ``log`` in the memory file (created if needed); all checks come first."""
     library = library or default_library()
     path = Path(memory_path)
-    label_ids(log, library, labels or {}, [])  # every label known, before the memory is looked at
+    label_ids(log, library, labels or {}, [])  # every label resolved, before the memory is looked at
     specs: list[str] = []
     if path.exists():
         info = inspect_memory(path)  # read-only: a failure below leaves the file as it was

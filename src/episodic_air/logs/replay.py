@@ -1,20 +1,28 @@
 """Offline replay: a held-out robot log fed through AIR, its choices scored against the log's own.
 
 The log's readings drive AIR's episodic subsystem tick by tick, over a copy (in RAM) of the
-memory: nothing is stored. The behavior AIR is told it executed (b_tau of Eq 13) is the one the log
-ran up to each reading (its label of the previous tick). At each of AIR's events (a sampled event
-with matching and selection, Eq 8-20) its chosen behavior is compared with the one recorded next:
-the log's label of that tick, what the robot ran from that reading on.
+memory: nothing is stored. **No controller is given the executed label**: the behavior AIR is told
+it executed (b_tau of Eq 13) is its own previous choice, as when it drives, and the peers see the
+readings alone (``bc-history``'s "previous behavior" is its own previous choice too). Only the
+``persistence`` baseline sees the log's previous label: it is that rule.
 
-Other controllers (the peers of ``episodic-air evaluate``, anything with the
-:class:`~episodic_air.controller.Controller` interface) can be scored beside AIR on the same
-events: pass them as ``peers``; each sees every reading (``act``) and is judged at AIR's events.
+Every tick is scored: AIR's choice at a tick is the behavior it selected at its last event (held
+between events), a peer's its ``act``. The score (:mod:`~episodic_air.logs.replay_score`): accuracy
+over all ticks with a Wilson and a bootstrap-over-segments 95 % interval, accuracy on the switch
+ticks and within +-k of them, macro-F1; beside AIR and the peers, the baselines ``persistence``
+and ``majority`` (the strong memoryless classifier is the peer ``bc-gbt``). With training logs
+(``--train``) each peer's tuning grid is run on them (:func:`episodic_air.peers.tuning.tune`:
+leave one training episode out) and the winner replays the held-out log; the grid and the winner
+are in the report.
 
 Output (``replay.json``)::
 
-    {"log", "memory", "events", "controllers": {NAME: {"accuracy", "correct", "confusion":
-      {RECORDED: {CHOSEN: count}}}}, "trace": [{"tick", "recorded", "chosen": {NAME: b},
-      "matches": [{"episode", "event", "entropy", "peak", "matched"}]}], "settings": {...}}
+    {"log", "memory", "ticks", "events", "switch_ticks", "k", "inputs", "controllers": {NAME: {"kind",
+      "all": {"correct", "n", "accuracy", "ci95", "bootstrap_ci95"}, "switch": {...}, "near_switch_kK":
+      {...}, "macro_f1", "confusion": {RECORDED: {CHOSEN: count}}}}, "names": {ID: NAME},
+     "recorded": [ID per tick], "chosen": {NAME: [ID per tick]}, "tuning": {PEER: {"grid", "winner"}},
+     "peers": {PEER: config}, "trace": [{"tick", "chosen", "fallback", "matches"}] (AIR's events),
+     "settings": {...}}
 """
 
 from __future__ import annotations
@@ -32,16 +40,28 @@ from episodic_air.config import AIRConfig, load_air_config
 from episodic_air.controller import Controller, Demonstration
 from episodic_air.episodic.goals import Goal, GoalRegistry
 from episodic_air.episodic.subsystem import EpisodicSubsystem
-from episodic_air.logs.importer import DEFAULT_GOAL, add_log_arguments, config_for_log, label_ids
+from episodic_air.logs.importer import (
+    DEFAULT_GOAL,
+    add_log_arguments,
+    config_for_log,
+    label_ids,
+    opaque_label,
+    require_a_change,
+)
+from episodic_air.logs.replay_score import SWITCH_K, persistence, score_all, switch_ticks
 from episodic_air.logs.robot_log import RobotLog
 from episodic_air.logs.topics import LogError
 from episodic_air.memory import EpisodicMemory, MemoryFileError
 from episodic_air.outputs import out_dir
 
-__all__ = ["AIR", "add_parser", "memory_in_ram", "replay_log", "replay_png"]
+__all__ = ["AIR", "BASELINES", "add_parser", "log_demonstrations", "memory_in_ram", "replay_log", "replay_png",
+           "sensors_for"]
 
 AIR = "air"
+BASELINES = ("persistence", "majority")
 FALLBACK = "wander"  # the reactive default AIRAgent falls back to (Gamma+(b) empty for every b)
+INPUTS = ("no controller is given the executed label: AIR's b_tau is its own previous choice, the peers see "
+          "the readings only; the persistence baseline alone repeats the log's previous label")
 
 
 def memory_in_ram(path: str | Path) -> EpisodicMemory:
@@ -65,6 +85,10 @@ def _names(library: BehaviorLibrary, specs: list[str]) -> dict[int, str]:
         if b.spec in specs:
             i = specs.index(b.spec)
             out[i] = f"{out[i]}/{b.name}" if i in out else b.name
+    for i, spec in enumerate(specs):
+        label = opaque_label(spec)
+        if label is not None:
+            out[i] = label
     return {i: out.get(i, f"behavior {i}") for i in range(len(specs))}
 
 
@@ -101,42 +125,69 @@ def log_demonstrations(logs: Sequence[RobotLog], memory: EpisodicMemory, library
     return out
 
 
+def sensors_for(log: RobotLog, config: AIRConfig | None = None) -> Any:
+    """The peers' :class:`~episodic_air.peers.common.Sensors` of ``log``: its full scales (as AIR's
+    ``config_for_log`` puts them) and its bumper readings."""
+    from episodic_air.peers.common import Sensors
+
+    return Sensors.of(log.m, config_for_log(log, config).sampling.sensor_max, log.bumpers)
+
+
+def _majority(train: Sequence[Demonstration] | None, memory: EpisodicMemory) -> int:
+    """The most frequent behavior of the training ticks (or, without them, of the memory's events)."""
+    ids = np.concatenate([d.behaviors for d in train]) if train else np.asarray(memory.behaviors)
+    if ids.size == 0:
+        raise LogError("replay: no training ticks and an empty memory: no majority behavior")
+    return int(np.argmax(np.bincount(ids.astype(np.int64))))
+
+
 def replay_log(log: RobotLog, memory: EpisodicMemory, config: AIRConfig | None = None,
                library: BehaviorLibrary | None = None, labels: Mapping[str, str] | None = None,
-               peers: Mapping[str, Controller] | None = None) -> dict[str, Any]:
-    """Feed ``log`` through AIR over ``memory`` (not modified); the replay report (see module docstring)."""
+               peers: Mapping[str, Controller] | None = None, train: Sequence[Demonstration] | None = None,
+               k: int = SWITCH_K, seed: int = 0) -> dict[str, Any]:
+    """Feed ``log`` through AIR (and ``peers``) over ``memory`` (not modified); the replay report.
+
+    ``train``: the training ticks the majority baseline counts (default: the memory's events);
+    ``k``: the +-k of "near a switch"; ``seed``: the bootstrap's resamples.
+    """
     library = library or default_library()
     peers = dict(peers or {})
-    if AIR in peers:
-        raise ValueError(f"replay: peer name {AIR!r} is AIR's own column")
+    clash = [n for n in peers if n == AIR or n in BASELINES]
+    if clash:
+        raise ValueError(f"replay: peer name {clash[0]!r} is a column of its own")
     if memory.m != log.m:
         raise LogError(f"{log.source}: the log has {log.m} readings, the memory stores m = {memory.m}")
     specs = [memory.behavior_spec(i) for i in range(len(memory.behaviors_table()))]
     ids, initial = label_ids(log, library, labels or {}, specs)
+    require_a_change(log)
     for i in range(len(memory.behaviors_table()), len(specs)):
         memory.behavior_id(specs[i])  # behaviors new to the memory (RAM only)
     names = _names(library, specs)
     cfg = config_for_log(log, config)
-    if FALLBACK in library:
-        cfg = cfg.with_(selection__fallback_behavior=specs.index(library[FALLBACK].spec))
-    columns = [AIR, *peers]
+    majority = _majority(train, memory)
+    fallback = specs.index(library[FALLBACK].spec) if FALLBACK in library and library[FALLBACK].spec in specs \
+        else majority  # a log of foreign labels: its most frequent behavior
+    cfg = cfg.with_(selection__fallback_behavior=fallback)
+    chosen: dict[str, list[int]] = {AIR: [], **{n: [] for n in peers}}
     trace: list[dict[str, Any]] = []
+    starts = []
     for seg in log.segments():
+        starts.append(seg.start)
         goal = _goal(log, memory, seg.stop)
         air = EpisodicSubsystem(cfg, memory, GoalRegistry(log.m, [goal]), mu={goal.name: 1.0})
         for peer in peers.values():
             peer.begin(goal.name)
         for t in range(seg.start, seg.stop + 1):
             o = log.readings[t]
-            executed = ids[t - 1] if t > seg.start else initial  # what ran up to this reading
-            d = air.step(o, executed)
-            chosen_peers = {name: int(peer.act(o)) for name, peer in peers.items()}
+            d = air.step(o, air.behavior)  # b_tau: AIR's own previous choice (no label given)
+            chosen[AIR].append(int(d.behavior))
+            for name, peer in peers.items():
+                chosen[name].append(int(peer.act(o)))
             if d.selection is None:
                 continue
             trace.append({
                 "tick": t,
-                "recorded": names[ids[t]],
-                "chosen": {AIR: names[d.behavior], **{n: names.get(b, str(b)) for n, b in chosen_peers.items()}},
+                "chosen": {AIR: names[d.behavior]},
                 "fallback": d.selection.fallback,
                 "matches": [{"episode": m.episode_id, "event": m.event, "entropy": round(m.entropy, 6),
                              "peak": round(m.peak, 6), "matched": m.matched} for m in d.matches],
@@ -144,56 +195,85 @@ def replay_log(log: RobotLog, memory: EpisodicMemory, config: AIRConfig | None =
         air.close_episode(store=False)  # replay remembers nothing
         for peer in peers.values():
             peer.end(seg.reached, log.readings[seg.stop])
+    first = initial if log.initial_label else majority
+    chosen["persistence"] = [int(v) for v in persistence(ids, starts, first)]
+    chosen["majority"] = [majority] * len(ids)
+    scores = score_all(ids, chosen, starts, np.random.default_rng(seed), k)
     controllers: dict[str, Any] = {}
-    for name in columns:
+    for name, c in chosen.items():
         confusion: dict[str, dict[str, int]] = {}
-        correct = 0
-        for row in trace:
-            rec, got = row["recorded"], row["chosen"][name]
-            confusion.setdefault(rec, {}).setdefault(got, 0)
-            confusion[rec][got] += 1
-            correct += rec == got
-        controllers[name] = {"accuracy": correct / len(trace) if trace else None, "correct": correct,
-                             "confusion": confusion}
-    return {"log": log.source, "events": len(trace), "ticks": len(log), "controllers": controllers,
-            "trace": trace, "settings": {"convention": log.convention, "sampling_sensors": list(cfg.sampling.sensors),
-                                         "sensor_max": sorted(set(cfg.sampling.sensor_max))}}
+        for rec, got in zip(ids, c, strict=True):
+            row = confusion.setdefault(names[rec], {})
+            shown = names.get(got, str(got))
+            row[shown] = row.get(shown, 0) + 1
+        kind = "AIR" if name == AIR else "baseline" if name in BASELINES else "peer"
+        controllers[name] = {"kind": kind, **scores[name], "confusion": confusion}
+    return {"log": log.source, "ticks": len(log), "events": len(trace),
+            "switch_ticks": int(switch_ticks(ids, starts).sum()), "k": k, "inputs": INPUTS,
+            "controllers": controllers, "names": {str(i): n for i, n in names.items()}, "recorded": list(ids),
+            "chosen": chosen, "trace": trace,
+            "settings": {"convention": log.convention, "sampling_sensors": list(cfg.sampling.sensors),
+                         "sensor_max": sorted(set(cfg.sampling.sensor_max)), "readings": log.m,
+                         "bumper_readings": list(log.bumpers), "fallback": names[fallback],
+                         "majority": names[majority], "bootstrap_seed": seed}}
 
 
-def replay_png(path: str | Path, report: dict[str, Any], log: RobotLog) -> Path:
-    """Top: the recorded behavior by tick and AIR's choice at each event (crosses: a mismatch).
-    Bottom: the matched event of each recalled episode at each event (the matched-event trace)."""
+def replay_png(path: str | Path, report: dict[str, Any], log: RobotLog | None = None) -> Path:
+    """Top: the recorded behavior by tick and AIR's held choice (red where it differs), AIR's events.
+    Middle: each controller's accuracy over all ticks (bootstrap 95 % interval), on switch ticks and
+    near them, and its macro-F1. Bottom: the matched event of each recalled episode at each event."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(11, 6), dpi=100)
+    fig = Figure(figsize=(12, 9), dpi=100)
     FigureCanvasAgg(fig)
-    top, bottom = fig.subplots(2, 1, sharex=True, height_ratios=(1, 2))
-    trace = report["trace"]
-    kinds = sorted({r["recorded"] for r in trace} | {r["chosen"][AIR] for r in trace})
-    row = {k: i for i, k in enumerate(kinds)}
-    recorded = [r["recorded"] for r in trace]
-    ticks = np.array([r["tick"] for r in trace])
-    if trace:
-        top.step(ticks, [row[k] for k in recorded], where="post", color="#555555", label="recorded next")
-        ok = np.array([r["chosen"][AIR] == r["recorded"] for r in trace])
-        ys = np.array([row[r["chosen"][AIR]] for r in trace])
-        top.plot(ticks[ok], ys[ok], "o", ms=3, color="#1f77b4", label="AIR's choice (agrees)")
-        top.plot(ticks[~ok], ys[~ok], "x", ms=6, color="#d62728", label="AIR's choice (differs)")
-    top.set_yticks(range(len(kinds)), kinds)
-    top.legend(loc="upper left", fontsize=7)
-    acc = report["controllers"][AIR]["accuracy"]
-    top.set_title(f"replay of {Path(report['log']).name}: AIR agrees with the log at "
-                  f"{report['controllers'][AIR]['correct']}/{report['events']} events"
-                  + (f" ({acc:.0%})" if acc is not None else ""))
-    episodes = sorted({m["episode"] for r in trace for m in r["matches"]})
+    top, mid, bottom = fig.subplots(3, 1, height_ratios=(1.2, 1.4, 1.4))
+    names = report["names"]
+    recorded = np.array(report["recorded"])
+    air = np.array(report["chosen"][AIR])
+    kinds = sorted({int(v) for v in recorded} | {int(v) for v in air})
+    row = {b: i for i, b in enumerate(kinds)}
+    ticks = np.arange(recorded.shape[0])
+    top.step(ticks, [row[int(b)] for b in recorded], where="post", color="#555555", lw=2, label="recorded")
+    ys = np.array([row[int(b)] for b in air], dtype=np.float64)
+    bad = air != recorded
+    top.plot(ticks, ys + 0.12, ".", ms=2, color="#1f77b4", label="AIR (held between events)")
+    top.plot(ticks[bad], ys[bad] + 0.12, ".", ms=3, color="#d62728", label="AIR differs")
+    ev = np.array([r["tick"] for r in report["trace"]], dtype=np.int64)
+    if ev.size:
+        top.plot(ev, np.full(ev.size, -0.6), "|", ms=6, color="#2ca02c", label="AIR's events")
+    top.set_yticks(range(len(kinds)), [names[str(b)] for b in kinds], fontsize=7)
+    top.set_xlabel("tick")
+    top.legend(loc="upper right", fontsize=7, ncol=4)
+    top.set_title(f"replay of {Path(report['log']).name}: {report['ticks']} ticks, {report['switch_ticks']} "
+                  f"switch ticks; no controller is given the executed label")
+    ctl = report["controllers"]
+    cols = list(ctl)
+    near_key = f"near_switch_k{report['k']}"
+    metrics = [("all", "every tick"), ("switch", "switch ticks"), (near_key, f"within +-{report['k']}"),
+               ("macro_f1", "macro-F1")]
+    width = 0.8 / len(metrics)
+    for j, (key, label) in enumerate(metrics):
+        vals = [ctl[c][key] if key == "macro_f1" else (ctl[c][key]["accuracy"] or 0.0) for c in cols]
+        x = np.arange(len(cols)) + (j - 1.5) * width
+        mid.bar(x, vals, width, label=label)
+        if key == "all":
+            lo = [ctl[c]["all"].get("bootstrap_ci95", [v, v])[0] for c, v in zip(cols, vals, strict=True)]
+            hi = [ctl[c]["all"].get("bootstrap_ci95", [v, v])[1] for c, v in zip(cols, vals, strict=True)]
+            mid.errorbar(x, vals, yerr=[np.subtract(vals, lo), np.subtract(hi, vals)], fmt="none", color="k", lw=1)
+    mid.set_xticks(range(len(cols)), [f"{c}\n({ctl[c]['kind']})" for c in cols], fontsize=7)
+    mid.set_ylim(0, 1.05)
+    mid.legend(loc="upper right", fontsize=7, ncol=4)
+    mid.set_ylabel("score")
+    episodes = sorted({m["episode"] for r in report["trace"] for m in r["matches"]})
     for eid in episodes:
-        pts = [(r["tick"], m["event"]) for r in trace for m in r["matches"] if m["episode"] == eid and m["matched"]]
+        pts = [(r["tick"], m["event"]) for r in report["trace"] for m in r["matches"] if m["episode"] == eid
+               and m["matched"]]
         if pts:
             a = np.array(pts)
             bottom.plot(a[:, 0], a[:, 1], ".", ms=3, label=f"episode {eid}")
-    bottom.set_xlabel("tick (0.1 s)")
-    bottom.set_ylabel("matched event")
+    bottom.set_xlabel("tick")
+    bottom.set_ylabel("AIR's matched event")
     if episodes:
         bottom.legend(loc="upper left", fontsize=7, ncol=min(len(episodes), 5))
     fig.tight_layout()
@@ -202,49 +282,73 @@ def replay_png(path: str | Path, report: dict[str, Any], log: RobotLog) -> Path:
     return out
 
 
+def _read(path: str, topics: str | None, behavior_column: str) -> RobotLog:
+    from episodic_air.logs.importer import read_log
+
+    return read_log(path if Path(path).is_dir() else None, None if Path(path).is_dir() else path, topics,
+                    behavior_column)
+
+
 def _main(args: argparse.Namespace) -> int:
     from episodic_air.logs.importer import read_log
     from episodic_air.logs.topics import load_spec
 
     log = read_log(args.bag, args.csv, args.topics, args.behavior_column)
     memory = memory_in_ram(args.memory)
+    if memory.m != log.m:
+        raise LogError(f"{log.source}: the log has {log.m} readings, the memory stores m = {memory.m}")
+    config = load_air_config(args.config)
     labels = load_spec(args.topics).labels
-    peers: dict[str, Controller] = {}
     names = [n for n in (args.peers or "").split(",") if n]
-    if names:
-        from episodic_air.peers import make_peer
+    peers: dict[str, Controller] = {}
+    tuning: dict[str, Any] = {}
+    demos: list[Demonstration] | None = None
+    if names and not args.train:
+        raise ValueError("--peers: the peers learn from tick-by-tick logs: give them with --train LOG [LOG ...]")
+    if args.train:
+        from episodic_air.peers import PEERS, make_peer
+        from episodic_air.peers.tuning import tune
 
-        if not args.train:
-            raise ValueError("--peers: the peers learn from tick-by-tick logs: give them with --train LOG [LOG ...]")
-        train = [read_log(t if Path(t).is_dir() else None, None if Path(t).is_dir() else t, args.topics,
-                          args.behavior_column) for t in args.train]
-        demos = log_demonstrations(train, memory, labels=labels)
-        peers = {n: make_peer(n, demos, args.seed) for n in names}
-    report = replay_log(log, memory, load_air_config(args.config), labels=labels, peers=peers)
+        for n in names:
+            PEERS[n]  # an unknown name fails before any training
+        demos = log_demonstrations([_read(t, args.topics, args.behavior_column) for t in args.train], memory,
+                                   labels=labels)
+        sensors = sensors_for(log, config)
+        for n in names:
+            tuning[n] = tune(n, demos, args.seed, sensors) if args.tune else {"grid": [], "winner": {}}
+            peers[n] = make_peer(n, demos, args.seed, sensors, tuning[n]["winner"])
+    report = replay_log(log, memory, config, labels=labels, peers=peers, train=demos, k=args.switch_k,
+                        seed=args.seed)
     report["memory"] = str(args.memory)
+    report["train"] = list(args.train or [])
+    report["tuning"] = tuning
+    report["peers"] = {n: p.config() for n, p in peers.items() if hasattr(p, "config")}
     out = out_dir(args.out)
     (out / "replay.json").write_text(json.dumps(report, indent=1) + "\n")
     png = replay_png(out / "replay.png", report, log)
-    air = report["controllers"][AIR]
-    acc = "-" if air["accuracy"] is None else f"{air['accuracy']:.3f}"
-    print(f"replayed {log.source} ({len(log)} ticks) over {args.memory}: {report['events']} events, "
-          f"AIR agrees with the log at {air['correct']} (accuracy {acc})")
-    for name in peers:
-        r = report["controllers"][name]
-        shown = "-" if r["accuracy"] is None else f"{r['accuracy']:.3f}"
-        print(f"  {name}: agrees at {r['correct']} (accuracy {shown})")
+    print(f"replayed {log.source} ({len(log)} ticks, {report['switch_ticks']} switch ticks) over {args.memory}: "
+          f"{report['events']} AIR events; accuracy all / switch / +-{args.switch_k} / macro-F1:")
+    for name, r in report["controllers"].items():
+        def pct(x: dict[str, Any]) -> str:
+            return "-" if x["accuracy"] is None else f"{x['accuracy']:.3f}"
+        print(f"  {name} ({r['kind']}): {pct(r['all'])} / {pct(r['switch'])} / "
+              f"{pct(r[f'near_switch_k{args.switch_k}'])} / {r['macro_f1']:.3f}")
     print(f"wrote {out / 'replay.json'}, {png}")
     return 0
 
 
 def add_parser(sub: Any) -> None:
     """Register ``replay`` on the CLI's subparsers."""
-    p = sub.add_parser("replay", help="feed a held-out robot log through AIR and score its choices against the log")
+    p = sub.add_parser("replay", help="feed a held-out robot log through AIR and score every tick against the log")
     p.add_argument("--memory", required=True, help="the SQLite memory file (read only)")
     add_log_arguments(p)
     p.add_argument("--out", default="runs/replay", help="output folder (default runs/replay)")
     p.add_argument("--config", default=None, help="'paper', 'default' (the default) or an AIR config TOML")
-    p.add_argument("--peers", default=None, help="also score these peers (e.g. pfoe,bc-knn,bc-mlp) at AIR's events")
-    p.add_argument("--train", nargs="+", default=None, help="the logs (CSV files or bag folders) the peers learn from")
-    p.add_argument("--seed", type=int, default=0, help="the peers' seed (particles, initial weights)")
+    p.add_argument("--peers", default=None, help="also score these peers (e.g. pfoe,bc-gbt,bc-history)")
+    p.add_argument("--train", nargs="+", default=None,
+                   help="the logs (CSV files or bag folders) the peers learn and are tuned on, and the majority counts")
+    p.add_argument("--no-tune", dest="tune", action="store_false",
+                   help="the peers' default settings, no tuning grid on the training logs")
+    p.add_argument("--switch-k", type=int, default=SWITCH_K, help=f"+-k ticks of 'near a switch' (default {SWITCH_K})")
+    p.add_argument("--seed", type=int, default=0, help="the peers' seed (particles) and the bootstrap's")
     p.set_defaults(func=_main)

@@ -48,6 +48,8 @@ class RobotLog:
     ends: dict[int, bool] = field(default_factory=dict)
     sensor_max: tuple[float, ...] | None = None
     sampling_sensors: tuple[int, ...] | None = None
+    bumpers: tuple[int, ...] = ()
+    """The readings that are bumpers (0/1), by index: a bag's bumper topic, a CSV's ``bumper_readings``."""
     convention: Literal["demonstration", "air"] = "demonstration"
     initial_label: str | None = None
     goal_name: str | None = None

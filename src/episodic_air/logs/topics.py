@@ -16,6 +16,7 @@ readers default to them) and for the user's description of somebody else's log:
     goal = "goal"                         # the goal's name when the log does not name one
     sensor_max = [5.0]                    # full scale per reading (one value: all); overrides the log
     sampling_sensors = [0, 7]             # readings that drive Eq 8; overrides the log (default: all)
+    bumper_readings = [16, 17]            # CSV: the readings that are bumpers (0/1); a bag: its bumper topic
     [labels]                              # optional: a log's label -> a behavior of the library
     fwd = "follow_hallway"
 
@@ -91,6 +92,7 @@ class LogSpec:
     goal: str | None = None
     sensor_max: tuple[float, ...] | None = None
     sampling_sensors: tuple[int, ...] | None = None
+    bumper_readings: tuple[int, ...] | None = None
     labels: dict[str, str] = field(default_factory=dict)
 
 
@@ -129,7 +131,7 @@ def _spec_from_dict(data: dict[str, Any], source: str) -> LogSpec:
             if not ok:
                 raise fail(key, f"expected a positive number or a list of them, got {value!r}")
             kw[key] = tuple(float(v) for v in vals)
-        elif key == "sampling_sensors":
+        elif key in ("sampling_sensors", "bumper_readings"):
             ok = isinstance(value, list) and all(isinstance(v, int) and not isinstance(v, bool) and v >= 0
                                                  for v in value)
             if not ok:

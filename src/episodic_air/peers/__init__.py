@@ -1,51 +1,94 @@
-"""AIR's peers: controllers from the field that choose among the same behavior library at 10 Hz.
+"""AIR's peers: controllers from the field that choose among the same behaviors at the log's or robot's rate.
 
 Each learns from the same :class:`~episodic_air.controller.Demonstration` list as AIR and
 implements the :class:`~episodic_air.controller.Controller` protocol. By name:
 
-* ``pfoe``   -- Particle Filter on Episode (:mod:`episodic_air.peers.pfoe`);
-* ``pfoe-replay`` -- the same with the authors' ROS replay node's constants (redraw 1/11, ...);
-* ``bc-knn`` -- nearest-neighbour behaviour cloning (:mod:`episodic_air.peers.bc_knn`);
-* ``bc-mlp`` -- an MLP on a history window of readings (:mod:`episodic_air.peers.bc_mlp`).
+* ``pfoe`` -- Particle Filter on Episode (:mod:`episodic_air.peers.pfoe`) at the authors' redraw
+  (10 % of the particles per step); its one-change variants ``pfoe-1pct`` (1 % redrawn, the
+  authors' Python module), ``pfoe-advance`` (the replay node's advance: stay 1/2, +1 1/4, +2 1/4),
+  ``pfoe-mode`` (the replay node's vote: the mode event's behavior), and ``pfoe-replay`` (the
+  replay node as coded: all three at once);
+* ``bc-gbt`` -- memoryless behaviour cloning, gradient-boosted trees on this tick's readings
+  (:mod:`episodic_air.peers.bc_gbt`);
+* ``bc-history`` -- behaviour cloning with history: a window of seconds, the time since the leg
+  began, the previous choice, a hold of one event (:mod:`episodic_air.peers.bc_history`);
+* ``bc-knn-memoryless`` -- nearest-neighbour vote on this tick's readings (:mod:`episodic_air.peers.bc_knn`);
+* ``bc-mlp-1s`` -- an MLP on a 1 s window of readings (:mod:`episodic_air.peers.bc_mlp`).
 
-``make_peer(name, demonstrations, seed)`` trains one; ``PEERS.names()`` lists them.
+``make_peer(name, demonstrations, seed, sensors, params)`` trains one (``sensors``: the readings'
+full scales and bumpers, :class:`~episodic_air.peers.common.Sensors`; ``params``: a point of the
+peer's tuning grid, :mod:`episodic_air.peers.tuning`); ``PEERS.names()`` lists them.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import replace
+from typing import Any
 
 import numpy as np
 
 from episodic_air.controller import Controller, Demonstration
+from episodic_air.peers.bc_gbt import BCGBT
+from episodic_air.peers.bc_history import BCHistory
 from episodic_air.peers.bc_knn import BCKNN
 from episodic_air.peers.bc_mlp import BCMLP
-from episodic_air.peers.pfoe import REPLAY_NODE, PFoE, PFoESettings
+from episodic_air.peers.common import Sensors
+from episodic_air.peers.pfoe import REPLAY_NODE, VARIANTS, PFoE, PFoESettings
 from episodic_air.registry import Registry
 
-__all__ = ["BCKNN", "BCMLP", "PEERS", "PFoE", "PFoESettings", "PeerRegistry", "make_peer"]
+__all__ = ["BCGBT", "BCKNN", "BCMLP", "PEERS", "BCHistory", "PFoE", "PFoESettings", "PeerRegistry", "REPLAY_NODE",
+           "Sensors", "make_peer"]
 
-PeerFactory = Callable[[Sequence[Demonstration], "int | np.random.Generator"], Controller]
+PeerFactory = Callable[..., Controller]
+"""``factory(demonstrations, seed, sensors, **params) -> Controller``."""
 
 
 class PeerRegistry(Registry[PeerFactory]):
-    """Peer factories by name: ``factory(demonstrations, seed) -> Controller``."""
+    """Peer factories by name: ``factory(demonstrations, seed, sensors, **params) -> Controller``."""
 
     kind = "peer"
     duplicate_error = ValueError
     unknown_error = ValueError
 
 
+def _pfoe(name: str) -> PeerFactory:
+    def build(demonstrations: Sequence[Demonstration], seed: int | np.random.Generator, sensors: Sensors,
+              **params: Any) -> Controller:
+        return PFoE(demonstrations, seed, replace(VARIANTS[name], **params), name, sensors)
+
+    return build
+
+
+def _named(cls: Any, name: str) -> PeerFactory:
+    def build(demonstrations: Sequence[Demonstration], seed: int | np.random.Generator, sensors: Sensors,
+              **params: Any) -> Controller:
+        peer: Controller = cls(demonstrations, seed, sensors=sensors, **params)
+        return peer
+
+    build.__name__ = name
+    return build
+
+
 PEERS = PeerRegistry()
-PEERS._add("pfoe", PFoE)
-PEERS._add("pfoe-replay", lambda demonstrations, seed: PFoE(demonstrations, seed, REPLAY_NODE, "pfoe-replay"))
-PEERS._add("bc-knn", BCKNN)
-PEERS._add("bc-mlp", BCMLP)
+for _name in VARIANTS:
+    PEERS._add(_name, _pfoe(_name))
+PEERS._add("bc-gbt", _named(BCGBT, "bc-gbt"))
+PEERS._add("bc-history", _named(BCHistory, "bc-history"))
+PEERS._add("bc-knn-memoryless", _named(BCKNN, "bc-knn-memoryless"))
+PEERS._add("bc-mlp-1s", _named(BCMLP, "bc-mlp-1s"))
 
 
-def make_peer(name: str, demonstrations: Sequence[Demonstration], seed: int | np.random.Generator = 0) -> Controller:
+def make_peer(name: str, demonstrations: Sequence[Demonstration], seed: int | np.random.Generator = 0,
+              sensors: Sensors | None = None, params: Mapping[str, Any] | None = None) -> Controller:
     """Train peer ``name`` on ``demonstrations`` (grouped by goal); ``seed`` makes it reproducible.
 
-    An unknown name, or demonstrations it cannot learn from, raise a one-line ``ValueError``.
+    ``sensors`` (default: the simulated Pioneer's) must describe the demonstrations' readings.
+    An unknown name, a parameter the peer does not take, or demonstrations it cannot learn from
+    raise a one-line ``ValueError``.
     """
-    return PEERS[name](demonstrations, seed)
+    factory = PEERS[name]
+    try:
+        return factory(demonstrations, seed, sensors or Sensors.pioneer(), **dict(params or {}))
+    except TypeError as exc:
+        raise ValueError(f"{name}: bad parameters {dict(params or {})} ({exc})") from None

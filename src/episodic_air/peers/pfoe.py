@@ -12,15 +12,18 @@ control tick (10 Hz):
 4. **resampling** -- systematic resampling to equal weights.
 
 Published settings used: 1000 particles at 10 Hz, log10 readings, resampling every tick (the
-authors' teach-and-replay ROS node ``pfoe_rpm`` replay); 1 % of the particles redrawn per step
-(the authors' Python PFoE module, kato-masahiro/particle_filter_on_episode ``PFoE.py``). Where we
-chose (the robot differs from the paper's four light sensors):
+authors' teach-and-replay ROS node ``pfoe_rpm`` replay); 10 % of the particles redrawn per step
+(the ROS nodes; 1 % in the authors' Python module, kato-masahiro/particle_filter_on_episode
+``PFoE.py``). The readings are any robot's: :class:`~episodic_air.peers.common.Sensors` says which
+are ranges (log10) and which bumpers. Where we chose (the robot differs from the paper's four light
+sensors):
 
-* the redraw rate: the replay node redraws 1 in 11 (``randint(0, 10) == 0``), DESIGN.md's "about
-  10 %". On Room 8 -> Room 2 (seed 100, nominal) that rate fails: in the 77 s of uniform hallway the
-  redrawn particles are as likely as the tracking ones, the cloud spreads along the hallway and
-  the 1.2 s ``turn_right`` at Room 2's door never wins the vote; with 1 % (or 0) it arrives. The
-  module's 1 % is the default; ``pfoe-replay`` (:data:`REPLAY_NODE`) is the replay node as coded;
+* the redraw rate: 10 % of the particles per step, the authors' setting (their ROS replay node draws
+  ``randint(0, 10) == 0``, 1 in 11; the ROS 2 port ``rand() % 10``, 1 in 10; DESIGN.md: on a real
+  sonar log 10 % scores about 3 points above 1 %). Their Python module ``PFoE.py`` redraws 1 %:
+  that is the variant ``pfoe-1pct``. On Room 8 -> Room 2 (seed 100, nominal) 10 % spreads the cloud
+  along the 77 s of uniform hallway and the 1.2 s ``turn_right`` at Room 2's door may lose the vote;
+  1 % keeps it. Which is better is measured, not assumed (``docs/replay``, ``evaluate``);
 * the advance: stay, +1, +2 with equal chance (1/3 each), as DESIGN.md reads the paper; the replay
   node's code draws ``randint(0, 3)`` (0 -> +1, 1 -> +2, else stay: 1/2, 1/4, 1/4), a mean advance
   of 0.75 event per tick, which lags a demonstration recorded at the same 10 Hz;
@@ -48,12 +51,11 @@ from numpy.typing import NDArray
 
 from episodic_air.behavior.status import Status
 from episodic_air.controller import Demonstration
-from episodic_air.peers.common import FloatArray, group_by_goal, pick_goal
-from episodic_air.robot import N_SONARS
+from episodic_air.peers.common import FloatArray, Sensors, group_by_goal, pick_goal
 
 __all__ = [
-    "REPLAY_NODE", "PFoE", "PFoESettings", "log_likelihood", "motion_step", "pfoe_features", "systematic_resample",
-    "vote",
+    "REPLAY_NODE", "VARIANTS", "PFoE", "PFoESettings", "log_likelihood", "motion_step", "pfoe_features",
+    "systematic_resample", "vote",
 ]
 
 IntArray = NDArray[np.int64]
@@ -67,11 +69,11 @@ def logsumexp(x: FloatArray) -> float:
 
 @dataclass(frozen=True)
 class PFoESettings:
-    """The filter's constants (defaults: the published replay node; see the module docstring)."""
+    """The filter's constants (defaults: the authors' published ones; see the module docstring)."""
 
     particles: int = 1000
-    redraw_prob: float = 0.01
-    """The authors' PFoE module: 1 particle in 100 redrawn per step (their ROS replay node: 1 in 11)."""
+    redraw_prob: float = 0.1
+    """The authors' redraw: 1 particle in 10 per step (their ROS nodes; their Python module: 1 in 100)."""
     advance_probs: tuple[float, float, float] = (1.0 / 3.0, 1.0 / 3.0, 1.0 / 3.0)
     """P(stay), P(+1), P(+2): equal (the paper's rule as DESIGN.md reads it; the replay node: 1/2, 1/4, 1/4)."""
     sonar_floor_m: float = 0.05
@@ -85,10 +87,10 @@ class PFoESettings:
                              f"probabilities summing to 1, sonar_floor_m > 0, vote behavior|mode-event; got {self}")
 
 
-def pfoe_features(observations: FloatArray, sonar_floor_m: float) -> FloatArray:
-    """The compared form of the readings: log10 of the sonars (floored), the other readings raw."""
+def pfoe_features(observations: FloatArray, sonar_floor_m: float, ranges: NDArray[np.bool_]) -> FloatArray:
+    """The compared form of the readings: log10 of the range readings (``ranges``, floored), bumpers raw."""
     x = np.array(observations, dtype=np.float64, copy=True)
-    x[..., :N_SONARS] = np.log10(np.maximum(x[..., :N_SONARS], sonar_floor_m))
+    x[..., ranges] = np.log10(np.maximum(x[..., ranges], sonar_floor_m))
     return x
 
 
@@ -143,13 +145,13 @@ class _Episodes:
     """Code -> behavior id."""
 
 
-def _pool(demos: Sequence[Demonstration], sonar_floor_m: float) -> _Episodes:
+def _pool(demos: Sequence[Demonstration], sonar_floor_m: float, ranges: NDArray[np.bool_]) -> _Episodes:
     behaviors = np.unique(np.concatenate([d.behaviors for d in demos])).astype(np.int32)
     feats, codes, last = [], [], []
     start = 0
     for d in demos:
         t = d.observations.shape[0]
-        feats.append(pfoe_features(d.observations, sonar_floor_m))
+        feats.append(pfoe_features(d.observations, sonar_floor_m, ranges))
         codes.append(np.searchsorted(behaviors, d.behaviors).astype(np.int64))
         last.append(np.full(t, start + t - 1, dtype=np.int64))
         start += t
@@ -159,17 +161,30 @@ def _pool(demos: Sequence[Demonstration], sonar_floor_m: float) -> _Episodes:
 REPLAY_NODE = PFoESettings(redraw_prob=1.0 / 11.0, advance_probs=(0.5, 0.25, 0.25), vote="mode-event")
 """The authors' ROS replay node as coded (``pfoe-replay``): redraw 1/11, stay 1/2, mode event."""
 
+VARIANTS: dict[str, PFoESettings] = {
+    "pfoe": PFoESettings(),
+    "pfoe-1pct": PFoESettings(redraw_prob=0.01),
+    "pfoe-advance": PFoESettings(advance_probs=(0.5, 0.25, 0.25)),
+    "pfoe-mode": PFoESettings(vote="mode-event"),
+    "pfoe-replay": REPLAY_NODE,
+}
+"""The PFoE peers by name: the default, and each one change from it (``pfoe-1pct``: the Python
+module's redraw; ``pfoe-advance``: the replay node's stay 1/2, +1 1/4, +2 1/4; ``pfoe-mode``: the
+replay node's vote, the mode event's behavior); ``pfoe-replay``: the replay node's three at once."""
+
 
 class PFoE:
     """The PFoE controller: one pooled episode set per goal, ``settings.particles`` particles."""
 
     def __init__(self, demonstrations: Sequence[Demonstration], seed: int | np.random.Generator = 0,
-                 settings: PFoESettings | None = None, name: str = "pfoe") -> None:
+                 settings: PFoESettings | None = None, name: str = "pfoe", sensors: Sensors | None = None) -> None:
         self.name = name
         self.settings = settings or PFoESettings()
+        self.sensors = sensors or Sensors.pioneer()
         self.rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
-        groups = group_by_goal(self.name, demonstrations)
-        self.models = {g: _pool(ds, self.settings.sonar_floor_m) for g, ds in groups.items()}
+        groups = group_by_goal(self.name, demonstrations, self.sensors)
+        self._ranges = self.sensors.ranges
+        self.models = {g: _pool(ds, self.settings.sonar_floor_m, self._ranges) for g, ds in groups.items()}
         self._ep: _Episodes | None = None
         self.index: IntArray = np.zeros(0, dtype=np.int64)
         self.log_weights: FloatArray = np.zeros(0)
@@ -177,7 +192,8 @@ class PFoE:
 
     def config(self) -> dict[str, Any]:
         """The effective configuration (for the record of a comparison)."""
-        return {"peer": self.name, **asdict(self.settings)}
+        return {"peer": self.name, **asdict(self.settings), "range_readings": int(self._ranges.sum()),
+                "bumper_readings": list(self.sensors.bumpers)}
 
     def begin(self, goal: str) -> None:
         """Pick ``goal``'s episodes; particles uniform over their events, equal weights."""
@@ -198,7 +214,7 @@ class PFoE:
         if not self._first:
             self.index = motion_step(self.index, ep.last, self.settings, self.rng)
         self._first = False
-        f = pfoe_features(obs, self.settings.sonar_floor_m)
+        f = pfoe_features(obs, self.settings.sonar_floor_m, self._ranges)
         lw = self.log_weights + log_likelihood(f, ep.features[self.index])
         lw = lw - logsumexp(lw)
         if self.settings.vote == "behavior":
