@@ -29,7 +29,7 @@ pytest: install
 test: lint typecheck pytest
 
 demo: install
-	$(BIN)/episodic-air demo --out runs/demo
+	$(BIN)/episodic-air demo --seed 0 --out runs/demo
 
 bench: install
 	$(BIN)/python -m benchmarks.run
@@ -58,12 +58,14 @@ test-ray: install
 # cites were written by the make docs of commit 1de051e (the departures measured there are retired).
 LOGS := src/episodic_air/data/logs
 docs: install
-	$(BIN)/episodic-air demo --out runs/demo
+	$(BIN)/episodic-air demo --seed 0 --out runs/demo
 	cp runs/demo/summary.json docs/demo_summary.json
 	cp runs/demo/trajectory.png docs/trajectory.png
 	cp runs/demo/belief.png docs/belief.png
+	$(BIN)/episodic-air map office --json > docs/map_office.json
+	$(BIN)/episodic-air map office --out docs/map_office.png
 	rm -f runs/errands.sqlite runs/errands.sqlite.routes.json docs/errands/summary.json
-	-$(BIN)/episodic-air errands --memory runs/errands.sqlite --map office --plan 8,2,9,5,8 --out docs/errands
+	-$(BIN)/episodic-air errands --memory runs/errands.sqlite --map office --plan 8,2,9,5,8 --seed 0 --out docs/errands
 	$(BIN)/episodic-air evaluate --trials 20 --first-seed 3000 --faults --errands --out docs
 	$(BIN)/episodic-air evaluate --trials 20 --first-seed 3000 --controllers air,air-paper,pfoe,bc-knn,replay,switching \
 	    --conditions nominal --speeds --out docs/speeds

@@ -51,6 +51,7 @@ TARGETS = (
     Target("rss_ratio_1e6", "raw_mb", "<=", 2.0, "RSS growth for 10^6 events (memory + matcher) / raw arrays"),
     Target("sim_tick_over_physics", "sim_ticks_per_s", "<=", 3.0,
            "one control tick (sensors, actuators) / bare mj_step x 10 on the same model"),
+    Target("startup_help_over_python", "startup_help_ms", "<=", 5.0, "episodic-air --help / a bare python -c pass"),
 )
 """Every target, on a ratio (the slopes are ratios already: scale-free)."""
 

@@ -1,12 +1,24 @@
 import hashlib
 import json
+import re
+import subprocess
+import sys
+import textwrap
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from episodic_air.cli import main
-from episodic_air.memory import inspect_memory
+from episodic_air.cli import build_parser, main
+from episodic_air.commands.common import PRESET_NAMES, SHIPPED_MAPS
+from episodic_air.commands.evaluate import CONDITION_NAMES, CONTROLLER_NAMES, FAULT_NAMES, SPEED_NAMES
+from episodic_air.commands.run import REMEMBER_CHOICES
+from episodic_air.config import PRESETS
+from episodic_air.drives import REMEMBER, keeps
+from episodic_air.evaluation.conditions import CONDITIONS, FAULT_CONDITIONS, SPEED_CONDITIONS
+from episodic_air.evaluation.controllers import CONTROLLERS
+from episodic_air.memory import EpisodicMemory, inspect_memory
+from episodic_air.world.maps import MAPS, load_map
 
 TINY = ["--route", "tiny_room1_to_room2"]
 
@@ -50,11 +62,18 @@ def test_train_inspect_run_grow_memory(tmp_path: Path, capsys: pytest.CaptureFix
         assert {"id", "goal", "events"} <= set(e) and e["events"] > 0 and e["goal_name"] == "room2"
         assert len(e["goal"]) == 32
         assert e["last_tick"] >= e["events"] - 1  # one event per tick at most, the first at tick >= 0
-    main(["run", "--memory", str(mem), "--out", str(tmp_path / "r"), "--seed", "5", *TINY])
-    assert len(inspect_memory(mem)["episodes"]) == 3  # the run became an episode
+    main(["run", "--memory", str(mem), "--out", str(tmp_path / "r"), "--seed", "5", "--remember", "all", *TINY])
+    episodes = inspect_memory(mem)["episodes"]
+    assert len(episodes) == 3  # the run became an episode
+    # each episode says where it came from and the seed that reproduces it
+    assert [(e["kind"], e["seed"]) for e in episodes] == [("demonstration", 1), ("demonstration", 2), ("own-run", 5)]
+    capsys.readouterr()
     assert main(["inspect", str(mem)]) == 0
-    text = capsys.readouterr().out
-    assert "3 episodes" in text and text.count("last tick ") == 3 and "last tick -" not in text
+    rows = [line.split() for line in capsys.readouterr().out.splitlines()[2:]]
+    assert [(r[0], r[1], r[4], r[5]) for r in rows] == [("1", "demonstration", "yes", "1"),
+                                                        ("2", "demonstration", "yes", "2"),
+                                                        ("3", "own-run", "yes" if episodes[2]["reached"] else "no",
+                                                         "5")]
 
 
 RANDOM = bytes(np.random.default_rng(0).integers(0, 256, 4096, dtype=np.uint8))
@@ -100,7 +119,8 @@ def test_train_and_run_between_any_two_rooms_of_a_map(tmp_path: Path, capsys: py
     path = Path(__file__).parents[1] / "src" / "episodic_air" / "data" / "maps" / "tiny.toml"
     assert main(["train", "--memory", str(mem), "--map", str(path), "--from", "2", "--to", "1", "--seed", "2"]) == 0
     out = tmp_path / "r"
-    main(["run", "--memory", str(mem), "--out", str(out), "--map", "tiny", "--to", "1", "--start", "7,0,180"])
+    main(["run", "--memory", str(mem), "--out", str(out), "--map", "tiny", "--to", "1", "--start", "7,0,180",
+          "--remember", "all"])
     summary = json.loads((out / "summary.json").read_text())
     # the floor from (7, 0) to Room 1's centre (2, 3): at least the straight line, at most via the door (2, 1)
     assert np.hypot(5.0, 3.0) <= summary["shortest_path_m"] <= np.hypot(5.0, 1.0) + 2.0 + 1e-9
@@ -167,3 +187,110 @@ def test_bad_start_pose_leaves_memory_and_out_untouched(
     err = capsys.readouterr().err.strip()
     assert err.startswith("episodic-air: error: --start") and message in err and len(err.splitlines()) == 1
     assert sha(mem) == before and not out.exists()
+
+
+# ---------------------------------------------------------------- issue 25: seeds, remember, help, map
+
+SEED_LINE = re.compile(r"^seed (\d+) \(give --seed \1 ", re.M)
+
+
+def test_train_draws_a_fresh_seed_prints_it_and_the_seed_reproduces_the_episode(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    mem = tmp_path / "m.sqlite"
+    seeds = []
+    for _ in range(2):
+        assert main(["train", "--memory", str(mem), *TINY]) == 0
+        match = SEED_LINE.search(capsys.readouterr().out)
+        assert match is not None
+        seeds.append(int(match.group(1)))
+    assert seeds[0] != seeds[1]  # two draws of 10^6 seeds: equal once in a million
+    assert [e["seed"] for e in inspect_memory(mem)["episodes"]] == seeds
+    assert main(["train", "--memory", str(mem), "--seed", str(seeds[0]), *TINY]) == 0
+    with EpisodicMemory.open(mem, readonly=True, snapshot=True) as memory:
+        first, again, other = memory.episode(0), memory.episode(2), memory.episode(1)
+    np.testing.assert_array_equal(again.observations, first.observations)  # --seed reproduces exactly
+    assert again.observations.shape != other.observations.shape or not np.array_equal(again.observations,
+                                                                                       other.observations)
+
+
+@pytest.mark.parametrize(("remember", "success", "kept"), [
+    ("all", True, True), ("all", False, True), ("reached", True, True), ("reached", False, False),
+    ("none", True, False), ("none", False, False),
+])
+def test_what_run_remembers(remember: str, success: bool, kept: bool) -> None:
+    assert keeps(remember, success) is kept  # type: ignore[arg-type]
+
+
+def test_run_remember_none_leaves_the_memory_file_and_folder_as_they_were(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    mem = tmp_path / "m.sqlite"
+    assert main(["train", "--memory", str(mem), "--seed", "1", *TINY]) == 0
+    before = {p.name: sha(p) for p in tmp_path.iterdir()}
+    code = main(["run", "--memory", str(mem), "--out", str(tmp_path / "o"), "--seed", "5", "--remember", "none",
+                 *TINY])
+    assert code in (0, 1)
+    assert {p.name: sha(p) for p in tmp_path.iterdir() if p.name != "o"} == before  # no -wal, no -shm either
+    summary = json.loads((tmp_path / "o" / "summary.json").read_text())
+    assert summary["episode_id"] is None and summary["episodes_in_memory"] == 1 and summary["seed"] == 5
+    assert "events_per_demonstration" not in summary  # run records no demonstrations
+
+
+def test_help_and_argument_errors_load_no_heavy_library() -> None:
+    code = textwrap.dedent("""
+        import contextlib, io, sys
+        from episodic_air.cli import main
+        commands = ["demo", "train", "run", "errands", "inspect", "map", "evaluate"]
+        with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+            codes = [main(["--help"])] + [main([c, "--help"]) for c in commands]
+            codes += [main(["train", "--memory", "m", "--from", "eight"]), main(["demo", "--demos", "0"])]
+        heavy = sorted(m for m in sys.modules if m.split(".")[0] in
+                       ("numba", "mujoco", "matplotlib", "sklearn", "ray", "numpy", "scipy"))
+        print(codes, heavy)
+    """)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[0, 0, 0, 0, 0, 0, 0, 0, 2, 2] []"
+
+
+def test_argparse_errors_are_one_line(capsys: pytest.CaptureFixture[str]) -> None:
+    for argv, needle in ((["train", "--memory", "m", "--from", "eight"], "--from: expected a room number"),
+                         (["demo", "--demos", "0"], "--demos: expected an integer >= 1, got '0'"),
+                         (["evaluate", "--trials", "-3"], "--trials: expected an integer >= 1"),
+                         (["bogus"], "invalid choice: 'bogus'"), (["train"], "--memory")):
+        assert main(argv) == 2
+        err = capsys.readouterr().err
+        assert len(err.strip().splitlines()) == 1 and needle in err, err
+
+
+def test_help_names_what_the_registries_hold() -> None:
+    assert set(PRESET_NAMES) == set(PRESETS)
+    assert set(SHIPPED_MAPS) == set(MAPS.names())
+    assert REMEMBER == REMEMBER_CHOICES
+    assert set(CONTROLLER_NAMES) == set(CONTROLLERS.names())
+    assert CONDITION_NAMES == CONDITIONS and FAULT_NAMES == FAULT_CONDITIONS and SPEED_NAMES == SPEED_CONDITIONS
+    text = build_parser("reproduce").format_help()
+    for name in ("demo", "train", "run", "errands", "inspect", "map", "evaluate", "reproduce", "import", "replay"):
+        assert name in text
+    assert "x to the east" in text and "Exit status: 0" in text
+
+
+def test_map_prints_rooms_doors_and_hallways_and_draws_the_frame(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    office = load_map("office")
+    assert main(["map", "office", "--json"]) == 0
+    info = json.loads(capsys.readouterr().out)
+    assert sorted(int(n) for n in info["rooms"]) == sorted(office.rooms)
+    for n, room in office.rooms.items():
+        got = info["rooms"][str(n)]
+        assert got["x"] == [room.xmin, room.xmax] and got["y"] == [room.ymin, room.ymax]
+        assert got["door"]["centre"] == pytest.approx(list(room.door.center))
+    assert [h.name for h in office.hallways] == list(info["hallways"])
+    png = tmp_path / "office.png"
+    assert main(["map", "office", "--out", str(png)]) == 0
+    text = capsys.readouterr().out
+    assert "room   8:" in text and "x east" in text and png.stat().st_size > 10_000
+    assert main(["map", "nowhere"]) == 2
+    assert main(["map", "office", "--out", str(tmp_path / "no" / "m.png")]) == 2
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["office.png"]

@@ -72,7 +72,7 @@ def test_errand_on_tiny_and_a_kill_loses_no_leg(tmp_path: Path, monkeypatch: pyt
     assert (tmp_path / "whole" / "errands.png").stat().st_size > 1000
 
     # The same errand killed right after its first leg, then run again: it continues, and ends as the whole one.
-    real = errands._atomic_write
+    real = errands.atomic_write_json
     calls = {"n": 0}
 
     def killed(path: Path, data: dict) -> None:  # type: ignore[type-arg]
@@ -82,12 +82,12 @@ def test_errand_on_tiny_and_a_kill_loses_no_leg(tmp_path: Path, monkeypatch: pyt
             if calls["n"] == 1:
                 raise KeyboardInterrupt
 
-    monkeypatch.setattr(errands, "_atomic_write", killed)
+    monkeypatch.setattr(errands, "atomic_write_json", killed)
     with pytest.raises(KeyboardInterrupt):
         main(_errand(tmp_path, "killed"))
     half = json.loads((tmp_path / "killed" / "summary.json").read_text())
     assert len(half["legs"]) == 1
-    monkeypatch.setattr(errands, "_atomic_write", real)
+    monkeypatch.setattr(errands, "atomic_write_json", real)
     main(_errand(tmp_path, "killed"))
     resumed = json.loads((tmp_path / "killed" / "summary.json").read_text())
     strip = [{k: v for k, v in leg.items() if k != "episode_id"} for leg in resumed["legs"]]

@@ -103,9 +103,12 @@ def draw_belief(
             ax.scatter(poses[keep, 0], poses[keep, 1], s=6 + 90 * w[keep], c=w[keep], cmap="viridis",
                        vmin=0.0, vmax=1.0, zorder=6, linewidths=0)
             ax.plot(*poses[top], marker="*", color="#d62728", markersize=10, zorder=7)
-        else:
-            ax.bar(np.arange(b.shape[0]), b, width=1.0, color="#1f77b4")
-            ax.axvline(top, color="#d62728", linewidth=0.8)
+        else:  # the belief over the event index, scaled to its own peak so that the peak can be seen
+            idx = np.arange(b.shape[0])
+            ax.fill_between(idx, b, step="mid", color="#1f77b4", alpha=0.85, linewidth=0)
+            ax.plot(idx, b, drawstyle="steps-mid", color="#0b3d6b", linewidth=1.0)
+            ax.plot([top], [b[top]], marker="*", color="#d62728", markersize=10, zorder=7)
+            ax.set_ylim(0.0, max(float(b[top]), 1e-12) * 1.25)
         title = _verdict(m, b.shape[0] - 1) if m is not None else f"episode {eid}"
         ax.set_title(title, fontsize=8, color="#222222" if m is None or m.matched else "#d62728")
     if static:

@@ -20,28 +20,36 @@ drives exactly as an uninterrupted one.
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
-import os
 from collections.abc import Callable, Sequence
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
+from episodic_air.agent import AIRAgent
 from episodic_air.behavior.subsystem import Behavior, BehaviorSubsystem
+from episodic_air.config import AIRConfig
 from episodic_air.controller import Controller
-from episodic_air.demonstration import Route, RouteError
+from episodic_air.demonstration import Leg, Route, RouteError
 from episodic_air.episodes import RunRecord, run_leg
+from episodic_air.logs.bag_writer import write_agent_bag
+from episodic_air.memory import EpisodicMemory
+from episodic_air.outputs import atomic_write_json, check_out_dir, out_dir
+from episodic_air.pictures import errands_png
+from episodic_air.planner import plan_route
+from episodic_air.progress import Progress
+from episodic_air.robot import OBS_DIM
 from episodic_air.seeding import Seeds
-from episodic_air.task import DEFAULT_GOAL_DEPTH_M, DEFAULT_TIME_LIMIT_S, Task
+from episodic_air.task import DEFAULT_TIME_LIMIT_S, Task
+from episodic_air.teaching import record_demonstrations
 from episodic_air.world.maps import OfficeMap
+from episodic_air.world.noisy import noisy_simulation, seeded_start
+from episodic_air.world.shortest_path import leg_floor
 from episodic_air.world.simulation import OfficeSimulation, Pose
 
-__all__ = ["RouteLedger", "add_parser", "arrival_pose", "check_plan", "drive_legs", "errand_route", "leg_summary",
-           "parse_plan", "repeat_plan"]
+__all__ = ["RouteLedger", "check_plan", "drive_legs", "errand_route", "leg_summary", "parse_plan",
+           "previous_errands", "repeat_plan", "run_errands"]
 
 
 def parse_plan(text: str, option: str = "--plan") -> tuple[int, ...]:
@@ -91,9 +99,6 @@ def errand_route(office: OfficeMap, start_room: int, goal_room: int, *, from_arr
     room) -- a first leg that turns until the robot faces the door, so that ``exit_room`` finds it.
     From a room's centre facing its door (:func:`~episodic_air.world.simulation.start_pose`) that
     first leg ends at once."""
-    from episodic_air.demonstration import Leg
-    from episodic_air.planner import plan_route
-
     route = plan_route(office, start_room, goal_room)
     if not from_arrival:
         return route
@@ -101,19 +106,6 @@ def errand_route(office: OfficeMap, start_room: int, goal_room: int, *, from_arr
     face = Leg("turn_left", (("heading_deg", round(math.degrees(math.atan2(ny, nx)), 6)),
                              ("tol_deg", TURN_TO_DOOR_TOL_DEG)))
     return replace(route, name=f"{route.name}_from_arrival", legs=(face, *route.legs))
-
-
-def arrival_pose(office: OfficeMap, room: int, rng: np.random.Generator, depth_m: float = DEFAULT_GOAL_DEPTH_M,
-                 jitter_xy: float = 0.3, jitter_yaw_deg: float = 15.0) -> Pose:
-    """Where a robot that has just arrived in ``room`` stands: ``depth_m`` + 0.1..0.4 m inside its door,
-    facing into the room, +-``jitter_xy`` m across the door and +-``jitter_yaw_deg``: the start of a
-    demonstration of a leg that continues from an arrival."""
-    door = office.door_of(room)
-    x, y = door.inside(depth_m + float(rng.uniform(0.1, 0.4)))
-    nx, ny = door.normal
-    across = float(rng.uniform(-jitter_xy, jitter_xy))
-    yaw = math.atan2(-ny, -nx) + math.radians(float(rng.uniform(-jitter_yaw_deg, jitter_yaw_deg)))
-    return (x + across * -ny, y + across * nx, math.atan2(math.sin(yaw), math.cos(yaw)))
 
 
 def drive_legs(
@@ -156,12 +148,10 @@ def drive_legs(
 
 def leg_summary(leg: Route, rec: RunRecord, office: OfficeMap) -> dict[str, Any]:
     """One leg's entry of ``summary.json``."""
-    from episodic_air.evaluation.trial import leg_floor
-
     t = rec.poses[-1] if rec.poses else rec.start_pose
     return {"from": leg.start_room, "to": leg.goal_room, "success": bool(rec.success),
             "path_length_m": round(rec.path_length_m, 3),
-            "shortest_path_m": round(leg_floor(office, rec, leg.goal_room), 3),
+            "shortest_path_m": round(leg_floor(office, rec.start_pose, leg.goal_room), 3),
             "time_s": round(rec.time_s, 2), "events": rec.events, "collisions": rec.collisions,
             # Poses unrounded: a resumed errand starts its next leg from exactly this pose.
             "episode_id": rec.episode_id, "start_pose": [float(v) for v in rec.start_pose],
@@ -173,18 +163,26 @@ class RouteLedger:
 
     The memory stores each episode's goal, not where it started; the ledger remembers, per route
     ``A->B``, the ids of the demonstrations taught for it. It is rewritten atomically after each
-    taught demonstration; ids the memory does not hold (a crash between the two) are dropped on load.
+    taught demonstration; ids the memory does not hold (a crash between the two) are dropped
+    (``known_ids``, or :meth:`keep_only` once the memory is open). A file that is not a ledger is a
+    one-line ValueError naming it.
     """
 
-    def __init__(self, memory_path: Path, known_ids: set[int]) -> None:
+    def __init__(self, memory_path: Path, known_ids: set[int] | None = None) -> None:
         self.path = Path(str(memory_path) + ".routes.json")
         self.routes: dict[str, list[int]] = {}
         if self.path.exists():
             try:
                 data = json.loads(self.path.read_text())
-                self.routes = {k: [i for i in v if i in known_ids] for k, v in data.get("routes", {}).items()}
-            except (json.JSONDecodeError, AttributeError, TypeError) as exc:
+                self.routes = {str(k): [int(i) for i in v] for k, v in data.get("routes", {}).items()}
+            except (json.JSONDecodeError, UnicodeDecodeError, AttributeError, TypeError, ValueError) as exc:
                 raise ValueError(f"{self.path}: not a route ledger ({exc})") from None
+        if known_ids is not None:
+            self.keep_only(known_ids)
+
+    def keep_only(self, known_ids: set[int]) -> None:
+        """Forget the ids that the memory does not hold."""
+        self.routes = {k: [i for i in v if i in known_ids] for k, v in self.routes.items()}
 
     @staticmethod
     def key(a: int, b: int) -> str:
@@ -195,108 +193,85 @@ class RouteLedger:
 
     def add(self, a: int, b: int, episode_id: int) -> None:
         self.routes.setdefault(self.key(a, b), []).append(episode_id)
-        _atomic_write(self.path, {"routes": self.routes})
+        atomic_write_json(self.path, {"routes": self.routes})
 
 
-def _atomic_write(path: Path, data: dict[str, Any]) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(data, indent=2) + "\n")
-    os.replace(tmp, path)
+def previous_errands(out: Path) -> dict[str, Any]:
+    """The ``summary.json`` an earlier errand run left in ``out`` (``{}`` if none); a file that is not one
+    is a one-line ValueError naming it."""
+    path = Path(out) / "summary.json"
+    if not path.exists():
+        return {}
+    try:
+        previous = json.loads(path.read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise ValueError(f"{path}: not an errands summary ({exc})") from None
+    if not isinstance(previous, dict) or not isinstance(previous.get("legs", []), list):
+        raise ValueError(f"{path}: not an errands summary (expected an object with a list of legs)")
+    return previous
 
 
-# ---------------------------------------------------------------- the command
-
-
-def add_parser(sub: Any) -> None:
-    """Register ``errands`` on the CLI's subparsers."""
-    p = sub.add_parser("errands", help="run a plan of errands between rooms; untaught legs are demonstrated first")
-    p.add_argument("--memory", required=True, help="the SQLite memory file (created if needed)")
-    p.add_argument("--map", default="office", help="a shipped map name or a map TOML (default office)")
-    p.add_argument("--plan", required=True, help="rooms to visit in order, e.g. 8,2,9,5,8")
-    p.add_argument("--repeat", type=int, default=1, help="run the plan this many times (default 1)")
-    p.add_argument("--demos", type=int, default=5, help="demonstrations for a leg the memory does not know (5)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the noise, the start and the demonstrations")
-    p.add_argument("--config", default=None, help="'paper', 'default' (the default) or an AIR config TOML")
-    p.add_argument("--out", required=True, help="output folder: summary.json, errands.png, bags/ (one ROS 2 bag a leg)")
-    p.set_defaults(func=_main)
-
-
-def _main(args: argparse.Namespace) -> int:
-    from episodic_air.agent import AIRAgent
-    from episodic_air.evaluation.conditions import NOISE_DROPOUT, NOISE_SIGMA
-    from episodic_air.evaluation.trial import record_demonstrations
-    from episodic_air.memory import EpisodicMemory
-    from episodic_air.pictures import errands_png
-    from episodic_air.robot import OBS_DIM
-    from episodic_air.world.maps import load_map
-    from episodic_air.world.simulation import start_pose
-
-    # Everything is checked before the memory file is opened or created.
-    office = load_map(args.map)
-    plan = repeat_plan(parse_plan(args.plan), args.repeat)
-    legs = check_plan(office, plan)
-    from episodic_air.config import load_air_config
-
-    config = load_air_config(args.config)
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise ValueError(f"--out: {out} exists and is not a folder")
-    command = {"map": office.name, "plan": list(plan), "demos": args.demos, "seed": args.seed,
-               "memory": str(Path(args.memory).resolve()), "config": args.config}
-    summary_path = out / "summary.json"
-    done: list[dict[str, Any]] = []
-    if summary_path.exists():
-        try:
-            previous = json.loads(summary_path.read_text())
-        except json.JSONDecodeError as exc:
-            raise ValueError(f"{summary_path}: not an errands summary ({exc})") from None
-        if previous.get("command") == command:
-            done = list(previous.get("legs", []))
-    out.mkdir(parents=True, exist_ok=True)
-    seeds = Seeds(args.seed)
+def run_errands(office: OfficeMap, plan: Sequence[int], legs: Sequence[Route], memory_path: Path, out: Path,
+                config: AIRConfig, command: dict[str, Any], *, demos: int, seed: int,
+                progress: bool = True) -> dict[str, Any]:
+    """Drive a checked plan (:func:`check_plan`) into ``memory_path`` and ``out`` (see the module doc):
+    each untaught leg first taught ``demos`` demonstrations, each finished leg committed (its bag, the
+    summary, the ledger) before the next; a rerun of an equal ``command`` resumes at the first unfinished
+    leg. ``command`` (map, plan, demonstrations, seed, memory, config) is stored in the summary: a rerun
+    with an equal one resumes. Returns the summary (also ``out/summary.json``); ``out/errands.png`` draws
+    the legs driven."""
+    summary_path = check_out_dir(out) / "summary.json"
+    previous = previous_errands(out)
+    done: list[dict[str, Any]] = list(previous.get("legs", [])) if previous.get("command") == command else []
+    ledger = RouteLedger(memory_path)  # a bad ledger is refused before the memory file is opened or created
+    seeds = Seeds(seed)
     records: list[RunRecord] = []
-    with EpisodicMemory.open(args.memory, OBS_DIM) as memory:
+    with EpisodicMemory.open(memory_path, OBS_DIM) as memory:
+        out = out_dir(out)  # only once the memory file opened
         agent = AIRAgent(memory, office, None, config)
-        ledger = RouteLedger(Path(args.memory), {int(i) for i in memory.episode_ids})
+        ledger.keep_only({int(i) for i in memory.episode_ids})
+        bar = Progress(len(legs), "errands", "legs", enabled=progress)
+        if done:
+            bar.update(len(done), note=f"resumed after {len(done)} finished legs of {len(legs)} ({summary_path})")
 
         def teach(i: int, leg: Route) -> None:
             a, b = leg.start_room, leg.goal_room
-            missing = args.demos - ledger.demonstrations(a, b)
+            missing = demos - ledger.demonstrations(a, b)
             if missing <= 0:
                 return
             # Demonstrations taught before a crash are in the memory already: record only the rest.
-            for demo in record_demonstrations(office, leg, seeds, args.demos, i + 1, first=args.demos - missing,
+            for demo in record_demonstrations(office, leg, seeds, demos, i + 1, first=demos - missing,
                                               from_arrival=i > 0):
-                log = agent.remember(demo)
+                with memory.provenance("demonstration", seed):
+                    log = agent.remember(demo)
                 assert log.episode_id is not None
                 ledger.add(a, b, log.episode_id)
 
         def commit(i: int, leg: Route, rec: RunRecord) -> None:
-            from episodic_air.logs.bag_writer import write_agent_bag
-
             write_agent_bag(out / "bags" / f"leg{i + 1:02d}_{leg.start_room}_to_{leg.goal_room}", agent, rec)
             records.append(rec)
             done.append(leg_summary(leg, rec, office))
-            _atomic_write(summary_path, _summary(command, done, len(plan) - 1, len(memory)))
+            atomic_write_json(summary_path, _errands_summary(command, done, len(plan) - 1, len(memory)))
+            verdict = "reached" if rec.success else "not reached"
+            bar.update(1, note=f"leg {i + 1} {leg.start_room} -> {leg.goal_room}: {verdict} in {rec.time_s:.0f} s")
 
         first = len(done)
-        start = tuple(done[-1]["end_pose"]) if done else start_pose(office, plan[0], seeds.rng("start"))
-        sim = OfficeSimulation(office, seed=seeds.int_seed("noise"), sonar_noise_sigma=NOISE_SIGMA,
-                               dropout_prob=NOISE_DROPOUT)
-        drive_legs(sim, office, legs, agent, agent.by_id, seeds, start, first_leg=first,
-                   before_leg=teach, after_leg=commit)
-        summary = _summary(command, done, len(plan) - 1, len(memory))
-    _atomic_write(summary_path, summary)
-    picture = errands_png(out / "errands.png", office, legs[first:], records, title=_title(summary))
-    print(json.dumps({k: v for k, v in summary.items() if k != "command"}, indent=2))
-    print(f"wrote {summary_path}, {picture}, {args.memory}")
-    return 0 if summary["success_rate"] == 1.0 else 1
+        start = tuple(done[-1]["end_pose"]) if done else seeded_start(office, plan[0], seeds)
+        with memory.provenance("own-run", seed):  # teach() marks its demonstrations itself
+            drive_legs(noisy_simulation(office, seeds), office, legs, agent, agent.by_id, seeds, start,  # type: ignore[arg-type]
+                       first_leg=first, before_leg=teach, after_leg=commit)
+        bar.close()
+        summary = _errands_summary(command, done, len(plan) - 1, len(memory))
+    atomic_write_json(summary_path, summary)
+    errands_png(out / "errands.png", office, legs[first:], records, title=_title(summary))
+    return summary
 
 
-def _summary(command: dict[str, Any], legs: list[dict[str, Any]], planned: int, episodes: int) -> dict[str, Any]:
+def _errands_summary(command: dict[str, Any], legs: list[dict[str, Any]], planned: int,
+                     episodes: int) -> dict[str, Any]:
     ok = sum(1 for leg in legs if leg["success"])
     return {"legs": legs, "legs_planned": planned, "success_rate": ok / len(legs) if legs else 0.0,
-            "episodes_in_memory": episodes, "command": command}
+            "episodes_in_memory": episodes, "command": dict(command)}
 
 
 def _title(summary: dict[str, Any]) -> str:

@@ -27,11 +27,14 @@ _PANELS = 6  # at most this many small plots for the recalled episodes (K = 5 by
 _COLUMNS = 2
 
 
-def _save(fig: Any, ax: Any, path: str | Path, title: str | None) -> Path:
-    """A map picture with room for its title, written to ``path``."""
+def _save(fig: Any, ax: Any, path: str | Path, title: str | None, legend_below: bool = False) -> Path:
+    """A map picture with room for its title (and a legend under the map), written to ``path``."""
+    bottom = 0.1 if legend_below else 0.02
     if title:
-        ax.set_position((0.02, 0.02, 0.96, 0.86))
+        ax.set_position((0.02, bottom, 0.96, 0.88 - bottom))
         ax.set_title(title)
+    elif legend_below:
+        ax.set_position((0.02, bottom, 0.96, 0.96 - bottom))
     out = Path(path)
     fig.savefig(out)
     return out
@@ -45,20 +48,22 @@ def trajectory_png(
     demonstrations: Sequence[RunRecord] = (),
     title: str | None = None,
 ) -> Path:
-    """The map, the demonstrations (grey), AIR's path coloured by behavior, its sampled events (dots)."""
+    """The map, the demonstrations (grey), AIR's path coloured by behavior (a wide line, its legend under the
+    map), its sampled events (small dots on the line's centre, narrower than it, so the colour shows)."""
     fig, ax = new_figure(office_map, 12.0, 110)
     draw_map(ax, office_map)
     for d in demonstrations:
         if len(d.poses) > 1:
             draw_path(ax, np.array(d.poses)[:, :2], color="#9a9a9a", linewidth=1.0)
     if len(run.poses) > 1:
-        draw_path(ax, np.array(run.poses)[:, :2], labels=[names.get(b, str(b)) for b in run.behaviors])
+        draw_path(ax, np.array(run.poses)[:, :2], labels=[names.get(b, str(b)) for b in run.behaviors],
+                  linewidth=5.0, legend_below=True)
     if run.event_poses:
         ev = np.array(run.event_poses)
-        ax.plot(ev[:, 0], ev[:, 1], "o", color="black", markersize=2.0, zorder=5)
+        ax.plot(ev[:, 0], ev[:, 1], "o", color="black", markersize=1.3, zorder=5, label="events (Eq 8)")
     if run.poses:
         draw_robot(ax, run.poses[-1])
-    return _save(fig, ax, path, title)
+    return _save(fig, ax, path, title, legend_below=len(run.poses) > 1)
 
 
 def _frame_figure(office_map: OfficeMap, panels: int) -> tuple[Figure, Any, list[Any]]:

@@ -5,7 +5,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from episodic_air.evaluation.trial import record_demonstrations
 from episodic_air.experiments.goal_identity import (
     ALONE,
     config_named,
@@ -18,6 +17,7 @@ from episodic_air.experiments.goal_identity import (
 )
 from episodic_air.planner import plan_route
 from episodic_air.seeding import Seeds
+from episodic_air.teaching import record_demonstrations
 from episodic_air.world.maps import load_map
 
 SHORT_S = 5.0  # simulated seconds: far too short to reach a room 30 m away, enough to record episodes

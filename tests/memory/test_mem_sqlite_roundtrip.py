@@ -8,12 +8,13 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 from memhelpers import assert_same, make_episode, snapshot
 
-from episodic_air.memory import Episode, EpisodicMemory, inspect_memory
+from episodic_air.memory import Episode, EpisodicMemory, MemoryFormatError, inspect_memory
 from episodic_air.memory.sqlite_store import APPLICATION_ID, SCHEMA_VERSION
 
 # ---------------------------------------------------------------- round trip
@@ -106,7 +107,8 @@ def test_inspect_memory(tmp_path: Path) -> None:
             reached=True,
             ticks=[0, 4, 9],
         )
-        ep_id = mem.append_episode(ep)
+        with mem.provenance("demonstration", 7):
+            ep_id = mem.append_episode(ep)
         untimed = mem.append_episode(Episode(observations=[[1.0, 1.0]], behaviors=[b0], rewards=[0.0],
                                              goal=[9.0, 8.0]))
     info = inspect_memory(path)
@@ -116,6 +118,8 @@ def test_inspect_memory(tmp_path: Path) -> None:
         "episodes": [
             {
                 "id": ep_id,
+                "kind": "demonstration",
+                "seed": 7,
                 "goal_name": "room 3",
                 "goal": [9.0, 8.0],
                 "events": 3,
@@ -126,6 +130,8 @@ def test_inspect_memory(tmp_path: Path) -> None:
             },
             {
                 "id": untimed,
+                "kind": None,  # appended outside a provenance block: unknown
+                "seed": None,
                 "goal_name": "",
                 "goal": [9.0, 8.0],
                 "events": 1,
@@ -138,3 +144,6 @@ def test_inspect_memory(tmp_path: Path) -> None:
         "behaviors": {0: '{"s": "MoveAhead"}', 1: '{"s": "Turn"}'},
     }
     json.dumps(info)
+    with EpisodicMemory.open(path) as mem, pytest.raises(MemoryFormatError, match="provenance kind"):
+        with mem.provenance("dreamt"):
+            pass

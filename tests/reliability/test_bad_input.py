@@ -373,10 +373,9 @@ def test_cli_user_errors_are_one_line(
 @pytest.mark.parametrize("argv", [["train"], ["train", "--memory", "m", "--seed", "x"], ["bogus"],
                                   ["demo", "--demos", "0"], ["demo", "--demos", "two"], ["inspect"]])
 def test_cli_usage_errors_exit_2(argv: list[str], capsys: pytest.CaptureFixture[str]) -> None:
-    with pytest.raises(SystemExit) as info:
-        main(argv)
-    assert info.value.code == 2
-    assert "error:" in capsys.readouterr().err
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert "error:" in err and len(err.strip().splitlines()) == 1, err
 
 
 def _route_file(tmp_path: Path, goal_room: int, behavior: str) -> Path:
@@ -404,3 +403,95 @@ def test_cli_route_with_an_unknown_behavior(tmp_path: Path, capsys: pytest.Captu
 def test_cli_negative_seed_names_the_option(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["train", "--memory", str(tmp_path / "m.sqlite"), "--seed", "-1", *TINY]) == 2
     assert "seed" in capsys.readouterr().err
+
+
+# ---------------------------------------------------------------- every documented refusal leaves nothing behind
+
+REFUSALS: list[tuple[str, list[str], str]] = [
+    # (case, argv ({d}: the scratch folder), what the one line must say)
+    ("train: sensor_max of 2 values", ["train", "--memory", "{d}/m.sqlite", "--config", "{d}/max2.toml", *TINY],
+     "sampling.sensor_max"),
+    ("train: fallback_behavior 99", ["train", "--memory", "{d}/m.sqlite", "--config", "{d}/fb99.toml", *TINY],
+     "selection.fallback_behavior"),
+    ("train: a key the config lacks", ["train", "--memory", "{d}/m.sqlite", "--config", "{d}/kappa.toml", *TINY],
+     "kappa.toml"),
+    ("train: an unknown room", ["train", "--memory", "{d}/m.sqlite", "--map", "office", "--from", "11", "--to", "2"],
+     "room 11 is not on map 'office'"),
+    ("train: --from eight", ["train", "--memory", "{d}/m.sqlite", "--map", "tiny", "--from", "eight", "--to", "2"],
+     "--from: expected a room number"),
+    ("train: a negative seed", ["train", "--memory", "{d}/m.sqlite", "--seed", "-1", *TINY], "--seed"),
+    ("train: a corrupt memory", ["train", "--memory", "{d}/bad.sqlite", *TINY], "bad.sqlite"),
+    ("train: a corrupt route ledger", ["train", "--memory", "{d}/new.sqlite", *TINY], "not a route ledger"),
+    ("demo: --demos 0", ["demo", "--out", "{d}/demo", "--demos", "0"], "--demos: expected an integer >= 1"),
+    ("demo: --out is a file", ["demo", "--out", "{d}/max2.toml", *TINY], "exists and is not a folder"),
+    ("demo: a bad config", ["demo", "--out", "{d}/demo", "--config", "{d}/fb99.toml", *TINY],
+     "selection.fallback_behavior"),
+    ("run: a corrupt memory", ["run", "--memory", "{d}/bad.sqlite", "--out", "{d}/out", *TINY], "bad.sqlite"),
+    ("run: a bad config", ["run", "--memory", "{d}/good.sqlite", "--out", "{d}/out", "--config", "{d}/max2.toml",
+                           *TINY], "sampling.sensor_max"),
+    ("run: a malformed pose", ["run", "--memory", "{d}/good.sqlite", "--out", "{d}/out", "--map", "tiny", "--to",
+                               "2", "--start", "1,2"], "--start: expected X,Y,YAW_DEG"),
+    ("run: a pose off the floor", ["run", "--memory", "{d}/good.sqlite", "--out", "{d}/out", "--map", "tiny",
+                                   "--to", "2", "--start", "30,0,0"], "not on the floor of map 'tiny'"),
+    ("run: --remember sometimes", ["run", "--memory", "{d}/good.sqlite", "--out", "{d}/out", "--remember",
+                                   "sometimes", *TINY], "--remember: invalid choice"),
+    ("errands: a corrupt memory", ["errands", "--memory", "{d}/bad.sqlite", "--map", "tiny", "--plan", "1,2",
+                                   "--out", "{d}/out"], "bad.sqlite"),
+    ("errands: a bad config", ["errands", "--memory", "{d}/m.sqlite", "--map", "tiny", "--plan", "1,2",
+                               "--config", "{d}/fb99.toml", "--out", "{d}/out"], "selection.fallback_behavior"),
+    ("errands: a malformed plan", ["errands", "--memory", "{d}/m.sqlite", "--map", "tiny", "--plan", "1,two",
+                                   "--out", "{d}/out"], "--plan"),
+    ("errands: a leg without a route", ["errands", "--memory", "{d}/m.sqlite", "--map", "tiny", "--plan", "1,3",
+                                        "--out", "{d}/out"], "leg 1 -> 3"),
+    ("errands: --demos 0", ["errands", "--memory", "{d}/m.sqlite", "--map", "tiny", "--plan", "1,2", "--demos", "0",
+                            "--out", "{d}/out"], "--demos"),
+    ("errands: a corrupt summary", ["errands", "--memory", "{d}/m.sqlite", "--map", "tiny", "--plan", "1,2",
+                                    "--out", "{d}/old"], "not an errands summary"),
+    ("inspect: a corrupt memory", ["inspect", "{d}/bad.sqlite"], "bad.sqlite"),
+    ("inspect: no such file", ["inspect", "{d}/none.sqlite"], "no such memory file"),
+    ("map: an unknown map", ["map", "nowhere"], "'nowhere' is neither a shipped map"),
+    ("evaluate: --trials 0", ["evaluate", "--trials", "0", "--out", "{d}/ev"], "--trials"),
+    ("evaluate: an unknown condition", ["evaluate", "--trials", "1", "--conditions", "moon", "--out", "{d}/ev"],
+     "unknown condition 'moon'"),
+    ("evaluate: an unknown controller", ["evaluate", "--trials", "1", "--controllers", "hal", "--out", "{d}/ev"],
+     "unknown controller 'hal'"),
+    ("evaluate: a malformed variant", ["evaluate", "--trials", "1", "--variant", "x", "--out", "{d}/ev"],
+     "--variant: expected NAME=CONFIG"),
+    ("a command that does not exist", ["bogus"], "invalid choice: 'bogus'"),
+]
+
+
+def _scratch(d: Path) -> None:
+    """The files the refusals point at: bad configs, a corrupt memory, a good one, a corrupt ledger and summary."""
+    (d / "max2.toml").write_text("[sampling]\nsensor_max = [5.0, 5.0]\n")
+    (d / "fb99.toml").write_text("[selection]\nfallback_behavior = 99\n")
+    (d / "kappa.toml").write_text("[matching]\nkappa = 7\n")
+    (d / "bad.sqlite").write_bytes(b"not a database at all" * 50)
+    (d / "new.sqlite.routes.json").write_text("[1, 2")
+    (d / "old").mkdir()
+    (d / "old" / "summary.json").write_text("{not json")
+    _memory(d / "good.sqlite", 2)
+
+
+def _tree(d: Path) -> dict[str, bytes]:
+    return {str(p.relative_to(d)): (p.read_bytes() if p.is_file() else b"<dir>") for p in sorted(d.rglob("*"))}
+
+
+@pytest.fixture(scope="module")
+def scratch(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    d = tmp_path_factory.mktemp("refusals")
+    _scratch(d)
+    return d
+
+
+@pytest.mark.parametrize(("case", "argv", "needle"), REFUSALS, ids=[c for c, _, _ in REFUSALS])
+def test_every_refusal_exits_2_with_one_line_and_leaves_the_folder_byte_identical(
+    scratch: Path, capsys: pytest.CaptureFixture[str], case: str, argv: list[str], needle: str
+) -> None:
+    before = _tree(scratch)
+    code = main([a.replace("{d}", str(scratch)) for a in argv])
+    out, err = capsys.readouterr()
+    lines = err.strip().splitlines()
+    assert code == 2, (case, err)
+    assert len(lines) == 1 and "error:" in lines[0] and needle in lines[0], (case, err)
+    assert _tree(scratch) == before, case  # no file or folder created or changed, no -wal or -shm

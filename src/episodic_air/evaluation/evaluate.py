@@ -16,7 +16,6 @@ matching time = the median over all event-matching cycles. Under ``errands`` eve
 
 from __future__ import annotations
 
-import argparse
 import json
 import statistics
 from collections.abc import Sequence
@@ -24,24 +23,24 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
-from episodic_air.config import AIRConfig, load_air_config, load_config
+from episodic_air.config import AIRConfig
+from episodic_air.errands import check_plan
 from episodic_air.evaluation.conditions import (
     ALL_CONDITIONS,
     CONDITIONS,
     ERRANDS,
     ERRANDS_PLAN,
-    FAULT_CONDITIONS,
     NOISE_DROPOUT,
     NOISE_SIGMA,
-    SPEED_CONDITIONS,
 )
 from episodic_air.evaluation.controllers import CONTROLLERS, effective_config
 from episodic_air.evaluation.stats import mean_ci95, wilson_ci95
 from episodic_air.evaluation.trial import TrialSpec, trial_rows
 from episodic_air.experiments.runner import RayRunner, make_runner
+from episodic_air.progress import Progress
 from episodic_air.world.shortest_path import shortest_path
 
-__all__ = ["add_parser", "evaluate", "summarise"]
+__all__ = ["evaluate", "plot", "summarise"]
 
 
 def summarise(trials: Sequence[dict[str, Any]]) -> dict[str, Any]:
@@ -108,17 +107,23 @@ def evaluate(
                      tuple(errands_plan), tuple(variants), None if record is None else str(record), planned)
     office, route = spec.main_route()
     if ERRANDS in conditions:
-        from episodic_air.errands import check_plan
-
         check_plan(office, errands_plan, "--errands-plan")
     floor = shortest_path(office, route.start_room, route.goal_room).length
     runner = make_runner(workers, ray_address)
+    tasks = [(s, spec) for s in range(first_seed, first_seed + trials)]
+    # Trials in blocks of the runner's width, so that progress is seen; each trial is a pure function of
+    # its seed, so the blocks change no result.
+    block = max(1, int(getattr(runner, "workers", len(tasks))))
+    rows: list[dict[str, Any]] = []
     try:
-        per_trial = runner.map(trial_rows, [(s, spec) for s in range(first_seed, first_seed + trials)])
+        with Progress(trials, "evaluate", "trials", enabled=progress) as bar:
+            for i in range(0, len(tasks), block):
+                for trial in runner.map(trial_rows, tasks[i:i + block]):
+                    rows.extend(trial)
+                bar.update(len(tasks[i:i + block]), note=_so_far(rows))
     finally:
         if isinstance(runner, RayRunner):
             runner.shutdown()
-    rows = [r for block in per_trial for r in block]
     configs = {c: (None if (cfg := effective_config(c, config)) is None else asdict(cfg)) for c in controllers}
     configs.update({name: asdict(cfg) for name, cfg in variants})
     result = {
@@ -138,6 +143,16 @@ def evaluate(
     (out / "evaluation.json").write_text(json.dumps(result, indent=2) + "\n")
     plot(result, out / "evaluation.png")
     return result
+
+
+def _so_far(rows: Sequence[dict[str, Any]]) -> str:
+    """One progress line: each condition's successes so far, per controller."""
+    parts = []
+    for cond, block in summarise(rows).items():
+        ctl = ", ".join(f"{n} {int(round(r['success_rate'] * r['trials']))}/{r['trials']}"
+                        for n, r in block["controllers"].items())
+        parts.append(f"{cond}: {ctl}")
+    return "; ".join(parts)
 
 
 def _peer_settings(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
@@ -180,75 +195,3 @@ def plot(result: dict[str, Any], path: Path) -> None:
         ax2.set_title(f"{cond}: path / shortest path (successes, 95% CI)")
     fig.tight_layout()
     fig.savefig(path)
-
-
-def add_parser(sub: Any) -> None:
-    """Register ``evaluate`` on the CLI's subparsers."""
-    p = sub.add_parser("evaluate", help="compare AIR with its peers on the same seeds, demonstrations and conditions")
-    p.add_argument("--trials", type=int, default=20, help="trials (seeds) per controller and condition")
-    p.add_argument("--out", default="runs/evaluate", help="output folder (default runs/evaluate)")
-    p.add_argument("--config", default=None, help="AIR config TOML for the 'air' and 'air-full' controllers")
-    p.add_argument("--first-seed", type=int, default=0, help="the first trial seed (default 0)")
-    p.add_argument("--demos", type=int, default=5, help="demonstrations per trial (default 5)")
-    p.add_argument("--controllers", default=",".join(CONTROLLERS.names()), help="comma-separated subset ('' for none)")
-    p.add_argument("--conditions", default=",".join(CONDITIONS), help="comma-separated subset")
-    p.add_argument("--faults", action="store_true",
-                   help=f"also run the nominal world under each sensor fault ({', '.join(FAULT_CONDITIONS)})")
-    p.add_argument("--speeds", action="store_true",
-                   help=f"also run the nominal world at each fixed speed factor ({', '.join(SPEED_CONDITIONS)})")
-    p.add_argument("--errands", action="store_true",
-                   help=f"also run the errands condition (plan {','.join(map(str, ERRANDS_PLAN))}, success per leg)")
-    p.add_argument("--errands-plan", default=",".join(map(str, ERRANDS_PLAN)), help="the errands condition's plan")
-    p.add_argument("--workers", type=int, default=2, help="worker processes (default 2; 1 = in-process)")
-    p.add_argument("--ray-address", default=None, help="run the trials on Ray: auto, HOST:PORT or local")
-    p.add_argument("--record", default=None, help="also write every leg as a ROS 2 bag under this folder")
-    p.add_argument("--variant", action="append", default=[], metavar="NAME=CONFIG",
-                   help="an extra AIR controller NAME with CONFIG (a preset or a TOML), on the same demonstrations; "
-                        "repeatable")
-    p.add_argument("--route", default=None, help="a shipped route name or a route TOML (default room8_to_room2)")
-    p.add_argument("--map", default=None, help="with --from/--to: plan the main route on this map instead")
-    p.add_argument("--from", dest="from_room", type=int, default=None, help="the planned route's start room")
-    p.add_argument("--to", dest="to_room", type=int, default=None, help="the planned route's goal room")
-    p.set_defaults(func=_main)
-
-
-def _main(args: argparse.Namespace) -> int:
-    if args.trials < 1:
-        raise ValueError(f"--trials: expected an integer >= 1, got {args.trials}")
-    config = load_config(args.config) if args.config else None
-    conditions = args.conditions.split(",") + (list(FAULT_CONDITIONS) if args.faults else [])
-    conditions += [c for c in SPEED_CONDITIONS if args.speeds and c not in conditions]
-    conditions += [ERRANDS] if args.errands and ERRANDS not in conditions else []
-    from episodic_air.errands import parse_plan
-
-    variants = []
-    for v in args.variant:
-        name, sep, cfg = v.partition("=")
-        if not sep or not name or not cfg:
-            raise ValueError(f"--variant: expected NAME=CONFIG (a preset or a TOML), got {v!r}")
-        if name in CONTROLLERS:
-            raise ValueError(f"--variant: {name!r} is already a controller's name")
-        variants.append((name, load_air_config(cfg)))
-    planned = None
-    if args.map is not None or args.from_room is not None or args.to_room is not None:
-        if args.route is not None:
-            raise ValueError("--route names its own map and rooms: give either --route or --map/--from/--to")
-        if args.from_room is None or args.to_room is None:
-            raise ValueError("--map/--from/--to: all three are needed to plan the main route")
-        planned = (args.map or "office", args.from_room, args.to_room)
-    res = evaluate(args.trials, Path(args.out), controllers=[c for c in args.controllers.split(",") if c],
-                   conditions=conditions, first_seed=args.first_seed, demos=args.demos,
-                   route_name=args.route or "room8_to_room2", planned=planned, config=config,
-                   workers=args.workers, ray_address=args.ray_address,
-                   errands_plan=parse_plan(args.errands_plan, "--errands-plan"),
-                   record=None if args.record is None else Path(args.record), variants=variants)
-    for cond, block in res["conditions"].items():
-        print(f"\n{cond}")
-        print(f"  {'controller':11s} {'success':>8s} {'path ratio':>11s} {'time s':>8s} {'match us':>9s}")
-        for name, r in block["controllers"].items():
-            pr = "-" if r["path_ratio_mean"] is None else f"{r['path_ratio_mean']:.2f}"
-            ts = "-" if r["time_s_mean"] is None else f"{r['time_s_mean']:.0f}"
-            mu = "-" if r["matching_us_median"] is None else f"{r['matching_us_median']:.0f}"
-            print(f"  {name:11s} {r['success_rate']:8.0%} {pr:>11s} {ts:>8s} {mu:>9s}")
-    print(f"\nwrote {Path(args.out) / 'evaluation.json'}, {Path(args.out) / 'evaluation.png'}")
-    return 0

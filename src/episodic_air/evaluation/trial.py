@@ -19,21 +19,23 @@ from episodic_air.agent import behavior_table
 from episodic_air.behavior.subsystem import BehaviorSubsystem, default_library
 from episodic_air.config import AIRConfig
 from episodic_air.controller import Demonstration
-from episodic_air.demonstration import Route, demonstrate_leg, load_route
+from episodic_air.demonstration import Route, load_route
 from episodic_air.episodes import RunRecord, run_leg
 from episodic_air.errands import drive_legs, errand_route
-from episodic_air.evaluation.conditions import ERRANDS, ERRANDS_PLAN, NOISE_DROPOUT, NOISE_SIGMA, make_trial
+from episodic_air.evaluation.conditions import ERRANDS, ERRANDS_PLAN, make_trial
 from episodic_air.evaluation.controllers import CONTROLLERS, TrialContext, air_builder
+from episodic_air.logs.bag_writer import write_agent_bag, write_run_bag
 from episodic_air.memory import EpisodicMemory
+from episodic_air.planner import plan_route
 from episodic_air.seeding import Seeds
 from episodic_air.task import Task, room_goal_name
+from episodic_air.teaching import record_demonstrations
 from episodic_air.world.maps import OfficeMap, load_map
 from episodic_air.world.pioneer import OBS_DIM
-from episodic_air.world.shortest_path import shortest_path_from
-from episodic_air.world.simulation import GroundTruth, OfficeSimulation, start_pose
+from episodic_air.world.shortest_path import leg_floor
+from episodic_air.world.simulation import GroundTruth
 
-__all__ = ["TrialResult", "TrialSpec", "leg_floor", "record_demonstration_runs", "record_demonstrations", "run_trial",
-           "truth_of"]
+__all__ = ["TrialResult", "TrialSpec", "run_trial", "trial_rows", "truth_of"]
 
 
 @dataclass(frozen=True)
@@ -84,8 +86,6 @@ class TrialSpec:
     def main_route(self) -> tuple[OfficeMap, Route]:
         """The map and the trial's main route (a route file, or planned from the map)."""
         if self.planned is not None:
-            from episodic_air.planner import plan_route
-
             office = load_map(self.planned[0])
             return office, plan_route(office, self.planned[1], self.planned[2])
         route = load_route(self.route)
@@ -96,52 +96,12 @@ class TrialSpec:
         return [(n, CONTROLLERS[n]) for n in self.controllers] + [(n, air_builder(c)) for n, c in self.variants]
 
 
-def record_demonstrations(office: OfficeMap, route: Route, seeds: Seeds, n: int, route_key: int = 0,
-                          time_limit_s: float = 300.0, first: int = 0, from_arrival: bool = False
-                          ) -> list[Demonstration]:
-    """Demonstrations ``first..n-1`` of ``route`` in the nominal world, each with its own streams
-    (``seeds.demonstration(k, route_key)``), by the ground-truth demonstrator; each starts at the
-    start room's centre facing its door, or (``from_arrival``) where a robot arriving there stands
-    (:func:`~episodic_air.errands.arrival_pose`)."""
-    runs = record_demonstration_runs(office, route, seeds, n, route_key, time_limit_s, first, from_arrival)
-    return [rec.demonstration for rec in runs if rec.demonstration is not None]
-
-
-def record_demonstration_runs(office: OfficeMap, route: Route, seeds: Seeds, n: int, route_key: int = 0,
-                              time_limit_s: float = 300.0, first: int = 0, from_arrival: bool = False
-                              ) -> list[RunRecord]:
-    """:func:`record_demonstrations` with each run's record kept (its poses: where each event was taught)."""
-    from episodic_air.errands import arrival_pose
-
-    # The operator alone drives each run; every learner is taught from the record afterwards.
-    ids, by_id = behavior_table(EpisodicMemory(OBS_DIM), default_library())
-    where = arrival_pose if from_arrival else start_pose
-    out = []
-    for k in range(first, n):
-        s = seeds.demonstration(k, route_key)
-        sim = OfficeSimulation(office, seed=s.int_seed("noise"), sonar_noise_sigma=NOISE_SIGMA,
-                               dropout_prob=NOISE_DROPOUT)
-        rec = demonstrate_leg(sim, route, office, where(office, route.start_room, s.rng("start")), ids, by_id,
-                              time_limit_s)
-        assert rec.demonstration is not None
-        out.append(rec)
-    return out
-
-
-def leg_floor(office: OfficeMap, rec: RunRecord, goal_room: int) -> float:
-    """The shortest collision-free path from where the leg started to the goal room's centre (m)."""
-    try:
-        return shortest_path_from(office, rec.start_pose[:2], goal_room).length
-    except ValueError:  # the leg started within a robot radius of a wall: from the nearest free point
-        return shortest_path_from(office, rec.start_pose[:2], goal_room, radius=0.05).length
-
-
 def _row(name: str, cond: str, seed: int, leg: int, start: int | None, goal: int, rec: RunRecord,
          office: OfficeMap, controller: Any) -> dict[str, Any]:
     med = statistics.median(rec.matching_s) * 1e6 if rec.matching_s else None
     act = statistics.median(rec.act_s) * 1e6 if rec.act_s else None
     row = TrialResult(name, cond, seed, leg, start, goal, bool(rec.success), rec.path_length_m,
-                      leg_floor(office, rec, goal), rec.time_s, rec.collisions, rec.events, med,
+                      leg_floor(office, rec.start_pose, goal), rec.time_s, rec.collisions, rec.events, med,
                       rec.start_pose, rec.relocalisations, act).as_dict()
     config = getattr(controller, "config", None)  # a peer's effective settings, for the record
     row["controller_config"] = config() if callable(config) else None
@@ -152,8 +112,6 @@ def _record(spec: TrialSpec, controller: Any, rec: RunRecord, behaviors: dict[in
     """``evaluate --record``: the leg as a ROS 2 bag (AIR's with its goal, sensors and beliefs)."""
     if spec.record is None:
         return
-    from episodic_air.logs.bag_writer import write_agent_bag, write_run_bag
-
     path = Path(spec.record) / where
     agent = getattr(controller, "agent", None)
     if agent is not None:

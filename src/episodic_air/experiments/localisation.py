@@ -44,13 +44,14 @@ from episodic_air.episodes import RunRecord, run_leg
 from episodic_air.evaluation.conditions import make_trial
 from episodic_air.evaluation.controllers import TrialContext, air_builder
 from episodic_air.evaluation.stats import wilson_ci95
-from episodic_air.evaluation.trial import TrialSpec, record_demonstration_runs, truth_of
+from episodic_air.evaluation.trial import TrialSpec, truth_of
 from episodic_air.experiments.common import ROUTE, parse_variants, write_with_rows
 from episodic_air.experiments.runner import make_runner
 from episodic_air.memory import EpisodicMemory
 from episodic_air.planner import hallway_route
 from episodic_air.seeding import Seeds
 from episodic_air.task import Task, room_goal_name
+from episodic_air.teaching import record_demonstration_runs
 from episodic_air.world.maps import OfficeMap, load_map
 from episodic_air.world.pioneer import OBS_DIM
 from episodic_air.world.route_poses import arc_length_along

@@ -3,10 +3,12 @@
 Everything here reads only: a file is checked by plain reads of its 100-byte SQLite header and,
 if that passes, through a ``mode=ro`` connection, so a refused file is never modified.
 
-Versions: 1 (no event times) and 2 (``episodes.ticks``, the tick of each event from the start of
-its episode, NULL = unknown) are read; :data:`UPGRADES` holds the statements that take a file of
-version v to v + 1, which :mod:`episodic_air.memory.sqlite_store` applies, in one transaction, when
-it opens an old file read-write. A read-only open reads an old file as it is.
+Versions: 1 (no event times), 2 (``episodes.ticks``, the tick of each event from the start of
+its episode, NULL = unknown) and 3 (``episodes.kind`` and ``episodes.seed``: where the episode came
+from, :data:`EPISODE_KINDS`, and the run seed that reproduces it; NULL = unknown) are read;
+:data:`UPGRADES` holds the statements that take a file of version v to v + 1, which
+:mod:`episodic_air.memory.sqlite_store` applies, in one transaction, when it opens an old file
+read-write. A read-only open reads an old file as it is.
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ from episodic_air.memory.errors import MemoryFileError
 
 __all__ = [
     "APPLICATION_ID",
+    "EPISODE_KINDS",
     "FORMAT_NAME",
     "READABLE_VERSIONS",
     "SCHEMA",
@@ -37,11 +40,13 @@ __all__ = [
 
 APPLICATION_ID = 0x41495231
 """``PRAGMA application_id`` of an episodic-air memory file (the bytes ``b"AIR1"``)."""
-SCHEMA_VERSION = 2
+SCHEMA_VERSION = 3
 """``PRAGMA user_version`` of the current schema (the one new files get and old ones are upgraded to)."""
-READABLE_VERSIONS = (1, 2)
+READABLE_VERSIONS = (1, 2, 3)
 """The schema versions this code opens; files of any other version are refused."""
 FORMAT_NAME = "episodic-air memory"
+EPISODE_KINDS = ("demonstration", "own-run", "imported")
+"""Where an episode came from: an operator's demonstration, AIR's own drive, a robot log imported."""
 
 _SQLITE_MAGIC = b"SQLite format 3\x00"
 _EPISODE_COLUMNS_V1 = (
@@ -60,11 +65,14 @@ TABLES_BY_VERSION: dict[int, dict[str, tuple[str, ...]]] = {
     1: {"meta": ("key", "value"), "episodes": _EPISODE_COLUMNS_V1, "behaviors": ("id", "spec")},
     # ``ALTER TABLE ... ADD COLUMN`` appends, so an upgraded file has the columns of a new one
     2: {"meta": ("key", "value"), "episodes": (*_EPISODE_COLUMNS_V1, "ticks"), "behaviors": ("id", "spec")},
+    3: {"meta": ("key", "value"), "episodes": (*_EPISODE_COLUMNS_V1, "ticks", "kind", "seed"),
+        "behaviors": ("id", "spec")},
 }
 """The columns of each table, in order, for every readable schema version."""
 TABLES = TABLES_BY_VERSION[SCHEMA_VERSION]
 UPGRADES: dict[int, tuple[str, ...]] = {
     1: ("ALTER TABLE episodes ADD COLUMN ticks BLOB",),  # existing episodes: ticks NULL (unknown)
+    2: ("ALTER TABLE episodes ADD COLUMN kind TEXT", "ALTER TABLE episodes ADD COLUMN seed INTEGER"),  # NULL: unknown
 }
 """The statements that take a file of schema version v to v + 1 (without ``PRAGMA user_version``)."""
 SCHEMA_V1 = """
@@ -97,23 +105,28 @@ CREATE TABLE episodes(
     behaviors BLOB NOT NULL,
     rewards BLOB NOT NULL,
     created REAL NOT NULL,
-    ticks BLOB
+    ticks BLOB,
+    kind TEXT,
+    seed INTEGER
 );
 CREATE TABLE behaviors(id INTEGER PRIMARY KEY, spec TEXT NOT NULL UNIQUE);
 """
 """The tables of the current schema (:data:`SCHEMA_VERSION`)."""
 
 
-def connect(path: Path, mode: str) -> sqlite3.Connection:
+def connect(path: Path, mode: str, snapshot: bool = False) -> sqlite3.Connection:
     """An autocommit connection (explicit BEGIN/COMMIT) with ``mode`` ro, rw or rwc.
 
     A WAL file needs its ``-shm`` index to be read; on a read-only filesystem (or directory) where
     SQLite cannot create it, a cleanly closed file (no ``-wal`` left) is opened ``immutable`` instead,
-    which reads the main file as it is and writes nothing.
+    which reads the main file as it is and writes nothing. ``snapshot`` (``ro`` only): a cleanly
+    closed file that no connection has open (no ``-wal``, no ``-shm``) is opened ``immutable`` too, so
+    that reading leaves no ``-wal`` or ``-shm`` beside it; such a connection does not see appends made
+    after it opened (a one-shot read: ``inspect``, ``replay``, ``run``'s copy in RAM).
     """
     try:
         conn = sqlite3.connect(_uri(path, mode), uri=True, isolation_level=None, timeout=10.0)
-        if mode == "ro" and _needs_immutable(path):
+        if mode == "ro" and (_needs_immutable(path) or (snapshot and _closed(path))):
             conn.close()
             conn = sqlite3.connect(_uri(path, mode) + "&immutable=1", uri=True, isolation_level=None)
         return conn
@@ -128,6 +141,10 @@ def writable(path: Path) -> bool:
     """
     parent = path.absolute().parent
     return os.access(parent, os.W_OK) and (not path.exists() or os.access(path, os.W_OK))
+
+
+def _closed(path: Path) -> bool:
+    return not Path(f"{path}-shm").exists() and not Path(f"{path}-wal").exists()
 
 
 def _needs_immutable(path: Path) -> bool:
@@ -182,7 +199,7 @@ def check_header(path: Path) -> int:
 
 def pragmas_read_only(path: Path) -> tuple[int, int]:
     """(application_id, user_version) through a ``mode=ro`` connection (WAL-aware)."""
-    conn = connect(path, "ro")
+    conn = connect(path, "ro", snapshot=True)
     try:
         app_id = int(conn.execute("PRAGMA application_id").fetchone()[0])
         version = int(conn.execute("PRAGMA user_version").fetchone()[0])
@@ -195,8 +212,8 @@ def pragmas_read_only(path: Path) -> tuple[int, int]:
 
 def check_tables(path: Path, version: int = SCHEMA_VERSION) -> int:
     """Check tables (those of schema ``version``, see :func:`check_header`) and meta through a
-    read-only connection; return m."""
-    conn = connect(path, "ro")
+    read-only connection (a snapshot: no side files for a closed file); return m."""
+    conn = connect(path, "ro", snapshot=True)
     try:
         conn.execute("BEGIN")
         for table, columns in TABLES_BY_VERSION[version].items():

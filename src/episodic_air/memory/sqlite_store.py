@@ -8,10 +8,13 @@ File format (schema version :data:`SCHEMA_VERSION`):
 - ``meta(key TEXT PRIMARY KEY, value TEXT)``: ``format``, ``m`` (the observation length of Eq 3),
   ``schema_version`` (for people; the header's user_version is what is checked).
 - ``episodes(id INTEGER PRIMARY KEY, goal BLOB, goal_name TEXT, reached INT, n_events INT, m INT,
-  observations BLOB, behaviors BLOB, rewards BLOB, created REAL, ticks BLOB)``: one row per episode
+  observations BLOB, behaviors BLOB, rewards BLOB, created REAL, ticks BLOB,
+  kind TEXT, seed INTEGER)``: one row per episode
   E = {(e_1..e_n), g}; blobs are little-endian float64 (goal, observations in C order, rewards),
   int32 (behaviors) and int64 (ticks, the tick of each event from the episode's start; NULL when
-  unknown), so restoring is bit-exact. ``id`` is the episode's stable id.
+  unknown), so restoring is bit-exact. ``id`` is the episode's stable id. ``kind`` (one of
+  :data:`~episodic_air.memory.file_format.EPISODE_KINDS`) and ``seed`` (the run seed that reproduces
+  it) say where it came from; NULL when unknown.
 - ``behaviors(id INTEGER PRIMARY KEY, spec TEXT UNIQUE)``: the registry of behaviors b (Eq 4), a
   canonical description per id 0, 1, 2, ...
 
@@ -72,6 +75,8 @@ class EpisodeBlock:
     rewards: npt.NDArray[np.float64]
     ticks: npt.NDArray[np.int64]  # (N,) event ticks; -1 for every event of an episode without times
     behaviors_table: dict[int, str] = field(default_factory=dict)
+    kinds: list[str | None] = field(default_factory=list)  # (k,) where each episode came from; None: unknown
+    seeds: list[int | None] = field(default_factory=list)  # (k,) the run seed of each episode; None: unknown
 
 
 def _f8(a: npt.NDArray[Any]) -> bytes:
@@ -112,12 +117,14 @@ class SQLiteStore:
 
     # ------------------------------------------------------------------ opening
     @classmethod
-    def open(cls, path: str | Path, m: int | None = None, *, readonly: bool = False) -> SQLiteStore:
+    def open(cls, path: str | Path, m: int | None = None, *, readonly: bool = False,
+             snapshot: bool = False) -> SQLiteStore:
         """Open the memory at ``path``, or create it (with ``m`` sensors) when it does not exist.
 
         ``m`` given and different from the file's raises; ``readonly=True`` opens with ``mode=ro``
-        and never writes (a non-existent path then raises). Every failure is a
-        :class:`MemoryFileError` naming the path, and leaves an existing file unmodified. A
+        and never writes (a non-existent path then raises); ``snapshot`` with it reads a closed file
+        without leaving ``-wal`` or ``-shm`` files (:func:`~episodic_air.memory.file_format.connect`).
+        Every failure is a :class:`MemoryFileError` naming the path, and leaves an existing file unmodified. A
         read-write open of an older schema version upgrades the file first (one transaction).
         """
         p = Path(path)
@@ -142,7 +149,7 @@ class SQLiteStore:
             raise MemoryFileError(
                 f"{p}: memory file is read-only (file or directory not writable); it can only be opened readonly"
             )
-        conn = connect(p, "ro" if readonly else "rw")
+        conn = connect(p, "ro" if readonly else "rw", snapshot=readonly and snapshot)
         if readonly:
             conn.execute("PRAGMA query_only = ON")
         elif version != SCHEMA_VERSION:
@@ -244,10 +251,13 @@ class SQLiteStore:
                 # A read-only open of a version-1 file has no ticks column (read in this snapshot:
                 # another connection may upgrade the file while this one has it open).
                 version = int(conn.execute("PRAGMA user_version").fetchone()[0])
-                timed = "ticks" in TABLES_BY_VERSION.get(version, TABLES)["episodes"]
+                columns = TABLES_BY_VERSION.get(version, TABLES)["episodes"]
+                timed = "ticks" in columns
+                told = "kind" in columns  # version 3: where each episode came from
                 rows = conn.execute(
                     "SELECT id, goal, goal_name, reached, n_events, m, observations, behaviors, rewards, "
-                    f"{'ticks' if timed else 'NULL'} FROM episodes WHERE id > ? ORDER BY id",
+                    f"{'ticks' if timed else 'NULL'}, {'kind, seed' if told else 'NULL, NULL'} "
+                    "FROM episodes WHERE id > ? ORDER BY id",
                     (after_id,),
                 )
                 start = 0
@@ -266,7 +276,7 @@ class SQLiteStore:
         return block
 
     def _decode_row(self, row: tuple[Any, ...], block: EpisodeBlock, i: int, start: int) -> int:
-        ep_id, goal, goal_name, reached, n, m, obs, beh, rew, ticks = row
+        ep_id, goal, goal_name, reached, n, m, obs, beh, rew, ticks, kind, seed = row
         expect = {
             "goal": (goal, m * 8),
             "observations": (obs, n * m * 8),
@@ -285,6 +295,8 @@ class SQLiteStore:
         block.goals[i] = np.frombuffer(goal, "<f8")
         block.goal_names.append(str(goal_name))
         block.reached[i] = bool(reached)
+        block.kinds.append(None if kind is None else str(kind))
+        block.seeds.append(None if seed is None else int(seed))
         block.observations[start:stop] = np.frombuffer(obs, "<f8").reshape(n, m)
         block.behaviors[start:stop] = np.frombuffer(beh, "<i4")
         block.rewards[start:stop] = np.frombuffer(rew, "<f8")
@@ -303,9 +315,11 @@ class SQLiteStore:
             raise MemoryFileError(f"{self.path}: memory opened read-only; cannot write")
         return self.conn
 
-    def insert_episode(self, episode: Episode, last_id: int | None = None) -> int:
+    def insert_episode(self, episode: Episode, last_id: int | None = None, kind: str | None = None,
+                       seed: int | None = None) -> int:
         """Write one episode E (Eq 1) in one transaction and return its id; on any error roll back
-        and raise :class:`MemoryFileError` (the file is as before).
+        and raise :class:`MemoryFileError` (the file is as before). ``kind`` and ``seed``: where it came
+        from (NULL: unknown).
 
         ``last_id``, if given, is the newest episode id the caller holds (0 for none); if the file's
         newest differs, another connection has appended and the write is refused.
@@ -322,6 +336,8 @@ class SQLiteStore:
             _f8(episode.rewards),
             time.time(),
             _i8(episode.ticks),
+            kind,
+            None if seed is None else int(seed),
         )
         try:
             conn.execute("BEGIN IMMEDIATE")
@@ -349,7 +365,7 @@ class SQLiteStore:
     def _insert_row(conn: sqlite3.Connection, row: tuple[Any, ...]) -> int:
         cur = conn.execute(
             "INSERT INTO episodes(goal, goal_name, reached, n_events, m, observations, behaviors, rewards, created, "
-            "ticks) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+            "ticks, kind, seed) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
             row,
         )
         assert cur.lastrowid is not None
@@ -416,13 +432,15 @@ def _upgrade(path: Path, conn: sqlite3.Connection, version: int) -> None:
 
 
 def inspect_memory(path: str | Path) -> dict[str, Any]:
-    """A JSON-ready summary of a memory file, opened read-only (for ``inspect --json``).
+    """A JSON-ready summary of a memory file, opened read-only as a snapshot (for ``inspect --json``): the
+    file and its folder are left as they were.
 
-    Returns ``{"path", "m", "episodes": [{"id", "goal_name", "goal", "events", "reached",
+    Returns ``{"path", "m", "episodes": [{"id", "kind", "seed", "goal_name", "goal", "events", "reached",
     "behaviors_used", "total_reward", "last_tick"}], "behaviors": {id: spec}}``; ``last_tick`` is the
-    tick of the episode's last event from its start, None if the episode has no times.
+    tick of the episode's last event from its start, None if the episode has no times; ``kind`` (one of
+    :data:`~episodic_air.memory.file_format.EPISODE_KINDS`) and ``seed`` are None when unknown.
     """
-    store = SQLiteStore.open(path, readonly=True)
+    store = SQLiteStore.open(path, readonly=True, snapshot=True)
     try:
         block = store.load()
     finally:
@@ -434,6 +452,8 @@ def inspect_memory(path: str | Path) -> dict[str, Any]:
         episodes.append(
             {
                 "id": int(block.ids[i]),
+                "kind": block.kinds[i],
+                "seed": block.seeds[i],
                 "goal_name": block.goal_names[i],
                 "goal": [float(v) for v in block.goals[i]],
                 "events": int(block.lengths[i]),

@@ -15,11 +15,16 @@ schemata with their parameters) and returns ids 0, 1, 2, ... in order of first r
 persisted in the same file. :meth:`append_episode` accepts *any* non-negative int32 id, registered
 or not: the registry is a naming service, not a gate, so a caller with its own numbering (e.g.
 ``SelectionConfig.fallback_behavior``) needs no registration; unregistered ids simply have no spec.
+
+**Provenance.** Inside ``with memory.provenance(kind, seed):`` every episode appended to a memory
+file is stored with where it came from (``demonstration``, ``own-run``, ``imported``) and the run
+seed that reproduces it; ``inspect`` shows both.
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from types import TracebackType
 from typing import TypeVar
@@ -29,6 +34,7 @@ import numpy.typing as npt
 
 from episodic_air.memory.episode import Episode
 from episodic_air.memory.errors import MemoryFileError, MemoryFormatError
+from episodic_air.memory.file_format import EPISODE_KINDS
 from episodic_air.memory.sqlite_store import UNKNOWN_TICK, EpisodeBlock, SQLiteStore
 
 __all__ = ["EpisodicMemory"]
@@ -66,13 +72,16 @@ class EpisodicMemory:
             raise
 
     @classmethod
-    def open(cls, path: str | Path, m: int | None = None, *, readonly: bool = False) -> EpisodicMemory:
+    def open(cls, path: str | Path, m: int | None = None, *, readonly: bool = False,
+             snapshot: bool = False) -> EpisodicMemory:
         """Open the SQLite memory at ``path`` (created, with ``m``, if it does not exist).
 
         ``m`` is read from an existing file; if given and different, :class:`MemoryFileError` names
-        the file and both values. ``readonly=True`` never writes; appending then raises.
+        the file and both values. ``readonly=True`` never writes; appending then raises. ``snapshot``
+        with it: a closed file is read without leaving ``-wal``/``-shm`` files, and appends made by
+        others after the open are not seen (a one-shot read).
         """
-        store = SQLiteStore.open(path, m, readonly=readonly)
+        store = SQLiteStore.open(path, m, readonly=readonly, snapshot=snapshot)
         self = cls.__new__(cls)
         try:
             self._setup(store.m, store)
@@ -80,6 +89,19 @@ class EpisodicMemory:
             store.close()
             raise
         return self
+
+    @classmethod
+    def copy_in_ram(cls, path: str | Path) -> EpisodicMemory:
+        """A copy in RAM of the memory file (the same behavior ids, episodes and ids), read as a snapshot:
+        the file and its folder are left as they were. Appending to the copy writes nothing."""
+        store = SQLiteStore.open(path, readonly=True, snapshot=True)
+        try:
+            block = store.load()
+        finally:
+            store.close()
+        ram = cls(block.m)
+        ram._absorb(block)
+        return ram
 
     def _setup(self, m: int, store: SQLiteStore | None) -> None:
         self._m = m
@@ -97,6 +119,7 @@ class EpisodicMemory:
         self._ids = _readonly(np.empty(_MIN_EPISODES, np.int64))
         self._reached = _readonly(np.empty(_MIN_EPISODES, np.bool_))
         self._goal_names: list[str] = []
+        self._provenance: tuple[str | None, int | None] = (None, None)
         self._specs: list[str] = []
         self._spec_ids: dict[str, int] = {}
         if store is not None:
@@ -203,7 +226,8 @@ class EpisodicMemory:
         self._reserve(len(episode), 1)  # may allocate; nothing visible changes yet
         if self._store is not None:
             last = int(self._ids[self._k - 1]) if self._k else 0
-            ep_id = self._store.insert_episode(episode, last_id=last)
+            kind, seed = self._provenance
+            ep_id = self._store.insert_episode(episode, last_id=last, kind=kind, seed=seed)
         else:
             ep_id = int(self._ids[self._k - 1]) + 1 if self._k else 1  # as SQLite's rowids
         self._extend(
@@ -218,6 +242,19 @@ class EpisodicMemory:
             np.full(len(episode), UNKNOWN_TICK, np.int64) if episode.ticks is None else episode.ticks,
         )
         return ep_id
+
+    @contextmanager
+    def provenance(self, kind: str | None, seed: int | None = None) -> Iterator[None]:
+        """Store the episodes appended inside the ``with`` block as of ``kind`` (one of
+        :data:`~episodic_air.memory.file_format.EPISODE_KINDS`) with run seed ``seed`` (see the module doc)."""
+        if kind is not None and kind not in EPISODE_KINDS:
+            raise MemoryFormatError(f"provenance kind: expected one of {', '.join(EPISODE_KINDS)}, got {kind!r}")
+        before = self._provenance
+        self._provenance = (kind, seed)
+        try:
+            yield
+        finally:
+            self._provenance = before
 
     def refresh(self) -> int:
         """Read episodes and behaviors that another connection appended since; return how many

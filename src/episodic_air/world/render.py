@@ -97,8 +97,10 @@ def draw_path(
     color: str = "#1f77b4",
     linewidth: float = 2.0,
     label: str | None = None,
+    legend_below: bool = False,
 ) -> None:
-    """A trajectory ``(T, 2)``; with ``labels`` (one per point), each piece coloured by its label and a legend."""
+    """A trajectory ``(T, 2)``; with ``labels`` (one per point), each piece coloured by its label and a legend
+    (in the lower right corner, or with ``legend_below`` under the map in one row, off every route)."""
     pts = np.asarray(xy, dtype=float).reshape(-1, 2)
     if len(pts) < 2:
         return
@@ -116,7 +118,11 @@ def draw_path(
     cols = [palette[index[lab]] for lab in labels[:-1]]
     ax.add_collection(LineCollection(list(segs), colors=cols, linewidths=linewidth, zorder=4))
     handles = [Line2D([0], [0], color=palette[i], linewidth=linewidth, label=str(k)) for i, k in enumerate(kinds)]
-    ax.legend(handles=handles, loc="lower right", fontsize=8)
+    if legend_below:
+        ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.01), ncol=len(handles), fontsize=9,
+                  frameon=False)
+    else:
+        ax.legend(handles=handles, loc="lower right", fontsize=8)
 
 
 def _draw_scene(

@@ -21,7 +21,8 @@ from scipy.sparse.csgraph import dijkstra
 from episodic_air.world.maps import Obstacle, OfficeMap
 from episodic_air.world.pioneer import ROBOT_RADIUS
 
-__all__ = ["ShortestPath", "inflated_polygons", "shortest_path", "shortest_path_between", "shortest_path_from"]
+__all__ = ["ShortestPath", "inflated_polygons", "leg_floor", "shortest_path", "shortest_path_between",
+           "shortest_path_from"]
 
 _SHRINK = 1e-7  # m: a path may touch a grown obstacle, not enter it
 
@@ -151,3 +152,14 @@ def shortest_path_from(
     """Shortest collision-free path from the point ``start`` (m) to the centre of ``goal_room``: the
     floor under a run that starts at a given pose (``episodic-air run --start``)."""
     return shortest_path_between(office_map, start, office_map.rooms[goal_room].center, radius, extra_obstacles)
+
+
+def leg_floor(office_map: OfficeMap, start: Iterable[float], goal_room: int) -> float:
+    """The floor under a leg's path length: the shortest collision-free path from where it started
+    (``start``: its pose, ``(x, y, ...)``) to the goal room's centre (m). A leg that started within a
+    robot radius of a wall is measured from there with a 5 cm radius instead (the nearest free point)."""
+    x, y = list(start)[:2]
+    try:
+        return shortest_path_from(office_map, (x, y), goal_room).length
+    except ValueError:
+        return shortest_path_from(office_map, (x, y), goal_room, radius=0.05).length

@@ -1,0 +1,94 @@
+"""What the commands share: option types, the common options, fresh seeds, the frame and the exit codes.
+
+Light on purpose: the standard library only (see :mod:`episodic_air.commands`).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+
+__all__ = ["EXIT_CODES", "FRAME", "PRESET_NAMES", "SHIPPED_MAPS", "add_config", "add_route_options", "add_seed",
+           "fresh_seed", "nonneg_int", "positive_int", "room", "seed_of"]
+
+PRESET_NAMES = ("paper", "default", "salient")
+"""The presets of :data:`episodic_air.config.PRESETS` (a test holds the two equal)."""
+SHIPPED_MAPS = ("office", "tiny", "two_halls")
+"""The maps of :data:`episodic_air.world.maps.MAPS` (a test holds the two equal)."""
+
+FRAME = ("Poses are in the map's frame: x and y in metres, x to the east (right on the map's drawing), "
+         "y to the north (up), yaw in degrees counter-clockwise from east; 'episodic-air map MAP' prints "
+         "every room, door and hallway with its coordinates.")
+EXIT_CODES = ("Exit status: 0 done (every drive reached its goal), 1 done but a drive did not reach its goal, "
+              "2 refused (bad input: one line on stderr, no file or folder created or changed).")
+
+
+def positive_int(text: str) -> int:
+    """An argparse type: an integer >= 1."""
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}") from None
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}")
+    return v
+
+
+def nonneg_int(text: str) -> int:
+    """An argparse type: an integer >= 0."""
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}") from None
+    if v < 0:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}")
+    return v
+
+
+def room(text: str) -> int:
+    """An argparse type: a room number."""
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a room number (an integer), got {text!r}") from None
+
+
+def add_config(p: argparse.ArgumentParser, what: str = "AIR's configuration") -> None:
+    """``--config``: a preset or a TOML file."""
+    p.add_argument("--config", default=None, metavar="PRESET|FILE.toml",
+                   help=f"{what}: a preset, 'paper' (the text as written), 'default' (the default: the paper with "
+                        "our departures where it is fragile) or 'salient' (events where the side sonars change, "
+                        "measured and not adopted), or an AIR config TOML file")
+
+
+def add_seed(p: argparse.ArgumentParser, what: str) -> None:
+    """``--seed``: default a fresh seed, drawn, printed and stored with the episode."""
+    p.add_argument("--seed", type=nonneg_int, default=None, metavar="S",
+                   help=f"seed of {what} (default: a fresh one, printed and stored with the episode; "
+                        "give it again to reproduce the run exactly)")
+
+
+def fresh_seed() -> int:
+    """A new run seed from the operating system's entropy (0 .. 999999, short enough to type)."""
+    return int.from_bytes(os.urandom(4), "big") % 1_000_000
+
+
+def seed_of(args: argparse.Namespace) -> int:
+    """``--seed``, or a fresh seed (:func:`fresh_seed`)."""
+    return fresh_seed() if args.seed is None else int(args.seed)
+
+
+def add_route_options(p: argparse.ArgumentParser, *, start: bool = False) -> None:
+    """``--route`` or ``--map/--from/--to`` (and, for ``run``, ``--start``), then ``--config``."""
+    p.add_argument("--route", default=None, metavar="ROUTE",
+                   help="a shipped route name or a route TOML file (default room8_to_room2)")
+    p.add_argument("--map", default=None, metavar="MAP",
+                   help=f"with --from/--to: a shipped map ({', '.join(SHIPPED_MAPS)}) or a map TOML file "
+                        "(default office); the route is planned from the map's hallways")
+    p.add_argument("--from", dest="from_room", type=room, default=None, metavar="A",
+                   help="the start room (see 'episodic-air map MAP' for the rooms)")
+    p.add_argument("--to", dest="to_room", type=room, default=None, metavar="B", help="the goal room")
+    if start:
+        p.add_argument("--start", default=None, metavar="X,Y,YAW_DEG",
+                       help="start at this pose (m, m, degrees in the map's frame) instead of in the start room")
+    add_config(p)
