@@ -161,3 +161,23 @@ def test_retired_keys_say_so(key: str) -> None:
 def test_the_moved_sensor_model_loads_from_its_new_section() -> None:
     cfg = config_from_dict({"likelihood": {"aggregation": "mean", "temperature": 0.1}})
     assert (cfg.likelihood.aggregation, cfg.likelihood.temperature) == ("mean", 0.1)
+
+
+def test_the_core_holds_no_departure_measured_and_not_adopted() -> None:
+    """Every departure measured and not adopted is refused when loading (retired) or lives in the
+    experimental section (moved there), and the only settings off in both presets are the plug-ins'."""
+    from dataclasses import fields
+
+    from benchmarks.config_size import DEPARTURES, config_size
+
+    from episodic_air.config import MOVED_KEYS, RETIRED_KEYS, ExperimentalConfig
+
+    moved_to_plugins = {k for k, v in MOVED_KEYS.items() if v.startswith("experimental.")}
+    assert DEPARTURES == RETIRED_KEYS | moved_to_plugins
+    size = config_size()
+    assert size["off_by_default_names"] == sorted(f"experimental.{f.name}" for f in fields(ExperimentalConfig))
+    assert size["settings"] == sum(size["sections"].values()) == 32
+    for key in DEPARTURES:
+        section, name = key.split(".")
+        with pytest.raises(ConfigError, match=key):
+            config_from_dict({section: {name: 1}})

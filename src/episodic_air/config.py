@@ -4,8 +4,9 @@ Each field names its unit and the equation of Endo & Arkin (ICRA 2008) it feeds.
 configuration is a tree of frozen dataclasses; :func:`load_config` / :func:`save_config` read and
 write TOML, rejecting unknown keys and out-of-range values with an error that names the key.
 
-Two named presets exist: ``paper`` (the text as written) and ``default`` (our departures where
-the text is fragile; each departure is a field whose docstring says what it changes). Plug-ins that
+Three named presets exist (:data:`PRESETS`): ``paper`` (the text as written), ``default`` (our
+departures where the text is fragile; each departure is a field whose docstring says what it
+changes) and ``salient`` (below). Plug-ins that
 were measured and not adopted have their own section, :class:`ExperimentalConfig` (code in
 :mod:`episodic_air.experimental`, verdicts in ``docs/experimental.md``), off in both presets; the
 ``salient`` preset turns one on. Keys of departures that were retired are refused with an error
@@ -101,6 +102,7 @@ class SamplingConfig:
     min_gap_ticks: int = 0
     """Departure: a peak closer than this many ticks to the previous event samples nothing
     (0 = off, as the paper); keeps episodes at the paper's 20-200 events on a noisy sonar."""
+
     @property
     def full_scale(self) -> tuple[float, ...]:
         """``sensor_max``, or (:data:`UNSET_SENSOR_MAX`,) if it is unset and no robot filled it in."""
