@@ -27,9 +27,9 @@ import numpy as np
 
 from episodic_air.behavior.status import Status
 from episodic_air.behavior.subsystem import BehaviorSubsystem, default_library
-from episodic_air.errands import arrival_pose
 from episodic_air.evaluation.stats import wilson_ci95
 from episodic_air.experiments.common import write_with_rows
+from episodic_air.teaching import arrival_pose
 from episodic_air.world.maps import MAPS, OfficeMap, load_map
 from episodic_air.world.noisy import NOISE_DROPOUT, NOISE_SIGMA
 from episodic_air.world.simulation import OfficeSimulation, Pose, start_pose
