@@ -73,6 +73,7 @@ docs: install
 	$(BIN)/python -m episodic_air.experiments.goal_identity --trials 20 --first-seed 5000 --paper --control \
 	    --out docs/goal_identity.json
 	$(BIN)/python -m episodic_air.experiments.planner_check --out docs/planner.json
+	$(BIN)/python -m episodic_air.experiments.manoeuvres --trials 20 --seed 0 --out docs/manoeuvres.json
 	rm -f runs/tiny.sqlite runs/tiny.sqlite.routes.json
 	$(BIN)/episodic-air import --memory runs/tiny.sqlite --csv $(LOGS)/tiny_demo_seed1.csv --topics $(LOGS)/tiny.toml
 	$(BIN)/episodic-air import --memory runs/tiny.sqlite --csv $(LOGS)/tiny_demo_seed2.csv --topics $(LOGS)/tiny.toml

@@ -235,6 +235,18 @@ def errands_table(rel: str = "docs/errands/summary.json") -> str:
     return "\n".join(lines)
 
 
+def manoeuvres_table(rel: str = "docs/manoeuvres.json") -> str:
+    d = _load(rel)
+    out = [f"`{d['command']}` (`{rel}`)", "",
+           "| map | scenario | success [95% CI] (starts) | heading error median / max deg |", "|---|---|---|---|"]
+    for r in d["rows"]:
+        lo, hi = r["ci95"]
+        out.append(f"| {r['map']} | {r['scenario']} | {_pct(r['rate'])} [{100 * lo:.0f}, {100 * hi:.0f}] "
+                   f"({r['trials']}) | {_num(r['heading_error_deg_median'], '.1f')} / "
+                   f"{_num(r['heading_error_deg_max'], '.1f')} |")
+    return "\n".join(out)
+
+
 def json_block(rel: str) -> Callable[[], str]:
     """A JSON file shown as it is (e.g. ``make demo``'s summary), in a fenced block."""
     def render() -> str:
@@ -261,6 +273,7 @@ TABLES: dict[str, Callable[[], str]] = {
     "goal-identity": goal_identity_table,
     "relocalisation": relocalisation_table,
     "planner": planner_table,
+    "manoeuvres": manoeuvres_table,
     "replay": replay_table,
     "performance": performance_table,
     "bench-peers": peers_benchmark_table,

@@ -70,9 +70,13 @@ ROTATE_FORWARD_GAIN = 0.2
 """Forward pull while rotating toward something (a turn nearly in place, v about 0.1 m/s)."""
 DOORWAY_WIDTH_M = 1.2
 """The nearest echoes left and right closer together than this: the robot is in a doorway."""
-ALONG_HALLWAY_M = 2.5
+ALONG_HALLWAY_M = 3.5
 """Both side sonars of one side farther than this: out in a hallway, seen along its axis (a room
-narrower than twice this, entered through a door in its middle, never shows it)."""
+less deep than this, seen from inside, never shows it)."""
+ACROSS_SONARS = (2, 5)
+"""The +-30 deg sonars: they read the wall across a hallway beside a door in it."""
+ACROSS_WALL_M = 1.8
+"""...nearer than this: the far side of a hallway (2 m wide or less) is ahead."""
 BEYOND_WALL_M = 1.6
 """Through a doorway, a wall nearer than this ahead is the far side of the hallway beyond it."""
 OPENING_DEPTH_M = 1.0
@@ -150,10 +154,11 @@ class ManoeuvreRun:
 
 
 class _Pass:
-    """Drive through the opening ahead. Done once the forward sonars, having looked through the
-    opening, all read (+-30 deg) the wall across the space beyond it, nearer than
-    :data:`BEYOND_WALL_M`, while the sides are not those of the doorway
-    (:func:`~episodic_air.behavior.perception.gap`)."""
+    """Drive through the opening ahead, once the forward sonars have looked through it. Out of a room
+    (``out_to_hallway``), done when the robot stands in a hallway across it: the +-30 deg sonars read
+    its far side near, both side sonars of one side read far along it, and the sides are not those of
+    the doorway (:func:`~episodic_air.behavior.perception.gap`). Into a room, done when the forward
+    sonars all read its far wall nearer than :data:`BEYOND_WALL_M`."""
 
     def __init__(self, out_to_hallway: bool) -> None:
         self.seen_through = False
@@ -164,12 +169,15 @@ class _Pass:
         if ahead >= THROUGH_FRONT_M:
             self.seen_through = True
         width = gap(seen)
-        wall_ahead = float(np.max(seen[list(FRONT_SECTOR)])) < BEYOND_WALL_M  # no opening left in front
-        # ...or far along one side at both side sonars: out in a hallway, seen along its axis (the
-        # far side may be another door, two rooms facing each other across a hallway)
-        along = self.out_to_hallway and any(
-            min(float(seen[a]), float(seen[b])) >= ALONG_HALLWAY_M for a, b in (LEFT_PAIR, RIGHT_PAIR))
-        done = self.seen_through and width >= DOORWAY_WIDTH_M and (wall_ahead or along)
+        if self.out_to_hallway:
+            # out of a room: a wall across ahead (the hallway's far side, +-30 deg sonars; there may be
+            # a door in it) while the hallway runs far along one side (both side sonars of that side)
+            across = min(float(seen[i]) for i in ACROSS_SONARS) < ACROSS_WALL_M
+            along = any(min(float(seen[a]), float(seen[b])) >= ALONG_HALLWAY_M for a, b in (LEFT_PAIR, RIGHT_PAIR))
+            done = self.seen_through and width >= DOORWAY_WIDTH_M and across and along
+        else:
+            # into a room: the forward sonars all read its far wall near
+            done = self.seen_through and float(np.max(seen[list(FRONT_SECTOR)])) < BEYOND_WALL_M
         return _sum(_PASS, sonar, bumpers), done
 
 

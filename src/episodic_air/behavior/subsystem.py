@@ -78,7 +78,8 @@ class BehaviorSubsystem:
     Its state is a :class:`~episodic_air.behavior.sensor_check.SensorCheck` (stuck bumpers, dead
     sonars) and the run of the manoeuvre being driven, if any; call :meth:`reset` at the start of
     each run. A manoeuvre starts when it is driven after another behavior and goes on while it is
-    driven again; :attr:`status` is its report after the last :meth:`drive`. :meth:`command` checks the
+    driven again (one that has failed starts afresh: the controller chose to try it again);
+    :attr:`status` is its report after the last :meth:`drive`. :meth:`command` checks the
     readings and drives; the agent calls :meth:`sense` once per tick instead, so that the episodic
     layer sees the same cleaned readings, and then :meth:`drive`.
     """
@@ -111,8 +112,8 @@ class BehaviorSubsystem:
         if not isinstance(behavior, Manoeuvre):
             self._running, self.status = None, Status.RUNNING
             return self.blend(behavior.vector(sonar, bumpers))
-        if self._running is None or self._running[0] != behavior.spec:
-            self._running = (behavior.spec, behavior.start())
+        if self._running is None or self._running[0] != behavior.spec or self._running[1].status is Status.FAILED:
+            self._running = (behavior.spec, behavior.start())  # a new manoeuvre, or one that failed tried again
         vec, self.status = self._running[1].step(sonar, bumpers)
         return self.blend(vec)
 
