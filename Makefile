@@ -57,6 +57,7 @@ test-ray: install
 # artifact under docs/; the README's tables are then re-rendered from them. The JSONs that docs/experimental.md
 # cites were written by the make docs of commit 1de051e (the departures measured there are retired).
 LOGS := src/episodic_air/data/logs
+REPLAY_PEERS := pfoe,pfoe-1pct,pfoe-advance,pfoe-mode,pfoe-replay,bc-gbt,bc-history,bc-knn-memoryless,bc-mlp-1s
 docs: install
 	$(BIN)/episodic-air demo --seed 0 --out runs/demo
 	cp runs/demo/summary.json docs/demo_summary.json
@@ -67,7 +68,7 @@ docs: install
 	rm -f runs/errands.sqlite runs/errands.sqlite.routes.json docs/errands/summary.json
 	-$(BIN)/episodic-air errands --memory runs/errands.sqlite --map office --plan 8,2,9,5,8 --seed 0 --out docs/errands
 	$(BIN)/episodic-air evaluate --trials 20 --first-seed 3000 --faults --errands --out docs
-	$(BIN)/episodic-air evaluate --trials 20 --first-seed 3000 --controllers air,air-paper,pfoe,bc-knn,replay,switching \
+	$(BIN)/episodic-air evaluate --trials 20 --first-seed 3000 --controllers air,air-paper,pfoe,bc-knn-memoryless,replay,switching \
 	    --conditions nominal --speeds --out docs/speeds
 	$(BIN)/python -m episodic_air.experiments.ablation --trials 20 --first-seed 1000 --out docs/ablation
 	$(BIN)/python -m episodic_air.experiments.goal_identity --trials 20 --first-seed 5000 --paper --control \
@@ -77,7 +78,13 @@ docs: install
 	$(BIN)/episodic-air import --memory runs/tiny.sqlite --csv $(LOGS)/tiny_demo_seed1.csv --topics $(LOGS)/tiny.toml
 	$(BIN)/episodic-air import --memory runs/tiny.sqlite --csv $(LOGS)/tiny_demo_seed2.csv --topics $(LOGS)/tiny.toml
 	$(BIN)/episodic-air replay --memory runs/tiny.sqlite --csv $(LOGS)/tiny_demo_seed3.csv --topics $(LOGS)/tiny.toml \
-	    --peers pfoe,bc-knn,bc-mlp --train $(LOGS)/tiny_demo_seed1.csv $(LOGS)/tiny_demo_seed2.csv --out docs/replay
+	    --peers $(REPLAY_PEERS) --train $(LOGS)/tiny_demo_seed1.csv $(LOGS)/tiny_demo_seed2.csv --out docs/replay
+	rm -f runs/wall_following.sqlite
+	$(BIN)/episodic-air import --memory runs/wall_following.sqlite --csv $(LOGS)/wall_following_laps1-3.csv \
+	    --topics $(LOGS)/wall_following.toml
+	$(BIN)/episodic-air replay --memory runs/wall_following.sqlite --csv $(LOGS)/wall_following_lap4.csv \
+	    --topics $(LOGS)/wall_following.toml --peers $(REPLAY_PEERS) --train $(LOGS)/wall_following_laps1-3.csv \
+	    --out docs/replay/wall_following
 	$(BIN)/episodic-air reproduce all --out docs/results
 	$(BIN)/python -m episodic_air.readme_tables
 	$(BIN)/python -m episodic_air.readme_tables --readme docs/experimental.md

@@ -266,6 +266,9 @@ def open_run_memory(path: Path) -> EpisodicMemory:
     ram = EpisodicMemory.copy_in_ram(path)
     if ram.m != OBS_DIM:
         raise MemoryFileError(f"{path}: stores m = {ram.m} readings, the Pioneer gives {OBS_DIM}")
+    from episodic_air.logs.importer import refuse_opaque  # a log's labels that name no schema cannot be driven
+
+    refuse_opaque([ram.behavior_spec(i) for i in range(len(ram.behaviors_table()))], str(path))
     return ram
 
 

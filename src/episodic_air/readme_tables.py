@@ -185,11 +185,35 @@ def planner_table(rel: str = "docs/planner.json") -> str:
 
 
 def replay_table(rel: str = "docs/replay/replay.json") -> str:
-    """Offline replay of the held-out log: agreement with the log at AIR's events, per controller."""
+    """Offline replay of a held-out log, every tick scored: accuracy (bootstrap 95 % over segments), switch
+    ticks, within +-k, macro-F1, per controller and baseline; the tuned setting; where one beats AIR."""
     data = _load(rel)
-    lines = ["| controller | agrees with the log at AIR's events | accuracy |", "|---|---|---|"]
-    for name, r in data["controllers"].items():
-        lines.append(f"| {name} | {r['correct']}/{data['events']} | {_pct(r['accuracy'])} |")
+    k = data["k"]
+    near = f"near_switch_k{k}"
+
+    def rate(r: dict[str, Any], ci: str) -> str:
+        if r["accuracy"] is None:
+            return "-"
+        lo, hi = r[ci]
+        return f"{_pct(r['accuracy'])} [{lo:.0%}, {hi:.0%}] ({r['n']})"
+
+    def value(r: dict[str, Any], key: str) -> float:
+        v = r[key] if key == "macro_f1" else r[key]["accuracy"]
+        return -1.0 if v is None else float(v)
+
+    ctl = data["controllers"]
+    air = ctl["air"]
+    shown = {"all": "every tick", "switch": "switch ticks", near: f"±{k}", "macro_f1": "macro-F1"}
+    lines = [f"| controller | kind | every tick [bootstrap 95 %] (ticks) | switch ticks [Wilson 95 %] (n) | "
+             f"within ±{k} of a switch (n) | macro-F1 | tuned on the training logs | beats AIR on |",
+             "|---|---|---|---|---|---|---|---|"]
+    for name, r in ctl.items():
+        tuned = data.get("tuning", {}).get(name, {}).get("winner")
+        setting = ", ".join(f"{a} {b}" for a, b in tuned.items()) if tuned else "-"
+        wins = [label for key, label in shown.items() if name != "air" and value(r, key) > value(air, key)]
+        lines.append(f"| {name} | {r['kind']} | {rate(r['all'], 'bootstrap_ci95')} | {rate(r['switch'], 'ci95')} | "
+                     f"{rate(r[near], 'ci95')} | {r['macro_f1']:.3f} | {setting} | "
+                     f"{'**' + ', '.join(wins) + '**' if wins else '-'} |")
     return "\n".join(lines)
 
 
@@ -262,6 +286,7 @@ TABLES: dict[str, Callable[[], str]] = {
     "relocalisation": relocalisation_table,
     "planner": planner_table,
     "replay": replay_table,
+    "replay-wall-following": lambda: replay_table("docs/replay/wall_following/replay.json"),
     "performance": performance_table,
     "bench-peers": peers_benchmark_table,
 }

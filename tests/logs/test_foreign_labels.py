@@ -95,3 +95,15 @@ def test_replay_refuses_bad_held_out_logs(tmp_path: Path, capsys: Any) -> None:
     _refused(["replay", "--memory", str(mem), "--csv", str(fixture_path(HELD)), "--topics", spec, "--peers", "bc-rnn",
               "--train", str(fixture_path(TRAIN))], capsys, "unknown peer 'bc-rnn'")
     assert mem.read_bytes() == before
+
+
+def test_run_refuses_a_memory_of_labels_that_name_no_schema(tmp_path: Path, capsys: Any) -> None:
+    rng = np.random.default_rng(1)
+    readings = np.hstack([rng.uniform(0.3, 5.0, (40, 16)), np.zeros((40, 16))])  # the Pioneer's 32 readings
+    log = write_csv(tmp_path / "odd.csv", readings, ["follow_hallway"] * 20 + ["Slight-Left-Turn"] * 20, reached_at=39)
+    mem = tmp_path / "odd.sqlite"
+    assert main(["import", "--memory", str(mem), "--csv", str(log)]) == 0
+    before = mem.read_bytes()
+    _refused(["run", "--memory", str(mem), "--out", str(tmp_path / "run")], capsys,
+             "odd.sqlite", "name no motor schema", "'Slight-Left-Turn'")
+    assert mem.read_bytes() == before and not (tmp_path / "run").exists()

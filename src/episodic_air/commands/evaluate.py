@@ -10,8 +10,9 @@ __all__ = ["CONDITION_NAMES", "CONTROLLER_NAMES", "FAULT_NAMES", "SPEED_NAMES", 
 
 # The names the help lists, restated here so that --help loads no controller (numba, scikit-learn):
 # a test holds each equal to its registry (evaluation.controllers.CONTROLLERS, evaluation.conditions).
-CONTROLLER_NAMES = ("air", "air-paper", "air-full", "replay", "wander", "switching", "pfoe", "pfoe-replay",
-                    "bc-knn", "bc-mlp")
+CONTROLLER_NAMES = ("air", "air-paper", "air-full", "replay", "wander", "switching", "pfoe", "pfoe-1pct",
+                    "pfoe-advance", "pfoe-mode", "pfoe-replay", "bc-gbt", "bc-history", "bc-knn-memoryless",
+                    "bc-mlp-1s")
 CONDITION_NAMES = ("nominal", "perturbed", "kidnapped")
 FAULT_NAMES = ("fault-dead_sonar", "fault-dropout_bursts", "fault-stuck_bumper")
 SPEED_NAMES = tuple(f"speed-{s:.1f}" for s in (0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3))
