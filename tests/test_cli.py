@@ -267,7 +267,7 @@ def test_help_names_what_the_registries_hold() -> None:
     assert set(PRESET_NAMES) == set(PRESETS)
     assert set(SHIPPED_MAPS) == set(MAPS.names())
     assert REMEMBER == REMEMBER_CHOICES
-    assert set(CONTROLLER_NAMES) == set(CONTROLLERS.names())
+    assert CONTROLLER_NAMES == tuple(CONTROLLERS.names())  # the default --controllers: all, in order
     assert CONDITION_NAMES == CONDITIONS and FAULT_NAMES == FAULT_CONDITIONS and SPEED_NAMES == SPEED_CONDITIONS
     text = build_parser("reproduce").format_help()
     for name in ("demo", "train", "run", "errands", "inspect", "map", "evaluate", "reproduce", "import", "replay"):

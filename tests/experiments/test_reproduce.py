@@ -63,8 +63,7 @@ def test_cli_reproduce_fig3(tmp_path: Path, capsys: pytest.CaptureFixture[str]) 
 
 def test_cli_reproduce_rejects_unknown_figures_and_bad_workers(tmp_path: Path) -> None:
     assert main(["reproduce", "fig4", "--out", str(tmp_path)]) == 2
-    with pytest.raises(SystemExit):
-        main(["reproduce", "fig3", "--workers", "0", "--out", str(tmp_path)])
+    assert main(["reproduce", "fig3", "--workers", "0", "--out", str(tmp_path)]) == 2  # argparse's one line
 
 
 def test_tiny_versions_of_the_other_figures(tmp_path: Path) -> None:

@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from episodic_air.commands.common import positive_int
 from episodic_air.experiments.common import Context, FigureResult, Profile
 from episodic_air.experiments.registry import REGISTRY, load_all
 from episodic_air.experiments.runner import RayRunner, Runner, make_runner
@@ -182,23 +183,13 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
     """Register ``reproduce`` on the CLI's subparsers (``episodic-air reproduce --help``)."""
     p: argparse.ArgumentParser = sub.add_parser(
         "reproduce", help="reproduce the paper's figures (2, 3, 7-10): PNG + JSON + REPORT.md",
-        description=__doc__.split("\n\n")[0] if __doc__ else None)
+        description=__doc__.split("\n\n")[0].replace("``", "'") if __doc__ else None)  # plain text, no RST
     p.add_argument("figures", nargs="+", metavar="FIG", help="fig2 fig3 fig7 fig8 fig9 fig10, or all")
     p.add_argument("--out", default="runs/reproduce", help="output folder (default runs/reproduce)")
     p.add_argument("--quick", action="store_true", help="fewer repeats and sizes, same shapes (minutes)")
-    p.add_argument("--workers", type=_positive, default=2, help="local worker processes (default 2; 1 = in-process)")
+    p.add_argument("--workers", type=positive_int, default=2, help="local worker processes (default 2; 1 = in-process)")
     p.add_argument("--ray-address", default=None,
                    help="run repetitions on Ray: auto, HOST:PORT, or local (a private instance; needs .[ray])")
     p.add_argument("--seed", type=int, default=0, help="base seed; every repetition derives its own")
     p.set_defaults(func=_main)
     return p
-
-
-def _positive(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}") from None
-    if v < 1:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}")
-    return v
