@@ -234,6 +234,7 @@ def test_run_remember_none_leaves_the_memory_file_and_folder_as_they_were(
     assert {p.name: sha(p) for p in tmp_path.iterdir() if p.name != "o"} == before  # no -wal, no -shm either
     summary = json.loads((tmp_path / "o" / "summary.json").read_text())
     assert summary["episode_id"] is None and summary["episodes_in_memory"] == 1 and summary["seed"] == 5
+    assert summary["goal_demonstrations_in_memory"] == 1 and summary["goal_own_runs_in_memory"] == 0
     assert "events_per_demonstration" not in summary  # run records no demonstrations
 
 

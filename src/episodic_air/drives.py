@@ -21,19 +21,19 @@ from typing import Any, Literal
 
 from episodic_air.agent import AIRAgent, air_config_for_pioneer, behavior_table, with_fallback_behavior
 from episodic_air.behavior.subsystem import default_library
-from episodic_air.config import AIRConfig
+from episodic_air.config import AIRConfig, ConfigError
 from episodic_air.demonstration import Demonstrator, Route, load_route
 from episodic_air.episodes import RunRecord
 from episodic_air.errands import RouteLedger
 from episodic_air.logs.bag_writer import write_agent_bag
-from episodic_air.memory import Episode, EpisodicMemory, MemoryFileError
+from episodic_air.memory import Episode, EpisodicMemory, MemoryFileError, inspect_memory
 from episodic_air.outputs import out_dir
 from episodic_air.pictures import belief_frame, run_gif, trajectory_png
 from episodic_air.planner import check_room, plan_route
 from episodic_air.progress import Progress, TimedSimulation
 from episodic_air.robot import OBS_DIM
 from episodic_air.seeding import Seeds
-from episodic_air.task import DEFAULT_TIME_LIMIT_S
+from episodic_air.task import DEFAULT_TIME_LIMIT_S, room_goal_name
 from episodic_air.world.maps import MAPS, OfficeMap, load_map
 from episodic_air.world.noisy import noisy_simulation, seeded_start
 from episodic_air.world.shortest_path import shortest_path, shortest_path_from
@@ -148,14 +148,18 @@ def check_memory_file(path: Path, *, create: bool) -> list[str]:
     return specs
 
 
-def check_agent_config(config: AIRConfig, specs: Sequence[str] = ()) -> None:
+def check_agent_config(config: AIRConfig, specs: Sequence[str] = (), source: str | None = None) -> None:
     """Refuse a configuration the Pioneer cannot take (``sampling.sensor_max``, ``selection.fallback_behavior``
-    for a memory whose behaviors are ``specs``), as :class:`AIRAgent` would, before any file is touched."""
+    for a memory whose behaviors are ``specs``), as :class:`AIRAgent` would, before any file is touched; the
+    one-line :class:`ConfigError` names ``source`` (the ``--config`` file) when given."""
     ram = EpisodicMemory(OBS_DIM)
     for spec in specs:
         ram.behavior_id(spec)
     ids, _ = behavior_table(ram, default_library())
-    with_fallback_behavior(air_config_for_pioneer(config), ids, "wander")
+    try:
+        with_fallback_behavior(air_config_for_pioneer(config), ids, "wander")
+    except ConfigError as exc:
+        raise ConfigError(f"{source}: {exc}" if source else str(exc)) from None
 
 
 def drive_summary(run: RunRecord, plan: DrivePlan, memory: EpisodicMemory,
@@ -253,6 +257,16 @@ def train(plan: DrivePlan, memory_path: Path, seed: int, *, progress: bool = Tru
         return rec, len(memory)
 
 
+def _kinds_in(path: Path, goal: str) -> dict[str, int]:
+    """How many episodes of the goal the memory held before the drive, by kind, and how many reached it
+    (read as a snapshot: the file is left as it was)."""
+    episodes = [e for e in inspect_memory(path)["episodes"] if e["goal_name"] == goal]
+    return {"goal_episodes_in_memory": len(episodes),
+            "goal_demonstrations_in_memory": sum(e["kind"] == "demonstration" for e in episodes),
+            "goal_own_runs_in_memory": sum(e["kind"] == "own-run" for e in episodes),
+            "goal_episodes_reached": sum(bool(e["reached"]) for e in episodes)}
+
+
 def keeps(remember: Remember, success: bool) -> bool:
     """Whether ``run --remember REMEMBER`` appends a drive that did (``success``) or did not reach its goal."""
     return remember == "all" or (remember == "reached" and success)
@@ -278,6 +292,7 @@ def run(plan: DrivePlan, memory_path: Path, memory: EpisodicMemory, out: Path, s
     """``run``: AIR drives with ``memory`` (:func:`open_run_memory`) from ``Seeds(seed)``; its episode is
     appended to the memory file if ``remember`` keeps it. Returns summary, files, record, remembered."""
     seeds = Seeds(seed)
+    kinds = _kinds_in(memory_path, room_goal_name(plan.goal_room))
     agent = AIRAgent(memory, plan.office, plan.goal_room, plan.config)
     with Progress(DEFAULT_TIME_LIMIT_S, "AIR's drive", "s simulated", enabled=progress) as bar:
         rec = agent.drive(_timed(noisy_simulation(plan.office, seeds), bar), plan.start(seeds))
@@ -293,6 +308,6 @@ def run(plan: DrivePlan, memory_path: Path, memory: EpisodicMemory, out: Path, s
     else:
         total = len(memory) - (1 if rec.episode_id is not None else 0)
     summary = drive_summary(rec, plan, memory)
-    summary.update(episodes_in_memory=total, seed=seed, remember=remember, episode_id=stored)
+    summary.update(episodes_in_memory=total, **kinds, seed=seed, remember=remember, episode_id=stored)
     files = write_drive_outputs(out_dir(out), summary, agent, plan.office, rec, [], gif)
     return summary, files, rec, keep

@@ -410,9 +410,9 @@ def test_cli_negative_seed_names_the_option(tmp_path: Path, capsys: pytest.Captu
 REFUSALS: list[tuple[str, list[str], str]] = [
     # (case, argv ({d}: the scratch folder), what the one line must say)
     ("train: sensor_max of 2 values", ["train", "--memory", "{d}/m.sqlite", "--config", "{d}/max2.toml", *TINY],
-     "sampling.sensor_max"),
+     "max2.toml: config key 'sampling.sensor_max'"),
     ("train: fallback_behavior 99", ["train", "--memory", "{d}/m.sqlite", "--config", "{d}/fb99.toml", *TINY],
-     "selection.fallback_behavior"),
+     "fb99.toml: config key 'selection.fallback_behavior'"),
     ("train: a key the config lacks", ["train", "--memory", "{d}/m.sqlite", "--config", "{d}/kappa.toml", *TINY],
      "kappa.toml"),
     ("train: an unknown room", ["train", "--memory", "{d}/m.sqlite", "--map", "office", "--from", "11", "--to", "2"],

@@ -35,7 +35,7 @@ def run(args: argparse.Namespace) -> int:
 
     plan = plan_drive(load_air_config(args.config), route=args.route, map_name=args.map, from_room=args.from_room,
                       to_room=args.to_room)
-    check_agent_config(plan.config)
+    check_agent_config(plan.config, source=args.config)
     out = check_out_dir(args.out)
     seed = seed_of(args)
     print(f"seed {seed} (give --seed {seed} to drive this run again)", flush=True)

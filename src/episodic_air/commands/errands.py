@@ -50,7 +50,7 @@ def run(args: argparse.Namespace) -> int:
     legs = check_plan(office, plan)
     config = load_air_config(args.config)
     memory = Path(args.memory)
-    check_agent_config(config, check_memory_file(memory, create=True))
+    check_agent_config(config, check_memory_file(memory, create=True), args.config)
     out = check_out_dir(args.out)
     command = {"map": office.name, "plan": list(plan), "demos": args.demos, "seed": args.seed,
                "memory": str(memory.resolve()), "config": args.config}

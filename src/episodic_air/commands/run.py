@@ -45,7 +45,8 @@ def run(args: argparse.Namespace) -> int:
     memory = open_run_memory(memory_path)
     plan = plan_drive(load_air_config(args.config), route=args.route, map_name=args.map, from_room=args.from_room,
                       to_room=args.to_room, start=args.start)
-    check_agent_config(plan.config, [memory.behavior_spec(i) for i in range(len(memory.behaviors_table()))])
+    check_agent_config(plan.config, [memory.behavior_spec(i) for i in range(len(memory.behaviors_table()))],
+                       args.config)
     check_out_dir(args.out)
     seed = seed_of(args)
     print(f"seed {seed} (give --seed {seed} to drive this run again)", flush=True)

@@ -33,7 +33,7 @@ def run(args: argparse.Namespace) -> int:
     plan = plan_drive(load_air_config(args.config), route=args.route, map_name=args.map, from_room=args.from_room,
                       to_room=args.to_room)
     memory = Path(args.memory)
-    check_agent_config(plan.config, check_memory_file(memory, create=True))
+    check_agent_config(plan.config, check_memory_file(memory, create=True), args.config)
     seed = seed_of(args)
     print(f"seed {seed} (give --seed {seed} to record this demonstration again)", flush=True)
     rec, episodes = train(plan, memory, seed)
