@@ -8,7 +8,7 @@ import pytest
 from episodic_air import errands
 from episodic_air.cli import main
 from episodic_air.demonstration import RouteError
-from episodic_air.errands import check_plan, parse_plan, repeat_plan
+from episodic_air.errands import check_plan, parse_plan, repeat_plan, seed_to_resume
 from episodic_air.memory import inspect_memory
 from episodic_air.world.maps import load_map
 
@@ -96,3 +96,13 @@ def test_errand_on_tiny_and_a_kill_loses_no_leg(tmp_path: Path, monkeypatch: pyt
     # Nothing is taught twice: the ledger knows the first route.
     ledger = json.loads(Path(str(tmp_path / "killed.sqlite") + ".routes.json").read_text())
     assert {k: len(v) for k, v in ledger["routes"].items()} == {"1->2": 1, "2->1": 1}
+
+
+def test_a_rerun_without_a_seed_resumes_with_the_seed_of_the_run_it_finds() -> None:
+    command = {"map": "tiny", "plan": [1, 2, 1], "demos": 1, "seed": None, "memory": "/m.sqlite", "config": None}
+    found = {"legs": [{}], "command": {**command, "seed": 4321}}
+    assert seed_to_resume(found, command) == 4321
+    assert seed_to_resume({"legs": [], "command": {**command, "seed": 4321, "plan": [1, 2]}}, command) is None
+    assert seed_to_resume({"legs": [], "command": {**command, "demos": 2, "seed": 4321}}, command) is None
+    assert seed_to_resume({}, command) is None
+    assert seed_to_resume({"command": {**command, "seed": "4321"}}, command) is None  # not a seed

@@ -49,7 +49,7 @@ from episodic_air.world.shortest_path import leg_floor
 from episodic_air.world.simulation import OfficeSimulation, Pose
 
 __all__ = ["RouteLedger", "check_plan", "drive_legs", "errand_route", "leg_summary", "parse_plan",
-           "previous_errands", "repeat_plan", "run_errands"]
+           "previous_errands", "repeat_plan", "run_errands", "seed_to_resume"]
 
 
 def parse_plan(text: str, option: str = "--plan") -> tuple[int, ...]:
@@ -209,6 +209,15 @@ def previous_errands(out: Path) -> dict[str, Any]:
     if not isinstance(previous, dict) or not isinstance(previous.get("legs", []), list):
         raise ValueError(f"{path}: not an errands summary (expected an object with a list of legs)")
     return previous
+
+
+def seed_to_resume(previous: dict[str, Any], command: dict[str, Any]) -> int | None:
+    """The seed of the unfinished run in ``previous`` (:func:`previous_errands`) that ``command`` (with no seed
+    of its own) continues: the same map, plan, demonstrations, memory and config; ``None`` if there is none."""
+    before = previous.get("command")
+    if not isinstance(before, dict) or not isinstance(before.get("seed"), int):
+        return None
+    return int(before["seed"]) if {**before, "seed": None} == {**command, "seed": None} else None
 
 
 def run_errands(office: OfficeMap, plan: Sequence[int], legs: Sequence[Route], memory_path: Path, out: Path,

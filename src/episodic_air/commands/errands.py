@@ -41,7 +41,7 @@ def run(args: argparse.Namespace) -> int:
     from episodic_air.commands.common import fresh_seed
     from episodic_air.config import load_air_config
     from episodic_air.drives import check_agent_config, check_memory_file
-    from episodic_air.errands import check_plan, parse_plan, previous_errands, repeat_plan, run_errands
+    from episodic_air.errands import check_plan, parse_plan, previous_errands, repeat_plan, run_errands, seed_to_resume
     from episodic_air.outputs import check_out_dir
     from episodic_air.world.maps import load_map
 
@@ -55,9 +55,8 @@ def run(args: argparse.Namespace) -> int:
     command = {"map": office.name, "plan": list(plan), "demos": args.demos, "seed": args.seed,
                "memory": str(memory.resolve()), "config": args.config}
     if args.seed is None:  # a rerun without --seed resumes the run it finds, with that run's seed
-        before = previous_errands(out).get("command", {})
-        same = isinstance(before, dict) and {**before, "seed": None} == command and before.get("seed") is not None
-        command["seed"] = int(before["seed"]) if same else fresh_seed()
+        resumed = seed_to_resume(previous_errands(out), command)
+        command["seed"] = fresh_seed() if resumed is None else resumed
     seed = int(command["seed"])
     print(f"seed {seed} (give --seed {seed} to drive these errands again)", flush=True)
     summary = run_errands(office, plan, legs, memory, out, config, command, demos=args.demos, seed=seed)
