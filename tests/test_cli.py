@@ -17,6 +17,7 @@ from episodic_air.config import PRESETS
 from episodic_air.drives import REMEMBER, keeps
 from episodic_air.evaluation.conditions import CONDITIONS, FAULT_CONDITIONS, SPEED_CONDITIONS
 from episodic_air.evaluation.controllers import CONTROLLERS
+from episodic_air.logs.fixtures import fixture_path
 from episodic_air.memory import EpisodicMemory, inspect_memory
 from episodic_air.world.maps import MAPS, load_map
 
@@ -295,3 +296,17 @@ def test_map_prints_rooms_doors_and_hallways_and_draws_the_frame(
     assert main(["map", "nowhere"]) == 2
     assert main(["map", "office", "--out", str(tmp_path / "no" / "m.png")]) == 2
     assert sorted(p.name for p in tmp_path.iterdir()) == ["office.png"]
+
+
+def test_imported_episodes_say_so_and_replay_leaves_the_memory_folder_as_it_was(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    mem, spec = tmp_path / "m.sqlite", str(fixture_path("tiny.toml"))
+    assert main(["import", "--memory", str(mem), "--csv", str(fixture_path("tiny_demo_seed1.csv")), "--topics",
+                 spec]) == 0
+    assert [e["kind"] for e in inspect_memory(mem)["episodes"]] == ["imported"]
+    before = {p.name: sha(p) for p in tmp_path.iterdir()}
+    assert main(["replay", "--memory", str(mem), "--csv", str(fixture_path("tiny_demo_seed3.csv")), "--topics", spec,
+                 "--out", str(tmp_path / "o")]) == 0
+    assert main(["inspect", str(mem)]) == 0
+    assert {p.name: sha(p) for p in tmp_path.iterdir() if p.name != "o"} == before  # no -wal, no -shm

@@ -182,7 +182,7 @@ def import_log(log: RobotLog, memory_path: str | Path, config: AIRConfig | None 
     episodes = build_episodes(log, cfg, ids, initial, end_reached)
     if not episodes:
         raise LogError(f"{log.source}: no ticks, no episode")
-    with EpisodicMemory.open(path, log.m) as memory:
+    with EpisodicMemory.open(path, log.m) as memory, memory.provenance("imported"):  # inspect's kind
         for spec in specs[known:]:
             memory.behavior_id(spec)
         assert [memory.behavior_spec(i) for i in range(len(specs))] == specs  # ids line up with the log's

@@ -69,7 +69,7 @@ def memory_in_ram(path: str | Path) -> EpisodicMemory:
     p = Path(path)
     if not p.exists():
         raise MemoryFileError(f"{p}: no such memory file")
-    with EpisodicMemory.open(p, readonly=True) as disk:
+    with EpisodicMemory.open(p, readonly=True, snapshot=True) as disk:  # no -wal/-shm left beside it
         ram = EpisodicMemory(disk.m)
         for i in range(len(disk.behaviors_table())):
             ram.behavior_id(disk.behavior_spec(i))
