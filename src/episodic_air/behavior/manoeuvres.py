@@ -66,8 +66,8 @@ _AVOID = ("AvoidObstacle", {"gain": 1.0, "influence": 0.6, "safety": 0.3})
 _CENTRE = ("AvoidObstacle", {"gain": 0.3, "influence": 2.0, "safety": 0.3, "sector": "diagonal"})
 _FORWARD = ("MoveForward", {"gain": 1.0})
 _PASS_FRONT = ("EnterOpening", {"gain": 1.2, "side": "front", "depth": 1.0})
-ROTATE_FORWARD_GAIN = 0.2
-"""Forward pull while rotating toward something (a turn nearly in place, v about 0.1 m/s)."""
+ROTATE_FORWARD_GAIN = 0.0
+"""Forward pull while rotating toward something: none, a turn in place (pushed off anything close)."""
 DOORWAY_WIDTH_M = 1.2
 """The nearest echoes left and right closer together than this: the robot is in a doorway."""
 ALONG_HALLWAY_M = 3.5
