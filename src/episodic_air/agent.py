@@ -150,6 +150,7 @@ class AIRAgent:
         self.log = LegLog()
         self._spreads_at_begin = self.episodic.recovery.spreads
         self._executed = self.fallback_id
+        self.episodic.behavior = self.fallback_id  # the last leg's choice does not carry into this one
         self._last_status = Status.RUNNING
         self._tick = 0
 

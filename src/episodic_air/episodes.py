@@ -131,6 +131,7 @@ def run_leg(
         behavior.reset()
     else:
         obs = validate_pioneer_observation(sim.observation)
+        behavior.begin_leg()  # a manoeuvre of the last leg neither goes on nor reports into this one
     t0 = sim.truth
     rec = RunRecord(False, 0.0, 0.0, 0, 0, None, start_pose=(t0.x, t0.y, t0.yaw))
     controller.begin(task.goal_name)

@@ -97,8 +97,13 @@ class BehaviorSubsystem:
         self._running: tuple[str, ManoeuvreRun] | None = None  # (spec, run) of the manoeuvre under way
 
     def reset(self) -> None:
-        """A new run: forget the sensor history."""
+        """A new run: forget the sensor history, and any manoeuvre (:meth:`begin_leg`)."""
         self.check.reset()
+        self.begin_leg()
+
+    def begin_leg(self) -> None:
+        """A new leg from where the robot stands: no manoeuvre under way, nothing to report (the
+        sensor history is kept: the same sensors go on)."""
         self.status = Status.RUNNING
         self._running = None
 
