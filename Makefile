@@ -79,6 +79,7 @@ docs: install
 	$(BIN)/episodic-air import --memory runs/tiny.sqlite --csv $(LOGS)/tiny_demo_seed2.csv --topics $(LOGS)/tiny.toml
 	$(BIN)/episodic-air replay --memory runs/tiny.sqlite --csv $(LOGS)/tiny_demo_seed3.csv --topics $(LOGS)/tiny.toml \
 	    --peers $(REPLAY_PEERS) --train $(LOGS)/tiny_demo_seed1.csv $(LOGS)/tiny_demo_seed2.csv --out docs/replay
+	$(BIN)/python -m episodic_air.peers.tuning --first-seed 9000 --trials 2 --out docs/peers/tuning.json
 	rm -f runs/wall_following.sqlite
 	$(BIN)/episodic-air import --memory runs/wall_following.sqlite --csv $(LOGS)/wall_following_laps1-3.csv \
 	    --topics $(LOGS)/wall_following.toml

@@ -120,3 +120,20 @@ def test_tuning_scores_each_point_by_leave_one_out_and_picks_the_best() -> None:
                                                                                 row["params"], 0, sensors)
     best = max(r["accuracy"] for r in rec["grid"])
     assert rec["winner"] == next(r["params"] for r in rec["grid"] if r["accuracy"] == best)
+
+
+def test_evaluate_drives_each_peer_with_its_winner_on_the_tuning_seeds() -> None:
+    import json
+    from pathlib import Path
+
+    from episodic_air.peers import PEERS
+    from episodic_air.peers.tuning import TUNED
+
+    record = json.loads((Path(__file__).resolve().parents[2] / "docs/peers/tuning.json").read_text())
+    assert record["tuning_seeds"] == [9000, 9001]  # never evaluate's (3000-3019, 4000-4019)
+    assert set(record["peers"]) == set(PEERS.names())
+    for name, rec in record["peers"].items():
+        assert [r["params"] for r in rec["grid"]] == GRIDS[name]
+        best = max(r["accuracy"] for r in rec["grid"])
+        assert rec["winner"] == next(r["params"] for r in rec["grid"] if r["accuracy"] == best)
+        assert TUNED[name] == rec["winner"]

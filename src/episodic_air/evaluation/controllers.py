@@ -217,8 +217,10 @@ def ids_for(ctx: TrialContext) -> dict[str, int]:
 def _peer(name: str) -> Builder:
     def build(ctx: TrialContext) -> Controller:
         from episodic_air.peers import Sensors, make_peer
+        from episodic_air.peers.tuning import TUNED
 
-        return make_peer(name, ctx.demonstrations, ctx.seeds.int_seed("peer", bits=32), Sensors.pioneer())
+        return make_peer(name, ctx.demonstrations, ctx.seeds.int_seed("peer", bits=32), Sensors.pioneer(),
+                         TUNED.get(name))
 
     return build
 
@@ -226,8 +228,8 @@ def _peer(name: str) -> Builder:
 PEER_NAMES = ("pfoe", "pfoe-1pct", "pfoe-advance", "pfoe-mode", "pfoe-replay", "bc-gbt", "bc-history",
               "bc-knn-memoryless", "bc-mlp-1s")
 """The peers of :mod:`episodic_air.peers` (imported when one is built: scikit-learn is slow to load), each
-with its default settings (:mod:`episodic_air.peers.tuning` records its grid; replay tunes on its
-training logs)."""
+with the winner of its grid on the tuning seeds (:data:`episodic_air.peers.tuning.TUNED`, never
+evaluate's seeds)."""
 
 for _name in PEER_NAMES:
     register_controller(_name)(_peer(_name))

@@ -24,7 +24,7 @@ import numpy as np
 from episodic_air.controller import Demonstration
 from episodic_air.peers.common import Sensors
 
-__all__ = ["GRIDS", "leave_one_out_score", "tune"]
+__all__ = ["GRIDS", "TUNED", "leave_one_out_score", "tune", "tune_on_seeds"]
 
 _PFOE_GRID = [{"particles": p, "sonar_floor_m": f} for p in (1000, 2000) for f in (0.05, 0.2)]
 
@@ -83,3 +83,73 @@ def tune(name: str, demonstrations: Sequence[Demonstration], seed: int = 0,
     best = max(scored, key=lambda r: r["accuracy"]) if scored else rows[0]  # max keeps the first of equals
     return {"grid": rows, "winner": dict(best["params"]), "folds": len(_folds(demonstrations)),
             "rule": "leave one demonstration out, tick accuracy, no label given; ties: the earlier point"}
+
+
+TUNED: dict[str, dict[str, Any]] = {
+    "pfoe": {"particles": 2000, "sonar_floor_m": 0.2},
+    "pfoe-1pct": {"particles": 2000, "sonar_floor_m": 0.2},
+    "pfoe-advance": {"particles": 2000, "sonar_floor_m": 0.05},
+    "pfoe-mode": {"particles": 1000, "sonar_floor_m": 0.2},
+    "pfoe-replay": {"particles": 1000, "sonar_floor_m": 0.05},
+    "bc-gbt": {"learning_rate": 0.1, "max_leaf_nodes": 15},
+    "bc-history": {"window": 50, "hold": 1, "previous": False},
+    "bc-knn-memoryless": {"k": 5},
+    "bc-mlp-1s": {"alpha": 0.01},
+}
+"""The settings ``evaluate`` drives each peer with: the winner of its grid on the simulator's tuning
+seeds (``docs/peers/tuning.json``, written by ``python -m episodic_air.peers.tuning``; a test holds the
+two equal). A peer missing here runs its default (the grid's first point)."""
+
+
+def tune_on_seeds(first_seed: int, trials: int, demos: int = 5, route_name: str = "room8_to_room2",
+                  names: Sequence[str] | None = None) -> dict[str, Any]:
+    """Every peer's grid on the demonstrations of the tuning seeds ``first_seed ..`` (``trials`` of them,
+    ``demos`` each, as ``evaluate`` records them), leave one demonstration out within each seed."""
+    from episodic_air.demonstration import load_route
+    from episodic_air.peers import PEERS
+    from episodic_air.seeding import Seeds
+    from episodic_air.teaching import record_demonstrations
+    from episodic_air.world.maps import load_map
+
+    route = load_route(route_name)
+    office = load_map(route.map)
+    recorded = [record_demonstrations(office, route, Seeds(first_seed + k), demos) for k in range(trials)]
+    out: dict[str, Any] = {}
+    for name in names or PEERS.names():
+        rows: list[dict[str, Any]] = []
+        for params in GRIDS[name]:
+            c = n = 0
+            for k, ds in enumerate(recorded):
+                ck, nk = leave_one_out_score(name, ds, params, first_seed + k, Sensors.pioneer())
+                c, n = c + ck, n + nk
+            rows.append({"params": dict(params), "correct": c, "ticks": n, "accuracy": c / n if n else None})
+        best = max(rows, key=lambda r: -1.0 if r["accuracy"] is None else r["accuracy"])
+        out[name] = {"grid": rows, "winner": dict(best["params"])}
+        print(f"{name}: winner {best['params']} ({best['accuracy']:.4f})", flush=True)
+    return {"route": route_name, "tuning_seeds": list(range(first_seed, first_seed + trials)), "demos": demos,
+            "rule": "leave one demonstration out within each seed, tick accuracy, no label given; "
+                    "ties: the earlier point", "peers": out}
+
+
+def _main(argv: Sequence[str] | None = None) -> int:
+    import argparse
+    import json
+    from pathlib import Path
+
+    p = argparse.ArgumentParser(prog="python -m episodic_air.peers.tuning",
+                                description="each peer's tuning grid on the simulator's tuning seeds")
+    p.add_argument("--first-seed", type=int, default=9000, help="the first tuning seed (evaluate uses 3000-4019)")
+    p.add_argument("--trials", type=int, default=2)
+    p.add_argument("--peers", default=None, help="comma-separated (default: every peer)")
+    p.add_argument("--out", default="docs/peers/tuning.json")
+    args = p.parse_args(argv)
+    result = tune_on_seeds(args.first_seed, args.trials, names=args.peers.split(",") if args.peers else None)
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(result, indent=1) + "\n")
+    print(f"wrote {out}")
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(_main())
