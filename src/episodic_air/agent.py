@@ -33,8 +33,8 @@ from episodic_air.task import DEFAULT_TIME_LIMIT_S, Task, room_goal_name
 from episodic_air.world.maps import OfficeMap
 from episodic_air.world.simulation import OfficeSimulation
 
-__all__ = ["AIRAgent", "RunRecord", "Simulation", "air_config_for_pioneer", "behavior_table", "goal_for_room",
-           "room_goals",
+__all__ = ["AIRAgent", "RunRecord", "Simulation", "air_config_for_pioneer", "behavior_table", "choose_next",
+           "goal_for_room", "room_goals",
            "with_fallback_behavior"]
 
 FloatArray = NDArray[np.float64]
@@ -98,6 +98,19 @@ def room_goals(office_map: OfficeMap, rooms: list[int] | None = None) -> list[Go
 def goal_for_room(office_map: OfficeMap, room: int) -> Goal:
     """The perceptual goal state of one room (Eq 5)."""
     return room_goals(office_map, [room])[0]
+
+
+def choose_next(selection: Selection, current: int, is_manoeuvre: bool, status: Status, ended: bool) -> int:
+    """The behavior to run after a matching cycle: Eq 19-20's choice (``selection``), but a running
+    manoeuvre goes on (unless the cycle found no backing at all), and one that has just ended gives
+    way to the best-scored other behavior (if any is backed). ``current`` ran up to this reading."""
+    if is_manoeuvre and status is Status.RUNNING and not selection.fallback:
+        return current  # the manoeuvre ends on its own trigger, not at an ordinary event
+    if ended and selection.behavior == current:
+        others = {b: v for b, v in selection.scores.items() if b != current}
+        if others:
+            return max(others, key=lambda b: (others[b], len(selection.support.get(b, ())), -b))
+    return selection.behavior
 
 
 class AIRAgent:
@@ -181,18 +194,8 @@ class AIRAgent:
         return self._executed
 
     def _choose(self, selection: Selection, status: Status, ended: bool) -> int:
-        """The behavior to run after a matching cycle: Eq 19-20's choice, but a running manoeuvre
-        goes on (unless the cycle found no backing at all), and one that has just ended gives way
-        to the best-scored other behavior (if any is backed)."""
-        current = self._executed
-        is_manoeuvre = isinstance(self.by_id.get(current), Manoeuvre)
-        if is_manoeuvre and status is Status.RUNNING and not selection.fallback:
-            return current  # the manoeuvre ends on its own trigger, not at an ordinary event
-        if ended and selection.behavior == current:
-            others = {b: v for b, v in selection.scores.items() if b != current}
-            if others:
-                return max(others, key=lambda b: (others[b], len(selection.support.get(b, ())), -b))
-        return selection.behavior
+        return choose_next(selection, self._executed, isinstance(self.by_id.get(self._executed), Manoeuvre),
+                           status, ended)
 
     def end(self, reached: bool, observation: FloatArray | None = None) -> None:
         """Close the leg's episode; on arrival ``observation`` is its last, rewarded event."""

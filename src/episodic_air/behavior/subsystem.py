@@ -27,7 +27,7 @@ from episodic_air.behavior.status import Status
 from episodic_air.registry import Registry
 from episodic_air.robot import MAX_OMEGA, MAX_V, N_SONARS
 
-__all__ = ["Behavior", "BehaviorLibrary", "BehaviorSubsystem", "default_library"]
+__all__ = ["Behavior", "BehaviorLibrary", "BehaviorSubsystem", "default_library", "manoeuvre_ends"]
 
 FloatArray = NDArray[np.float64]
 
@@ -135,3 +135,27 @@ class BehaviorSubsystem:
         omega = max(-self.max_omega, min(self.max_omega, self.k_omega * theta))
         v = self.max_v * min(mag, 1.0) * max(math.cos(theta), 0.0)
         return v, omega
+
+
+def manoeuvre_ends(readings: FloatArray, behaviors: list[Behavior | None]) -> list[bool]:
+    """Whether, at each tick of a log, the reactive layer reported a manoeuvre ending, as AIR saw it
+    live: ``behaviors[t]`` ran from reading t (``None``: a behavior this library cannot run, always
+    running). The report at tick t is on the behavior driven at t - 1; a report of done or failed
+    counts once, when it follows a running one of the same behavior. The triggers read the sonars
+    only, so a log of readings carries them."""
+    bs = BehaviorSubsystem()
+    out = []
+    last = Status.RUNNING
+    previous: Behavior | None = None
+    for t, b in enumerate(behaviors):
+        status = bs.status
+        out.append(status is not Status.RUNNING and last is Status.RUNNING)
+        last = status
+        if t > 0 and (b.spec if b else None) != (previous.spec if previous else None):
+            last = Status.RUNNING
+        previous = b
+        if b is None:
+            bs.begin_leg()
+        else:
+            bs.drive(b, np.asarray(readings[t], dtype=np.float64))
+    return out

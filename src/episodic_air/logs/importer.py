@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from episodic_air.behavior.subsystem import BehaviorLibrary, default_library
+from episodic_air.behavior.subsystem import Behavior, BehaviorLibrary, default_library, manoeuvre_ends
 from episodic_air.config import AIRConfig, default_config, load_air_config
 from episodic_air.episodic.goals import Goal, GoalRegistry
 from episodic_air.episodic.subsystem import EpisodicSubsystem
@@ -132,9 +132,18 @@ def label_ids(log: RobotLog, library: BehaviorLibrary, labels: Mapping[str, str]
     return ids, initial
 
 
+def _runnable(library: BehaviorLibrary, specs: Sequence[str], b: int) -> Behavior | None:
+    """The library behavior with the memory's spec ``specs[b]`` (None: opaque or unknown to the library)."""
+    spec = specs[b] if 0 <= b < len(specs) else None
+    return next((x for x in library if x.spec == spec), None)
+
+
 def build_episodes(log: RobotLog, config: AIRConfig, ids: list[int], initial: int,
-                   end_reached: bool = True) -> list[Episode]:
-    """The episodes of ``log`` recorded by the episodic subsystem (select=False), in RAM."""
+                   end_reached: bool = True, library: BehaviorLibrary | None = None,
+                   specs: Sequence[str] = ()) -> list[Episode]:
+    """The episodes of ``log`` recorded by the episodic subsystem (select=False), in RAM. With the
+    ``library`` and the memory's behavior ``specs``, AIR's own logs are recorded with an event where
+    a manoeuvre ended (:func:`~episodic_air.behavior.subsystem.manoeuvre_ends`), as AIR sampled one live."""
     out: list[Episode] = []
     scratch = EpisodicMemory(log.m)
     for seg in log.segments(end_reached):
@@ -146,8 +155,11 @@ def build_episodes(log: RobotLog, config: AIRConfig, ids: list[int], initial: in
         air = EpisodicSubsystem(config, scratch, GoalRegistry(log.m, [goal]), mu={goal.name: 1.0})
         before = len(scratch)
         seg_ids = ids[seg.start: seg.stop + 1]
-        if log.convention == "air":  # AIR's own steps: the behavior selected one tick earlier, no switches
-            air.record(log.readings[seg.start: seg.stop + 1], [initial, *seg_ids[:-1]], reached=seg.reached)
+        if log.convention == "air":  # AIR's own steps: the behavior selected one tick earlier; an event
+            # sampled where a manoeuvre ended, as live (its triggers read the logged sonars)
+            readings = log.readings[seg.start: seg.stop + 1]
+            ends = manoeuvre_ends(readings, [_runnable(library, specs, b) for b in seg_ids]) if library else None
+            air.record(readings, [initial, *seg_ids[:-1]], reached=seg.reached, switched=ends)
         else:  # a demonstration: the label of each tick, an event forced at each switch of the label
             switched = [False] + [a != b for a, b in zip(seg_ids[1:], seg_ids[:-1], strict=True)]
             air.record(log.readings[seg.start: seg.stop + 1], seg_ids, reached=seg.reached, switched=switched)
@@ -179,7 +191,7 @@ def import_log(log: RobotLog, memory_path: str | Path, config: AIRConfig | None 
     known = len(specs)
     ids, initial = label_ids(log, library, labels or {}, specs)
     cfg = config_for_log(log, config)
-    episodes = build_episodes(log, cfg, ids, initial, end_reached)
+    episodes = build_episodes(log, cfg, ids, initial, end_reached, library, specs)
     if not episodes:
         raise LogError(f"{log.source}: no ticks, no episode")
     with EpisodicMemory.open(path, log.m) as memory, memory.provenance("imported"):  # inspect's kind

@@ -30,12 +30,16 @@ from __future__ import annotations
 import argparse
 import json
 from collections.abc import Mapping, Sequence
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from episodic_air.behavior.subsystem import BehaviorLibrary, default_library
+from episodic_air.agent import choose_next
+from episodic_air.behavior.manoeuvres import Manoeuvre
+from episodic_air.behavior.status import Status
+from episodic_air.behavior.subsystem import BehaviorLibrary, BehaviorSubsystem, default_library
 from episodic_air.config import AIRConfig, load_air_config
 from episodic_air.controller import Controller, Demonstration
 from episodic_air.episodic.goals import Goal, GoalRegistry
@@ -169,6 +173,7 @@ def replay_log(log: RobotLog, memory: EpisodicMemory, config: AIRConfig | None =
         else majority  # a log of foreign labels: its most frequent behavior
     cfg = cfg.with_(selection__fallback_behavior=fallback)
     chosen: dict[str, list[int]] = {AIR: [], **{n: [] for n in peers}}
+    runnable = {i: b for i, spec in enumerate(specs) for b in library if b.spec == spec}  # id -> library behavior
     trace: list[dict[str, Any]] = []
     starts = []
     for seg in log.segments():
@@ -177,9 +182,25 @@ def replay_log(log: RobotLog, memory: EpisodicMemory, config: AIRConfig | None =
         air = EpisodicSubsystem(cfg, memory, GoalRegistry(log.m, [goal]), mu={goal.name: 1.0})
         for peer in peers.values():
             peer.begin(goal.name)
+        reactive = BehaviorSubsystem()  # AIR's choices run on the logged readings: its manoeuvres' reports
+        last = Status.RUNNING
         for t in range(seg.start, seg.stop + 1):
             o = log.readings[t]
-            d = air.step(o, air.behavior)  # b_tau: AIR's own previous choice (no label given)
+            current, status = air.behavior, reactive.status
+            ended = status is not Status.RUNNING and last is Status.RUNNING
+            last = status
+            d = air.step(o, current, force_event=ended)  # b_tau: AIR's own previous choice (no label given)
+            if d.selection is not None:  # as AIRAgent.act: a running manoeuvre is not cut short
+                air.behavior = choose_next(d.selection, current, isinstance(runnable.get(current), Manoeuvre),
+                                           status, ended)
+                d = replace(d, behavior=air.behavior)
+            if air.behavior != current:
+                last = Status.RUNNING
+            b = runnable.get(air.behavior)
+            if b is None:
+                reactive.begin_leg()
+            else:
+                reactive.drive(b, np.asarray(o, dtype=np.float64))
             chosen[AIR].append(int(d.behavior))
             for name, peer in peers.items():
                 chosen[name].append(int(peer.act(o)))
