@@ -21,7 +21,7 @@ from numpy.typing import NDArray
 from episodic_air.episodic.kernels import EpisodeArrays, sq_norms_into
 
 if TYPE_CHECKING:
-    from episodic_air.episodic.matching import Chain
+    from episodic_air.episodic.chain import Chain
 
 __all__ = ["FilterLayout", "reading_groups"]
 

@@ -48,13 +48,13 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass
 from typing import Literal, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
 
 from episodic_air.config import AIRConfig, LikelihoodConfig, MatchingConfig
+from episodic_air.episodic.chain import Chain
 from episodic_air.episodic.kernels import (
     BAND_UNROLL,
     PARALLEL_MIN_EVENTS,
@@ -85,17 +85,6 @@ def normalised_entropy(belief: FloatArray) -> float:
     p = belief[belief > 0]
     h = float(-np.sum(p * np.log2(p)))
     return min(max(h / np.log2(n), 0.0), 1.0)
-
-
-@dataclass(frozen=True)
-class Chain:
-    """One recalled episode: views into the memory's columnar arrays, read by matching (Eq 11-17)
-    and by selection (Eq 18-20, which needs the rewards)."""
-
-    episode_id: int
-    observations: FloatArray  # (n, m)
-    behaviors: NDArray[np.int32]  # (n,)
-    rewards: FloatArray | None = None  # (n,); None: a chain that is matched only, never selected on
 
 
 class Match(NamedTuple):
