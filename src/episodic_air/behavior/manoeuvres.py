@@ -321,9 +321,8 @@ def make_manoeuvre(name: str, kind: str, **params: str) -> Manoeuvre:
         if key not in _CHOICES or value not in _CHOICES[key]:
             raise SchemaError(f"manoeuvre '{name}': parameter '{key}' = {value!r} is not one of {_CHOICES.get(key)}")
     try:
-        factory(**params)
+        run = factory(**params)
     except TypeError as exc:
         raise SchemaError(f"manoeuvre '{name}' ({kind}): {exc}") from None
-    run = factory(**params)
     hold = _PASS if isinstance(run, ThroughDoor | TakeSideDoor) else _FOLLOW
     return Manoeuvre(name, hold, kind, tuple(sorted(params.items())), factory)

@@ -8,7 +8,8 @@ rooms and hallways whose walls are within the sonar's 5 m and whose openings are
 * :func:`openings` -- the openings seen on the whole ring: runs of neighbouring sonars that read at
   least ``depth`` farther than a sonar up to two places away (a doorway seen from a room; the view
   down a hallway), each with its heading and how deep it is.
-* :func:`narrow` -- a pair of opposite side sonars both close: the robot stands in a doorway.
+* :func:`gap` -- the nearest echo on the left plus the nearest on the right: how wide the space
+  the robot stands in is (a doorway, a hallway).
 * :func:`side_open` -- both side sonars of one side (front and rear of the axle, 0.23 m apart)
   read far beyond the wall: an opening is level with the robot.
 * :func:`front_range` -- what the two forward sonars (+-10 deg) agree on (their minimum, so that
@@ -33,10 +34,8 @@ __all__ = [
     "Opening",
     "front_range",
     "gap",
-    "narrow",
     "openings",
     "side_open",
-    "side_pairs",
     "side_range",
 ]
 
@@ -102,11 +101,6 @@ def openings(sonar: FloatArray, depth: float = 1.0) -> list[Opening]:
     return out
 
 
-def side_pairs() -> tuple[tuple[int, int], tuple[int, int]]:
-    """(left front, right front) and (left rear, right rear): the opposite side sonars, front and rear."""
-    return (LEFT_PAIR[0], RIGHT_PAIR[0]), (LEFT_PAIR[1], RIGHT_PAIR[1])
-
-
 LEFT_SIDE = (1, 0, 15, 14)
 """The sonars that look to the left (+50, +90 front, +90 rear, +130 deg)."""
 RIGHT_SIDE = (6, 7, 8, 9)
@@ -118,10 +112,6 @@ def gap(sonar: FloatArray) -> float:
     stands in is, whatever its heading (a doorway about 1 m less the robot's width, a hallway more)."""
     return float(min(sonar[i] for i in LEFT_SIDE) + min(sonar[i] for i in RIGHT_SIDE))
 
-
-def narrow(sonar: FloatArray, width: float = 1.4) -> bool:
-    """True when :func:`gap` is below ``width`` (m): the robot stands in a doorway."""
-    return gap(sonar) < width
 
 
 def side_open(sonar: FloatArray, side: str, wall: float, depth: float = 1.0) -> bool:
