@@ -18,7 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from episodic_air.behavior.manoeuvres import Manoeuvre
-from episodic_air.behavior.status import Status
+from episodic_air.behavior.status import EndWatch, Status
 from episodic_air.behavior.subsystem import Behavior, BehaviorLibrary, BehaviorSubsystem, default_library
 from episodic_air.config import AIRConfig, ConfigError, default_config
 from episodic_air.controller import Demonstration
@@ -144,7 +144,7 @@ class AIRAgent:
         self.goal_room = goal_room
         self.log = LegLog()
         self._executed = self.fallback_id
-        self._last_status = Status.RUNNING
+        self._ends = EndWatch()
         self._tick = 0
         self._spreads_at_begin = 0
 
@@ -164,7 +164,7 @@ class AIRAgent:
         self._spreads_at_begin = self.episodic.recovery.spreads
         self._executed = self.fallback_id
         self.episodic.behavior = self.fallback_id  # the last leg's choice does not carry into this one
-        self._last_status = Status.RUNNING
+        self._ends = EndWatch()
         self._tick = 0
 
     def act(self, observation: FloatArray, status: Status = Status.RUNNING) -> int:
@@ -178,14 +178,13 @@ class AIRAgent:
         demonstrations, and the next behavior is chosen; a manoeuvre just done is not chosen again.
         """
         self.log.executed.append(self._executed)
-        ended = status is not Status.RUNNING and self._last_status is Status.RUNNING
-        self._last_status = status
+        ended = self._ends.ended(status)
         d = self.episodic.step(observation, self._executed, force_event=ended)
         if d.selection is not None:
             self.episodic.behavior = self._choose(d.selection, status, ended)
             d = replace(d, behavior=self.episodic.behavior)
         if self.episodic.behavior != self._executed:
-            self._last_status = Status.RUNNING  # a new behavior: its report starts afresh
+            self._ends.switched()  # a new behavior: its report starts afresh
         self._executed = self.episodic.behavior
         if d.matches:
             m = self.episodic.matcher

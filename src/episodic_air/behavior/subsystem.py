@@ -23,7 +23,7 @@ from episodic_air.behavior.behavior import Behavior
 from episodic_air.behavior.manoeuvres import Manoeuvre, ManoeuvreRun, make_manoeuvre
 from episodic_air.behavior.schemata import SchemaError
 from episodic_air.behavior.sensor_check import SensorCheck
-from episodic_air.behavior.status import Status
+from episodic_air.behavior.status import EndWatch, Status
 from episodic_air.registry import Registry
 from episodic_air.robot import MAX_OMEGA, MAX_V, N_SONARS
 
@@ -145,14 +145,12 @@ def manoeuvre_ends(readings: FloatArray, behaviors: list[Behavior | None]) -> li
     only, so a log of readings carries them."""
     bs = BehaviorSubsystem()
     out = []
-    last = Status.RUNNING
+    ends = EndWatch()
     previous: Behavior | None = None
     for t, b in enumerate(behaviors):
-        status = bs.status
-        out.append(status is not Status.RUNNING and last is Status.RUNNING)
-        last = status
+        out.append(ends.ended(bs.status))
         if t > 0 and (b.spec if b else None) != (previous.spec if previous else None):
-            last = Status.RUNNING
+            ends.switched()
         previous = b
         if b is None:
             bs.begin_leg()

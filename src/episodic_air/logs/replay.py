@@ -38,7 +38,7 @@ import numpy as np
 
 from episodic_air.agent import choose_next
 from episodic_air.behavior.manoeuvres import Manoeuvre
-from episodic_air.behavior.status import Status
+from episodic_air.behavior.status import EndWatch
 from episodic_air.behavior.subsystem import BehaviorLibrary, BehaviorSubsystem, default_library
 from episodic_air.config import AIRConfig, load_air_config
 from episodic_air.controller import Controller, Demonstration
@@ -183,19 +183,18 @@ def replay_log(log: RobotLog, memory: EpisodicMemory, config: AIRConfig | None =
         for peer in peers.values():
             peer.begin(goal.name)
         reactive = BehaviorSubsystem()  # AIR's choices run on the logged readings: its manoeuvres' reports
-        last = Status.RUNNING
+        ends = EndWatch()
         for t in range(seg.start, seg.stop + 1):
             o = log.readings[t]
             current, status = air.behavior, reactive.status
-            ended = status is not Status.RUNNING and last is Status.RUNNING
-            last = status
+            ended = ends.ended(status)
             d = air.step(o, current, force_event=ended)  # b_tau: AIR's own previous choice (no label given)
             if d.selection is not None:  # as AIRAgent.act: a running manoeuvre is not cut short
                 air.behavior = choose_next(d.selection, current, isinstance(runnable.get(current), Manoeuvre),
                                            status, ended)
                 d = replace(d, behavior=air.behavior)
             if air.behavior != current:
-                last = Status.RUNNING
+                ends.switched()
             b = runnable.get(air.behavior)
             if b is None:
                 reactive.begin_leg()
