@@ -30,7 +30,8 @@ from episodic_air.logs.topics import LogError
 from episodic_air.memory import Episode, EpisodicMemory, MemoryFileError, inspect_memory
 
 __all__ = ["ImportResult", "add_parser", "build_episodes", "config_for_log", "episodes_equal", "import_log",
-           "label_ids", "opaque_label", "opaque_spec", "read_log", "refuse_opaque", "require_a_change"]
+           "label_ids", "library_behaviors", "opaque_label", "opaque_spec", "read_log", "refuse_opaque",
+           "require_a_change"]
 
 DEFAULT_GOAL = "goal"
 
@@ -132,10 +133,9 @@ def label_ids(log: RobotLog, library: BehaviorLibrary, labels: Mapping[str, str]
     return ids, initial
 
 
-def _runnable(library: BehaviorLibrary, specs: Sequence[str], b: int) -> Behavior | None:
-    """The library behavior with the memory's spec ``specs[b]`` (None: opaque or unknown to the library)."""
-    spec = specs[b] if 0 <= b < len(specs) else None
-    return next((x for x in library if x.spec == spec), None)
+def library_behaviors(library: BehaviorLibrary, specs: Sequence[str]) -> dict[int, Behavior]:
+    """Memory behavior id -> the library behavior with that spec (opaque or unknown ids are absent)."""
+    return {i: b for i, spec in enumerate(specs) for b in library if b.spec == spec}
 
 
 def build_episodes(log: RobotLog, config: AIRConfig, ids: list[int], initial: int,
@@ -158,7 +158,8 @@ def build_episodes(log: RobotLog, config: AIRConfig, ids: list[int], initial: in
         if log.convention == "air":  # AIR's own steps: the behavior selected one tick earlier; an event
             # sampled where a manoeuvre ended, as live (its triggers read the logged sonars)
             readings = log.readings[seg.start: seg.stop + 1]
-            ends = manoeuvre_ends(readings, [_runnable(library, specs, b) for b in seg_ids]) if library else None
+            runnable = library_behaviors(library, specs) if library else {}
+            ends = manoeuvre_ends(readings, [runnable.get(b) for b in seg_ids]) if library else None
             air.record(readings, [initial, *seg_ids[:-1]], reached=seg.reached, switched=ends)
         else:  # a demonstration: the label of each tick, an event forced at each switch of the label
             switched = [False] + [a != b for a, b in zip(seg_ids[1:], seg_ids[:-1], strict=True)]

@@ -49,6 +49,7 @@ from episodic_air.logs.importer import (
     add_log_arguments,
     config_for_log,
     label_ids,
+    library_behaviors,
     opaque_label,
     require_a_change,
 )
@@ -173,7 +174,7 @@ def replay_log(log: RobotLog, memory: EpisodicMemory, config: AIRConfig | None =
         else majority  # a log of foreign labels: its most frequent behavior
     cfg = cfg.with_(selection__fallback_behavior=fallback)
     chosen: dict[str, list[int]] = {AIR: [], **{n: [] for n in peers}}
-    runnable = {i: b for i, spec in enumerate(specs) for b in library if b.spec == spec}  # id -> library behavior
+    runnable = library_behaviors(library, specs)
     trace: list[dict[str, Any]] = []
     starts = []
     for seg in log.segments():
