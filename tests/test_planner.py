@@ -21,6 +21,10 @@ def turn(side: str) -> Leg:
     return Leg(f"turn_{side}", (("done", True),))
 
 
+def hallway(side: str) -> Leg:
+    return Leg(f"take_hallway_{side}", (("done", True),))
+
+
 def door(side: str, room: int) -> Leg:
     return Leg(f"take_door_{side}", (("in_room", room),))
 
@@ -65,31 +69,36 @@ def test_office_junction_and_polyline() -> None:
 
 def test_hand_derived_legs_left_turns_and_junction_into_the_branch() -> None:
     # Room 2 (door south, x = 6) -> Room 10 (door on its west wall at (18, 7)): out facing south, left to
-    # east, 0.3 m before the junction at x = 17 left to north; the side door starts halfway from the
-    # junction (the stretch's start, y = 0) to the door, at most 2 m before it: y = 5; Room 10 is on the right.
+    # east; the branch's mouth (x 16-18) is the first opening on the left after Room 4's door (x 13.5-14.5),
+    # so the side-hallway manoeuvre starts halfway between them, x = 15.25 (not more than 2 m before the
+    # junction centre x = 17). Up the branch the only opening on the right before Room 10's door
+    # (y 6.5-7.5) is the main hallway (up to y = 1): halfway is y = 3.75, but at most 2 m before the
+    # door's centre: y = 5. Room 10 is on the right.
     assert plan_route(load_map("office"), 2, 10).legs == (
-        EXIT, turn("left"), follow("x_above", 16.7), turn("left"), follow("y_above", 5.0), door("right", 10))
+        EXIT, turn("left"), follow("x_above", 15.25), hallway("left"), follow("y_above", 5.0), door("right", 10))
 
 
 def test_hand_derived_legs_out_of_the_branch_right_turns() -> None:
-    # Room 9 (door on its east wall at (16, 7)) -> Room 2: out facing east, right to south, right to west
-    # 0.3 m before the main hallway's centre line y = 0; Room 3's door (x = 10) is the opening before
-    # Room 2's (x = 6): the side door starts halfway, at x = 8, on the right.
+    # Room 9 (door on its east wall at (16, 7)) -> Room 2: out facing east, right to south; the main
+    # hallway crosses the branch's end (y -1..1): its manoeuvre starts halfway from Room 9's own door
+    # (y = 6.5) to the mouth (y = 1), but at most 2 m before its centre line: y = 2. West along it,
+    # Room 3's door (x 9.5-10.5) is the opening before Room 2's (x 5.5-6.5): x = 8, on the right.
     assert plan_route(load_map("office"), 9, 2).legs == (
-        EXIT, turn("right"), follow("y_below", 0.3), turn("right"), follow("x_below", 8.0), door("right", 2))
+        EXIT, turn("right"), follow("y_below", 2.0), hallway("right"), follow("x_below", 8.0), door("right", 2))
 
 
 def test_hand_derived_legs_doors_on_north_walls() -> None:
     halls = load_map("two_halls")
     # Room 1 (north side, door (2, 1)) -> Room 3 (south side, door on its north wall at (6, -1)):
-    # halfway from the start door (x = 2), x = 4; the door is on the right going east.
+    # halfway from the start door's edge (x = 2.5) to Room 3's (x = 5.5), x = 4; on the right going east.
     assert plan_route(halls, 1, 3).legs == (EXIT, turn("left"), follow("x_above", 4.0), door("right", 3))
     # and back: out of Room 3 facing north, left to west, Room 1's door on the right.
     assert plan_route(halls, 3, 1).legs == (EXIT, turn("left"), follow("x_below", 4.0), door("right", 1))
     # Room 6 (door on its west wall at (20, 4), branch x-centre 19) -> Room 4 (door (16, -1), north wall):
-    # 3 m from the junction to the door, so the side door starts 1.5 m before it; on the left going west.
+    # down the branch to the main hallway (2 m before its centre line), right to west; nothing on the
+    # left between the junction (x = 19) and Room 4's door edge (x = 16.5): halfway, x = 17.75.
     assert plan_route(halls, 6, 4).legs == (
-        EXIT, turn("left"), follow("y_below", 0.3), turn("right"), follow("x_below", 17.5), door("left", 4))
+        EXIT, turn("left"), follow("y_below", 2.0), hallway("right"), follow("x_below", 17.75), door("left", 4))
 
 
 def test_doors_facing_each_other_are_crossed_straight() -> None:

@@ -16,12 +16,13 @@ same legs for any two rooms of any map:
    * ``exit_room`` until done (through the door, the hallway's far wall ahead);
    * a turn onto the first stretch of hallway (``turn_left`` or ``turn_right``: the sign of the
      turn from the door's outward normal to the direction of travel), until done;
-   * at each junction where the route changes hallway: ``follow_hallway`` until the robot is
-     :data:`LEAD_M` before the junction centre (along the direction of travel), then a turn until done;
-   * ``follow_hallway`` until :func:`door_lead` before the goal door's centre (``x_below = 8.0``
-     for the door at x = 6 m approached westward, Room 3's door 4 m before it), then
-     ``take_door_left`` or ``take_door_right`` (the side the goal door is on) until in the goal room:
-     the manoeuvre follows on to the door, turns in and passes it.
+   * at each junction where the route changes hallway: ``follow_hallway`` until
+     :func:`opening_lead` before the mouth of the hallway turned into, then ``take_hallway_left`` or
+     ``take_hallway_right`` until done (the manoeuvre follows on to the mouth and turns onto it);
+   * ``follow_hallway`` until :func:`opening_lead` before the goal door (``x_below = 8.0`` for the
+     door at x = 6 m approached westward, Room 3's door 4 m before it), then ``take_door_left`` or
+     ``take_door_right`` (the side the goal door is on) until in the goal room: the manoeuvre
+     follows on to the door, turns in and passes it.
 
    When the goal door faces the start door across the hallway (its hallway point within
    :data:`ACROSS_M` of the start door's along the hallway), the robot crosses straight over:
@@ -44,17 +45,16 @@ from episodic_air.world.office_map import Hallway, OfficeMap
 __all__ = [
     "ACROSS_M",
     "DOOR_LEAD_MAX_M",
-    "LEAD_M",
     "check_room",
     "check_rooms",
-    "door_lead",
     "hallway_route",
     "junctions",
+    "opening_lead",
     "plan_route",
+    "side_openings",
 ]
 
-LEAD_M = 0.3  # m before a junction centre (along the travel direction) the turn begins
-DOOR_LEAD_MAX_M = 2.0  # m: the most before the goal door that the side-door manoeuvre is started
+DOOR_LEAD_MAX_M = 2.0  # m: the most before an opening's centre that the manoeuvre taking it is started
 ACROSS_M = 1.0  # m: a goal door this close along the hallway is crossed to straight
 
 _EPS = 1e-6
@@ -202,39 +202,76 @@ def _turn(before: tuple[int, int], after: tuple[int, int], where: str) -> Leg:
     return Leg(f"turn_{_side(before, after, where)}", (("done", True),))
 
 
-def _until_before(point: np.ndarray, direction: tuple[int, int], lead: float = LEAD_M) -> Leg:
-    """``follow_hallway`` until ``lead`` m before ``point`` along ``direction``."""
+def _follow_until(coord: float, direction: tuple[int, int]) -> Leg:
+    """``follow_hallway`` until the robot passes ``coord`` along ``direction``."""
     dx, dy = direction
-    if dx:
-        key, value = ("x_above", point[0] - lead) if dx > 0 else ("x_below", point[0] + lead)
-    else:
-        key, value = ("y_above", point[1] - lead) if dy > 0 else ("y_below", point[1] + lead)
-    return Leg("follow_hallway", ((key, round(float(value), 9)),))
+    key = ("x_above" if dx > 0 else "x_below") if dx else ("y_above" if dy > 0 else "y_below")
+    return Leg("follow_hallway", ((key, round(float(coord), 9)),))
 
 
-def door_lead(office_map: OfficeMap, goal_room: int, start: np.ndarray, travel: tuple[int, int]) -> float:
-    """How far before the goal door the side-door manoeuvre starts on the stretch from ``start``.
+def _stretch_hallway(office_map: OfficeMap, a: np.ndarray, b: np.ndarray) -> Hallway:
+    """The hallway a stretch of the route runs along (the one along its axis holding its middle)."""
+    mid = (a + b) / 2.0
+    along_x = abs(b[0] - a[0]) > _EPS
+    for h in office_map.hallways:
+        if _horizontal(h) == along_x and h.contains(float(mid[0]), float(mid[1])):
+            return h
+    for h in office_map.hallways:  # a stretch across a hallway (a door facing the goal's)
+        if h.contains(float(mid[0]), float(mid[1])):
+            return h
+    raise RouteError(f"map '{office_map.name}': no hallway holds the stretch {a.tolist()} -> {b.tolist()}")
 
-    Halfway between the goal door and the opening before it on the stretch (the stretch's start --
-    the start door or a junction --, another door on the goal door's wall, a junction centre),
-    at most :data:`DOOR_LEAD_MAX_M`: the manoeuvre takes the first side opening it comes to, so it
-    must start after the one before the goal's.
-    """
-    goal = np.asarray(office_map.hallway_point(goal_room), dtype=float)
+
+def side_openings(office_map: OfficeMap, hallway: Hallway, travel: tuple[int, int],
+                  side: str) -> list[tuple[float, float]]:
+    """The openings in ``hallway``'s wall on ``side`` of ``travel``: ``(lo, hi)`` along the travel
+    axis, for each door in that wall and each hallway that leaves through it."""
+    axis = 0 if travel[0] else 1
+    normal = (-travel[1], travel[0]) if side == "left" else (travel[1], -travel[0])
+    lo_h, hi_h = (hallway.xmin, hallway.xmax) if axis == 0 else (hallway.ymin, hallway.ymax)
+    across = (hallway.ymin, hallway.ymax) if axis == 0 else (hallway.xmin, hallway.xmax)
+    outward = normal[1 - axis] > 0  # the wall on that side is the hallway's upper (larger) one
+    wall = across[1] if outward else across[0]
+    out = []
+    for door in office_map.doors.values():
+        c = door.center
+        if abs(c[1 - axis] - wall) < _EPS and lo_h - _EPS <= c[axis] <= hi_h + _EPS:
+            out.append((c[axis] - door.width / 2.0, c[axis] + door.width / 2.0))
+    for g in office_map.hallways:
+        if g == hallway or not _touch(g, hallway):
+            continue
+        g_across = (g.ymin, g.ymax) if axis == 0 else (g.xmin, g.xmax)
+        g_along = (g.xmin, g.xmax) if axis == 0 else (g.ymin, g.ymax)
+        if (g_across[1] > wall + _EPS) if outward else (g_across[0] < wall - _EPS):
+            out.append((max(g_along[0], lo_h), min(g_along[1], hi_h)))
+    return out
+
+
+def opening_lead(office_map: OfficeMap, start: np.ndarray, target: tuple[float, float],
+                 hallway: Hallway, travel: tuple[int, int], side: str) -> float:
+    """Where (the coordinate along ``travel``) a manoeuvre that takes the first opening on ``side``
+    is started, on the stretch of ``hallway`` from ``start`` to the opening ``target`` (``(lo, hi)``
+    along the travel axis: the goal door, or the mouth of the hallway turned into).
+
+    Halfway between the opening's near edge and the far edge of the last opening on the same side
+    before it (or the stretch's start), and at most :data:`DOOR_LEAD_MAX_M` before the opening's
+    centre: the manoeuvre takes the first side opening it comes to, so it must start after the one
+    before (``x_below = 8.0`` for Room 2's door approached westward, Room 3's door 4 m before it)."""
     axis = 0 if travel[0] else 1
     sign = travel[axis]
-    along = float((goal[axis] - start[axis]) * sign)  # distance from the stretch's start to the goal door
-    normal = office_map.door_of(goal_room).normal
-    before = [0.0]
-    for n in office_map.rooms:
-        p = np.asarray(office_map.hallway_point(n), dtype=float)
-        if n != goal_room and office_map.door_of(n).normal == normal and abs(p[1 - axis] - goal[1 - axis]) < _EPS:
-            before.append(float((p[axis] - start[axis]) * sign))
-    for _, _, c in junctions(office_map):
-        if abs(c[1 - axis] - goal[1 - axis]) < 1.0:
-            before.append(float((c[axis] - start[axis]) * sign))
-    prev = max(d for d in before if d < along - _EPS)
-    return min(DOOR_LEAD_MAX_M, (along - prev) / 2.0)
+
+    def along(v: float) -> float:  # distance along the travel direction from the stretch's start
+        return (v - float(start[axis])) * sign
+
+    near = min(along(target[0]), along(target[1]))
+    centre = (along(target[0]) + along(target[1])) / 2.0
+    prev = 0.0
+    for lo, hi in side_openings(office_map, hallway, travel, side):
+        far = max(along(lo), along(hi))
+        if prev < far < near - _EPS:
+            prev = far
+    at = max((prev + near) / 2.0, centre - DOOR_LEAD_MAX_M)
+    return float(start[axis]) + sign * at
 
 
 def plan_route(office_map: OfficeMap, start_room: int, goal_room: int, *, goal_depth: float = 1.0) -> Route:
@@ -256,12 +293,23 @@ def plan_route(office_map: OfficeMap, start_room: int, goal_room: int, *, goal_d
         heading = out_dir
         for k in range(len(poly) - 1):
             travel = _direction(poly[k], poly[k + 1])
-            if k > 0:
-                legs.append(_until_before(poly[k], heading))
-            legs.append(_turn(heading, travel, where))
+            if k == 0:
+                legs.append(_turn(heading, travel, where))  # out of the door, onto the hallway
+            else:  # a junction: the side hallway's manoeuvre, started before its mouth
+                side = _side(heading, travel, where)
+                here = _stretch_hallway(office_map, poly[k - 1], poly[k])
+                nxt = _stretch_hallway(office_map, poly[k], poly[k + 1])
+                mouth = (nxt.xmin, nxt.xmax) if heading[0] else (nxt.ymin, nxt.ymax)
+                lead = opening_lead(office_map, poly[k - 1], mouth, here, heading, side)
+                legs += [_follow_until(lead, heading), Leg(f"take_hallway_{side}", (("done", True),))]
             heading = travel
-        lead = door_lead(office_map, goal_room, poly[-2] if len(poly) >= 2 else poly[0], heading)
-        legs.append(_until_before(poly[-1], heading, lead))
-        legs.append(Leg(f"take_door_{_side(heading, in_dir, where)}", (("in_room", goal_room),)))
+        side = _side(heading, in_dir, where)
+        axis = 0 if heading[0] else 1
+        centre = goal_door.center[axis]
+        start = poly[-2] if len(poly) >= 2 else poly[0]
+        here = _stretch_hallway(office_map, start, poly[-1])
+        target = (centre - goal_door.width / 2.0, centre + goal_door.width / 2.0)
+        legs.append(_follow_until(opening_lead(office_map, start, target, here, heading, side), heading))
+        legs.append(Leg(f"take_door_{side}", (("in_room", goal_room),)))
     name = f"{office_map.name}_room{start_room}_to_room{goal_room}"
     return Route(name, office_map.name, start_room, goal_room, tuple(legs), float(goal_depth))

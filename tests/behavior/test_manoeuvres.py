@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from episodic_air.behavior.manoeuvres import Manoeuvre, TurnOntoHallway
+from episodic_air.behavior.manoeuvres import Manoeuvre, TakeSideHallway, TurnOntoHallway
 from episodic_air.behavior.perception import front_range, gap, openings, side_open
 from episodic_air.behavior.schemata import SchemaError
 from episodic_air.behavior.status import Status
@@ -59,6 +59,42 @@ def test_turn_reports_done_on_its_trigger_holds_and_fails_when_it_runs_out() -> 
     assert out[79] is Status.RUNNING and out[80] is Status.FAILED  # ... and gives up after its 80 ticks
 
 
+def _ring(front: float, left: float, right: float, rest: float = 1.0) -> np.ndarray:
+    r = np.full(16, rest)
+    r[[3, 4]] = front
+    r[[0, 15]] = left
+    r[[7, 8]] = right
+    return r
+
+
+def test_side_hallway_turns_where_it_opens_or_where_the_hallway_ends() -> None:
+    bumpers = np.zeros(16)
+    # a side hallway off one that goes on: the left pair opens 1 m beyond the wall (1 m), the front is far
+    run = TakeSideHallway("left")
+    for r in [_ring(5.0, 1.0, 1.0)] * 4 + [_ring(5.0, 4.5, 1.0)] * 3:
+        run.step(r, bumpers)
+    assert run.phase == "turn"  # the median of 3 sees it open on the 2nd open tick; two in a row: the 3rd
+    # the same opening with a wall 1.6 m ahead (the hallway ends soon): not yet, on to the crossing's middle
+    run = TakeSideHallway("left")
+    for r in [_ring(2.6, 1.0, 1.0)] * 4 + [_ring(1.6, 4.5, 4.5)] * 4:
+        run.step(r, bumpers)
+    assert run.phase == "follow"
+    for r in [_ring(0.9, 4.5, 4.5)] * 2:  # the far wall of the crossing hallway within 1 m: turn
+        run.step(r, bumpers)
+    assert run.phase == "turn"
+    # the turn: a near wall ahead, then far along the new hallway: done, and it holds by following
+    statuses = [run.step(_ring(0.9, 4.5, 4.5), bumpers)[1]]
+    statuses += [run.step(_ring(4.0, 1.0, 1.0), bumpers)[1] for _ in range(3)]
+    assert statuses == [Status.RUNNING, Status.RUNNING, Status.DONE, Status.DONE]
+    vec, _ = run.step(_ring(4.0, 1.0, 1.0), bumpers)
+    assert vec[0] > 0  # following, not rotating in place
+    # the right-hand one never turns left: its side never opens, so it follows on
+    run = TakeSideHallway("right")
+    for r in [_ring(5.0, 1.0, 1.0)] * 4 + [_ring(5.0, 4.5, 1.0)] * 3:
+        run.step(r, bumpers)
+    assert run.phase == "follow"
+
+
 def test_library_manoeuvres_and_the_subsystem_restart() -> None:
     lib = default_library()
     assert isinstance(lib["exit_room"], Manoeuvre) and not isinstance(lib["follow_hallway"], Manoeuvre)
@@ -84,7 +120,7 @@ def test_library_manoeuvres_and_the_subsystem_restart() -> None:
 def test_each_manoeuvre_from_a_spread_of_poses(map_name: str) -> None:
     rows = {r["scenario"]: r for r in measure_map(map_name, 8, seed=11)}
     # the floors sit below the rates measured on 20 starts (docs/manoeuvres.json), at 8 starts each
-    for scenario, least in (("exit+turn", 5), ("exit-from-arrival", 5), ("take_door", 6)):
+    for scenario, least in (("exit+turn", 5), ("exit-from-arrival", 5), ("take_door", 6), ("take_hallway", 6)):
         row = rows[scenario]
         assert row["trials"] >= 6 and row["success"] >= min(least, row["trials"]), row
         lo, hi = row["ci95"]

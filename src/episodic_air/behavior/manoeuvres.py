@@ -21,6 +21,10 @@ Registered kinds (``kind`` of :class:`Manoeuvre`):
 * ``TakeSideDoor`` -- *take the side door*: follow the hallway until an opening on ``side`` is
   level with the robot (both side sonars far beyond the wall), turn toward it until the forward
   sonars see through it, then pass it as ``ThroughDoor`` does.
+* ``TakeSideHallway`` -- *turn into the side hallway* at a junction: follow the hallway until an
+  opening on ``side`` is level (as ``TakeSideDoor``), or the hallway ends ahead in a T with that
+  side open, then rotate toward it until the forward sonars, having read a wall, read far along
+  the new hallway; holds by following it.
 """
 
 from __future__ import annotations
@@ -54,6 +58,7 @@ __all__ = [
     "Manoeuvre",
     "ManoeuvreRun",
     "TakeSideDoor",
+    "TakeSideHallway",
     "ThroughDoor",
     "TurnOntoHallway",
     "make_manoeuvre",
@@ -89,8 +94,16 @@ FAR_FRONT_M = 2.5
 """...and then farther than this: facing along a hallway (:class:`TurnOntoHallway`)."""
 THROUGH_FRONT_M = 2.0
 """...or farther than this: facing through the side door (:class:`TakeSideDoor`)."""
+CLEAR_TICKS = 8
+"""Both side pairs read clear of a doorway's jambs this many ticks in a row (some 0.35 m of travel):
+out of the doorway (:class:`ThroughDoor`)."""
 SMOOTHING_TICKS = 3
-"""...or farther than this: facing through the side door (:class:`TakeSideDoor`)."""
+"""The triggers see the per-sonar median of this many readings."""
+WALL_TRACK_M = 0.25
+"""A side reading this much farther than the tracked wall still moves it (the robot drifting away)."""
+END_AHEAD_M = 1.0
+"""The forward sonars read a wall nearer than this, with the turn's side open beyond it: the robot
+stands in the middle of the hallway that crosses the end of its own (a T, :class:`TakeSideHallway`)."""
 
 
 def _schemata(*items: tuple[str, dict[str, Any]]) -> tuple[Schema, ...]:
@@ -156,12 +169,16 @@ class ManoeuvreRun:
 class _Pass:
     """Drive through the opening ahead, once the forward sonars have looked through it. Out of a room
     (``out_to_hallway``), done when the robot stands in a hallway across it: the +-30 deg sonars read
-    its far side near, both side sonars of one side read far along it, and the sides are not those of
-    the doorway (:func:`~episodic_air.behavior.perception.gap`). Into a room, done when the forward
-    sonars all read its far wall nearer than :data:`BEYOND_WALL_M`."""
+    its far side near, the sides are not those of the doorway
+    (:func:`~episodic_air.behavior.perception.gap`), and either both side sonars of one side read far
+    along it, or the robot has come through the doorway (the sides closed in to its width) and both
+    side pairs have read clear of its jambs for :data:`CLEAR_TICKS` ticks. Into a room, done when
+    the forward sonars all read its far wall nearer than :data:`BEYOND_WALL_M`."""
 
     def __init__(self, out_to_hallway: bool) -> None:
         self.seen_through = False
+        self.in_doorway = False  # the sides have closed in to a doorway's width since it was seen through
+        self.clear_ticks = 0  # ticks in a row, since, that both side pairs read clear of the jambs
         self.out_to_hallway = out_to_hallway  # passing out of a room: a hallway seen along its axis ends it too
 
     def __call__(self, sonar: FloatArray, seen: FloatArray, bumpers: FloatArray) -> tuple[FloatArray, bool]:
@@ -169,12 +186,20 @@ class _Pass:
         if ahead >= THROUGH_FRONT_M:
             self.seen_through = True
         width = gap(seen)
+        if self.seen_through and width < DOORWAY_WIDTH_M:
+            self.in_doorway = True
         if self.out_to_hallway:
             # out of a room: a wall across ahead (the hallway's far side, +-30 deg sonars; there may be
-            # a door in it) while the hallway runs far along one side (both side sonars of that side)
+            # a door in it) while the hallway runs far along one side (both side sonars of that
+            # side), or -- a robot skewed near a hallway's end does not see that -- once it has come
+            # through the doorway and both side pairs have read clear of its jambs for a while (a
+            # robot skewed in the doorway sees past the jambs at once)
             across = min(float(seen[i]) for i in ACROSS_SONARS) < ACROSS_WALL_M
             along = any(min(float(seen[a]), float(seen[b])) >= ALONG_HALLWAY_M for a, b in (LEFT_PAIR, RIGHT_PAIR))
-            done = self.seen_through and width >= DOORWAY_WIDTH_M and across and along
+            clear = all(min(float(seen[a]), float(seen[b])) >= DOORWAY_WIDTH_M for a, b in (LEFT_PAIR, RIGHT_PAIR))
+            self.clear_ticks = self.clear_ticks + 1 if self.in_doorway and clear else 0
+            out = along or self.clear_ticks >= CLEAR_TICKS
+            done = self.seen_through and width >= DOORWAY_WIDTH_M and across and out
         else:
             # into a room: the forward sonars all read its far wall near
             done = self.seen_through and float(np.max(seen[list(FRONT_SECTOR)])) < BEYOND_WALL_M
@@ -235,6 +260,33 @@ class TurnOntoHallway(ManoeuvreRun):
         return _sum(_FOLLOW, sonar, bumpers)
 
 
+class _LevelWith:
+    """Follow the hallway until an opening on ``side`` is level with the robot: both side sonars of
+    that side read :data:`OPENING_DEPTH_M` beyond the wall, whose distance is tracked while it is
+    seen (at once when it reads nearer, slowly when a little farther)."""
+
+    def __init__(self, side: str) -> None:
+        self.side = side
+        self.wall: float | None = None  # the distance at which this side's wall is seen
+        self.level = 0  # ticks in a row the opening has been level
+
+    def __call__(self, seen: FloatArray) -> bool:
+        near = side_range(seen, self.side)
+        if self.wall is None:
+            self.wall = near
+        if side_open(seen, self.side, self.wall, OPENING_DEPTH_M):
+            self.level += 1
+        else:
+            self.level = 0
+            if near < self.wall:  # nearer: the wall (the robot drifted toward it, or started in an opening)
+                self.wall = near
+            elif near < self.wall + WALL_TRACK_M:  # a little farther: drifting away, track it slowly
+                self.wall = 0.8 * self.wall + 0.2 * near
+            # farther still is not taken for the wall: an opening read through a wide beam grows
+            # gradually as the robot comes level with it (a T's mouth seen obliquely)
+        return self.level >= 2  # two ticks in a row, so that one dropout does not open a wall
+
+
 class TakeSideDoor(ManoeuvreRun):
     """Follow the hallway until an opening on ``side`` is level, turn into it, pass it."""
 
@@ -242,36 +294,63 @@ class TakeSideDoor(ManoeuvreRun):
         super().__init__({"follow": 400, "turn": 60, "pass": 120})
         self.side = side
         self.direction = 1.0 if side == "left" else -1.0
-        self.wall: float | None = None  # the distance at which this side's wall is seen
-        self.level = 0  # ticks in a row the opening has been level
+        self._level = _LevelWith(side)
         self.seen_near = False
+        self.near_ticks = self.through_ticks = 0  # ticks in a row the turn's triggers have held
         self._pass = _Pass(out_to_hallway=False)
 
     def advance(self, sonar: FloatArray, seen: FloatArray, bumpers: FloatArray) -> FloatArray:
         if self.phase == "follow":
-            near = side_range(seen, self.side)
-            if self.wall is None:
-                self.wall = near
-            if side_open(seen, self.side, self.wall, OPENING_DEPTH_M):
-                self.level += 1
-            else:
-                self.level = 0
-                if near < self.wall + OPENING_DEPTH_M / 2:  # a wall reading: track the wall's distance
-                    self.wall = 0.8 * self.wall + 0.2 * near
-            if self.level < 2:  # two ticks in a row, so that one dropout does not open a wall
+            if not self._level(seen):
                 return _sum(_FOLLOW, sonar, bumpers)
             self._go("turn")
         if self.phase == "turn":
+            # the wall beside the door, then the view through it, each two ticks in a row: a glance
+            # along the hallway past a near reading is not the door
             ahead = front_range(seen)
-            if ahead < NEAR_FRONT_M:
-                self.seen_near = True
-            if not (self.seen_near and ahead >= THROUGH_FRONT_M):
+            self.near_ticks = self.near_ticks + 1 if ahead < NEAR_FRONT_M else 0
+            self.seen_near = self.seen_near or self.near_ticks >= 2
+            self.through_ticks = self.through_ticks + 1 if self.seen_near and ahead >= THROUGH_FRONT_M else 0
+            if self.through_ticks < 2:
                 return _rotate(self.direction, sonar, bumpers)
             self._go("pass")
         vec, done = self._pass(sonar, seen, bumpers)
         if done:
             self.status = Status.DONE
         return vec
+
+
+class TakeSideHallway(ManoeuvreRun):
+    """Follow the hallway until an opening on ``side`` is level with the hallway going on ahead, or
+    until the far wall of a hallway crossing the end of this one is near with ``side`` open, then
+    turn onto it as :class:`TurnOntoHallway` does."""
+
+    def __init__(self, side: str = "left") -> None:
+        super().__init__({"follow": 400, "turn": 80})
+        self.side = side
+        self.direction = 1.0 if side == "left" else -1.0
+        self._level = _LevelWith(side)
+        self.seen_near = False
+
+    def advance(self, sonar: FloatArray, seen: FloatArray, bumpers: FloatArray) -> FloatArray:
+        ahead = front_range(seen)
+        if self.phase == "follow":
+            # a side hallway off one that goes on: turn when it is level; where the hallway ends
+            # ahead in a T, go on to the middle of the crossing hallway first (its far wall near)
+            level = self._level(seen) and ahead >= END_AHEAD_M + OPENING_DEPTH_M
+            end = ahead < END_AHEAD_M and side_range(seen, self.side) >= ahead + OPENING_DEPTH_M / 2
+            if not (level or end):
+                return _sum(_FOLLOW, sonar, bumpers)
+            self._go("turn")
+        if ahead < NEAR_FRONT_M:
+            self.seen_near = True
+        elif self.seen_near and ahead >= FAR_FRONT_M:
+            self.status = Status.DONE
+            return self.hold(sonar, bumpers)
+        return _rotate(self.direction, sonar, bumpers)
+
+    def hold(self, sonar: FloatArray, bumpers: FloatArray) -> FloatArray:
+        return _sum(_FOLLOW, sonar, bumpers)
 
 
 @dataclass(frozen=True)
@@ -310,6 +389,7 @@ MANOEUVRES = ManoeuvreRegistry()
 MANOEUVRES._add("ThroughDoor", ThroughDoor)
 MANOEUVRES._add("TurnOntoHallway", TurnOntoHallway)
 MANOEUVRES._add("TakeSideDoor", TakeSideDoor)
+MANOEUVRES._add("TakeSideHallway", TakeSideHallway)
 
 _CHOICES = {"target": ("deepest", "ahead"), "side": ("left", "right")}
 

@@ -48,12 +48,14 @@ class BehaviorLibrary(Registry[Behavior]):
 
 
 def default_library() -> BehaviorLibrary:
-    """The behaviors of the office routes: two plain schema sets and five manoeuvres.
+    """The behaviors of the office routes: two plain schema sets and nine manoeuvres.
 
     ``wander`` and ``follow_hallway`` are plain (Section IV.C's schemata: the episodic layer ends
     them); ``exit_room`` (face the deepest opening, pass it), ``enter_room`` (face the opening
     ahead, pass it), ``turn_left`` / ``turn_right`` (onto the hallway) and ``take_door_left`` /
-    ``take_door_right`` (follow to the side door, turn in, pass it) end on their own triggers.
+    ``take_door_right`` (follow to the side door, turn in, pass it) and ``take_hallway_left`` /
+    ``take_hallway_right`` (follow to the side hallway of a junction, turn onto it) end on their own
+    triggers.
     """
     avoid = ["AvoidObstacle", {"gain": 1.0, "influence": 0.6, "safety": 0.3}]
     center = ["AvoidObstacle", {"gain": 0.3, "influence": 2.0, "safety": 0.3, "sector": "diagonal"}]
@@ -68,6 +70,8 @@ def default_library() -> BehaviorLibrary:
         make_manoeuvre("take_door_right", "TakeSideDoor", side="right"),
         make_manoeuvre("take_door_left", "TakeSideDoor", side="left"),
         make_manoeuvre("enter_room", "ThroughDoor", target="ahead"),
+        make_manoeuvre("take_hallway_right", "TakeSideHallway", side="right"),
+        make_manoeuvre("take_hallway_left", "TakeSideHallway", side="left"),
     ]
     return BehaviorLibrary(behaviors)
 

@@ -11,7 +11,12 @@ shipped map (sonar noise and dropouts as in ``evaluate``):
   the door, facing into the room, as an errand's next leg starts);
 * ``take_door`` -- from the hallway 1.0-2.0 m before a door (heading along the hallway +-10 deg,
   no other opening on the door's side in between), the side-door manoeuvre; success: done (or
-  arrived 1 m inside the room) with the heading error against the door's inward normal reported.
+  arrived 1 m inside the room) with the heading error against the door's inward normal reported;
+* ``take_hallway`` -- at a junction, from where the planner starts the side-hallway manoeuvre
+  (:func:`~episodic_air.planner.opening_lead`) to 1 m before it or 0.3 m past it (+-0.25 m across,
+  heading along the hallway +-10 deg), every junction turn of every planned route of the map;
+  success: done, then 4 s of ``follow_hallway`` carry the robot at least 0.8 m along the new
+  hallway, heading within 25 deg of its axis (the error reported is at done).
 
 Every start is drawn from the trial's own stream; rows carry Wilson 95 % intervals.
 """
@@ -29,6 +34,7 @@ from episodic_air.behavior.status import Status
 from episodic_air.behavior.subsystem import BehaviorSubsystem, default_library
 from episodic_air.evaluation.stats import wilson_ci95
 from episodic_air.experiments.common import write_with_rows
+from episodic_air.planner import hallway_route, plan_route
 from episodic_air.teaching import arrival_pose
 from episodic_air.world.maps import MAPS, OfficeMap, load_map
 from episodic_air.world.noisy import NOISE_DROPOUT, NOISE_SIGMA
@@ -70,18 +76,68 @@ def _travel_axis(office: OfficeMap, room: int) -> tuple[float, float]:
     return (-ny, nx)  # along the hallway the door opens onto
 
 
+def junction_approaches(office: OfficeMap) -> list[tuple[tuple[float, float], tuple[int, int], tuple[int, int], float]]:
+    """Every junction turn of the map's planned routes: ``(junction centre, travel before, travel
+    after, where the planner starts the side-hallway manoeuvre along the travel before)``."""
+    out = {}
+    rooms = sorted(office.rooms)
+    for a in rooms:
+        for b in rooms:
+            if a == b:
+                continue
+            poly = hallway_route(office, a, b)
+            legs = plan_route(office, a, b).legs
+            leads = [float(legs[i - 1].until[0][1]) for i in range(1, len(legs))
+                     if legs[i].behavior.startswith("take_hallway_")]
+            for k, lead in enumerate(leads, start=1):
+                before = tuple(int(v) for v in np.sign(poly[k] - poly[k - 1]))
+                after = tuple(int(v) for v in np.sign(poly[k + 1] - poly[k]))
+                out[((float(poly[k][0]), float(poly[k][1])), before, after)] = lead
+    return [(c, bf, af, lead) for (c, bf, af), lead in sorted(out.items())]  # type: ignore[misc]
+
+
+def _take_hallway(office: OfficeMap, sim: OfficeSimulation, rng: np.random.Generator,
+                  approaches: list[Any]) -> tuple[bool, float]:
+    centre, before, after, lead = approaches[int(rng.integers(len(approaches)))]
+    axis = 0 if before[0] else 1
+    along = lead - before[axis] * float(rng.uniform(-0.3, 1.0))
+    across = centre[1 - axis] + float(rng.uniform(-0.25, 0.25))
+    x, y = (along, across) if axis == 0 else (across, along)
+    yaw = math.atan2(before[1], before[0]) + math.radians(float(rng.uniform(-10, 10)))
+    side = "left" if before[0] * after[1] - before[1] * after[0] > 0 else "right"
+    status = drive_manoeuvre(sim, f"take_hallway_{side}", (x, y, yaw))
+    t = sim.truth
+    err = abs(math.degrees(_wrap(t.yaw - math.atan2(after[1], after[0]))))
+    x0, y0 = t.x, t.y
+    lib, bs = default_library(), BehaviorSubsystem()
+    obs = sim.observation
+    for _ in range(40):
+        obs = sim.step(*bs.drive(lib["follow_hallway"], bs.sense(obs)))
+    t = sim.truth
+    moved = (t.x - x0) * after[0] + (t.y - y0) * after[1]
+    return status is Status.DONE and err < 25.0 and moved >= 0.8 and office.in_hallway(t.x, t.y), err
+
+
 def measure_map(map_name: str, trials: int, seed: int) -> list[dict[str, Any]]:
     """The rows of one map: each scenario of the module docstring, ``trials`` starts each."""
     office = load_map(map_name)
     rng = np.random.default_rng(seed)
     rooms = sorted(office.rooms)
     rows = []
-    for scenario in ("exit+turn", "exit-from-arrival", "take_door"):
+    approaches = junction_approaches(office)
+    for scenario in ("exit+turn", "exit-from-arrival", "take_door", "take_hallway"):
         ok: list[bool] = []
         errors: list[float] = []
+        if scenario == "take_hallway" and not approaches:
+            continue  # no junction on this map
         for _ in range(trials):
             sim = OfficeSimulation(office, seed=int(rng.integers(2**31)), sonar_noise_sigma=NOISE_SIGMA,
                                    dropout_prob=NOISE_DROPOUT)
+            if scenario == "take_hallway":
+                good, err = _take_hallway(office, sim, rng, approaches)
+                ok.append(good)
+                errors.append(err)
+                continue
             room = int(rng.choice(rooms))
             door = office.door_of(room)
             if scenario == "take_door":

@@ -187,6 +187,11 @@ def replay_log(log: RobotLog, memory: EpisodicMemory, config: AIRConfig | None =
         ends = EndWatch()
         for t in range(seg.start, seg.stop + 1):
             o = log.readings[t]
+            if seg.reached and t == seg.stop:  # the arrival: live, the leg ends here without a choice
+                chosen[AIR].append(int(air.behavior))
+                for name, peer in peers.items():
+                    chosen[name].append(int(peer.act(o)))
+                continue
             current, status = air.behavior, reactive.status
             ended = ends.ended(status)
             d = air.step(o, current, force_event=ended)  # b_tau: AIR's own previous choice (no label given)
