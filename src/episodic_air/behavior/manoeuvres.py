@@ -80,7 +80,7 @@ ALONG_HALLWAY_M = 3.5
 less deep than this, seen from inside, never shows it)."""
 ACROSS_SONARS = (2, 5)
 """The +-30 deg sonars: they read the wall across a hallway beside a door in it."""
-ACROSS_WALL_M = 1.8
+ACROSS_WALL_M = 1.4
 """...nearer than this: the far side of a hallway (2 m wide or less) is ahead."""
 BEYOND_WALL_M = 1.6
 """Through a doorway, a wall nearer than this ahead is the far side of the hallway beyond it."""
