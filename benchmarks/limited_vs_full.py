@@ -13,10 +13,10 @@ import dataclasses
 import numpy as np
 
 from episodic_air.config import default_config, paper_config
-from episodic_air.demonstration import load_route
 from episodic_air.episodic.likelihood import sigma_vector
 from episodic_air.episodic.matching import Chain, EventMatcher
 from episodic_air.evaluation.controllers import _demonstrations
+from episodic_air.routes import load_route
 from episodic_air.world.maps import load_map
 
 

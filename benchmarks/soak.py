@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from episodic_air.agent import air_config_for_pioneer
+from episodic_air.agent_config import air_config_for_pioneer
 from episodic_air.config import default_config
 from episodic_air.episodic.goals import Goal, GoalRegistry
 from episodic_air.episodic.subsystem import EpisodicSubsystem

@@ -1,24 +1,31 @@
+import argparse
 import hashlib
 import json
+import os
 import re
 import subprocess
 import sys
 import textwrap
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
 
 from episodic_air.cli import build_parser, main
-from episodic_air.commands.common import PRESET_NAMES, SHIPPED_MAPS
-from episodic_air.commands.evaluate import CONDITION_NAMES, CONTROLLER_NAMES, FAULT_NAMES, SPEED_NAMES
+from episodic_air.commands.common import PEER_NAMES, PRESET_NAMES, SHIPPED_MAPS
+from episodic_air.commands.evaluate import CONDITION_NAMES, CONTROLLER_NAMES, ERRANDS, FAULT_NAMES, SPEED_NAMES
+from episodic_air.commands.replay import SWITCH_K
 from episodic_air.commands.run import REMEMBER_CHOICES
 from episodic_air.config import PRESETS
 from episodic_air.drives import REMEMBER, keeps
+from episodic_air.evaluation import conditions
 from episodic_air.evaluation.conditions import CONDITIONS, FAULT_CONDITIONS, SPEED_CONDITIONS
 from episodic_air.evaluation.controllers import CONTROLLERS
+from episodic_air.logs import replay_score
 from episodic_air.logs.fixtures import fixture_path
 from episodic_air.memory import EpisodicMemory, inspect_memory
+from episodic_air.peers import PEERS
 from episodic_air.world.maps import MAPS, load_map
 
 TINY = ["--route", "tiny_room1_to_room2"]
@@ -239,20 +246,88 @@ def test_run_remember_none_leaves_the_memory_file_and_folder_as_they_were(
     assert "events_per_demonstration" not in summary  # run records no demonstrations
 
 
-def test_help_and_argument_errors_load_no_heavy_library() -> None:
-    code = textwrap.dedent("""
-        import contextlib, io, sys
-        from episodic_air.cli import main
-        commands = ["demo", "train", "run", "errands", "inspect", "map", "evaluate"]
-        with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
-            codes = [main(["--help"])] + [main([c, "--help"]) for c in commands]
-            codes += [main(["train", "--memory", "m", "--from", "eight"]), main(["demo", "--demos", "0"])]
-        heavy = sorted(m for m in sys.modules if m.split(".")[0] in
-                       ("numba", "mujoco", "matplotlib", "sklearn", "ray", "numpy", "scipy"))
-        print(codes, heavy)
-    """)
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
-    assert out.strip() == "[0, 0, 0, 0, 0, 0, 0, 0, 2, 2] []"
+SRC = str(Path(__file__).resolve().parents[1] / "src")
+HEAVY = ("numba", "mujoco", "matplotlib", "sklearn", "ray")
+"""What neither ``--help`` nor a refusal may load: each takes a second or more to import."""
+PROBE = textwrap.dedent("""
+    import contextlib, io, json, sys
+    from episodic_air.cli import main
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        code = main(sys.argv[1:])
+    print(json.dumps({"code": code, "err": err.getvalue(), "modules": sorted({m.split(".")[0] for m in sys.modules})}))
+""")
+COMMANDS = [name for action in build_parser()._actions if isinstance(action, argparse._SubParsersAction)
+            for name in action.choices]
+
+
+def _probe(argv: list[str], cwd: Path) -> dict[str, Any]:
+    """``episodic-air ARGV`` in a fresh interpreter (in ``cwd``): its exit status, stderr and the top-level
+    modules it loaded."""
+    env = {**os.environ, "PYTHONPATH": SRC + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    done = subprocess.run([sys.executable, "-c", PROBE, *argv], capture_output=True, text=True, env=env, cwd=cwd,
+                          timeout=300, check=True)
+    return dict(json.loads(done.stdout.splitlines()[-1]))
+
+
+def test_every_command_is_probed() -> None:
+    assert COMMANDS == ["demo", "train", "run", "errands", "inspect", "map", "evaluate", "reproduce", "import",
+                        "replay"]
+
+
+@pytest.mark.parametrize("command", ["", *COMMANDS])
+def test_help_loads_no_heavy_library(tmp_path: Path, command: str) -> None:
+    got = _probe([command, "--help"] if command else ["--help"], tmp_path)
+    assert got["code"] == 0, got["err"]
+    assert [m for m in got["modules"] if m in (*HEAVY, "numpy", "scipy")] == []  # argparse, not the library
+
+
+@pytest.mark.parametrize("argv", [["train", "--memory", "m", "--from", "eight"], ["demo", "--demos", "0"],
+                                  ["reproduce", "fig2", "--workers", "0"], ["import", "--memory", "m"],
+                                  ["replay", "--memory", "m", "--csv", "x", "--switch-k", "two"]])
+def test_argument_errors_load_no_heavy_library(tmp_path: Path, argv: list[str]) -> None:
+    got = _probe(argv, tmp_path)
+    assert got["code"] == 2 and len(got["err"].strip().splitlines()) == 1, got["err"]
+    assert [m for m in got["modules"] if m in (*HEAVY, "numpy", "scipy")] == []
+
+
+LOG, SPEC = str(fixture_path("tiny_demo_seed1.csv")), str(fixture_path("tiny.toml"))
+LIGHT_REFUSALS: list[tuple[list[str], str]] = [  # (argv, what the one line says); each after parsing
+    (["train", "--memory", "m.sqlite", "--map", "office", "--from", "99", "--to", "2"],
+     "room 99 is not on map 'office'"),
+    (["train", "--memory", "m.sqlite", "--map", "nosuch", "--from", "1", "--to", "2"], "'nosuch' is neither"),
+    (["train", "--memory", "m.sqlite", "--route", "nowhere"], "route file not found"),
+    (["train", "--memory", "m.sqlite", "--config", "fb99.toml", *TINY], "selection.fallback_behavior"),
+    (["train", "--memory", "m.sqlite", "--config", "nan.toml", *TINY], "sampling.alpha"),
+    (["demo", "--out", "o", "--map", "tiny", "--from", "1", "--to", "99"], "room 99 is not on map 'tiny'"),
+    (["run", "--memory", "none.sqlite", "--out", "o", *TINY], "no such memory file"),
+    (["run", "--memory", "bad.sqlite", "--out", "o", *TINY], "bad.sqlite"),
+    (["errands", "--memory", "m.sqlite", "--map", "tiny", "--plan", "1,99", "--out", "o"], "leg 1 -> 99"),
+    (["evaluate", "--controllers", "hal", "--out", "o"], "unknown controller 'hal'"),
+    (["evaluate", "--conditions", "moon", "--out", "o"], "unknown condition 'moon'"),
+    (["evaluate", "--map", "office", "--from", "1", "--to", "99", "--out", "o"], "room 99 is not on map 'office'"),
+    (["import", "--memory", "m.sqlite", "--csv", "none.csv", "--topics", SPEC], "no such CSV log"),
+    (["import", "--memory", "bad.sqlite", "--csv", LOG, "--topics", SPEC], "bad.sqlite"),
+    (["replay", "--memory", "none.sqlite", "--csv", LOG, "--topics", SPEC, "--out", "o"], "no such memory file"),
+    (["reproduce", "fig99", "--out", "o"], "unknown figure 'fig99'"),
+    (["map", "nowhere"], "'nowhere' is neither a shipped map"),
+    (["inspect", "none.sqlite"], "no such memory file"),
+]
+
+
+@pytest.mark.parametrize(("argv", "needle"), LIGHT_REFUSALS, ids=[" ".join(a[:1] + [n]) for a, n in LIGHT_REFUSALS])
+def test_refusals_load_no_heavy_library(tmp_path: Path, argv: list[str], needle: str) -> None:
+    """A refusal found after parsing (an unknown room, map, route, file, figure; a bad config value) is checked
+    with the light modules, before the simulator, the episodic subsystem or the pictures are imported."""
+    (tmp_path / "fb99.toml").write_text("[selection]\nfallback_behavior = 99\n")
+    (tmp_path / "nan.toml").write_text("[sampling]\nalpha = nan\n")
+    (tmp_path / "bad.sqlite").write_bytes(b"not a database at all" * 50)
+    before = sorted(p.name for p in tmp_path.iterdir())
+    got = _probe(argv, tmp_path)
+    lines = got["err"].strip().splitlines()
+    assert got["code"] == 2 and len(lines) == 1 and needle in lines[0], got["err"]
+    assert [m for m in got["modules"] if m in HEAVY] == []
+    assert sorted(p.name for p in tmp_path.iterdir()) == before  # nothing created
 
 
 def test_argparse_errors_are_one_line(capsys: pytest.CaptureFixture[str]) -> None:
@@ -271,7 +346,8 @@ def test_help_names_what_the_registries_hold() -> None:
     assert REMEMBER == REMEMBER_CHOICES
     assert CONTROLLER_NAMES == tuple(CONTROLLERS.names())  # the default --controllers: all, in order
     assert CONDITION_NAMES == CONDITIONS and FAULT_NAMES == FAULT_CONDITIONS and SPEED_NAMES == SPEED_CONDITIONS
-    text = build_parser("reproduce").format_help()
+    assert ERRANDS == conditions.ERRANDS and PEER_NAMES == tuple(PEERS.names()) and SWITCH_K == replay_score.SWITCH_K
+    text = build_parser().format_help()
     for name in ("demo", "train", "run", "errands", "inspect", "map", "evaluate", "reproduce", "import", "replay"):
         assert name in text
     assert "x to the east" in text and "Exit status: 0" in text

@@ -77,7 +77,7 @@ def test_unset_fields_without_a_robot() -> None:
 
 
 def test_pioneer_derives_only_what_is_unset() -> None:
-    from episodic_air.agent import air_config_for_pioneer, with_fallback_behavior
+    from episodic_air.agent_config import air_config_for_pioneer, with_fallback_behavior
     from episodic_air.robot import READING_FULL_SCALE
 
     assert air_config_for_pioneer(AIRConfig()).sampling.sensor_max == READING_FULL_SCALE

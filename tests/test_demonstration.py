@@ -9,7 +9,8 @@ import pytest
 
 from episodic_air.behavior.status import Status
 from episodic_air.behavior.subsystem import default_library
-from episodic_air.demonstration import Demonstrator, Leg, RouteError, load_route, shipped_routes
+from episodic_air.demonstration import Demonstrator
+from episodic_air.routes import Leg, RouteError, load_route, shipped_routes
 from episodic_air.world.maps import load_map
 from episodic_air.world.simulation import GroundTruth
 

@@ -7,9 +7,9 @@ import pytest
 
 from episodic_air import errands
 from episodic_air.cli import main
-from episodic_air.demonstration import RouteError
-from episodic_air.errands import check_plan, parse_plan, repeat_plan, seed_to_resume
+from episodic_air.errand_plan import check_plan, parse_plan, repeat_plan, seed_to_resume
 from episodic_air.memory import inspect_memory
+from episodic_air.routes import RouteError
 from episodic_air.world.maps import load_map
 
 

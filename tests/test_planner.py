@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 
 from episodic_air.agent import AIRAgent
-from episodic_air.demonstration import Leg, RouteError, load_route
 from episodic_air.evaluation.conditions import NOISE_DROPOUT, NOISE_SIGMA
 from episodic_air.experiments.planner_check import demonstrate_route
 from episodic_air.memory import EpisodicMemory
 from episodic_air.planner import hallway_route, junctions, plan_route
+from episodic_air.routes import Leg, RouteError, load_route
 from episodic_air.world.maps import load_map, map_from_dict
 from episodic_air.world.simulation import OfficeSimulation, start_pose
 

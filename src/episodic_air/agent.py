@@ -17,74 +17,27 @@ from dataclasses import replace
 import numpy as np
 from numpy.typing import NDArray
 
+from episodic_air.agent_config import air_config_for_pioneer, behavior_table, with_fallback_behavior
 from episodic_air.behavior.manoeuvres import Manoeuvre
 from episodic_air.behavior.status import EndWatch, Status
-from episodic_air.behavior.subsystem import Behavior, BehaviorLibrary, BehaviorSubsystem, default_library
-from episodic_air.config import AIRConfig, ConfigError, default_config
+from episodic_air.behavior.subsystem import BehaviorLibrary, BehaviorSubsystem, default_library
+from episodic_air.config import AIRConfig
 from episodic_air.controller import Demonstration
-from episodic_air.demonstration import Route, demonstrate_leg
+from episodic_air.demonstration import demonstrate_leg
 from episodic_air.episodes import LegLog, RunRecord, Simulation, attach_log, run_leg
 from episodic_air.episodic.goals import Goal, GoalRegistry
 from episodic_air.episodic.selection import Selection
 from episodic_air.episodic.subsystem import Decision, EpisodicSubsystem
 from episodic_air.memory import EpisodicMemory
-from episodic_air.robot import OBS_DIM, READING_FULL_SCALE
+from episodic_air.robot import OBS_DIM
+from episodic_air.routes import Route
 from episodic_air.task import DEFAULT_TIME_LIMIT_S, Task, room_goal_name
 from episodic_air.world.maps import OfficeMap
 from episodic_air.world.simulation import OfficeSimulation
 
-__all__ = ["AIRAgent", "RunRecord", "Simulation", "air_config_for_pioneer", "behavior_table", "choose_next",
-           "goal_for_room", "room_goals",
-           "with_fallback_behavior"]
+__all__ = ["AIRAgent", "RunRecord", "Simulation", "choose_next", "goal_for_room", "room_goals"]
 
 FloatArray = NDArray[np.float64]
-
-
-def air_config_for_pioneer(base: AIRConfig | None = None) -> AIRConfig:
-    """``base`` (default: :func:`default_config`) with what the Pioneer decides filled in where it is unset.
-
-    ``sampling.sensor_max`` unset: the Pioneer's full scale (sonar 5 m, bumpers 1,
-    :data:`~episodic_air.robot.READING_FULL_SCALE`); set, it must have 1 or 32 values (else
-    :class:`ConfigError`). Every other field is kept as given.
-    """
-    cfg = base or default_config()
-    given = cfg.sampling.sensor_max
-    if not given:
-        return cfg.with_(sampling__sensor_max=READING_FULL_SCALE)
-    if len(given) not in (1, OBS_DIM):
-        raise ConfigError(
-            f"config key 'sampling.sensor_max': expected 1 or {OBS_DIM} values for the Pioneer's {OBS_DIM} "
-            f"readings (or none: derived from the robot), got {len(given)}"
-        )
-    return cfg
-
-
-def with_fallback_behavior(config: AIRConfig, ids: dict[str, int], fallback: str) -> AIRConfig:
-    """``selection.fallback_behavior`` filled in with the id of ``fallback`` if unset; a set id must be
-    one of ``ids`` (the agent's behaviors, name -> id), else :class:`ConfigError`."""
-    given = config.selection.fallback_behavior
-    if given is None:
-        return config.with_(selection__fallback_behavior=ids[fallback])
-    if given not in ids.values():
-        known = ", ".join(f"{i} ({n})" for n, i in sorted(ids.items(), key=lambda kv: kv[1]))
-        raise ConfigError(
-            f"config key 'selection.fallback_behavior': expected the id of one of the agent's behaviors "
-            f"({known}), got {given}"
-        )
-    return config
-
-
-def behavior_table(memory: EpisodicMemory, library: BehaviorLibrary) -> tuple[dict[str, int], dict[int, Behavior]]:
-    """Behavior name -> the memory's id of its schema set, and id -> a behavior with that set.
-
-    Ids are the memory's (registered in library order when new); two behaviors with the same
-    schema set (``exit_room`` and ``enter_room``) share one id, driven by the first of them.
-    """
-    ids = {b.name: memory.behavior_id(b.spec) for b in library}
-    by_id: dict[int, Behavior] = {}
-    for b in library:
-        by_id.setdefault(ids[b.name], b)
-    return ids, by_id
 
 
 def room_goals(office_map: OfficeMap, rooms: list[int] | None = None) -> list[Goal]:

@@ -14,7 +14,7 @@ that says so, keys that moved with one that names the new key.
 
 A field that depends on the robot (``sampling.sensor_max``, ``selection.fallback_behavior``) is
 *unset* by default (an empty list, or absent from the TOML): the agent derives it from the robot and
-its behavior library (:func:`episodic_air.agent.air_config_for_pioneer`), and refuses a value that
+its behavior library (:func:`episodic_air.agent_config.air_config_for_pioneer`), and refuses a value that
 does not fit the robot with a :class:`ConfigError`. A value the user sets is used as it is.
 """
 

@@ -16,8 +16,8 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from episodic_air.belief_view import draw_belief, latest_belief
-from episodic_air.demonstration import Route
 from episodic_air.episodes import RunRecord
+from episodic_air.routes import Route
 from episodic_air.world.maps import OfficeMap
 from episodic_air.world.render import draw_map, draw_path, draw_robot, new_figure
 

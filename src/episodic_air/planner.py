@@ -27,7 +27,7 @@ same legs for any two rooms of any map:
    :data:`ACROSS_M` of the start door's along the hallway), the robot crosses straight over:
    ``exit_room`` until done, then ``enter_room``.
 
-Only the existing conditions of :mod:`episodic_air.demonstration` are used; the behaviors are those
+Only the existing conditions of :mod:`episodic_air.routes` are used; the behaviors are those
 of :func:`~episodic_air.behavior.subsystem.default_library`.
 """
 
@@ -38,7 +38,7 @@ import math
 
 import numpy as np
 
-from episodic_air.demonstration import Leg, Route, RouteError
+from episodic_air.routes import Leg, Route, RouteError
 from episodic_air.world.office_map import Hallway, OfficeMap
 
 __all__ = [

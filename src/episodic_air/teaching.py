@@ -14,12 +14,13 @@ import math
 
 import numpy as np
 
-from episodic_air.agent import behavior_table
+from episodic_air.agent_config import behavior_table
 from episodic_air.behavior.subsystem import default_library
 from episodic_air.controller import Demonstration
-from episodic_air.demonstration import Route, demonstrate_leg
+from episodic_air.demonstration import demonstrate_leg
 from episodic_air.episodes import RunRecord
 from episodic_air.memory import EpisodicMemory
+from episodic_air.routes import Route
 from episodic_air.seeding import Seeds
 from episodic_air.task import DEFAULT_GOAL_DEPTH_M, DEFAULT_TIME_LIMIT_S
 from episodic_air.world.maps import OfficeMap

@@ -17,8 +17,9 @@ from episodic_air.experiments.registry import (
     Experiment,
     ExperimentRegistry,
     load_all,
+    resolve_names,
 )
-from episodic_air.experiments.reproduce import reproduce, resolve_names
+from episodic_air.experiments.reproduce import reproduce
 from episodic_air.experiments.runner import InProcessRunner, PoolRunner, make_runner
 
 

@@ -10,9 +10,9 @@ import pytest
 
 from episodic_air.agent import AIRAgent, RunRecord
 from episodic_air.config import default_config
-from episodic_air.demonstration import load_route
 from episodic_air.logs.bag_writer import write_agent_bag
 from episodic_air.memory import EpisodicMemory
+from episodic_air.routes import load_route
 from episodic_air.world.maps import load_map
 from episodic_air.world.noisy import noisy_simulation as _sim
 from episodic_air.world.noisy import seeded_start as _pose

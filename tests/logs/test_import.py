@@ -181,8 +181,8 @@ def test_a_log_of_another_size_than_the_memory(existing: Path, tmp_path: Path, c
 
 
 def test_a_run_given_up_imports_as_given_up(runs: Any, tmp_path: Path) -> None:
-    from episodic_air.demonstration import load_route
     from episodic_air.logs.bag_writer import write_agent_bag
+    from episodic_air.routes import load_route
     from episodic_air.world.noisy import noisy_simulation as _sim
     from episodic_air.world.noisy import seeded_start as _pose
 

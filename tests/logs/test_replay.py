@@ -12,7 +12,8 @@ from episodic_air.behavior.status import Status
 from episodic_air.cli import main
 from episodic_air.logs.csv_log import read_csv, write_csv
 from episodic_air.logs.fixtures import SPEC, fixture_path
-from episodic_air.logs.replay import AIR, memory_in_ram, replay_log
+from episodic_air.logs.importer import memory_in_ram
+from episodic_air.logs.replay import AIR, replay_log
 from episodic_air.logs.topics import load_spec
 from episodic_air.memory import EpisodicMemory
 from tests.logs.conftest import episode_of

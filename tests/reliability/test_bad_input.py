@@ -25,8 +25,9 @@ from hypothesis import strategies as st
 from episodic_air.behavior.subsystem import default_library
 from episodic_air.cli import main
 from episodic_air.config import ConfigError, config_to_dict, default_config, load_config
-from episodic_air.demonstration import Demonstrator, RouteError, load_route
+from episodic_air.demonstration import Demonstrator
 from episodic_air.memory import Episode, EpisodicMemory, MemoryFileError, MemoryFormatError
+from episodic_air.routes import RouteError, load_route
 from episodic_air.world.maps import MapError, load_map
 from tests.reliability.recorder import expected_episode
 

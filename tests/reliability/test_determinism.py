@@ -14,8 +14,8 @@ import pytest
 from episodic_air.agent import AIRAgent
 from episodic_air.cli import main
 from episodic_air.config import default_config
-from episodic_air.demonstration import load_route
 from episodic_air.memory import EpisodicMemory
+from episodic_air.routes import load_route
 from episodic_air.world.maps import load_map
 from episodic_air.world.simulation import OfficeSimulation, start_pose
 from tests.reliability.crashlib import CLI, ENV

@@ -10,8 +10,8 @@ import pytest
 
 from episodic_air.agent import AIRAgent
 from episodic_air.config import default_config
-from episodic_air.demonstration import load_route
 from episodic_air.memory import EpisodicMemory
+from episodic_air.routes import load_route
 from episodic_air.world.faults import (
     FAULTS,
     DeadSonar,

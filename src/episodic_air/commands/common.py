@@ -8,13 +8,17 @@ from __future__ import annotations
 import argparse
 import os
 
-__all__ = ["EXIT_CODES", "FRAME", "PRESET_NAMES", "SHIPPED_MAPS", "add_config", "add_route_options", "add_seed",
-           "fresh_seed", "nonneg_int", "positive_int", "room", "seed_of"]
+__all__ = ["EXIT_CODES", "FRAME", "PEER_NAMES", "PRESET_NAMES", "SHIPPED_MAPS", "add_config", "add_log_arguments",
+           "add_route_options", "add_seed", "fresh_seed", "nonneg_int", "positive_int", "room", "seed_of"]
 
 PRESET_NAMES = ("paper", "default", "salient")
 """The presets of :data:`episodic_air.config.PRESETS` (a test holds the two equal)."""
 SHIPPED_MAPS = ("office", "tiny", "two_halls")
 """The maps of :data:`episodic_air.world.maps.MAPS` (a test holds the two equal)."""
+PEER_NAMES = ("pfoe", "pfoe-1pct", "pfoe-advance", "pfoe-mode", "pfoe-replay", "bc-gbt", "bc-history",
+              "bc-knn-memoryless", "bc-mlp-1s")
+"""The peers of :data:`episodic_air.peers.PEERS`, in its order (a test holds the two equal): named here so that
+neither ``--help`` nor a refused name loads them (scikit-learn)."""
 
 FRAME = ("Poses are in the map's frame: x and y in metres, x to the east (right on the map's drawing), "
          "y to the north (up), yaw in degrees counter-clockwise from east; 'episodic-air map MAP' prints "
@@ -90,3 +94,13 @@ def add_route_options(p: argparse.ArgumentParser, *, start: bool = False) -> Non
         p.add_argument("--start", default=None, metavar="X,Y,YAW_DEG",
                        help="start at this pose (m, m, degrees in the map's frame) instead of in the start room")
     add_config(p)
+
+
+def add_log_arguments(p: argparse.ArgumentParser) -> None:
+    """The options that name one robot log (``import`` and ``replay``): ``--bag | --csv``, ``--topics``,
+    ``--behavior-column``."""
+    src = p.add_mutually_exclusive_group(required=True)
+    src.add_argument("--bag", help="a rosbag2 folder (MCAP or sqlite3)")
+    src.add_argument("--csv", help="a CSV log: a header, one row per tick")
+    p.add_argument("--topics", default=None, help="TOML naming the log's topics, sensor ranges, labels")
+    p.add_argument("--behavior-column", default="behavior", help="the CSV column of behavior labels")

@@ -26,17 +26,21 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
 
 def run(args: argparse.Namespace) -> int:
     """Plan (every check first), then :func:`episodic_air.drives.record_demo`."""
-    # Imported here, not at the top: --help and argument errors load no numba, MuJoCo or matplotlib.
+    # Imported here, not at the top: --help and argument errors load no numpy.
     import json
 
+    from episodic_air.agent_config import check_agent_config
     from episodic_air.config import load_air_config
-    from episodic_air.drives import check_agent_config, plan_drive, record_demo
+    from episodic_air.drive_plan import plan_drive
     from episodic_air.outputs import check_out_dir
 
     plan = plan_drive(load_air_config(args.config), route=args.route, map_name=args.map, from_room=args.from_room,
                       to_room=args.to_room)
     check_agent_config(plan.config, source=args.config)
     out = check_out_dir(args.out)
+    # Imported only now: a refusal above loads no simulator, numba or matplotlib.
+    from episodic_air.drives import record_demo
+
     seed = seed_of(args)
     print(f"seed {seed} (give --seed {seed} to drive this run again)", flush=True)
     summary, files, rec = record_demo(plan, out, args.demos, seed, gif=not args.no_gif)

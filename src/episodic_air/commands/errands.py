@@ -34,14 +34,15 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
 def run(args: argparse.Namespace) -> int:
     """Check the map, plan, config, memory and folder (every check first), then
     :func:`episodic_air.errands.run_errands`."""
-    # Imported here, not at the top: --help and argument errors load no numba, MuJoCo or matplotlib.
+    # Imported here, not at the top: --help and argument errors load no numpy.
     import json
     from pathlib import Path
 
+    from episodic_air.agent_config import check_agent_config
     from episodic_air.commands.common import fresh_seed
     from episodic_air.config import load_air_config
-    from episodic_air.drives import check_agent_config, check_memory_file
-    from episodic_air.errands import check_plan, parse_plan, previous_errands, repeat_plan, run_errands, seed_to_resume
+    from episodic_air.drive_plan import check_memory_file
+    from episodic_air.errand_plan import check_plan, parse_plan, previous_errands, repeat_plan, seed_to_resume
     from episodic_air.outputs import check_out_dir
     from episodic_air.world.maps import load_map
 
@@ -57,6 +58,9 @@ def run(args: argparse.Namespace) -> int:
     if args.seed is None:  # a rerun without --seed resumes the run it finds, with that run's seed
         resumed = seed_to_resume(previous_errands(out), command)
         command["seed"] = fresh_seed() if resumed is None else resumed
+    # Imported only now: a refusal above loads no simulator, numba or matplotlib.
+    from episodic_air.errands import run_errands
+
     seed = int(command["seed"])
     print(f"seed {seed} (give --seed {seed} to drive these errands again)", flush=True)
     summary = run_errands(office, plan, legs, memory, out, config, command, demos=args.demos, seed=seed)

@@ -4,18 +4,18 @@ from __future__ import annotations
 
 import argparse
 
-from episodic_air.commands.common import add_config, nonneg_int, positive_int, room
+from episodic_air.commands.common import PEER_NAMES, add_config, nonneg_int, positive_int, room
 
-__all__ = ["CONDITION_NAMES", "CONTROLLER_NAMES", "FAULT_NAMES", "SPEED_NAMES", "add_parser", "run"]
+__all__ = ["CONDITION_NAMES", "CONTROLLER_NAMES", "ERRANDS", "FAULT_NAMES", "SPEED_NAMES", "add_parser", "run"]
 
-# The names the help lists, restated here so that --help loads no controller (numba, scikit-learn):
-# a test holds each equal to its registry (evaluation.controllers.CONTROLLERS, evaluation.conditions).
-CONTROLLER_NAMES = ("air", "air-paper", "air-full", "replay", "wander", "switching", "pfoe", "pfoe-1pct",
-                    "pfoe-advance", "pfoe-mode", "pfoe-replay", "bc-gbt", "bc-history", "bc-knn-memoryless",
-                    "bc-mlp-1s")
+# The names the help lists and the options are checked against, restated here so that neither --help nor a
+# refused name loads a controller (numba, scikit-learn): a test holds each equal to its registry
+# (evaluation.controllers.CONTROLLERS, evaluation.conditions).
+CONTROLLER_NAMES = ("air", "air-paper", "air-full", "replay", "wander", "switching", *PEER_NAMES)
 CONDITION_NAMES = ("nominal", "perturbed", "kidnapped")
 FAULT_NAMES = ("fault-dead_sonar", "fault-dropout_bursts", "fault-stuck_bumper")
 SPEED_NAMES = tuple(f"speed-{s:.1f}" for s in (0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3))
+ERRANDS = "errands"
 ERRANDS_PLAN = "8,2,9,5,8"
 
 
@@ -66,26 +66,34 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
 
 def run(args: argparse.Namespace) -> int:
     """Check every option, then :func:`episodic_air.evaluation.evaluate.evaluate`; print the tables."""
-    # Imported here, not at the top: --help and argument errors load no numba, MuJoCo or scikit-learn.
+    # Imported here, not at the top: --help and argument errors load no numpy.
     from pathlib import Path
 
     from episodic_air.config import load_air_config
-    from episodic_air.errands import parse_plan
-    from episodic_air.evaluation.conditions import ERRANDS, FAULT_CONDITIONS, SPEED_CONDITIONS
-    from episodic_air.evaluation.controllers import CONTROLLERS
-    from episodic_air.evaluation.evaluate import evaluate
+    from episodic_air.errand_plan import check_plan, parse_plan
     from episodic_air.outputs import check_out_dir
+    from episodic_air.planner import plan_route
+    from episodic_air.routes import load_route
+    from episodic_air.world.maps import load_map
 
     config = load_air_config(args.config) if args.config else None
-    conditions = [c for c in args.conditions.split(",") if c] + (list(FAULT_CONDITIONS) if args.faults else [])
-    conditions += [c for c in SPEED_CONDITIONS if args.speeds and c not in conditions]
+    controllers = [c for c in args.controllers.split(",") if c]
+    conditions = [c for c in args.conditions.split(",") if c] + (list(FAULT_NAMES) if args.faults else [])
+    conditions += [c for c in SPEED_NAMES if args.speeds and c not in conditions]
     conditions += [ERRANDS] if args.errands and ERRANDS not in conditions else []
+    for c in controllers:  # as evaluate() checks them, before it is loaded
+        if c not in CONTROLLER_NAMES:
+            raise ValueError(f"--controllers: unknown controller {c!r} (known: {', '.join(CONTROLLER_NAMES)})")
+    known = (*CONDITION_NAMES, *FAULT_NAMES, *SPEED_NAMES, ERRANDS)
+    for c in conditions:
+        if c not in known:
+            raise ValueError(f"--conditions: unknown condition {c!r} (known: {', '.join(known)})")
     variants = []
     for v in args.variant:
         name, sep, cfg = v.partition("=")
         if not sep or not name or not cfg:
             raise ValueError(f"--variant: expected NAME=CONFIG (a preset or a TOML), got {v!r}")
-        if name in CONTROLLERS:
+        if name in CONTROLLER_NAMES:
             raise ValueError(f"--variant: {name!r} is already a controller's name")
         variants.append((name, load_air_config(cfg)))
     planned = None
@@ -95,14 +103,22 @@ def run(args: argparse.Namespace) -> int:
         if args.from_room is None or args.to_room is None:
             raise ValueError("--map/--from/--to: all three are needed to plan the main route")
         planned = (args.map or "office", args.from_room, args.to_room)
+        office = load_map(planned[0])  # the main route, as a trial finds it (TrialSpec.main_route)
+        plan_route(office, args.from_room, args.to_room)
+    else:
+        office = load_map(load_route(args.route or "room8_to_room2").map)
+    errands_plan = parse_plan(args.errands_plan, "--errands-plan")
+    if ERRANDS in conditions:
+        check_plan(office, errands_plan, "--errands-plan")
     out = check_out_dir(args.out)
     if args.record is not None:
         check_out_dir(args.record, "--record")
-    res = evaluate(args.trials, out, controllers=[c for c in args.controllers.split(",") if c],
-                   conditions=conditions, first_seed=args.first_seed, demos=args.demos,
-                   route_name=args.route or "room8_to_room2", planned=planned, config=config,
-                   workers=args.workers, ray_address=args.ray_address,
-                   errands_plan=parse_plan(args.errands_plan, "--errands-plan"),
+    # Imported only now: a refusal above loads no simulator, numba, matplotlib or scikit-learn.
+    from episodic_air.evaluation.evaluate import evaluate
+
+    res = evaluate(args.trials, out, controllers=controllers, conditions=conditions, first_seed=args.first_seed,
+                   demos=args.demos, route_name=args.route or "room8_to_room2", planned=planned, config=config,
+                   workers=args.workers, ray_address=args.ray_address, errands_plan=errands_plan,
                    record=None if args.record is None else Path(args.record), variants=variants)
     for cond, block in res["conditions"].items():
         print(f"\n{cond}")

@@ -32,13 +32,13 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
 
 def run(args: argparse.Namespace) -> int:
     """Plan and read the memory (every check first), then :func:`episodic_air.drives.run`."""
-    # Imported here, not at the top: --help and argument errors load no numba, MuJoCo or matplotlib.
+    # Imported here, not at the top: --help and argument errors load no numpy.
     import json
     from pathlib import Path
 
+    from episodic_air.agent_config import check_agent_config
     from episodic_air.config import load_air_config
-    from episodic_air.drives import check_agent_config, open_run_memory, plan_drive
-    from episodic_air.drives import run as drive
+    from episodic_air.drive_plan import open_run_memory, plan_drive
     from episodic_air.outputs import check_out_dir
 
     memory_path = Path(args.memory)
@@ -48,6 +48,9 @@ def run(args: argparse.Namespace) -> int:
     check_agent_config(plan.config, [memory.behavior_spec(i) for i in range(len(memory.behaviors_table()))],
                        args.config)
     check_out_dir(args.out)
+    # Imported only now: a refusal above loads no simulator, numba or matplotlib.
+    from episodic_air.drives import run as drive
+
     seed = seed_of(args)
     print(f"seed {seed} (give --seed {seed} to drive this run again)", flush=True)
     summary, files, rec, kept = drive(plan, memory_path, memory, args.out, seed, remember=args.remember,

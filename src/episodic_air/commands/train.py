@@ -24,16 +24,20 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
 
 def run(args: argparse.Namespace) -> int:
     """Plan and check the memory file (every check first), then :func:`episodic_air.drives.train`."""
-    # Imported here, not at the top: --help and argument errors load no numba, MuJoCo or matplotlib.
+    # Imported here, not at the top: --help and argument errors load no numpy.
     from pathlib import Path
 
+    from episodic_air.agent_config import check_agent_config
     from episodic_air.config import load_air_config
-    from episodic_air.drives import check_agent_config, check_memory_file, plan_drive, train
+    from episodic_air.drive_plan import check_memory_file, plan_drive
 
     plan = plan_drive(load_air_config(args.config), route=args.route, map_name=args.map, from_room=args.from_room,
                       to_room=args.to_room)
     memory = Path(args.memory)
     check_agent_config(plan.config, check_memory_file(memory, create=True), args.config)
+    # Imported only now: a refusal above loads no simulator, numba or matplotlib.
+    from episodic_air.drives import train
+
     seed = seed_of(args)
     print(f"seed {seed} (give --seed {seed} to record this demonstration again)", flush=True)
     rec, episodes = train(plan, memory, seed)

@@ -24,14 +24,16 @@ from typing import Any
 
 import numpy as np
 
-from episodic_air.agent import AIRAgent, behavior_table
+from episodic_air.agent import AIRAgent
+from episodic_air.agent_config import behavior_table
 from episodic_air.behavior.status import Status
 from episodic_air.behavior.subsystem import default_library
 from episodic_air.config import AIRConfig, default_config, paper_config
 from episodic_air.controller import Controller, Demonstration
-from episodic_air.demonstration import Demonstrator, Route
+from episodic_air.demonstration import Demonstrator
 from episodic_air.memory import EpisodicMemory
 from episodic_air.registry import Registry
+from episodic_air.routes import Route
 from episodic_air.seeding import Seeds
 from episodic_air.world.maps import OfficeMap
 from episodic_air.world.pioneer import OBS_DIM
@@ -207,7 +209,7 @@ register_controller("switching")(lambda ctx: _Switching(ctx, ids_for(ctx)))
 
 
 def ids_for(ctx: TrialContext) -> dict[str, int]:
-    """Behavior name -> id, as the trial's memories number them (:func:`episodic_air.agent.behavior_table`)."""
+    """Behavior name -> id, as the trial's memories number them (:func:`episodic_air.agent_config.behavior_table`)."""
     return behavior_table(EpisodicMemory(OBS_DIM), default_library())[0]
 
 

@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import Any
 
 from episodic_air.config import AIRConfig
-from episodic_air.errands import check_plan
+from episodic_air.errand_plan import check_plan
 from episodic_air.evaluation.conditions import (
     ALL_CONDITIONS,
     CONDITIONS,

@@ -15,18 +15,19 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
-from episodic_air.agent import behavior_table
+from episodic_air.agent_config import behavior_table
 from episodic_air.behavior.subsystem import BehaviorSubsystem, default_library
 from episodic_air.config import AIRConfig
 from episodic_air.controller import Demonstration
-from episodic_air.demonstration import Route, load_route
 from episodic_air.episodes import RunRecord, run_leg
-from episodic_air.errands import drive_legs, errand_route
+from episodic_air.errand_plan import errand_route
+from episodic_air.errands import drive_legs
 from episodic_air.evaluation.conditions import ERRANDS, ERRANDS_PLAN, make_trial
 from episodic_air.evaluation.controllers import CONTROLLERS, TrialContext, air_builder
 from episodic_air.logs.bag_writer import write_agent_bag, write_run_bag
 from episodic_air.memory import EpisodicMemory
 from episodic_air.planner import plan_route
+from episodic_air.routes import Route, load_route
 from episodic_air.seeding import Seeds
 from episodic_air.task import Task, room_goal_name
 from episodic_air.teaching import record_demonstrations

@@ -16,12 +16,13 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy import stats
 
-from episodic_air.agent import AIRAgent, air_config_for_pioneer
+from episodic_air.agent import AIRAgent
+from episodic_air.agent_config import air_config_for_pioneer
 from episodic_air.config import PRESETS, AIRConfig
-from episodic_air.demonstration import load_route
 from episodic_air.experiments.runner import InProcessRunner, Runner
 from episodic_air.memory import EpisodicMemory
 from episodic_air.robot import OBS_DIM
+from episodic_air.routes import load_route
 from episodic_air.seeding import Seeds
 from episodic_air.world.maps import OfficeMap, load_map
 from episodic_air.world.simulation import OfficeSimulation, start_pose

@@ -31,7 +31,7 @@ from matplotlib.figure import Figure
 from scipy import stats
 
 from episodic_air.behavior.subsystem import BehaviorSubsystem, default_library
-from episodic_air.demonstration import Demonstrator, load_route
+from episodic_air.demonstration import Demonstrator
 from episodic_air.episodic.sampling import EventSampler
 from episodic_air.experimental import event_test
 from episodic_air.experiments.common import (
@@ -48,6 +48,7 @@ from episodic_air.experiments.common import (
 )
 from episodic_air.experiments.registry import register
 from episodic_air.robot import OBS_DIM
+from episodic_air.routes import load_route
 from episodic_air.world.maps import OfficeMap, load_map
 from episodic_air.world.render import draw_map, draw_path
 

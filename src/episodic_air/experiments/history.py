@@ -24,13 +24,13 @@ from numpy.typing import NDArray
 
 from episodic_air.agent import AIRAgent, goal_for_room
 from episodic_air.config import load_air_config
-from episodic_air.demonstration import load_route
 from episodic_air.episodic.likelihood import sigma_vector
 from episodic_air.episodic.matching import Backend, Chain, EventMatcher
 from episodic_air.episodic.recollection import recall
 from episodic_air.experiments.common import ROUTE, Context, EpisodeData, config_for, derive_seed, make_sim, start_for
 from episodic_air.memory import EpisodicMemory
 from episodic_air.robot import OBS_DIM
+from episodic_air.routes import load_route
 from episodic_air.world.maps import load_map
 
 __all__ = [

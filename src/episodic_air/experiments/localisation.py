@@ -36,10 +36,9 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from episodic_air.agent import behavior_table
+from episodic_air.agent_config import behavior_table
 from episodic_air.behavior.subsystem import BehaviorSubsystem, default_library
 from episodic_air.config import load_air_config
-from episodic_air.demonstration import load_route
 from episodic_air.episodes import RunRecord, run_leg
 from episodic_air.evaluation.conditions import make_trial
 from episodic_air.evaluation.controllers import TrialContext, air_builder
@@ -49,6 +48,7 @@ from episodic_air.experiments.common import ROUTE, parse_variants, write_with_ro
 from episodic_air.experiments.runner import make_runner
 from episodic_air.memory import EpisodicMemory
 from episodic_air.planner import hallway_route
+from episodic_air.routes import load_route
 from episodic_air.seeding import Seeds
 from episodic_air.task import Task, room_goal_name
 from episodic_air.teaching import record_demonstration_runs

@@ -22,13 +22,14 @@ from typing import Any
 
 import numpy as np
 
-from episodic_air.agent import behavior_table
+from episodic_air.agent_config import behavior_table
 from episodic_air.behavior.subsystem import default_library
-from episodic_air.demonstration import Demonstrator, Route, demonstrate_leg
+from episodic_air.demonstration import Demonstrator, demonstrate_leg
 from episodic_air.evaluation.conditions import NOISE_DROPOUT, NOISE_SIGMA
 from episodic_air.memory import EpisodicMemory
 from episodic_air.planner import plan_route
 from episodic_air.robot import OBS_DIM
+from episodic_air.routes import Route
 from episodic_air.seeding import Seeds
 from episodic_air.world.maps import OfficeMap, load_map
 from episodic_air.world.shortest_path import shortest_path

@@ -7,7 +7,7 @@ name raises :class:`DuplicateExperimentError` (dm_control's habit: a name means 
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from importlib import import_module
 from typing import TYPE_CHECKING
@@ -17,7 +17,8 @@ from episodic_air.registry import Registry
 if TYPE_CHECKING:  # pragma: no cover
     from episodic_air.experiments.common import Context, FigureResult
 
-__all__ = ["DuplicateExperimentError", "Experiment", "ExperimentRegistry", "REGISTRY", "load_all", "register"]
+__all__ = ["DuplicateExperimentError", "Experiment", "ExperimentRegistry", "REGISTRY", "load_all", "register",
+           "resolve_names"]
 
 SHIPPED = ("fig2", "fig3", "fig7", "fig8", "fig9", "fig10")
 """The figure modules of :mod:`episodic_air.experiments`, in the order the report lists them."""
@@ -69,3 +70,15 @@ def load_all() -> ExperimentRegistry:
     for name in SHIPPED:
         import_module(f"episodic_air.experiments.{name}")
     return REGISTRY
+
+
+def resolve_names(names: Sequence[str]) -> list[str]:
+    """Figure names in report order (the shipped ones, then any other registered); ``all`` means every one.
+    Unknown names raise a one-line ValueError. No figure module is imported: the names are checked first."""
+    known = [*SHIPPED, *(n for n in REGISTRY.names() if n not in SHIPPED)]
+    if "all" in names:
+        return known
+    bad = [n for n in names if n not in known]
+    if bad:
+        raise ValueError(f"unknown figure '{bad[0]}' (known: {', '.join(known)}, all)")
+    return [n for n in known if n in names]

@@ -12,7 +12,6 @@ this process, one at a time, whatever the runner.
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import platform
@@ -24,24 +23,11 @@ from typing import Any
 
 import numpy as np
 
-from episodic_air.commands.common import positive_int
 from episodic_air.experiments.common import Context, FigureResult, Profile
-from episodic_air.experiments.registry import REGISTRY, load_all
-from episodic_air.experiments.runner import RayRunner, Runner, make_runner
+from episodic_air.experiments.registry import REGISTRY, load_all, resolve_names
+from episodic_air.experiments.runner import Runner, make_runner
 
-__all__ = ["add_parser", "reproduce", "resolve_names", "write_report"]
-
-
-def resolve_names(names: Sequence[str]) -> list[str]:
-    """Figure names in report order; ``all`` means every registered figure. Unknown names raise."""
-    registry = load_all()
-    known = registry.names()
-    if "all" in names:
-        return known
-    bad = [n for n in names if n not in registry]
-    if bad:
-        raise ValueError(f"unknown figure '{bad[0]}' (known: {', '.join(known)}, all)")
-    return [n for n in known if n in names]
+__all__ = ["reproduce", "write_report"]
 
 
 def _clean(x: Any) -> Any:
@@ -96,6 +82,7 @@ def reproduce(
 ) -> dict[str, Any]:
     """Run the figures, write their PNG and JSON and ``REPORT.md`` into ``out``; return a summary."""
     chosen = resolve_names(names)
+    load_all()  # the figure modules register their experiments
     outdir = Path(out)
     outdir.mkdir(parents=True, exist_ok=True)
     ctx = Context(profile=profile, seed=seed, runner=runner or make_runner(2))
@@ -165,31 +152,3 @@ def write_report(path: Path, results: list[tuple[FigureResult, float]], meta: di
         keys = {k: v for k, v in res.settings.items() if not isinstance(v, list | dict) or len(str(v)) < 200}
         lines += ["", "Settings: " + ", ".join(f"`{k}` = {_cell(json.dumps(_clean(v)))}" for k, v in keys.items())]
     path.write_text("\n".join(lines) + "\n")
-
-
-def _main(args: argparse.Namespace) -> int:
-    profile: Profile = "quick" if args.quick else "full"
-    runner = make_runner(args.workers, args.ray_address)
-    try:
-        summary = reproduce(args.figures, args.out, profile=profile, seed=args.seed, runner=runner, log=sys.stderr)
-    finally:
-        if isinstance(runner, RayRunner):
-            runner.shutdown()
-    print(json.dumps(_clean(summary), indent=2))
-    return 0
-
-
-def add_parser(sub: Any) -> argparse.ArgumentParser:
-    """Register ``reproduce`` on the CLI's subparsers (``episodic-air reproduce --help``)."""
-    p: argparse.ArgumentParser = sub.add_parser(
-        "reproduce", help="reproduce the paper's figures (2, 3, 7-10): PNG + JSON + REPORT.md",
-        description=__doc__.split("\n\n")[0].replace("``", "'") if __doc__ else None)  # plain text, no RST
-    p.add_argument("figures", nargs="+", metavar="FIG", help="fig2 fig3 fig7 fig8 fig9 fig10, or all")
-    p.add_argument("--out", default="runs/reproduce", help="output folder (default runs/reproduce)")
-    p.add_argument("--quick", action="store_true", help="fewer repeats and sizes, same shapes (minutes)")
-    p.add_argument("--workers", type=positive_int, default=2, help="local worker processes (default 2; 1 = in-process)")
-    p.add_argument("--ray-address", default=None,
-                   help="run repetitions on Ray: auto, HOST:PORT, or local (a private instance; needs .[ray])")
-    p.add_argument("--seed", type=int, default=0, help="base seed; every repetition derives its own")
-    p.set_defaults(func=_main)
-    return p

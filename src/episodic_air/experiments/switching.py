@@ -13,8 +13,8 @@ import json
 
 import numpy as np
 
-from episodic_air.demonstration import load_route
 from episodic_air.evaluation.trial import TrialSpec, run_trial
+from episodic_air.routes import load_route
 from episodic_air.world.maps import load_map
 from episodic_air.world.shortest_path import shortest_path
 

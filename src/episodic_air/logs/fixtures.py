@@ -35,9 +35,9 @@ def write_fixtures(out: Path) -> list[Path]:
     """Record the demonstrations and write them with their spec into ``out``."""
     from episodic_air.agent import AIRAgent
     from episodic_air.config import default_config
-    from episodic_air.demonstration import load_route
     from episodic_air.logs.csv_log import write_csv
     from episodic_air.memory import EpisodicMemory
+    from episodic_air.routes import load_route
     from episodic_air.world.maps import load_map
     from episodic_air.world.noisy import noisy_simulation, seeded_start
 

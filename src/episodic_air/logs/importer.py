@@ -12,25 +12,23 @@ RAM: an error leaves an existing file byte-identical and creates no new one.
 
 from __future__ import annotations
 
-import argparse
 import json
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
 from episodic_air.behavior.subsystem import Behavior, BehaviorLibrary, default_library, manoeuvre_ends
-from episodic_air.config import AIRConfig, default_config, load_air_config
+from episodic_air.config import AIRConfig, default_config
 from episodic_air.episodic.goals import Goal, GoalRegistry
-from episodic_air.episodic.subsystem import EpisodicSubsystem
+from episodic_air.logs.csv_log import read_csv
 from episodic_air.logs.robot_log import RobotLog
-from episodic_air.logs.topics import LogError
+from episodic_air.logs.topics import LogError, load_spec
 from episodic_air.memory import Episode, EpisodicMemory, MemoryFileError, inspect_memory
 
-__all__ = ["ImportResult", "add_parser", "build_episodes", "config_for_log", "episodes_equal", "import_log",
-           "label_ids", "library_behaviors", "opaque_label", "opaque_spec", "read_log", "refuse_opaque",
+__all__ = ["ImportResult", "build_episodes", "config_for_log", "episodes_equal", "import_log", "label_ids",
+           "library_behaviors", "memory_in_ram", "opaque_label", "opaque_spec", "read_log", "refuse_opaque",
            "require_a_change"]
 
 DEFAULT_GOAL = "goal"
@@ -144,6 +142,10 @@ def build_episodes(log: RobotLog, config: AIRConfig, ids: list[int], initial: in
     """The episodes of ``log`` recorded by the episodic subsystem (select=False), in RAM. With the
     ``library`` and the memory's behavior ``specs``, AIR's own logs are recorded with an event where
     a manoeuvre ended (:func:`~episodic_air.behavior.subsystem.manoeuvre_ends`), as AIR sampled one live."""
+    # Imported here, not at the top: the episodic subsystem loads numba, and the checks of a log and its
+    # memory (read_log, label_ids, import_log's) come first.
+    from episodic_air.episodic.subsystem import EpisodicSubsystem
+
     out: list[Episode] = []
     scratch = EpisodicMemory(log.m)
     for seg in log.segments(end_reached):
@@ -214,46 +216,26 @@ def episodes_equal(a: Episode, b: Episode, atol: float = 0.0) -> bool:
 
 def read_log(bag: str | None, csv_path: str | None, topics: str | None, behavior_column: str = "behavior") -> RobotLog:
     """The log named on the command line (exactly one of ``bag`` and ``csv_path``)."""
-    from episodic_air.logs.bag_reader import read_bag
-    from episodic_air.logs.csv_log import read_csv
-    from episodic_air.logs.topics import load_spec
-
     if (bag is None) == (csv_path is None):
         raise LogError("expected exactly one of --bag BAG and --csv FILE")
     spec = load_spec(topics)
-    return read_bag(bag, spec) if bag is not None else read_csv(str(csv_path), spec, behavior_column)
+    if bag is None:
+        return read_csv(str(csv_path), spec, behavior_column)
+    # Imported here, not at the top: rosbags takes long to load, and only a bag needs it.
+    from episodic_air.logs.bag_reader import read_bag
+
+    return read_bag(bag, spec)
 
 
-def _main(args: argparse.Namespace) -> int:
-    from episodic_air.logs.topics import load_spec
-
-    log = read_log(args.bag, args.csv, args.topics, args.behavior_column)
-    labels = load_spec(args.topics).labels
-    res = import_log(log, args.memory, load_air_config(args.config), labels=labels, end_reached=args.end == "reached")
-    s = res.config.sampling
-    sensors = ", ".join(str(i) for i in s.sensors) if s.sensors else f"all {log.m}"
-    print(f"imported {len(res.episode_ids)} episode(s) from {log.source} into {args.memory}: "
-          f"ids {res.episode_ids}, events {res.events}; {log.m} readings, sampling sensors {sensors}, "
-          f"full scales {sorted(set(s.sensor_max))}")
-    return 0
-
-
-def add_log_arguments(p: Any) -> None:
-    """The options that name one robot log (``import`` and ``replay``): ``--bag | --csv``, ``--topics``,
-    ``--behavior-column``."""
-    src = p.add_mutually_exclusive_group(required=True)
-    src.add_argument("--bag", help="a rosbag2 folder (MCAP or sqlite3)")
-    src.add_argument("--csv", help="a CSV log: a header, one row per tick")
-    p.add_argument("--topics", default=None, help="TOML naming the log's topics, sensor ranges, labels")
-    p.add_argument("--behavior-column", default="behavior", help="the CSV column of behavior labels")
-
-
-def add_parser(sub: Any) -> None:
-    """Register ``import`` on the CLI's subparsers."""
-    p = sub.add_parser("import", help="turn a recorded robot log (ROS 2 bag or CSV) into episodes of a memory")
-    p.add_argument("--memory", required=True, help="the SQLite memory file (created if needed)")
-    add_log_arguments(p)
-    p.add_argument("--end", choices=("reached", "given-up"), default="reached",
-                   help="how an episode that ends with the log (no goal marker) is stored (default reached)")
-    p.add_argument("--config", default=None, help="'paper', 'default' (the default) or an AIR config TOML")
-    p.set_defaults(func=_main)
+def memory_in_ram(path: str | Path) -> EpisodicMemory:
+    """A copy of the memory file in RAM (same behavior ids, same episodes), for ``replay``: it never writes."""
+    p = Path(path)
+    if not p.exists():
+        raise MemoryFileError(f"{p}: no such memory file")
+    with EpisodicMemory.open(p, readonly=True, snapshot=True) as disk:  # no -wal/-shm left beside it
+        ram = EpisodicMemory(disk.m)
+        for i in range(len(disk.behaviors_table())):
+            ram.behavior_id(disk.behavior_spec(i))
+        for e in disk:
+            ram.append_episode(e)
+    return ram

@@ -27,8 +27,6 @@ Output (``replay.json``)::
 
 from __future__ import annotations
 
-import argparse
-import json
 from collections.abc import Mapping, Sequence
 from dataclasses import replace
 from pathlib import Path
@@ -40,13 +38,12 @@ from episodic_air.agent import choose_next
 from episodic_air.behavior.manoeuvres import Manoeuvre
 from episodic_air.behavior.status import EndWatch
 from episodic_air.behavior.subsystem import BehaviorLibrary, BehaviorSubsystem, default_library
-from episodic_air.config import AIRConfig, load_air_config
+from episodic_air.config import AIRConfig
 from episodic_air.controller import Controller, Demonstration
 from episodic_air.episodic.goals import Goal, GoalRegistry
 from episodic_air.episodic.subsystem import EpisodicSubsystem
 from episodic_air.logs.importer import (
     DEFAULT_GOAL,
-    add_log_arguments,
     config_for_log,
     label_ids,
     library_behaviors,
@@ -56,31 +53,15 @@ from episodic_air.logs.importer import (
 from episodic_air.logs.replay_score import SWITCH_K, persistence, score_all, switch_ticks
 from episodic_air.logs.robot_log import RobotLog
 from episodic_air.logs.topics import LogError
-from episodic_air.memory import EpisodicMemory, MemoryFileError
-from episodic_air.outputs import out_dir
+from episodic_air.memory import EpisodicMemory
 
-__all__ = ["AIR", "BASELINES", "add_parser", "log_demonstrations", "memory_in_ram", "replay_log", "replay_png",
-           "sensors_for"]
+__all__ = ["AIR", "BASELINES", "log_demonstrations", "replay_log", "replay_png", "sensors_for"]
 
 AIR = "air"
 BASELINES = ("persistence", "majority")
 FALLBACK = "wander"  # the reactive default AIRAgent falls back to (Gamma+(b) empty for every b)
 INPUTS = ("no controller is given the executed label: AIR's b_tau is its own previous choice, the peers see "
           "the readings only; the persistence baseline alone repeats the log's previous label")
-
-
-def memory_in_ram(path: str | Path) -> EpisodicMemory:
-    """A copy of the memory file in RAM (same behavior ids, same episodes): replay never writes."""
-    p = Path(path)
-    if not p.exists():
-        raise MemoryFileError(f"{p}: no such memory file")
-    with EpisodicMemory.open(p, readonly=True, snapshot=True) as disk:  # no -wal/-shm left beside it
-        ram = EpisodicMemory(disk.m)
-        for i in range(len(disk.behaviors_table())):
-            ram.behavior_id(disk.behavior_spec(i))
-        for e in disk:
-            ram.append_episode(e)
-    return ram
 
 
 def _names(library: BehaviorLibrary, specs: list[str]) -> dict[int, str]:
@@ -301,75 +282,3 @@ def replay_png(path: str | Path, report: dict[str, Any], log: RobotLog | None = 
     out = Path(path)
     fig.savefig(out)
     return out
-
-
-def _read(path: str, topics: str | None, behavior_column: str) -> RobotLog:
-    from episodic_air.logs.importer import read_log
-
-    return read_log(path if Path(path).is_dir() else None, None if Path(path).is_dir() else path, topics,
-                    behavior_column)
-
-
-def _main(args: argparse.Namespace) -> int:
-    from episodic_air.logs.importer import read_log
-    from episodic_air.logs.topics import load_spec
-
-    log = read_log(args.bag, args.csv, args.topics, args.behavior_column)
-    memory = memory_in_ram(args.memory)
-    if memory.m != log.m:
-        raise LogError(f"{log.source}: the log has {log.m} readings, the memory stores m = {memory.m}")
-    config = load_air_config(args.config)
-    labels = load_spec(args.topics).labels
-    names = [n for n in (args.peers or "").split(",") if n]
-    peers: dict[str, Controller] = {}
-    tuning: dict[str, Any] = {}
-    demos: list[Demonstration] | None = None
-    if names and not args.train:
-        raise ValueError("--peers: the peers learn from tick-by-tick logs: give them with --train LOG [LOG ...]")
-    if args.train:
-        from episodic_air.peers import PEERS, make_peer
-        from episodic_air.peers.tuning import tune
-
-        for n in names:
-            PEERS[n]  # an unknown name fails before any training
-        demos = log_demonstrations([_read(t, args.topics, args.behavior_column) for t in args.train], memory,
-                                   labels=labels)
-        sensors = sensors_for(log, config)
-        for n in names:
-            tuning[n] = tune(n, demos, args.seed, sensors) if args.tune else {"grid": [], "winner": {}}
-            peers[n] = make_peer(n, demos, args.seed, sensors, tuning[n]["winner"])
-    report = replay_log(log, memory, config, labels=labels, peers=peers, train=demos, k=args.switch_k,
-                        seed=args.seed)
-    report["memory"] = str(args.memory)
-    report["train"] = list(args.train or [])
-    report["tuning"] = tuning
-    report["peers"] = {n: p.config() for n, p in peers.items() if hasattr(p, "config")}
-    out = out_dir(args.out)
-    (out / "replay.json").write_text(json.dumps(report, indent=1) + "\n")
-    png = replay_png(out / "replay.png", report, log)
-    print(f"replayed {log.source} ({len(log)} ticks, {report['switch_ticks']} switch ticks) over {args.memory}: "
-          f"{report['events']} AIR events; accuracy all / switch / +-{args.switch_k} / macro-F1:")
-    for name, r in report["controllers"].items():
-        def pct(x: dict[str, Any]) -> str:
-            return "-" if x["accuracy"] is None else f"{x['accuracy']:.3f}"
-        print(f"  {name} ({r['kind']}): {pct(r['all'])} / {pct(r['switch'])} / "
-              f"{pct(r[f'near_switch_k{args.switch_k}'])} / {r['macro_f1']:.3f}")
-    print(f"wrote {out / 'replay.json'}, {png}")
-    return 0
-
-
-def add_parser(sub: Any) -> None:
-    """Register ``replay`` on the CLI's subparsers."""
-    p = sub.add_parser("replay", help="feed a held-out robot log through AIR and score every tick against the log")
-    p.add_argument("--memory", required=True, help="the SQLite memory file (read only)")
-    add_log_arguments(p)
-    p.add_argument("--out", default="runs/replay", help="output folder (default runs/replay)")
-    p.add_argument("--config", default=None, help="'paper', 'default' (the default) or an AIR config TOML")
-    p.add_argument("--peers", default=None, help="also score these peers (e.g. pfoe,bc-gbt,bc-history)")
-    p.add_argument("--train", nargs="+", default=None,
-                   help="the logs (CSV files or bag folders) the peers learn and are tuned on, and the majority counts")
-    p.add_argument("--no-tune", dest="tune", action="store_false",
-                   help="the peers' default settings, no tuning grid on the training logs")
-    p.add_argument("--switch-k", type=int, default=SWITCH_K, help=f"+-k ticks of 'near a switch' (default {SWITCH_K})")
-    p.add_argument("--seed", type=int, default=0, help="the peers' seed (particles) and the bootstrap's")
-    p.set_defaults(func=_main)

@@ -105,8 +105,8 @@ def tune_on_seeds(first_seed: int, trials: int, demos: int = 5, route_name: str 
                   names: Sequence[str] | None = None) -> dict[str, Any]:
     """Every peer's grid on the demonstrations of the tuning seeds ``first_seed ..`` (``trials`` of them,
     ``demos`` each, as ``evaluate`` records them), leave one demonstration out within each seed."""
-    from episodic_air.demonstration import load_route
     from episodic_air.peers import PEERS
+    from episodic_air.routes import load_route
     from episodic_air.seeding import Seeds
     from episodic_air.teaching import record_demonstrations
     from episodic_air.world.maps import load_map

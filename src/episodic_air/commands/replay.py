@@ -1,0 +1,94 @@
+"""``episodic-air replay``: a held-out robot log fed through AIR (and the peers), every tick scored against it."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+from episodic_air.commands.common import PEER_NAMES, add_log_arguments, nonneg_int
+
+__all__ = ["SWITCH_K", "add_parser", "run"]
+
+SWITCH_K = 3
+"""The default +-k of "near a switch": :data:`episodic_air.logs.replay_score.SWITCH_K` (a test holds the two equal)."""
+
+
+def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """Register ``replay``."""
+    p = sub.add_parser("replay", help="feed a held-out robot log through AIR and score every tick against the log")
+    p.add_argument("--memory", required=True, help="the SQLite memory file (read only)")
+    add_log_arguments(p)
+    p.add_argument("--out", default="runs/replay", help="output folder (default runs/replay)")
+    p.add_argument("--config", default=None, help="'paper', 'default' (the default) or an AIR config TOML")
+    p.add_argument("--peers", default=None, help="also score these peers (e.g. pfoe,bc-gbt,bc-history)")
+    p.add_argument("--train", nargs="+", default=None,
+                   help="the logs (CSV files or bag folders) the peers learn and are tuned on, and the majority counts")
+    p.add_argument("--no-tune", dest="tune", action="store_false",
+                   help="the peers' default settings, no tuning grid on the training logs")
+    p.add_argument("--switch-k", type=int, default=SWITCH_K, help=f"+-k ticks of 'near a switch' (default {SWITCH_K})")
+    p.add_argument("--seed", type=nonneg_int, default=0, help="the peers' seed (particles) and the bootstrap's")
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Read the logs, the memory and the config and check the peers (every check first), then train and tune the
+    peers and :func:`episodic_air.logs.replay.replay_log`; write replay.json and replay.png."""
+    # Imported here, not at the top: --help and argument errors load no numpy.
+    import json
+    from pathlib import Path
+
+    from episodic_air.config import load_air_config
+    from episodic_air.logs.importer import memory_in_ram, read_log
+    from episodic_air.logs.topics import LogError, load_spec
+    from episodic_air.outputs import check_out_dir
+
+    log = read_log(args.bag, args.csv, args.topics, args.behavior_column)
+    memory = memory_in_ram(args.memory)
+    if memory.m != log.m:
+        raise LogError(f"{log.source}: the log has {log.m} readings, the memory stores m = {memory.m}")
+    config = load_air_config(args.config)
+    labels = load_spec(args.topics).labels
+    names = [n for n in (args.peers or "").split(",") if n]
+    if names and not args.train:
+        raise ValueError("--peers: the peers learn from tick-by-tick logs: give them with --train LOG [LOG ...]")
+    for n in names:  # an unknown name fails before any training (as PEERS[n] would)
+        if n not in PEER_NAMES:
+            raise ValueError(f"unknown peer '{n}' (known: {', '.join(PEER_NAMES)})")
+    train = [read_log(t if Path(t).is_dir() else None, None if Path(t).is_dir() else t, args.topics,
+                      args.behavior_column) for t in args.train or []]
+    check_out_dir(args.out)
+    # Imported only now: a refusal above loads no episodic subsystem (numba), peer (scikit-learn) or picture.
+    from episodic_air.controller import Controller, Demonstration
+    from episodic_air.logs.replay import log_demonstrations, replay_log, replay_png, sensors_for
+    from episodic_air.outputs import out_dir
+
+    peers: dict[str, Controller] = {}
+    tuning: dict[str, Any] = {}
+    demos: list[Demonstration] | None = None
+    if train:  # the peers (scikit-learn) are loaded only when they are trained
+        from episodic_air.peers import make_peer
+        from episodic_air.peers.tuning import tune
+
+        demos = log_demonstrations(train, memory, labels=labels)
+        sensors = sensors_for(log, config)
+        for n in names:
+            tuning[n] = tune(n, demos, args.seed, sensors) if args.tune else {"grid": [], "winner": {}}
+            peers[n] = make_peer(n, demos, args.seed, sensors, tuning[n]["winner"])
+    report = replay_log(log, memory, config, labels=labels, peers=peers, train=demos, k=args.switch_k,
+                        seed=args.seed)
+    report["memory"] = str(args.memory)
+    report["train"] = list(args.train or [])
+    report["tuning"] = tuning
+    report["peers"] = {n: p.config() for n, p in peers.items() if hasattr(p, "config")}
+    out = out_dir(args.out)
+    (out / "replay.json").write_text(json.dumps(report, indent=1) + "\n")
+    png = replay_png(out / "replay.png", report, log)
+    print(f"replayed {log.source} ({len(log)} ticks, {report['switch_ticks']} switch ticks) over {args.memory}: "
+          f"{report['events']} AIR events; accuracy all / switch / +-{args.switch_k} / macro-F1:")
+    for name, r in report["controllers"].items():
+        def pct(x: dict[str, Any]) -> str:
+            return "-" if x["accuracy"] is None else f"{x['accuracy']:.3f}"
+        print(f"  {name} ({r['kind']}): {pct(r['all'])} / {pct(r['switch'])} / "
+              f"{pct(r[f'near_switch_k{args.switch_k}'])} / {r['macro_f1']:.3f}")
+    print(f"wrote {out / 'replay.json'}, {png}")
+    return 0
