@@ -52,6 +52,12 @@ TARGETS = (
     Target("sim_tick_over_physics", "sim_ticks_per_s", "<=", 3.0,
            "one control tick (sensors, actuators) / bare mj_step x 10 on the same model"),
     Target("startup_help_over_python", "startup_help_ms", "<=", 5.0, "episodic-air --help / a bare python -c pass"),
+    Target("startup_import_help_over_python", "startup_import_help_ms", "<=", 5.0,
+           "episodic-air import --help / a bare python -c pass"),
+    Target("startup_replay_help_over_python", "startup_replay_help_ms", "<=", 5.0,
+           "episodic-air replay --help / a bare python -c pass"),
+    Target("startup_refusal_over_python", "startup_refusal_ms", "<=", 30.0,
+           "episodic-air train to an unknown room, refused (numpy, no simulator) / a bare python -c pass"),
 )
 """Every target, on a ratio (the slopes are ratios already: scale-free)."""
 
