@@ -67,8 +67,10 @@ docs: install
 	$(BIN)/episodic-air map office --out docs/map_office.png
 	rm -f runs/errands.sqlite runs/errands.sqlite.routes.json docs/errands/summary.json
 	-$(BIN)/episodic-air errands --memory runs/errands.sqlite --map office --plan 8,2,9,5,8 --seed 0 --out docs/errands
-	$(BIN)/episodic-air evaluate --trials 10 --first-seed 8000 --controllers air,switching,pfoe \
+	$(BIN)/episodic-air evaluate --trials 20 --first-seed 12000 --controllers air,switching,pfoe,bc-gbt \
 	    --conditions nominal,perturbed,kidnapped --faults --errands --out docs
+	$(BIN)/episodic-air evaluate --trials 10 --first-seed 12000 --controllers air,switching,pfoe,bc-gbt \
+	    --map two_halls --from 1 --to 2 --conditions nominal --errands --errands-plan 1,5,3,6,4,2 --out docs/two_halls
 	$(BIN)/episodic-air evaluate --trials 4 --first-seed 8000 --controllers air --variant air-eq20=configs/default_eq20.toml \
 	    --variant salient=salient --conditions nominal,kidnapped --errands --workers 1 --out docs/selection
 	$(BIN)/episodic-air evaluate --trials 20 --first-seed 3000 --controllers air,air-paper,pfoe,bc-knn-memoryless,replay,switching \

@@ -283,6 +283,8 @@ def json_block(rel: str) -> Callable[[], str]:
 TABLES: dict[str, Callable[[], str]] = {
     "evaluation": evaluation_table,
     "errand-legs": errand_legs_table,
+    "two-halls": lambda: evaluation_table("docs/two_halls/evaluation.json"),
+    "two-halls-errand-legs": lambda: errand_legs_table("docs/two_halls/evaluation.json"),
     "errands-summary": errands_table,
     "speeds": lambda: speeds_table("docs/speeds/evaluation.json"),
     "events": lambda: evaluation_table("docs/events/evaluation.json"),

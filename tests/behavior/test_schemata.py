@@ -148,3 +148,27 @@ def test_schema_registry_refuses_a_second_registration() -> None:
     with pytest.raises(SchemaError, match="schema 'MoveForward' is already registered"):
         register_schema("MoveForward")(lambda: None)
     assert SCHEMATA.names() == before and "MoveForward" in SCHEMATA
+
+
+def test_default_check_masks_a_dead_sonar_inside_a_room_not_a_view_along_a_hallway() -> None:
+    check = SensorCheck()  # the defaults: 20 ticks, neighbours nearer than 3.5 m
+    room = np.array([2.0, 2.4, 2.6, 2.9, 2.8, 2.5, 2.2, 2.0, 2.1, 2.3, 2.7, 3.1, 3.0, 2.6, 2.2, 2.0])
+    room[11] = 5.0  # a dead rear sonar between walls 2.7 and 3.0 m away (a 4 m room)
+    obs = np.concatenate([room, NO_BUMP])
+    for _ in range(19):
+        check(obs)
+    assert not check.masked_sonars[11]  # 19 ticks: still believed
+    out = check(obs)
+    assert check.masked_sonars[11] and out[11] == pytest.approx(2.7)  # the nearer neighbour
+    hall = np.array([1.0, 1.3, 2.0, 5.0, 5.0, 2.0, 1.3, 1.0, 1.0, 1.3, 2.0, 5.0, 5.0, 2.0, 1.3, 1.0])
+    check.reset()
+    for _ in range(100):  # along a hallway both ways: each silent sonar has a silent neighbour
+        check(np.concatenate([hall, NO_BUMP]))
+    assert not check.masked_sonars.any()
+    # an opening seen past two walls 4 m off (a far room's corner) is no dead sonar either
+    corner = room.copy()
+    corner[[10, 12]] = 4.0
+    check.reset()
+    for _ in range(100):
+        check(np.concatenate([corner, NO_BUMP]))
+    assert not check.masked_sonars.any()

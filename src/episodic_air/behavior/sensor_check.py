@@ -6,9 +6,13 @@ Two checks, both stateful over consecutive control ticks (call :meth:`SensorChec
   sector reads farther than ``stuck_clearance`` cannot be touching anything: it reads 0 until it
   releases. Without this a stuck bumper makes AvoidObstacle push away from nothing forever.
 * **dead sonar** -- a sonar that reads max range (no echo) for ``dead_ticks`` ticks while both of
-  its neighbours on the ring read closer than ``dead_neighbour_range`` is taken as dead: a 15 deg
-  beam between two near echoes 40 deg away is unlikely to see nothing within 5 m. It reads the
-  nearer of its neighbours (conservative for obstacle avoidance) until it hears an echo again.
+  its neighbours on the ring read closer than ``dead_neighbour_range`` (3.5 m: 1.5 m short of the
+  5 m range) is taken as dead: a 15 deg beam between two echoes 20-40 deg away is unlikely to see
+  nothing within 5 m for 2 s on end (a view along a hallway is shared by the neighbour looking along
+  it too). It reads the nearer of its neighbours (conservative for obstacle avoidance) until it
+  hears an echo again. The manoeuvres' triggers see the masked readings, so a dead sonar, once
+  masked, is no opening for ``exit_room`` to turn toward (inside a 4 m room its neighbours read
+  2-3 m: the 1.5 m this check once asked for let it stand as an opening there).
 
 The check sees only the readings; the cleaned observation feeds both layers of the agent.
 """
@@ -40,7 +44,7 @@ class SensorCheck:
         stuck_ticks: int = 10,
         stuck_clearance: float = 0.6,
         dead_ticks: int = 20,
-        dead_neighbour_range: float = 1.5,
+        dead_neighbour_range: float = 3.5,
     ) -> None:
         self.stuck_ticks = stuck_ticks
         self.stuck_clearance = stuck_clearance
