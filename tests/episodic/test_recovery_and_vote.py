@@ -41,6 +41,9 @@ def test_one_vote_per_episode_by_hand_and_the_paper_form_against_it() -> None:
 def test_start_misfit_closed_form() -> None:
     assert start_misfit(np.array([-5.0, -4.0, -1.0, -0.5]), 2) == pytest.approx(3.5)
     assert start_misfit(np.array([-0.1, -4.0, -1.0]), 2) == 0.0
+    # the last 2 events (the arrival) are left out: a start that looks like the goal room is no misfit
+    assert start_misfit(np.array([-3.0, -4.0, -2.5, -2.0, -5.0, -0.2, -0.1]), 2) == pytest.approx(1.0)
+    assert start_misfit(np.array([-3.0, -4.0, -2.5, -2.0, -5.0, -0.2, -0.1]), 1) == pytest.approx(2.8)
 
 
 def _matcher(cfg: AIRConfig) -> tuple[EventMatcher, dict[int, Chain], np.ndarray]:

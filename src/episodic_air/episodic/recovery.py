@@ -10,9 +10,12 @@ two situations never resolve by filtering alone:
   is unknown (:meth:`Recovery.forget_start`) or when the first reading fits the recalled episodes'
   first events much worse than their best event anywhere:
 
-      misfit_E = max_q log p(o | e_q) - max_{q <= k} log p(o | e_q)     (Eq 12, nats)
+      misfit_E = max_{q <= n - k} log p(o | e_q) - max_{q <= k} log p(o | e_q)     (Eq 12, nats)
 
-  in more than half of the recalled episodes (``recovery.start_misfit_nats``, k = ``start_events``);
+  in more than half of the recalled episodes (``recovery.start_misfit_nats``, k = ``start_events``).
+  The episode's last k events are left out of the comparison: they are its arrival, standing in
+  the goal room facing into it, which is just what a robot that arrived at the last errand sees at
+  the start of the next one (in look-alike rooms, often better than the demonstrations' own starts);
 * **a lost belief** -- once every recalled belief sits on its episode's last events, no next
   behavior is backed (Eq 19) and the fallback runs until the time limit. :meth:`Recovery.lost`
   says when to spread every belief again and match the same event once more: on
@@ -42,8 +45,11 @@ END_EVENTS = 2
 
 
 def start_misfit(log_likelihood: FloatArray, start_events: int) -> float:
-    """max over all events minus max over the first ``start_events`` events (nats, >= 0)."""
-    return float(log_likelihood.max() - log_likelihood[:start_events].max())
+    """max over the events but the last ``start_events`` (all of them in an episode too short to
+    have a middle) minus max over the first ``start_events`` (nats, >= 0)."""
+    n = log_likelihood.shape[0]
+    body = log_likelihood[: n - start_events] if n > 2 * start_events else log_likelihood
+    return max(0.0, float(body.max() - log_likelihood[:start_events].max()))
 
 
 class Recovery:
