@@ -284,6 +284,8 @@ TABLES: dict[str, Callable[[], str]] = {
     "evaluation": evaluation_table,
     "errand-legs": errand_legs_table,
     "two-halls": lambda: evaluation_table("docs/two_halls/evaluation.json"),
+    "peers-closed-loop": lambda: evaluation_table("docs/peers/closed_loop/evaluation.json"),
+    "peers-closed-loop-errand-legs": lambda: errand_legs_table("docs/peers/closed_loop/evaluation.json"),
     "two-halls-errand-legs": lambda: errand_legs_table("docs/two_halls/evaluation.json"),
     "errands-summary": errands_table,
     "speeds": lambda: speeds_table("docs/speeds/evaluation.json"),
