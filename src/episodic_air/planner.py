@@ -44,7 +44,7 @@ from episodic_air.world.office_map import Hallway, OfficeMap
 
 __all__ = [
     "ACROSS_M",
-    "DOOR_LEAD_MAX_M",
+    "OPENING_LEAD_MAX_M",
     "check_room",
     "check_rooms",
     "hallway_route",
@@ -54,7 +54,7 @@ __all__ = [
     "side_openings",
 ]
 
-DOOR_LEAD_MAX_M = 2.0  # m: the most before an opening's centre that the manoeuvre taking it is started
+OPENING_LEAD_MAX_M = 2.0  # m: the most before an opening's centre that the manoeuvre taking it is started
 ACROSS_M = 1.0  # m: a goal door this close along the hallway is crossed to straight
 
 _EPS = 1e-6
@@ -254,7 +254,7 @@ def opening_lead(office_map: OfficeMap, start: np.ndarray, target: tuple[float, 
     along the travel axis: the goal door, or the mouth of the hallway turned into).
 
     Halfway between the opening's near edge and the far edge of the last opening on the same side
-    before it (or the stretch's start), and at most :data:`DOOR_LEAD_MAX_M` before the opening's
+    before it (or the stretch's start), and at most :data:`OPENING_LEAD_MAX_M` before the opening's
     centre: the manoeuvre takes the first side opening it comes to, so it must start after the one
     before (``x_below = 8.0`` for Room 2's door approached westward, Room 3's door 4 m before it)."""
     axis = 0 if travel[0] else 1
@@ -270,7 +270,7 @@ def opening_lead(office_map: OfficeMap, start: np.ndarray, target: tuple[float, 
         far = max(along(lo), along(hi))
         if prev < far < near - _EPS:
             prev = far
-    at = max((prev + near) / 2.0, centre - DOOR_LEAD_MAX_M)
+    at = max((prev + near) / 2.0, centre - OPENING_LEAD_MAX_M)
     return float(start[axis]) + sign * at
 
 
