@@ -242,8 +242,10 @@ class ThroughDoor(ManoeuvreRun):
 class TurnOntoHallway(ManoeuvreRun):
     """Rotate toward ``side`` until the forward sonars, having seen a near wall, see far: along a hallway."""
 
+    LIMITS = {"turn": 80}  # ticks per phase
+
     def __init__(self, side: str = "left") -> None:
-        super().__init__({"turn": 80})
+        super().__init__(dict(self.LIMITS))
         self.direction = 1.0 if side == "left" else -1.0
         self.seen_near = False
 
@@ -320,37 +322,29 @@ class TakeSideDoor(ManoeuvreRun):
         return vec
 
 
-class TakeSideHallway(ManoeuvreRun):
+class TakeSideHallway(TurnOntoHallway):
     """Follow the hallway until an opening on ``side`` is level with the hallway going on ahead, or
     until the far wall of a hallway crossing the end of this one is near with ``side`` open, then
     turn onto it as :class:`TurnOntoHallway` does."""
 
+    LIMITS = {"follow": 400, "turn": 80}
+
     def __init__(self, side: str = "left") -> None:
-        super().__init__({"follow": 400, "turn": 80})
+        super().__init__(side)
         self.side = side
-        self.direction = 1.0 if side == "left" else -1.0
         self._level = _LevelWith(side)
-        self.seen_near = False
 
     def advance(self, sonar: FloatArray, seen: FloatArray, bumpers: FloatArray) -> FloatArray:
-        ahead = front_range(seen)
         if self.phase == "follow":
             # a side hallway off one that goes on: turn when it is level; where the hallway ends
             # ahead in a T, go on to the middle of the crossing hallway first (its far wall near)
+            ahead = front_range(seen)
             level = self._level(seen) and ahead >= END_AHEAD_M + OPENING_DEPTH_M
             end = ahead < END_AHEAD_M and side_range(seen, self.side) >= ahead + OPENING_DEPTH_M / 2
             if not (level or end):
                 return _sum(_FOLLOW, sonar, bumpers)
             self._go("turn")
-        if ahead < NEAR_FRONT_M:
-            self.seen_near = True
-        elif self.seen_near and ahead >= FAR_FRONT_M:
-            self.status = Status.DONE
-            return self.hold(sonar, bumpers)
-        return _rotate(self.direction, sonar, bumpers)
-
-    def hold(self, sonar: FloatArray, bumpers: FloatArray) -> FloatArray:
-        return _sum(_FOLLOW, sonar, bumpers)
+        return super().advance(sonar, seen, bumpers)
 
 
 @dataclass(frozen=True)

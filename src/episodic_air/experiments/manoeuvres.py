@@ -24,6 +24,7 @@ Every start is drawn from the trial's own stream; rows carry Wilson 95 % interva
 from __future__ import annotations
 
 import argparse
+import itertools
 import math
 from pathlib import Path
 from typing import Any
@@ -80,19 +81,15 @@ def junction_approaches(office: OfficeMap) -> list[tuple[tuple[float, float], tu
     """Every junction turn of the map's planned routes: ``(junction centre, travel before, travel
     after, where the planner starts the side-hallway manoeuvre along the travel before)``."""
     out = {}
-    rooms = sorted(office.rooms)
-    for a in rooms:
-        for b in rooms:
-            if a == b:
-                continue
-            poly = hallway_route(office, a, b)
-            legs = plan_route(office, a, b).legs
-            leads = [float(legs[i - 1].until[0][1]) for i in range(1, len(legs))
-                     if legs[i].behavior.startswith("take_hallway_")]
-            for k, lead in enumerate(leads, start=1):
-                before = tuple(int(v) for v in np.sign(poly[k] - poly[k - 1]))
-                after = tuple(int(v) for v in np.sign(poly[k + 1] - poly[k]))
-                out[((float(poly[k][0]), float(poly[k][1])), before, after)] = lead
+    for a, b in itertools.permutations(sorted(office.rooms), 2):
+        poly = hallway_route(office, a, b)
+        legs = plan_route(office, a, b).legs
+        leads = [float(legs[i - 1].until[0][1]) for i in range(1, len(legs))
+                 if legs[i].behavior.startswith("take_hallway_")]
+        for k, lead in enumerate(leads, start=1):
+            before = tuple(int(v) for v in np.sign(poly[k] - poly[k - 1]))
+            after = tuple(int(v) for v in np.sign(poly[k + 1] - poly[k]))
+            out[((float(poly[k][0]), float(poly[k][1])), before, after)] = lead
     return [(c, bf, af, lead) for (c, bf, af), lead in sorted(out.items())]  # type: ignore[misc]
 
 

@@ -168,10 +168,10 @@ def replay_log(log: RobotLog, memory: EpisodicMemory, config: AIRConfig | None =
         ends = EndWatch()
         for t in range(seg.start, seg.stop + 1):
             o = log.readings[t]
+            for name, peer in peers.items():
+                chosen[name].append(int(peer.act(o)))
             if seg.reached and t == seg.stop:  # the arrival: live, the leg ends here without a choice
                 chosen[AIR].append(int(air.behavior))
-                for name, peer in peers.items():
-                    chosen[name].append(int(peer.act(o)))
                 continue
             current, status = air.behavior, reactive.status
             ended = ends.ended(status)
@@ -188,8 +188,6 @@ def replay_log(log: RobotLog, memory: EpisodicMemory, config: AIRConfig | None =
             else:
                 reactive.drive(b, np.asarray(o, dtype=np.float64))
             chosen[AIR].append(int(d.behavior))
-            for name, peer in peers.items():
-                chosen[name].append(int(peer.act(o)))
             if d.selection is None:
                 continue
             trace.append({
