@@ -186,7 +186,7 @@ def test_bad_start_pose_leaves_memory_and_out_untouched(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], start: str, message: str
 ) -> None:
     mem = tmp_path / "m.sqlite"
-    assert main(["train", "--memory", str(mem), *TINY]) == 0
+    assert main(["train", "--memory", str(mem), "--seed", "1", *TINY]) == 0  # a seed the demonstrator reaches
     before = sha(mem)
     out = tmp_path / "out"
     capsys.readouterr()
@@ -207,14 +207,18 @@ def test_train_draws_a_fresh_seed_prints_it_and_the_seed_reproduces_the_episode(
 ) -> None:
     mem = tmp_path / "m.sqlite"
     seeds = []
+    codes = []
     for _ in range(2):
-        assert main(["train", "--memory", str(mem), *TINY]) == 0
+        # a fresh seed is any seed: the demonstrator misses the goal on a few in a thousand (exit 1, the
+        # episode still recorded); what is checked here is the seed, not the drive
+        codes.append(main(["train", "--memory", str(mem), *TINY]))
         match = SEED_LINE.search(capsys.readouterr().out)
         assert match is not None
         seeds.append(int(match.group(1)))
+    assert set(codes) <= {0, 1}
     assert seeds[0] != seeds[1]  # two draws of 10^6 seeds: equal once in a million
     assert [e["seed"] for e in inspect_memory(mem)["episodes"]] == seeds
-    assert main(["train", "--memory", str(mem), "--seed", str(seeds[0]), *TINY]) == 0
+    assert main(["train", "--memory", str(mem), "--seed", str(seeds[0]), *TINY]) == codes[0]
     with EpisodicMemory.open(mem, readonly=True, snapshot=True) as memory:
         first, again, other = memory.episode(0), memory.episode(2), memory.episode(1)
     np.testing.assert_array_equal(again.observations, first.observations)  # --seed reproduces exactly
