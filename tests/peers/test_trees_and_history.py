@@ -12,7 +12,7 @@ from episodic_air.peers import make_peer
 from episodic_air.peers.bc_gbt import BCGBT
 from episodic_air.peers.bc_history import BCHistory, history_features, lags_for
 from episodic_air.peers.common import Sensors, scale_readings
-from episodic_air.peers.trees import CompiledTrees
+from episodic_air.peers.trees import CompiledTrees, fit_trees
 from episodic_air.peers.tuning import GRIDS, leave_one_out_score, tune
 
 
@@ -28,6 +28,22 @@ def test_compiled_trees_predict_as_sklearn(classes: int) -> None:
     np.testing.assert_array_equal([trees.predict(z) for z in probe], model.predict(probe))
     np.testing.assert_allclose(np.array([trees.raw(z) for z in probe]).reshape(300, -1),
                                model._raw_predict(probe), rtol=1e-10, atol=1e-10)
+
+
+def test_a_fit_is_made_once_per_data_and_settings_and_equals_a_fresh_one() -> None:
+    rng = np.random.default_rng(5)
+    x = rng.random((600, 6))
+    y = (x[:, 0] * 3).astype(int)
+    first = fit_trees(x, y, 0.1, 15, 0)
+    assert fit_trees(x.copy(), y.copy(), 0.1, 15, 0) is first  # the same data again: the same fit, not refitted
+    fresh = HistGradientBoostingClassifier(learning_rate=0.1, max_leaf_nodes=15, max_iter=200, early_stopping=False,
+                                           random_state=0).fit(x, y)
+    probe = rng.random((200, 6))
+    np.testing.assert_array_equal([first.predict(z) for z in probe], fresh.predict(probe))
+    other = fit_trees(x, y, 0.2, 15, 0)  # another setting, and other labels, are other fits
+    assert other is not first and fit_trees(x, 2 - y, 0.1, 15, 0) is not first
+    assert [other.predict(z) for z in probe] != [first.predict(z) for z in probe] or not np.array_equal(
+        other.value, first.value)
 
 
 def _wall(rng: np.random.Generator, t: int, m: int = 24) -> Demonstration:

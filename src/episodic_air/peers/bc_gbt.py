@@ -12,7 +12,8 @@ measure nothing), learning rate 0.1 and 31 leaves by default; the tuning grid
 (:data:`~episodic_air.peers.tuning.GRIDS`) tries learning rates 0.05, 0.1, 0.2 and 15 or 31 leaves.
 Without early stopping or subsampling the fit is deterministic: the seed is recorded, not used.
 One reading at a time goes through :class:`~episodic_air.peers.trees.CompiledTrees` (the same
-trees, about 20 times faster than ``predict`` on one row).
+trees, about 20 times faster than ``predict`` on one row); the fit is
+:func:`~episodic_air.peers.trees.fit_trees` (made once per process for the same demonstrations).
 """
 
 from __future__ import annotations
@@ -21,22 +22,13 @@ from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
-from sklearn.ensemble import HistGradientBoostingClassifier
 
 from episodic_air.behavior.status import Status
 from episodic_air.controller import Demonstration
 from episodic_air.peers.common import FloatArray, Sensors, group_by_goal, pick_goal, scale_readings
-from episodic_air.peers.trees import CompiledTrees
+from episodic_air.peers.trees import MAX_ITER, CompiledTrees, fit_trees
 
-__all__ = ["BCGBT", "MAX_ITER", "gbt"]
-
-MAX_ITER = 200
-
-
-def gbt(learning_rate: float, max_leaf_nodes: int, seed: int) -> HistGradientBoostingClassifier:
-    """The classifier every tree peer fits: ``MAX_ITER`` iterations, no early stopping."""
-    return HistGradientBoostingClassifier(learning_rate=learning_rate, max_leaf_nodes=max_leaf_nodes,
-                                          max_iter=MAX_ITER, early_stopping=False, random_state=seed)
+__all__ = ["BCGBT"]
 
 
 def _int_seed(seed: int | np.random.Generator) -> int:
@@ -60,7 +52,7 @@ class BCGBT:
         for goal, ds in group_by_goal(self.name, demonstrations, self.sensors).items():
             x = scale_readings(np.concatenate([d.observations for d in ds]), self.sensors)
             y = np.concatenate([d.behaviors for d in ds])
-            self.models[goal] = CompiledTrees.of(gbt(learning_rate, max_leaf_nodes, self.seed).fit(x, y))
+            self.models[goal] = fit_trees(x, y, learning_rate, max_leaf_nodes, self.seed)
         self._model: CompiledTrees | None = None
 
     def config(self) -> dict[str, Any]:

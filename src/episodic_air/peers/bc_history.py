@@ -13,7 +13,7 @@ What a memoryless classifier cannot see, given as inputs: at tick t,
 and a **hold**: after it switches, the new behavior is kept for ``hold`` ticks before the trees
 are asked again (one event's length: DESIGN.md's event is about 0.15 m of travel, 3 ticks at
 0.5 m/s), as AIR keeps a choice until its next event. The classifier is the same
-``HistGradientBoostingClassifier`` as ``bc-gbt`` (:func:`~episodic_air.peers.bc_gbt.gbt`); the tuning grid
+``HistGradientBoostingClassifier`` as ``bc-gbt`` (:func:`~episodic_air.peers.trees.gbt`); the tuning grid
 (:data:`~episodic_air.peers.tuning.GRIDS`) tries windows of 3 and 5 s, holds of 1 and 3 ticks,
 with and without the previous behavior.
 """
@@ -29,9 +29,9 @@ from numpy.typing import NDArray
 
 from episodic_air.behavior.status import Status
 from episodic_air.controller import Demonstration
-from episodic_air.peers.bc_gbt import MAX_ITER, _int_seed, gbt
+from episodic_air.peers.bc_gbt import _int_seed
 from episodic_air.peers.common import FloatArray, Sensors, group_by_goal, pick_goal, scale_readings
-from episodic_air.peers.trees import CompiledTrees
+from episodic_air.peers.trees import MAX_ITER, CompiledTrees, fit_trees
 
 __all__ = ["BCHistory", "DEFAULT_HOLD", "DEFAULT_WINDOW", "history_features", "lags_for"]
 
@@ -82,7 +82,7 @@ class BCHistory:
                 xs.append(f)
             x = np.concatenate(xs)
             y = np.concatenate([d.behaviors for d in ds])
-            self.models[goal] = (CompiledTrees.of(gbt(learning_rate, max_leaf_nodes, self.seed).fit(x, y)), behaviors)
+            self.models[goal] = (fit_trees(x, y, learning_rate, max_leaf_nodes, self.seed), behaviors)
         self._model: tuple[CompiledTrees, NDArray[np.int32]] | None = None
         self._history: deque[FloatArray] = deque(maxlen=int(self.lags[-1]) + 1)
         self._t = 0

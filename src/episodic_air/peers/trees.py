@@ -7,17 +7,28 @@ trees at once, level by level, with numpy; the leaves' values summed per class p
 are scikit-learn's raw predictions, and the class is theirs (the argmax; with two classes, the
 second when the raw value is > 0). ``tests/peers`` hold it to ``model.predict`` row by row.
 Numerical splits only (``x <= threshold`` goes left, NaN where ``missing_go_to_left`` says).
+
+:func:`fit_trees` fits and compiles one classifier (:func:`gbt`'s settings). The fit is
+deterministic (no early stopping, no subsampling), so a peer rebuilt on the same demonstrations --
+``evaluate`` builds it afresh for every condition of a trial -- reuses the fit already made in
+this process instead of repeating a minutes-long fit.
 """
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 from sklearn.ensemble import HistGradientBoostingClassifier
 
-__all__ = ["CompiledTrees"]
+__all__ = ["MAX_ITER", "CompiledTrees", "fit_trees", "gbt"]
+
+MAX_ITER = 200
+"""Boosting iterations of every tree peer."""
+FITS_KEPT = 16
+"""How many fits :func:`fit_trees` keeps for reuse (the oldest goes first)."""
 
 
 @dataclass(frozen=True)
@@ -87,3 +98,29 @@ class CompiledTrees:
         if r.shape[0] == 1:
             return int(self.classes[int(r[0] > 0)])
         return int(self.classes[int(np.argmax(r))])
+
+
+def gbt(learning_rate: float, max_leaf_nodes: int, seed: int) -> HistGradientBoostingClassifier:
+    """The classifier every tree peer fits: :data:`MAX_ITER` iterations, no early stopping."""
+    return HistGradientBoostingClassifier(learning_rate=learning_rate, max_leaf_nodes=max_leaf_nodes,
+                                          max_iter=MAX_ITER, early_stopping=False, random_state=seed)
+
+
+_FITS: dict[str, CompiledTrees] = {}  # by the digest of the data and settings they were fitted on
+
+
+def fit_trees(x: NDArray[np.float64], y: NDArray[np.integer], learning_rate: float, max_leaf_nodes: int,
+              seed: int) -> CompiledTrees:
+    """:func:`gbt` fitted on ``(x, y)`` and compiled; the same data and settings again return the
+    fit already made in this process."""
+    x, y = np.ascontiguousarray(x, dtype=np.float64), np.ascontiguousarray(y)
+    digest = hashlib.sha256()
+    for part in (repr((x.shape, y.shape, str(y.dtype), learning_rate, max_leaf_nodes, seed, MAX_ITER)).encode(),
+                 x.tobytes(), y.tobytes()):
+        digest.update(part)
+    key = digest.hexdigest()
+    if key not in _FITS:
+        if len(_FITS) >= FITS_KEPT:
+            del _FITS[next(iter(_FITS))]
+        _FITS[key] = CompiledTrees.of(gbt(learning_rate, max_leaf_nodes, seed).fit(x, y))
+    return _FITS[key]
