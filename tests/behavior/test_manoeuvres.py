@@ -47,6 +47,7 @@ def test_gap_side_open_and_front_range_by_hand() -> None:
 def test_turn_reports_done_on_its_trigger_holds_and_fails_when_it_runs_out() -> None:
     near, far = np.full(16, 1.0), np.full(16, 1.0)
     far[[3, 4]] = 4.0
+    far[[2, 5]] = 2.0  # along a hallway 2 m wide, the +-30 deg sonars read its sides 2 m off
     bumpers = np.zeros(16)
     run = TurnOntoHallway("left")
     statuses = [run.step(near, bumpers)[1] for _ in range(5)] + [run.step(far, bumpers)[1] for _ in range(3)]
@@ -57,6 +58,18 @@ def test_turn_reports_done_on_its_trigger_holds_and_fails_when_it_runs_out() -> 
     run = TurnOntoHallway("right")
     out = [run.step(far, bumpers)[1] for _ in range(100)]  # never a near wall: the turn never starts ...
     assert out[79] is Status.RUNNING and out[80] is Status.FAILED  # ... and gives up after its 80 ticks
+    # a door in the hallway's far side: far ahead, the wall beside it near on both +-30 deg sonars
+    door = far.copy()
+    door[[2, 5]] = 1.1
+    run = TurnOntoHallway("left")
+    statuses = [run.step(near, bumpers)[1] for _ in range(3)] + [run.step(door, bumpers)[1] for _ in range(3)]
+    assert statuses == [Status.RUNNING] * 6  # not the hallway's axis: the turn goes on
+    assert [run.step(far, bumpers)[1] for _ in range(2)] == [Status.RUNNING, Status.DONE]
+    # a missed echo on both forward sonars (the maximum range) opens no wall
+    dropout = near.copy()
+    dropout[[2, 3, 4, 5]] = [2.0, 5.0, 5.0, 2.0]
+    run = TurnOntoHallway("left")
+    assert [run.step(r, bumpers)[1] for r in (near, near, dropout, near)] == [Status.RUNNING] * 4
 
 
 def _ring(front: float, left: float, right: float, rest: float = 1.0) -> np.ndarray:
@@ -83,10 +96,11 @@ def test_side_hallway_turns_where_it_opens_or_where_the_hallway_ends() -> None:
         run.step(r, bumpers)
     assert run.phase == "turn"
     # the turn: a near wall ahead, then far along the new hallway: done, and it holds by following
+    along = _ring(4.0, 1.0, 1.0, rest=2.0)  # the diagonals read the new hallway's sides 2 m off
     statuses = [run.step(_ring(0.9, 4.5, 4.5), bumpers)[1]]
-    statuses += [run.step(_ring(4.0, 1.0, 1.0), bumpers)[1] for _ in range(3)]
+    statuses += [run.step(along, bumpers)[1] for _ in range(3)]
     assert statuses == [Status.RUNNING, Status.RUNNING, Status.DONE, Status.DONE]
-    vec, _ = run.step(_ring(4.0, 1.0, 1.0), bumpers)
+    vec, _ = run.step(along, bumpers)
     assert vec[0] > 0  # following, not rotating in place
     # the right-hand one never turns left: its side never opens, so it follows on
     run = TakeSideHallway("right")
@@ -103,6 +117,7 @@ def test_library_manoeuvres_and_the_subsystem_restart() -> None:
     obs = np.concatenate([np.full(16, 1.0), np.zeros(16)])
     far = obs.copy()
     far[[3, 4]] = 4.0
+    far[[2, 5]] = 2.0  # along a hallway: its sides 2 m off on the diagonals
     for o in (obs, obs, far, far, far):
         bs.drive(lib["turn_left"], o)
     assert bs.status is Status.DONE

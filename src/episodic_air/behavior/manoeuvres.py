@@ -127,6 +127,12 @@ def _rotate(direction: float, sonar: FloatArray, bumpers: FloatArray) -> FloatAr
     return np.array([ROTATE_FORWARD_GAIN, direction]) + _sum(_AVOID_ONLY, sonar, bumpers)
 
 
+def _wall_across(seen: FloatArray) -> bool:
+    """Both +-30 deg sonars read a wall nearer than :data:`ACROSS_WALL_M`: a wall across ahead (the
+    far side of a hallway 2 m wide or less; facing along one, they read its sides some 2 m off)."""
+    return max(float(seen[i]) for i in ACROSS_SONARS) < ACROSS_WALL_M
+
+
 class ManoeuvreRun:
     """One execution of a manoeuvre: the phase it is in and what its triggers have seen."""
 
@@ -194,7 +200,7 @@ class _Pass:
             # side), or -- a robot skewed near a hallway's end does not see that -- once it has come
             # through the doorway and both side pairs have read clear of its jambs for a while (a
             # robot skewed in the doorway sees past the jambs at once)
-            across = min(float(seen[i]) for i in ACROSS_SONARS) < ACROSS_WALL_M
+            across = min(float(seen[i]) for i in ACROSS_SONARS) < ACROSS_WALL_M  # one of them: a door may be in it
             along = any(min(float(seen[a]), float(seen[b])) >= ALONG_HALLWAY_M for a, b in (LEFT_PAIR, RIGHT_PAIR))
             clear = all(min(float(seen[a]), float(seen[b])) >= DOORWAY_WIDTH_M for a, b in (LEFT_PAIR, RIGHT_PAIR))
             self.clear_ticks = self.clear_ticks + 1 if self.in_doorway and clear else 0
@@ -240,7 +246,10 @@ class ThroughDoor(ManoeuvreRun):
 
 
 class TurnOntoHallway(ManoeuvreRun):
-    """Rotate toward ``side`` until the forward sonars, having seen a near wall, see far: along a hallway."""
+    """Rotate toward ``side`` until the forward sonars, having seen a near wall, see far: along a
+    hallway. Far ahead with the +-30 deg sonars both reading a wall across (nearer than
+    :data:`ACROSS_WALL_M`) is the view through a door in the hallway's far side, not along it: the
+    turn goes on."""
 
     LIMITS = {"turn": 80}  # ticks per phase
 
@@ -253,7 +262,7 @@ class TurnOntoHallway(ManoeuvreRun):
         ahead = front_range(seen)
         if ahead < NEAR_FRONT_M:
             self.seen_near = True
-        elif self.seen_near and ahead >= FAR_FRONT_M:
+        elif self.seen_near and ahead >= FAR_FRONT_M and not _wall_across(seen):
             self.status = Status.DONE
             return self.hold(sonar, bumpers)
         return _rotate(self.direction, sonar, bumpers)
