@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from episodic_air.episodes import RunRecord
+from episodic_air.episodes import LegLog, RunRecord
 from episodic_air.episodic.matching import Match
 from episodic_air.episodic.sampling import SampledObservation
 from episodic_air.episodic.subsystem import Decision
@@ -46,7 +46,7 @@ def test_arc_length_along_matches_a_dense_sampling() -> None:
 
 
 def test_pose_at_reading_start_then_after_each_tick() -> None:
-    rec = RunRecord(True, 0.3, 0.0, 0, 0, None, poses=[(1.0, 0.0, 0.0), (2.0, 0.0, 0.0), (3.0, 0.0, 0.0)],
+    rec = RunRecord(True, 0.3, 0.0, 0, poses=[(1.0, 0.0, 0.0), (2.0, 0.0, 0.0), (3.0, 0.0, 0.0)],
                     start_pose=(0.0, 0.0, 0.5))
     assert rec.pose_at_reading(0) == (0.0, 0.0, 0.5)
     assert rec.pose_at_reading(1) == (1.0, 0.0, 0.0)
@@ -64,12 +64,12 @@ def test_belief_errors_hand_case() -> None:
                                   goal=np.zeros(2), goal_name="g", reached=True, ticks=[0, 2, 4]))
     eid = int(memory.episode_ids[0])
     # taught along y = 0 at 1 m per tick, from x = 0
-    taught = RunRecord(True, 0.4, 4.0, 0, 3, None, poses=[(float(x), 0.0, 0.0) for x in range(1, 6)],
+    taught = RunRecord(True, 0.4, 4.0, 0, LegLog(events=3), poses=[(float(x), 0.0, 0.0) for x in range(1, 6)],
                        start_pose=(0.0, 0.0, 0.0))
     line = np.array([[0.0, 0.0], [10.0, 0.0]])
-    live = RunRecord(True, 0.4, 4.0, 0, 2, None, start_pose=(0.0, 0.0, 0.0),
+    live = RunRecord(True, 0.4, 4.0, 0, LegLog(events=2), start_pose=(0.0, 0.0, 0.0),
                      poses=[(0.5, 0.0, 0.0), (1.5, 0.0, 0.0), (2.5, 3.0, 0.0)])
-    live.decisions = [
+    live.log.decisions = [
         (1, Decision(0, "g", _event(1), matches=[Match(eid, 1, 1, 0.1, 0.9)])),  # believes tick 2: x = 2
         (2, Decision(0, "g", None, matches=[Match(eid, 0, 0, 0.1, 0.9)])),  # no event: not a cycle
         (3, Decision(0, "g", _event(3), matches=[Match(eid, -1, 2, 0.95, 0.4), Match(eid + 7, 0, 0, 0.0, 1.0)])),

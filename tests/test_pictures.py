@@ -9,6 +9,7 @@ import imageio.v2 as imageio
 import numpy as np
 
 from episodic_air.agent import RunRecord
+from episodic_air.episodes import LegLog
 from episodic_air.pictures import run_gif, trajectory_png
 from episodic_air.world.maps import load_map
 
@@ -16,16 +17,17 @@ TINY = load_map("tiny")
 
 
 def run_along(xs: np.ndarray, y: float, behaviors: list[int] | None = None) -> RunRecord:
-    rec = RunRecord(True, 0.1 * len(xs), float(xs[-1] - xs[0]), 0, 2, 1)
+    rec = RunRecord(True, 0.1 * len(xs), float(xs[-1] - xs[0]), 0, LegLog(events=2, episode_id=1))
     rec.poses = [(float(x), y, 0.0) for x in xs]
     rec.behaviors = behaviors or [0] * len(xs)
-    rec.event_poses = [(float(xs[0]), y), (float(xs[-1]), y)]
+    rec.log.event_ticks = [1, len(xs)]  # events at the first and the last pose
+    assert rec.event_poses == [(float(xs[0]), y), (float(xs[-1]), y)]
     rec.observations = [np.full(32, 2.0) for _ in xs]
     return rec
 
 
 def test_trajectory_png_size_and_where_the_path_is(tmp_path: Path) -> None:
-    empty = RunRecord(False, 0.0, 0.0, 0, 0, None)
+    empty = RunRecord(False, 0.0, 0.0, 0)
     base = imageio.imread(trajectory_png(tmp_path / "empty.png", TINY, empty, {}))
     x0, y0, x1, y1 = TINY.bounds
     width_px = 12.0 * 110
@@ -37,7 +39,7 @@ def test_trajectory_png_size_and_where_the_path_is(tmp_path: Path) -> None:
         img = imageio.imread(trajectory_png(tmp_path / "run.png", TINY, run, names))
         assert np.any(img != base)  # the path and its legend are drawn
         # The sampled events are black dots where they were: the same run without them differs only there.
-        run.event_poses = []
+        run.log.event_ticks = []
         plain = imageio.imread(trajectory_png(tmp_path / "plain.png", TINY, run, names))
         cols = np.flatnonzero(np.any(img[:, :, :3] != plain[:, :, :3], axis=2).any(axis=0))
         assert cols.size > 0

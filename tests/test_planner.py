@@ -55,7 +55,7 @@ def test_planned_and_shipped_room8_to_room2_drive_identically() -> None:
         recs.append(agent.demonstrate(sim, route, start_pose(office, 8, np.random.default_rng(7))))
     a, b = recs
     assert a.success and b.success
-    assert a.poses == b.poses and a.events == b.events and a.event_poses == b.event_poses
+    assert a.poses == b.poses and a.log.events == b.log.events and a.event_poses == b.event_poses
     assert a.behaviors == b.behaviors
 
 

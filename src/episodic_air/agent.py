@@ -24,7 +24,7 @@ from episodic_air.behavior.subsystem import BehaviorLibrary, BehaviorSubsystem, 
 from episodic_air.config import AIRConfig
 from episodic_air.controller import Demonstration
 from episodic_air.demonstration import demonstrate_leg
-from episodic_air.episodes import LegLog, RunRecord, Simulation, attach_log, run_leg
+from episodic_air.episodes import LegLog, RunRecord, Simulation, run_leg
 from episodic_air.episodic.goals import Goal, GoalRegistry
 from episodic_air.episodic.selection import Selection
 from episodic_air.episodic.subsystem import Decision, EpisodicSubsystem
@@ -95,7 +95,7 @@ class AIRAgent:
         self.behavior = BehaviorSubsystem()
         self.map = office_map
         self.goal_room = goal_room
-        self.log = LegLog()
+        self.log = LegLog(relocalisations=0)
         self._executed = self.fallback_id
         self._ends = EndWatch()
         self._tick = 0
@@ -113,7 +113,7 @@ class AIRAgent:
         if goal not in self.goals:
             raise ValueError(f"goal '{goal}' is not one of the map's rooms ({', '.join(self.goals.names())})")
         self.episodic.mu = {goal: 1.0}
-        self.log = LegLog()
+        self.log = LegLog(relocalisations=0)
         self._spreads_at_begin = self.episodic.recovery.spreads
         self._executed = self.fallback_id
         self.episodic.behavior = self.fallback_id  # the last leg's choice does not carry into this one
@@ -198,7 +198,8 @@ class AIRAgent:
         # the operator's run through a behavior subsystem of its own, then remembered as recorded
         rec = demonstrate_leg(sim, route, self.map, pose, self.ids, self.by_id, time_limit_s)
         assert rec.demonstration is not None
-        return attach_log(rec, self.remember(rec.demonstration))
+        rec.log = self.remember(rec.demonstration)
+        return rec
 
     def drive(self, sim: Simulation, pose: tuple[float, float, float] | None,
               time_limit_s: float = DEFAULT_TIME_LIMIT_S, goal_room: int | None = None) -> RunRecord:

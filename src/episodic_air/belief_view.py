@@ -31,7 +31,7 @@ def episode_event_poses(record: RunRecord) -> FloatArray:
     """``(n + 1, 2)``: where the robot was at the virtual event 0 (the start) and at each event of
     the episode ``record`` stored (the sampled events, then the arrival), in order."""
     pts = [record.pose_at_reading(0)[:2]]
-    for step, d in record.decisions:
+    for step, d in record.log.decisions:
         if d.event is not None:
             pts.append(record.pose_at_reading(d.event.tick)[:2])
         if d.closed_episode is not None:
@@ -42,7 +42,7 @@ def episode_event_poses(record: RunRecord) -> FloatArray:
 def latest_belief(run: RunRecord, step: int) -> tuple[int, dict[int, FloatArray], list[Match], int] | None:
     """The last matching at or before ``step``: (its step, beliefs, matches, chosen behavior)."""
     best = None
-    for (s, d), beliefs in zip(run.decisions, run.beliefs, strict=True):
+    for (s, d), beliefs in zip(run.log.decisions, run.log.beliefs, strict=True):
         if s > step:
             break
         if beliefs:

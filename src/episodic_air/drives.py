@@ -50,10 +50,10 @@ def drive_summary(run: RunRecord, plan: DrivePlan, memory: EpisodicMemory,
         "path_ratio": round(run.path_length_m / floor, 3),
         "time_s": round(run.time_s, 2),
         "collisions": run.collisions,
-        "events": run.events,
+        "events": run.log.events,
     }
     if demos is not None:
-        out["events_per_demonstration"] = [d.events for d in demos]
+        out["events_per_demonstration"] = [d.log.events for d in demos]
         out["demonstrations_reached_goal"] = sum(bool(d.success) for d in demos)
     out["episodes_in_memory"] = len(memory)
     return out
@@ -77,8 +77,8 @@ def write_drive_outputs(out: Path, summary: Mapping[str, Any], agent: AIRAgent, 
              f"(shortest {summary['shortest_path_m']:.1f} m), {summary['time_s']:.0f} s")
     files = [out / "summary.json", trajectory_png(out / "trajectory.png", office, run, names, demos, title)]
     files.append(write_agent_bag(out / "run_bag", agent, run))
-    if any(run.beliefs) and run.poses:
-        demo_of = {int(d.episode_id): d for d in demos if d.episode_id is not None}
+    if any(run.log.beliefs) and run.poses:
+        demo_of = {int(d.log.episode_id): d for d in demos if d.log.episode_id is not None}
         belief_frame(office, run, len(run.poses) // 2, names, demo_of).savefig(out / "belief.png")
         files.append(out / "belief.png")
     if gif:
@@ -136,9 +136,9 @@ def train(plan: DrivePlan, memory_path: Path, seed: int, *, progress: bool = Tru
         with Progress(DEFAULT_TIME_LIMIT_S, "demonstration", "s simulated", enabled=progress) as bar, \
                 memory.provenance("demonstration", seed):
             rec = agent.demonstrate(_timed(noisy_simulation(plan.office, seeds), bar), plan.route, _start(plan, seeds))
-        if rec.episode_id is not None:  # errands know which routes the memory has been taught
+        if rec.log.episode_id is not None:  # errands know which routes the memory has been taught
             ledger = RouteLedger(memory_path, {int(i) for i in memory.episode_ids})
-            ledger.add(plan.route.start_room, plan.route.goal_room, rec.episode_id)
+            ledger.add(plan.route.start_room, plan.route.goal_room, rec.log.episode_id)
         return rec, len(memory)
 
 
@@ -169,7 +169,7 @@ def run(plan: DrivePlan, memory_path: Path, memory: EpisodicMemory, out: Path, s
         rec = agent.drive(_timed(noisy_simulation(plan.office, seeds), bar), _start(plan, seeds))
     keep = keeps(remember, rec.success)
     stored = None
-    if keep and rec.episode_id is not None:
+    if keep and rec.log.episode_id is not None:
         episode: Episode = memory.episode(len(memory) - 1)
         with EpisodicMemory.open(memory_path, OBS_DIM) as disk, disk.provenance("own-run", seed):
             for i in range(len(memory.behaviors_table())):
@@ -177,7 +177,7 @@ def run(plan: DrivePlan, memory_path: Path, memory: EpisodicMemory, out: Path, s
             stored = disk.append_episode(episode)
             total = len(disk)
     else:
-        total = len(memory) - (1 if rec.episode_id is not None else 0)
+        total = len(memory) - (1 if rec.log.episode_id is not None else 0)
     summary = drive_summary(rec, plan, memory)
     summary.update(episodes_in_memory=total, **kinds, seed=seed, remember=remember, episode_id=stored)
     files = write_drive_outputs(out_dir(out), summary, agent, plan.office, rec, [], gif)

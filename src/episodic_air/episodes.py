@@ -24,7 +24,7 @@ from episodic_air.task import Task
 from episodic_air.validation import validate_pioneer_observation
 from episodic_air.world.simulation import GroundTruth
 
-__all__ = ["LegLog", "RunRecord", "Simulation", "attach_log", "run_leg"]
+__all__ = ["LegLog", "RunRecord", "Simulation", "run_leg"]
 
 FloatArray = NDArray[np.float64]
 
@@ -45,7 +45,10 @@ class Simulation(Protocol):
 
 @dataclass
 class LegLog:
-    """What a controller with a memory reports of its leg (AIR: its events and their cost)."""
+    """What a controller with a memory reports of its leg (AIR: its events and their cost).
+
+    A leg's :class:`RunRecord` holds it as ``rec.log``; a controller without a memory gets one with
+    the behaviors it chose and nothing else."""
 
     events: int = 0
     """Events recorded in the leg's episode (sampled ones and the arrival)."""
@@ -59,11 +62,13 @@ class LegLog:
     beliefs: list[dict[int, FloatArray]] = field(default_factory=list)
     """Per decision: recalled episode id -> its belief over its events (empty without matching)."""
     executed: list[int] = field(default_factory=list)
-    """The behavior handed to each episodic step (for AIR: the one that ran up to the reading)."""
+    """The behavior handed to each episodic step (for AIR: the one that ran up to the reading); without
+    a memory, the behavior chosen at each reading."""
     episode_id: int | None = None
     """The episode the leg was stored as, if any."""
-    relocalisations: int = 0
-    """Global re-localisations of the belief during the leg (``recovery``: an unknown start, a lost belief)."""
+    relocalisations: int | None = None
+    """Global re-localisations of the belief during the leg (``recovery``: an unknown start, a lost
+    belief); None for a controller without a memory."""
 
 
 @dataclass
@@ -74,14 +79,12 @@ class RunRecord:
     time_s: float
     path_length_m: float
     collisions: int
-    events: int
-    episode_id: int | None
+    log: LegLog = field(default_factory=LegLog)
+    """The controller's own account of the leg (see :class:`LegLog`)."""
     poses: list[tuple[float, float, float]] = field(default_factory=list)
     """Pose after each tick."""
     behaviors: list[int] = field(default_factory=list)
     """Behavior id executed during each tick."""
-    event_poses: list[tuple[float, float]] = field(default_factory=list)
-    matching_s: list[float] = field(default_factory=list)
     observations: list[FloatArray] = field(default_factory=list)
     """Raw readings after each tick (``observations[i]`` is read after ``behaviors[i]`` ran)."""
     commands: list[tuple[float, float]] = field(default_factory=list)
@@ -91,17 +94,13 @@ class RunRecord:
     start_pose: tuple[float, float, float] = (0.0, 0.0, 0.0)
     readings: list[FloatArray] = field(default_factory=list)
     """Raw readings of every tick, the arrival tick included (what a robot's log holds)."""
-    decisions: list[tuple[int, Any]] = field(default_factory=list)
-    """(tick, decision) of AIR's steps with an event or the arrival (empty without a memory)."""
-    beliefs: list[dict[int, FloatArray]] = field(default_factory=list)
-    """Per decision: recalled episode id -> belief."""
-    executed: list[int] = field(default_factory=list)
-    """The behavior handed to each episodic step (see :class:`LegLog`)."""
-    event_ticks: list[int] = field(default_factory=list)
-    relocalisations: int | None = None
-    """AIR's global re-localisations during the leg (None for a controller without a memory)."""
     demonstration: Demonstration | None = None
     """The tick-by-tick record of a taught run (demonstrations only)."""
+
+    @property
+    def event_poses(self) -> list[tuple[float, float]]:
+        """Where each sampled event of the log was recorded (x, y)."""
+        return [self.pose_at_reading(k)[:2] for k in self.log.event_ticks]
 
     def pose_at_reading(self, step: int) -> tuple[float, float, float]:
         """Ground truth when reading ``step`` was taken: the start pose, then the pose after each tick
@@ -123,8 +122,8 @@ def run_leg(
     ``task.start`` set: the robot is put there (a fresh run, the sensor check reset). ``task.start``
     ``None``: the leg continues from where the robot stands (an errand's next leg); distance,
     time and collisions are counted from there. A controller with a memory exposes its
-    :class:`LegLog` as ``controller.log`` (AIR: its events, matching times, decisions); it is copied
-    into the record.
+    :class:`LegLog` as ``controller.log`` (AIR: its events, matching times, decisions); the record
+    holds it as ``rec.log``.
     """
     if task.start is not None:
         obs = validate_pioneer_observation(sim.reset(task.start))
@@ -133,7 +132,7 @@ def run_leg(
         obs = validate_pioneer_observation(sim.observation)
         behavior.begin_leg()  # a manoeuvre of the last leg neither goes on nor reports into this one
     t0 = sim.truth
-    rec = RunRecord(False, 0.0, 0.0, 0, 0, None, start_pose=(t0.x, t0.y, t0.yaw))
+    rec = RunRecord(False, 0.0, 0.0, 0, start_pose=(t0.x, t0.y, t0.yaw))
     controller.begin(task.goal_name)
     for _ in range(task.ticks):
         seen = behavior.sense(obs)  # stuck bumpers and dead sonars masked, for both layers
@@ -159,21 +158,7 @@ def run_leg(
     rec.collisions = t.collisions - t0.collisions
     log = getattr(controller, "log", None)
     if isinstance(log, LegLog):
-        attach_log(rec, log)
+        rec.log = log
     else:  # no episodic steps: the behavior chosen at each reading (the arrival's: the last one driven)
-        rec.executed = list(rec.behaviors) + rec.behaviors[-1:] * (len(rec.readings) - len(rec.behaviors))
-    return rec
-
-
-def attach_log(rec: RunRecord, log: LegLog) -> RunRecord:
-    """Copy a controller's :class:`LegLog` into the leg's record (event poses from the tick poses)."""
-    rec.event_ticks = list(log.event_ticks)
-    rec.events = log.events
-    rec.event_poses = [rec.pose_at_reading(k)[:2] for k in log.event_ticks]
-    rec.matching_s = list(log.matching_s)
-    rec.decisions = list(log.decisions)
-    rec.beliefs = list(log.beliefs)
-    rec.executed = list(log.executed)
-    rec.episode_id = log.episode_id
-    rec.relocalisations = log.relocalisations
+        rec.log = LegLog(executed=list(rec.behaviors) + rec.behaviors[-1:] * (len(rec.readings) - len(rec.behaviors)))
     return rec

@@ -92,9 +92,9 @@ def leg_summary(leg: Route, rec: RunRecord, office: OfficeMap) -> dict[str, Any]
     return {"from": leg.start_room, "to": leg.goal_room, "success": bool(rec.success),
             "path_length_m": round(rec.path_length_m, 3),
             "shortest_path_m": round(leg_floor(office, rec.start_pose, leg.goal_room), 3),
-            "time_s": round(rec.time_s, 2), "events": rec.events, "collisions": rec.collisions,
+            "time_s": round(rec.time_s, 2), "events": rec.log.events, "collisions": rec.collisions,
             # Poses unrounded: a resumed errand starts its next leg from exactly this pose.
-            "episode_id": rec.episode_id, "start_pose": [float(v) for v in rec.start_pose],
+            "episode_id": rec.log.episode_id, "start_pose": [float(v) for v in rec.start_pose],
             "end_pose": [float(v) for v in t]}
 
 

@@ -115,7 +115,7 @@ class _BeliefFrames:
 
     def __init__(self, office_map: OfficeMap, run: RunRecord, names: Mapping[int, str],
                  demonstrations: Mapping[int, RunRecord]) -> None:
-        panels = min(_PANELS, max((len(b) for b in run.beliefs), default=0))
+        panels = min(_PANELS, max((len(b) for b in run.log.beliefs), default=0))
         self.fig, self.ax, self.small = _frame_figure(office_map, panels)
         draw_map(self.ax, office_map, room_labels=True)
         for a in self.small:
@@ -158,8 +158,8 @@ def run_gif(path: str | Path, office_map: OfficeMap, run: RunRecord, every: int 
     below, when the run matched events, AIR's belief over each recalled episode (see belief_frame).
     ``demonstrations``: the run records of the recalled episodes, to place their events on their paths."""
     frames: list[np.ndarray] = []
-    demos = {int(d.episode_id): d for d in demonstrations if d.episode_id is not None}
-    animator = _BeliefFrames(office_map, run, names or {}, demos) if any(run.beliefs) else None
+    demos = {int(d.log.episode_id): d for d in demonstrations if d.log.episode_id is not None}
+    animator = _BeliefFrames(office_map, run, names or {}, demos) if any(run.log.beliefs) else None
     poses = np.array(run.poses)
     for t in range(0, len(run.poses), every):
         if animator is not None:

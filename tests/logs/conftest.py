@@ -45,4 +45,4 @@ def runs(tmp_path_factory: pytest.TempPathFactory) -> Runs:
 
 def episode_of(runs: Runs, record: RunRecord) -> Any:
     ids = [int(i) for i in runs.memory.episode_ids]
-    return runs.memory.episode(ids.index(int(record.episode_id)))
+    return runs.memory.episode(ids.index(int(record.log.episode_id)))

@@ -79,15 +79,15 @@ def test_every_topic_matches_the_run_record(runs: Any, which: str) -> None:
         == pytest.approx((0.114, 50.0))
     names = {i: b.name for i, b in runs.agent.by_id.items()}
     labels = [m.data for _, m in msgs["/air/behavior"]]
-    expected = rec.executed if which == "demo" else [*rec.behaviors, rec.behaviors[-1]]
+    expected = rec.log.executed if which == "demo" else [*rec.behaviors, rec.behaviors[-1]]
     assert labels == [names[b] for b in expected]
     events = [(s, json.loads(m.data)) for s, m in msgs["/air/events"]]
-    sampled = [(step, d) for step, d in rec.decisions if d.event is not None]
-    assert len(events) == len(sampled) == rec.events - 1  # rec.events also counts the arrival event
+    sampled = [(step, d) for step, d in rec.log.decisions if d.event is not None]
+    assert len(events) == len(sampled) == rec.log.events - 1  # rec.log.events also counts the arrival event
     assert [(s // 100_000_000, e["tick"], e["reason"]) for s, e in events] == \
         [(step, d.event.tick, d.event.reason) for step, d in sampled]
     beliefs = [json.loads(m.data) for _, m in msgs["/air/belief"]]
-    matched = [d for _, d in rec.decisions if d.matches]
+    matched = [d for _, d in rec.log.decisions if d.matches]
     assert len(beliefs) == len(matched)
     assert (len(beliefs) > 0) == (which == "drive")  # a demonstration never matches
     for b, d in zip(beliefs, matched, strict=True):

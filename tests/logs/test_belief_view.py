@@ -28,7 +28,7 @@ def test_event_poses_are_where_each_stored_event_was_read(runs: Any) -> None:
 
 def test_latest_belief_is_the_last_matching_at_or_before_a_step(runs: Any) -> None:
     rec = runs.drive
-    steps = [s for (s, _), b in zip(rec.decisions, rec.beliefs, strict=True) if b]
+    steps = [s for (s, _), b in zip(rec.log.decisions, rec.log.beliefs, strict=True) if b]
     assert steps and latest_belief(rec, steps[0] - 1) is None
     mid = steps[len(steps) // 2]
     step, beliefs, matches, chosen = latest_belief(rec, mid + 1)  # type: ignore[misc]
@@ -43,7 +43,7 @@ def test_frames_with_and_without_the_demonstrations(runs: Any, tmp_path: Path) -
     rec = runs.drive
     names = {i: b.name for i, b in runs.agent.by_id.items()}
     t = len(rec.poses) // 2
-    on_map = belief_frame(runs.office, rec, t, names, {int(runs.demo.episode_id): runs.demo})
+    on_map = belief_frame(runs.office, rec, t, names, {int(runs.demo.log.episode_id): runs.demo})
     by_index = belief_frame(runs.office, rec, t, names, {})
     small_map = [a for a in on_map.axes[1:] if a.get_visible()]
     small_index = [a for a in by_index.axes[1:] if a.get_visible()]
@@ -63,7 +63,7 @@ def test_the_animation_draws_the_same_pixels_as_a_fresh_frame(runs: Any) -> None
 
     rec = runs.drive
     names = {i: b.name for i, b in runs.agent.by_id.items()}
-    demos = {int(runs.demo.episode_id): runs.demo}
+    demos = {int(runs.demo.log.episode_id): runs.demo}
     animator = _BeliefFrames(runs.office, rec, names, demos)
     for t in (0, len(rec.poses) // 2, len(rec.poses) - 1):
         fig = animator.draw(t)

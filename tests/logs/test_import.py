@@ -43,7 +43,7 @@ def test_a_bag_imports_back_to_the_episode_the_run_recorded(runs: Any, which: st
 def test_a_csv_log_at_full_precision_imports_to_the_same_episode(runs: Any, tmp_path: Path) -> None:
     rec = runs.demo
     names = {i: b.name for i, b in runs.agent.by_id.items()}
-    path = write_csv(tmp_path / "demo.csv", np.array(rec.readings), [names[b] for b in rec.executed],
+    path = write_csv(tmp_path / "demo.csv", np.array(rec.readings), [names[b] for b in rec.log.executed],
                      reached_at=len(rec.readings) - 1, digits=0)
     toml = tmp_path / "spec.toml"
     toml.write_text("sensor_max = [" + ", ".join(["5.0"] * 16 + ["1.0"] * 16) + "]\n"

@@ -39,7 +39,7 @@ def test_replaying_airs_own_drive_reproduces_its_choices(runs: Any, tmp_path: Pa
                     "sensor_max = [" + ", ".join(["5.0"] * 16 + ["1.0"] * 16) + "]\n")
     mem = _memory_with(runs, runs.demo)
     report = replay_log(read_csv(path, load_spec(spec)), mem)
-    selected = [(step, d) for step, d in rec.decisions if d.selection is not None]
+    selected = [(step, d) for step, d in rec.log.decisions if d.selection is not None]
     assert [r["tick"] for r in report["trace"]] == [step for step, _ in selected]
     for row, (_, d) in zip(report["trace"], selected, strict=True):
         assert row["chosen"][AIR].split("/")[0] == names[d.behavior]

@@ -42,6 +42,6 @@ def run(args: argparse.Namespace) -> int:
     print(f"seed {seed} (give --seed {seed} to record this demonstration again)", flush=True)
     rec, episodes = train(plan, memory, seed)
     verdict = "reached" if rec.success else "not reached"
-    print(f"recorded episode {rec.episode_id} (demonstration, seed {seed}): {rec.events} events, goal {verdict} "
-          f"in {rec.time_s:.1f} s; {episodes} episodes in {memory}")
+    print(f"recorded episode {rec.log.episode_id} (demonstration, seed {seed}): {rec.log.events} events, "
+          f"goal {verdict} in {rec.time_s:.1f} s; {episodes} episodes in {memory}")
     return 0 if rec.success else 1

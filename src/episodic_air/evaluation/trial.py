@@ -99,11 +99,11 @@ class TrialSpec:
 
 def _row(name: str, cond: str, seed: int, leg: int, start: int | None, goal: int, rec: RunRecord,
          office: OfficeMap, controller: Any) -> dict[str, Any]:
-    med = statistics.median(rec.matching_s) * 1e6 if rec.matching_s else None
+    med = statistics.median(rec.log.matching_s) * 1e6 if rec.log.matching_s else None
     act = statistics.median(rec.act_s) * 1e6 if rec.act_s else None
     row = TrialResult(name, cond, seed, leg, start, goal, bool(rec.success), rec.path_length_m,
-                      leg_floor(office, rec.start_pose, goal), rec.time_s, rec.collisions, rec.events, med,
-                      rec.start_pose, rec.relocalisations, act).as_dict()
+                      leg_floor(office, rec.start_pose, goal), rec.time_s, rec.collisions, rec.log.events, med,
+                      rec.start_pose, rec.log.relocalisations, act).as_dict()
     config = getattr(controller, "config", None)  # a peer's effective settings, for the record
     row["controller_config"] = config() if callable(config) else None
     return row

@@ -153,7 +153,7 @@ def record_demonstration(seed: int, config: str = "default", noisy: bool = True)
     rec = agent.demonstrate(sim, route, start_for(office, route.start_room, seed))
     ep = memory.episode(0)
     return EpisodeData(np.array(ep.observations), np.array(ep.behaviors), bool(rec.success), float(rec.time_s),
-                       float(rec.path_length_m), int(rec.events), None if ep.ticks is None else np.array(ep.ticks))
+                       float(rec.path_length_m), int(rec.log.events), None if ep.ticks is None else np.array(ep.ticks))
 
 
 def loglog_slope(x: Any, y: Any) -> float:

@@ -138,7 +138,7 @@ def run_trial(seed: int, office: OfficeMap, start_room: int, goal_rooms: Sequenc
                 "seed": seed, "config": cname, "goal_room": g, "success": bool(rec.success),
                 "path_length_m": round(rec.path_length_m, 3), "shortest_path_m": round(floor, 3),
                 "path_ratio": round(rec.path_length_m / floor, 3), "time_s": round(rec.time_s, 2),
-                "collisions": rec.collisions, "events": rec.events,
+                "collisions": rec.collisions, "events": rec.log.events,
                 "rooms_entered": rooms_entered(office, rec.poses),
                 "end_pose": [round(float(v), 3) for v in end],
                 "recalled_goals": recalled, "demonstrations_reached": demo_ok,

@@ -91,8 +91,8 @@ def history_repetition(task: HistoryTask) -> HistoryRepetition:
         stored = memory.behaviors[memory.episode_slice(len(memory) - 1)]  # the drive, as memory keeps it
         drives.append({"drive": j, "seed": s, "history": history, "success": bool(rec.success),
                        "time_s": float(rec.time_s), "path_length_m": float(rec.path_length_m),
-                       "events": int(rec.events), "collisions": int(rec.collisions),
-                       "matching_cycles": len(rec.matching_s),
+                       "events": int(rec.log.events), "collisions": int(rec.collisions),
+                       "matching_cycles": len(rec.log.matching_s),
                        "behavior_changes": int(np.count_nonzero(stored[1:] != stored[:-1]))})
         j += 1
     episodes = []

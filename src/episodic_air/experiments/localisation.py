@@ -113,7 +113,7 @@ def belief_errors(rec: RunRecord, memory: EpisodicMemory, demonstrations: list[R
     ``memory``)."""
     position = {int(memory.episode_ids[p]): p for p in range(len(demonstrations))}
     out = []
-    for step, d in rec.decisions:
+    for step, d in rec.log.decisions:
         if d.event is None:
             continue
         live = rec.pose_at_reading(step)
@@ -170,7 +170,7 @@ def localisation_trial(task: LocalisationTask) -> list[dict[str, Any]]:
             errors = belief_errors(rec, controller.agent.episodic.memory, taught, polyline)
             lost = first_lost(errors)
             rows.append({"variant": name, "condition": cond, "seed": task.seed, "success": bool(rec.success),
-                         "events": int(rec.events),
+                         "events": int(rec.log.events),
                          "lost_in": None if lost is None else region(office, *rec.pose_at_reading(lost)[:2]),
                          "errors": [x._replace(error_m=round(x.error_m, 3), along_m=round(x.along_m, 3))
                                     for x in errors]})

@@ -129,9 +129,9 @@ def bumper_mask(bumpers: Sequence[float] | np.ndarray) -> int:
 def _labels(record: RunRecord, names: Mapping[int, str], convention: str) -> list[str]:
     """The behavior label of each step tick under ``convention`` (see RobotLog)."""
     if convention == "demonstration":
-        ids = record.executed
+        ids = record.log.executed
     else:  # AIR's selection; the arrival tick selects nothing and keeps the last one
-        ids = [record.behaviors[t] if t < len(record.behaviors) else record.executed[t]
+        ids = [record.behaviors[t] if t < len(record.behaviors) else record.log.executed[t]
                for t in range(len(record.readings))]
     return [names[int(b)] for b in ids]
 
@@ -179,7 +179,7 @@ def write_run_bag(
         info = {
             "robot": "pioneer-2dx (episodic-air simulator)",
             "convention": convention,
-            "initial_behavior": names[int(record.executed[0])],
+            "initial_behavior": names[int(record.log.executed[0])],
             "goal": None if goal is None else {"name": goal[0], "vector": [float(v) for v in goal[1]]},
             "sensor_max": [float(v) for v in sensor_max],
             "sampling_sensors": [int(i) for i in sampling_sensors],
@@ -207,7 +207,7 @@ def write_run_bag(
                 v, om = record.commands[t]
                 put(CMD_VEL_TOPIC, "geometry_msgs/msg/Twist", t,
                     _msg("geometry_msgs/msg/Twist", linear=_vector(v), angular=_vector(z=om)))
-        for step, d in record.decisions:
+        for step, d in record.log.decisions:
             if d.event is not None:
                 put(EVENTS_TOPIC, "std_msgs/msg/String", step, _string({
                     "tick": d.event.tick, "reason": d.event.reason, "rms": d.event.rms, "reward": d.reward}))

@@ -52,7 +52,7 @@ def write_fixtures(out: Path) -> list[Path]:
         rec = agent.demonstrate(noisy_simulation(office, seed), route, seeded_start(office, route.start_room, seed))
         end = len(rec.readings) - 1 if rec.success else None
         files.append(write_csv(out / f"tiny_demo_seed{seed}.csv", np.array(rec.readings),
-                               [names[b] for b in rec.executed], reached_at=end, columns=COLUMNS, digits=3))
+                               [names[b] for b in rec.log.executed], reached_at=end, columns=COLUMNS, digits=3))
     sensors = ", ".join(str(i) for i in cfg.sampling.sensors)
     spec = out / SPEC
     spec.write_text(
