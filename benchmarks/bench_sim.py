@@ -18,8 +18,8 @@ import numpy as np
 
 from benchmarks.bench_matching import _interleaved
 from episodic_air.world.maps import load_map
+from episodic_air.world.noisy import simulation_with_noise
 from episodic_air.world.pioneer import PHYSICS_STEPS_PER_TICK
-from episodic_air.world.simulation import OfficeSimulation
 
 __all__ = ["run"]
 
@@ -27,7 +27,7 @@ __all__ = ["run"]
 def run(ticks: int = 20_000) -> dict[str, float]:
     """Measure and return ``{"sim_ticks_per_s": ..., "sim_physics_steps_per_s": ...}``."""
     office = load_map("office")
-    sim = OfficeSimulation(office, seed=0, sonar_noise_sigma=0.05, dropout_prob=0.02)
+    sim = simulation_with_noise(office, 0)
     rng = np.random.default_rng(0)
     cmds = np.stack([rng.uniform(0.0, 0.5, ticks), rng.uniform(-1.0, 1.0, ticks)], axis=1)
     sim.reset((30.0, 0.0, math.pi))

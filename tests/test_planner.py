@@ -6,13 +6,13 @@ import numpy as np
 import pytest
 
 from episodic_air.agent import AIRAgent
-from episodic_air.evaluation.conditions import NOISE_DROPOUT, NOISE_SIGMA
 from episodic_air.experiments.planner_check import demonstrate_route
 from episodic_air.memory import EpisodicMemory
 from episodic_air.planner import hallway_route, junctions, plan_route
 from episodic_air.routes import Leg, RouteError, load_route
 from episodic_air.world.maps import load_map, map_from_dict
-from episodic_air.world.simulation import OfficeSimulation, start_pose
+from episodic_air.world.noisy import simulation_with_noise
+from episodic_air.world.simulation import start_pose
 
 EXIT = Leg("exit_room", (("done", True),))
 
@@ -51,7 +51,7 @@ def test_planned_and_shipped_room8_to_room2_drive_identically() -> None:
     recs = []
     for route in (plan_route(office, 8, 2), load_route("room8_to_room2")):
         agent = AIRAgent(EpisodicMemory(32), office, 2)
-        sim = OfficeSimulation(office, seed=7, sonar_noise_sigma=NOISE_SIGMA, dropout_prob=NOISE_DROPOUT)
+        sim = simulation_with_noise(office, 7)
         recs.append(agent.demonstrate(sim, route, start_pose(office, 8, np.random.default_rng(7))))
     a, b = recs
     assert a.success and b.success

@@ -1,13 +1,13 @@
 """The conditions of a trial: start, sonar noise, the `perturbed` world, faults, kidnapping, errands.
 
 Every controller of a trial sees the same world: the same start pose (+-0.3 m, +-15 deg in the start
-room), the same sonar noise (sigma 0.05 m plus 2 % dropouts), and -- under ``perturbed`` -- the same
-unseen box in the hallway (between two doors, off-centre, so that the schemata alone can pass it)
-and the same speed factor in [0.7, 1.3] on the robot's drive. ``kidnapped`` starts the robot at a
-random pose on the hallway part of the demonstrated route, facing along it. ``errands`` drives a plan
-of several legs in the nominal world, each leg from where the last one ended. Demonstrations are
-always recorded in the nominal world. Each random draw has its own stream
-(:class:`~episodic_air.seeding.Seeds`).
+room), the same sonar noise (the runs' noise of :func:`~episodic_air.world.noisy.noisy_simulation`),
+and -- under ``perturbed`` -- the same unseen box in the hallway (between two doors, off-centre, so
+that the schemata alone can pass it) and the same speed factor in [0.7, 1.3] on the robot's drive.
+``kidnapped`` starts the robot at a random pose on the hallway part of the demonstrated route,
+facing along it. ``errands`` drives a plan of several legs in the nominal world, each leg from
+where the last one ended. Demonstrations are always recorded in the nominal world. Each random
+draw has its own stream (:class:`~episodic_air.seeding.Seeds`).
 """
 
 from __future__ import annotations
@@ -19,11 +19,12 @@ import numpy as np
 from episodic_air.seeding import Seeds
 from episodic_air.world.faults import FAULTS, FaultySimulation, make_fault
 from episodic_air.world.maps import Obstacle, OfficeMap
+from episodic_air.world.noisy import noisy_simulation
 from episodic_air.world.simulation import OfficeSimulation, Pose, start_pose
 
 __all__ = [
-    "ALL_CONDITIONS", "CONDITIONS", "ERRANDS", "ERRANDS_PLAN", "FAULT_CONDITIONS", "KIDNAPPED", "NOISE_DROPOUT",
-    "NOISE_SIGMA", "SPEED_CONDITIONS", "Trial", "make_trial",
+    "ALL_CONDITIONS", "CONDITIONS", "ERRANDS", "ERRANDS_PLAN", "FAULT_CONDITIONS", "KIDNAPPED", "SPEED_CONDITIONS",
+    "Trial", "make_trial",
 ]
 
 KIDNAPPED = "kidnapped"
@@ -39,8 +40,6 @@ ALL_CONDITIONS = CONDITIONS + FAULT_CONDITIONS + SPEED_CONDITIONS + (ERRANDS,)
 ERRANDS_PLAN = (8, 2, 9, 5, 8)
 """The office errand of ``evaluate``'s ``errands`` condition: four legs, one through the junction
 into Room 9 and one back out of it."""
-NOISE_SIGMA = 0.05  # m
-NOISE_DROPOUT = 0.02
 
 
 @dataclass(frozen=True)
@@ -56,14 +55,7 @@ class Trial:
 
     def simulation(self, office_map: OfficeMap) -> OfficeSimulation | FaultySimulation:
         seeds = Seeds(self.seed)
-        sim = OfficeSimulation(
-            office_map,
-            seed=seeds.int_seed("noise"),
-            sonar_noise_sigma=NOISE_SIGMA,
-            dropout_prob=NOISE_DROPOUT,
-            speed_scale=self.speed_scale,
-            extra_obstacles=self.obstacles,
-        )
+        sim = noisy_simulation(office_map, seeds, speed_scale=self.speed_scale, extra_obstacles=self.obstacles)
         if self.fault is None:
             return sim
         return FaultySimulation(sim, [make_fault(self.fault)], seeds.rng("fault"))

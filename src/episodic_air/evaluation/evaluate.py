@@ -25,19 +25,13 @@ from typing import Any
 
 from episodic_air.config import AIRConfig
 from episodic_air.errand_plan import check_plan
-from episodic_air.evaluation.conditions import (
-    ALL_CONDITIONS,
-    CONDITIONS,
-    ERRANDS,
-    ERRANDS_PLAN,
-    NOISE_DROPOUT,
-    NOISE_SIGMA,
-)
+from episodic_air.evaluation.conditions import ALL_CONDITIONS, CONDITIONS, ERRANDS, ERRANDS_PLAN
 from episodic_air.evaluation.controllers import CONTROLLERS, effective_config
 from episodic_air.evaluation.stats import mean_ci95, wilson_ci95
 from episodic_air.evaluation.trial import TrialSpec, trial_rows
 from episodic_air.experiments.runner import RayRunner, make_runner
 from episodic_air.progress import Progress
+from episodic_air.world.noisy import NOISE_DROPOUT, NOISE_SIGMA
 from episodic_air.world.shortest_path import shortest_path
 
 __all__ = ["evaluate", "plot", "summarise"]

@@ -23,12 +23,11 @@ from episodic_air.experiments.runner import InProcessRunner, Runner
 from episodic_air.memory import EpisodicMemory
 from episodic_air.robot import OBS_DIM
 from episodic_air.routes import load_route
-from episodic_air.seeding import Seeds
 from episodic_air.world.maps import OfficeMap, load_map
-from episodic_air.world.simulation import OfficeSimulation, start_pose
+from episodic_air.world.noisy import noisy_simulation, seeded_start
+from episodic_air.world.simulation import OfficeSimulation
 
 __all__ = [
-    "NOISY",
     "Claim",
     "Context",
     "EpisodeData",
@@ -50,8 +49,6 @@ __all__ = [
 
 Profile = Literal["full", "quick", "tiny"]
 ROUTE = "room8_to_room2"
-NOISY = {"sonar_noise_sigma": 0.05, "dropout_prob": 0.02}
-"""The sonar noise of ``make demo``: Gaussian 0.05 m and 2 % dropouts."""
 
 FloatArray = NDArray[np.float64]
 
@@ -130,17 +127,14 @@ def config_for(name: str, **overrides: Any) -> AIRConfig:
 
 
 def make_sim(office: OfficeMap, seed: int, noisy: bool = True) -> OfficeSimulation:
-    """The simulated office with ``make demo``'s sonar noise (or none), from run ``seed``'s noise stream."""
-    s = Seeds(seed).int_seed("noise")
-    if noisy:
-        return OfficeSimulation(office, seed=s, sonar_noise_sigma=NOISY["sonar_noise_sigma"],
-                                dropout_prob=NOISY["dropout_prob"])
-    return OfficeSimulation(office, seed=s, sonar_noise_sigma=0.0, dropout_prob=0.0)
+    """The simulated office with the runs' sonar noise (or none), from run ``seed``'s noise stream."""
+    return noisy_simulation(office, seed) if noisy else noisy_simulation(office, seed, sonar_noise_sigma=0.0,
+                                                                         dropout_prob=0.0)
 
 
 def start_for(office: OfficeMap, room: int, seed: int) -> tuple[float, float, float]:
     """Run ``seed``'s start pose in ``room`` (its own stream, independent of the noise)."""
-    return start_pose(office, room, Seeds(seed).rng("start"))
+    return seeded_start(office, room, seed)
 
 
 def record_demonstration(seed: int, config: str = "default", noisy: bool = True) -> EpisodeData:

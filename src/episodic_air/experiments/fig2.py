@@ -35,7 +35,6 @@ from episodic_air.demonstration import Demonstrator
 from episodic_air.episodic.sampling import EventSampler
 from episodic_air.experimental import event_test
 from episodic_air.experiments.common import (
-    NOISY,
     ROUTE,
     Claim,
     Context,
@@ -50,6 +49,7 @@ from episodic_air.experiments.registry import register
 from episodic_air.robot import OBS_DIM
 from episodic_air.routes import load_route
 from episodic_air.world.maps import OfficeMap, load_map
+from episodic_air.world.noisy import NOISE_DROPOUT, NOISE_SIGMA
 from episodic_air.world.render import draw_map, draw_path
 
 __all__ = ["PassTask", "corridor_pass", "run", "salient_points"]
@@ -229,7 +229,8 @@ def run(ctx: Context) -> FigureResult:
         title="TD(lambda) prediction error along a corridor pass; where events fall",
         settings={"route": ROUTE, "conditions": [f"{c}/{'noisy' if n else 'noise-free'}" for c, n in CONDITIONS],
                   "seeds_per_condition": seeds, "seeds": [t.seed for t in tasks], "radius_m": RADIUS_M,
-                  "noise": NOISY, "salient_points": {k: list(v) for k, v in pts.items()},
+                  "noise": {"sonar_noise_sigma": NOISE_SIGMA, "dropout_prob": NOISE_DROPOUT},
+                  "salient_points": {k: list(v) for k, v in pts.items()},
                   "forced_switch_events": "excluded"},
         data={"per_run": per_run, "first_pass": {k: results[i * seeds] for i, k in enumerate(fitted)}},
         fitted=fitted,

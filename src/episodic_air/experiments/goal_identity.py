@@ -16,8 +16,8 @@ Method, per trial seed ``s`` (:func:`run_trial`):
    interleaved (2, 5, 2, 5, ...) -- the same memory each time, so the order of the drives does not
    matter -- and note which goals the episodes recalled for that goal (Eq 10) belong to;
 3. let AIR drive from Room 8 to the goal: the start pose of ``Seeds(s).rng("start")``, sonar noise
-   ``Seeds(s).int_seed("noise")`` with :data:`~episodic_air.evaluation.conditions.NOISE_SIGMA` and
-   :data:`~episodic_air.evaluation.conditions.NOISE_DROPOUT`; the same pose and noise for every
+   ``Seeds(s).int_seed("noise")`` with :data:`~episodic_air.world.noisy.NOISE_SIGMA` and
+   :data:`~episodic_air.world.noisy.NOISE_DROPOUT`; the same pose and noise for every
    configuration and goal.
 
 Configurations: ``name`` (:func:`~episodic_air.config.default_config`), ``similarity`` (the default
@@ -43,7 +43,6 @@ from typing import Any
 from episodic_air.agent import AIRAgent
 from episodic_air.config import AIRConfig, default_config, paper_config
 from episodic_air.controller import Demonstration
-from episodic_air.evaluation.conditions import NOISE_DROPOUT, NOISE_SIGMA
 from episodic_air.evaluation.stats import wilson_ci95
 from episodic_air.memory import EpisodicMemory
 from episodic_air.planner import plan_route
@@ -51,9 +50,9 @@ from episodic_air.seeding import Seeds
 from episodic_air.task import DEFAULT_TIME_LIMIT_S, room_goal_name
 from episodic_air.teaching import record_demonstrations
 from episodic_air.world.maps import OfficeMap, load_map
+from episodic_air.world.noisy import NOISE_DROPOUT, NOISE_SIGMA, noisy_simulation, seeded_start
 from episodic_air.world.pioneer import OBS_DIM
 from episodic_air.world.shortest_path import leg_floor
-from episodic_air.world.simulation import OfficeSimulation, start_pose
 
 __all__ = ["ALONE", "CONFIGS", "config_named", "interleaved", "recalled_goals", "rooms_entered", "run_trial",
            "summarise", "taught_agent"]
@@ -120,7 +119,7 @@ def run_trial(seed: int, office: OfficeMap, start_room: int, goal_rooms: Sequenc
                                     time_limit_s=time_limit_s) for i, g in enumerate(goal_rooms)]
     taught = interleaved(groups)
     demo_ok = {room_goal_name(g): sum(bool(d.reached) for d in grp) for g, grp in zip(goal_rooms, groups, strict=True)}
-    pose = start_pose(office, start_room, seeds.rng("start"))
+    pose = seeded_start(office, start_room, seeds)
     rows = []
     for cname in configs:
         for g in goal_rooms:
@@ -128,8 +127,7 @@ def run_trial(seed: int, office: OfficeMap, start_room: int, goal_rooms: Sequenc
             own = groups[list(goal_rooms).index(g)]
             agent = taught_agent(office, own if cname == ALONE else taught, config_named(cname))
             recalled = recalled_goals(agent, goal)
-            sim = OfficeSimulation(office, seed=seeds.int_seed("noise"), sonar_noise_sigma=NOISE_SIGMA,
-                                   dropout_prob=NOISE_DROPOUT)
+            sim = noisy_simulation(office, seeds)
             agent.begin(goal)
             rec = agent.drive(sim, pose, time_limit_s, goal_room=g)
             end = rec.poses[-1] if rec.poses else rec.start_pose

@@ -38,7 +38,7 @@ from episodic_air.experiments.common import write_with_rows
 from episodic_air.planner import hallway_route, plan_route
 from episodic_air.teaching import arrival_pose
 from episodic_air.world.maps import MAPS, OfficeMap, load_map
-from episodic_air.world.noisy import NOISE_DROPOUT, NOISE_SIGMA
+from episodic_air.world.noisy import simulation_with_noise
 from episodic_air.world.simulation import OfficeSimulation, Pose, start_pose
 
 __all__ = ["drive_manoeuvre", "main", "measure_map"]
@@ -128,8 +128,7 @@ def measure_map(map_name: str, trials: int, seed: int) -> list[dict[str, Any]]:
         if scenario == "take_hallway" and not approaches:
             continue  # no junction on this map
         for _ in range(trials):
-            sim = OfficeSimulation(office, seed=int(rng.integers(2**31)), sonar_noise_sigma=NOISE_SIGMA,
-                                   dropout_prob=NOISE_DROPOUT)
+            sim = simulation_with_noise(office, int(rng.integers(2**31)))
             if scenario == "take_hallway":
                 good, err = _take_hallway(office, sim, rng, approaches)
                 ok.append(good)

@@ -4,9 +4,8 @@
 ordered pair of rooms (:func:`episodic_air.planner.plan_route`) on the ``office``, ``tiny`` and
 ``two_halls`` maps and lets the :class:`~episodic_air.demonstration.Demonstrator` drive it once per
 seed (1..5) by ground-truth switching -- exactly what ``episodic-air train --map M --from A --to B`` records:
-sonar noise and dropouts of the CLI (:data:`~episodic_air.evaluation.conditions.NOISE_SIGMA`,
-:data:`~episodic_air.evaluation.conditions.NOISE_DROPOUT`), the start pose of
-:func:`~episodic_air.world.simulation.start_pose` (seeded), 300 s of simulated time. Each pair's
+sonar noise and dropouts of the CLI (:func:`~episodic_air.world.noisy.noisy_simulation`), the start pose of
+:func:`~episodic_air.world.noisy.seeded_start`, 300 s of simulated time. Each pair's
 entry holds its successes, collisions, the mean path ratio (path length over the floor of
 :func:`~episodic_air.world.shortest_path.shortest_path`, room centre to room centre) and every failed
 run; a pair counts as reached when all its runs reached the goal.
@@ -25,15 +24,14 @@ import numpy as np
 from episodic_air.agent_config import behavior_table
 from episodic_air.behavior.subsystem import default_library
 from episodic_air.demonstration import Demonstrator, demonstrate_leg
-from episodic_air.evaluation.conditions import NOISE_DROPOUT, NOISE_SIGMA
 from episodic_air.memory import EpisodicMemory
 from episodic_air.planner import plan_route
 from episodic_air.robot import OBS_DIM
 from episodic_air.routes import Route
 from episodic_air.seeding import Seeds
 from episodic_air.world.maps import OfficeMap, load_map
+from episodic_air.world.noisy import NOISE_DROPOUT, NOISE_SIGMA, noisy_simulation, seeded_start
 from episodic_air.world.shortest_path import shortest_path
-from episodic_air.world.simulation import OfficeSimulation, start_pose
 
 __all__ = ["MAPS_CHECKED", "check_map", "demonstrate_route"]
 
@@ -46,9 +44,8 @@ def demonstrate_route(office_map: OfficeMap, route: Route, seed: int, time_limit
     library = default_library()
     ids, by_id = behavior_table(EpisodicMemory(OBS_DIM), library)
     seeds = Seeds(seed)
-    sim = OfficeSimulation(office_map, seed=seeds.int_seed("noise"), sonar_noise_sigma=NOISE_SIGMA,
-                           dropout_prob=NOISE_DROPOUT)
-    pose = start_pose(office_map, route.start_room, seeds.rng("start"))
+    sim = noisy_simulation(office_map, seeds)
+    pose = seeded_start(office_map, route.start_room, seeds)
     dem = Demonstrator(route, office_map)
     rec = demonstrate_leg(sim, route, office_map, pose, ids, by_id, time_limit_s, dem)
     t = sim.truth
