@@ -55,3 +55,13 @@ def test_make_with_the_module_in_the_id() -> None:
         "print(env.reset(seed=0)[0].shape)"
     )
     assert _run(code) == "(32,)"
+
+
+def test_naming_the_peers_loads_no_scikit_learn() -> None:
+    """The controllers' registry lists every peer; scikit-learn loads only when a behaviour cloner is built."""
+    probe = "print('sklearn' in sys.modules)"
+    names = "from episodic_air.evaluation.controllers import CONTROLLERS; print(CONTROLLERS.names()[-1])"
+    assert _run(f"import sys; {names}; {probe}") == "bc-mlp-1s\nFalse"
+    build = ("from episodic_air.peers import make_peer; from tests.peers.conftest import ramp_demonstration; "
+             "make_peer('bc-knn-memoryless', [ramp_demonstration()], 0)")
+    assert _run(f"import sys; {build}; {probe}") == "True"

@@ -14,10 +14,10 @@ NAMES = ["pfoe", "pfoe-1pct", "pfoe-advance", "pfoe-mode", "pfoe-replay", "bc-gb
 
 
 def test_registry_names() -> None:
-    from episodic_air.evaluation.controllers import CONTROLLERS, PEER_NAMES
+    from episodic_air.evaluation.controllers import CONTROLLERS
 
-    assert PEERS.names() == NAMES == list(PEER_NAMES)
-    assert set(NAMES) <= set(CONTROLLERS.names())  # evaluate can run every one closed-loop
+    assert PEERS.names() == NAMES
+    assert CONTROLLERS.names()[-len(NAMES):] == NAMES  # evaluate can run every one closed-loop, in this order
     with pytest.raises(ValueError, match=r"unknown peer 'bc-rnn' \(known: pfoe, pfoe-1pct, .*, bc-mlp-1s\)"):
         make_peer("bc-rnn", [ramp_demonstration()], 0)
     with pytest.raises(ValueError, match=r"^bc-gbt: bad parameters \{'depth': 3\}"):

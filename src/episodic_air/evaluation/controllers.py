@@ -32,6 +32,8 @@ from episodic_air.config import AIRConfig, default_config, paper_config
 from episodic_air.controller import Controller, Demonstration
 from episodic_air.demonstration import Demonstrator
 from episodic_air.memory import EpisodicMemory
+from episodic_air.peers import PEERS, Sensors, make_peer
+from episodic_air.peers.tuning import TUNED
 from episodic_air.registry import Registry
 from episodic_air.routes import Route
 from episodic_air.seeding import Seeds
@@ -217,21 +219,11 @@ def ids_for(ctx: TrialContext) -> dict[str, int]:
 
 
 def _peer(name: str) -> Builder:
-    def build(ctx: TrialContext) -> Controller:
-        from episodic_air.peers import Sensors, make_peer
-        from episodic_air.peers.tuning import TUNED
-
-        return make_peer(name, ctx.demonstrations, ctx.seeds.int_seed("peer", bits=32), Sensors.pioneer(),
-                         TUNED.get(name))
-
-    return build
+    """Peer ``name`` with the winner of its grid on the tuning seeds (:data:`~episodic_air.peers.tuning.TUNED`,
+    never evaluate's seeds), trained on the trial's demonstrations."""
+    return lambda ctx: make_peer(name, ctx.demonstrations, ctx.seeds.int_seed("peer", bits=32), Sensors.pioneer(),
+                                 TUNED.get(name))
 
 
-PEER_NAMES = ("pfoe", "pfoe-1pct", "pfoe-advance", "pfoe-mode", "pfoe-replay", "bc-gbt", "bc-history",
-              "bc-knn-memoryless", "bc-mlp-1s")
-"""The peers of :mod:`episodic_air.peers` (imported when one is built: scikit-learn is slow to load), each
-with the winner of its grid on the tuning seeds (:data:`episodic_air.peers.tuning.TUNED`, never
-evaluate's seeds)."""
-
-for _name in PEER_NAMES:
+for _name in PEERS.names():
     register_controller(_name)(_peer(_name))

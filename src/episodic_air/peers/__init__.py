@@ -17,11 +17,13 @@ implements the :class:`~episodic_air.controller.Controller` protocol. By name:
 
 ``make_peer(name, demonstrations, seed, sensors, params)`` trains one (``sensors``: the readings'
 full scales and bumpers, :class:`~episodic_air.peers.common.Sensors`; ``params``: a point of the
-peer's tuning grid, :mod:`episodic_air.peers.tuning`); ``PEERS.names()`` lists them.
+peer's tuning grid, :mod:`episodic_air.peers.tuning`); ``PEERS.names()`` lists them. The behaviour
+cloners' modules (scikit-learn) are imported when one is built, so that naming the peers is cheap.
 """
 
 from __future__ import annotations
 
+import importlib
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import replace
 from typing import Any
@@ -29,16 +31,11 @@ from typing import Any
 import numpy as np
 
 from episodic_air.controller import Controller, Demonstration
-from episodic_air.peers.bc_gbt import BCGBT
-from episodic_air.peers.bc_history import BCHistory
-from episodic_air.peers.bc_knn import BCKNN
-from episodic_air.peers.bc_mlp import BCMLP
 from episodic_air.peers.common import Sensors
 from episodic_air.peers.pfoe import REPLAY_NODE, VARIANTS, PFoE, PFoESettings
 from episodic_air.registry import Registry
 
-__all__ = ["BCGBT", "BCKNN", "BCMLP", "PEERS", "BCHistory", "PFoE", "PFoESettings", "PeerRegistry", "REPLAY_NODE",
-           "Sensors", "make_peer"]
+__all__ = ["PEERS", "PFoE", "PFoESettings", "PeerRegistry", "REPLAY_NODE", "Sensors", "make_peer"]
 
 PeerFactory = Callable[..., Controller]
 """``factory(demonstrations, seed, sensors, **params) -> Controller``."""
@@ -60,10 +57,15 @@ def _pfoe(name: str) -> PeerFactory:
     return build
 
 
-def _named(cls: Any, name: str) -> PeerFactory:
+def _cloner(module: str, cls: str, name: str) -> PeerFactory:
+    """The factory of the behaviour cloner ``episodic_air.peers.<module>.<cls>``."""
+
     def build(demonstrations: Sequence[Demonstration], seed: int | np.random.Generator, sensors: Sensors,
               **params: Any) -> Controller:
-        peer: Controller = cls(demonstrations, seed, sensors=sensors, **params)
+        # Imported here, when one is built: scikit-learn takes seconds to load, and every process that
+        # names the peers (the controllers' registry, each evaluation worker) would pay for it.
+        peer: Controller = getattr(importlib.import_module(f"episodic_air.peers.{module}"), cls)(
+            demonstrations, seed, sensors=sensors, **params)
         return peer
 
     build.__name__ = name
@@ -73,10 +75,10 @@ def _named(cls: Any, name: str) -> PeerFactory:
 PEERS = PeerRegistry()
 for _name in VARIANTS:
     PEERS._add(_name, _pfoe(_name))
-PEERS._add("bc-gbt", _named(BCGBT, "bc-gbt"))
-PEERS._add("bc-history", _named(BCHistory, "bc-history"))
-PEERS._add("bc-knn-memoryless", _named(BCKNN, "bc-knn-memoryless"))
-PEERS._add("bc-mlp-1s", _named(BCMLP, "bc-mlp-1s"))
+PEERS._add("bc-gbt", _cloner("bc_gbt", "BCGBT", "bc-gbt"))
+PEERS._add("bc-history", _cloner("bc_history", "BCHistory", "bc-history"))
+PEERS._add("bc-knn-memoryless", _cloner("bc_knn", "BCKNN", "bc-knn-memoryless"))
+PEERS._add("bc-mlp-1s", _cloner("bc_mlp", "BCMLP", "bc-mlp-1s"))
 
 
 def make_peer(name: str, demonstrations: Sequence[Demonstration], seed: int | np.random.Generator = 0,
