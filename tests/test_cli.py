@@ -14,13 +14,12 @@ import pytest
 
 from episodic_air.cli import build_parser, main
 from episodic_air.commands.common import PEER_NAMES, PRESET_NAMES, SHIPPED_MAPS
-from episodic_air.commands.evaluate import CONDITION_NAMES, CONTROLLER_NAMES, ERRANDS, FAULT_NAMES, SPEED_NAMES
+from episodic_air.commands.evaluate import CONTROLLER_NAMES, FAULT_NAMES
 from episodic_air.commands.replay import SWITCH_K
 from episodic_air.commands.run import REMEMBER_CHOICES
 from episodic_air.config import PRESETS
 from episodic_air.drives import REMEMBER, keeps
-from episodic_air.evaluation import conditions
-from episodic_air.evaluation.conditions import CONDITIONS, FAULT_CONDITIONS, SPEED_CONDITIONS
+from episodic_air.evaluation.conditions import FAULT_CONDITIONS
 from episodic_air.evaluation.controllers import CONTROLLERS
 from episodic_air.logs import replay_score
 from episodic_air.logs.fixtures import fixture_path
@@ -349,8 +348,7 @@ def test_help_names_what_the_registries_hold() -> None:
     assert set(SHIPPED_MAPS) == set(MAPS.names())
     assert REMEMBER == REMEMBER_CHOICES
     assert CONTROLLER_NAMES == tuple(CONTROLLERS.names())  # the default --controllers: all, in order
-    assert CONDITION_NAMES == CONDITIONS and FAULT_NAMES == FAULT_CONDITIONS and SPEED_NAMES == SPEED_CONDITIONS
-    assert ERRANDS == conditions.ERRANDS and PEER_NAMES == tuple(PEERS.names()) and SWITCH_K == replay_score.SWITCH_K
+    assert FAULT_NAMES == FAULT_CONDITIONS and PEER_NAMES == tuple(PEERS.names()) and SWITCH_K == replay_score.SWITCH_K
     text = build_parser().format_help()
     for name in ("demo", "train", "run", "errands", "inspect", "map", "evaluate", "reproduce", "import", "replay"):
         assert name in text

@@ -11,7 +11,8 @@ from episodic_air.episodes import LegLog, RunRecord
 from episodic_air.episodic.matching import Match
 from episodic_air.episodic.sampling import SampledObservation
 from episodic_air.episodic.subsystem import Decision
-from episodic_air.evaluation.trial import TrialSpec, run_trial
+from episodic_air.evaluation.spec import EvaluationSpec
+from episodic_air.evaluation.trial import run_trial
 from episodic_air.experiments import localisation as L
 from episodic_air.memory import Episode, EpisodicMemory
 from episodic_air.world.route_poses import arc_length_along
@@ -88,7 +89,7 @@ def test_belief_errors_hand_case() -> None:
 
 def test_a_trial_drives_evaluates_runs_and_the_default_knows_where_it_is() -> None:
     rows = L.localisation_trial(L.LocalisationTask(3000, (("air", "default"),), ("nominal", "perturbed")))
-    ref = run_trial(3000, TrialSpec(controllers=("air",), conditions=("nominal", "perturbed")))
+    ref = run_trial(3000, EvaluationSpec(controllers=("air",), conditions=("nominal", "perturbed")))
     assert [(r["condition"], r["success"], r["events"]) for r in rows] == \
         [(r["condition"], r["success"], r["events"]) for r in ref]
     nominal = L.summarise(rows, {"air": "default"}, ("nominal", "perturbed"))["air"]["nominal"]

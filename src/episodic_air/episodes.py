@@ -6,12 +6,15 @@ both layers), asks the task whether the robot has arrived (ground truth, the env
 asks the controller for the behavior of the tick, and drives the motor schemata. The controller is
 told when the leg ends, with the readings on arrival. Every controller is run by this one loop, so
 "arrived", the time limit and the tick order are the same for all of them.
+
+:func:`drive_legs` runs a plan of legs in one world, each leg from where the last one ended: a
+single drive is a plan of one leg, an errand one of several.
 """
 
 from __future__ import annotations
 
 import time
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
@@ -20,11 +23,13 @@ from numpy.typing import NDArray
 
 from episodic_air.behavior.subsystem import Behavior, BehaviorSubsystem
 from episodic_air.controller import Controller, Demonstration
-from episodic_air.task import Task
+from episodic_air.routes import Route
+from episodic_air.task import DEFAULT_TIME_LIMIT_S, Task
 from episodic_air.validation import validate_pioneer_observation
-from episodic_air.world.simulation import GroundTruth
+from episodic_air.world.maps import OfficeMap
+from episodic_air.world.simulation import GroundTruth, Pose
 
-__all__ = ["LegLog", "RunRecord", "Simulation", "run_leg"]
+__all__ = ["LegLog", "RunRecord", "Simulation", "drive_legs", "run_leg"]
 
 FloatArray = NDArray[np.float64]
 
@@ -162,3 +167,42 @@ def run_leg(
     else:  # no episodic steps: the behavior chosen at each reading (the arrival's: the last one driven)
         rec.log = LegLog(executed=list(rec.behaviors) + rec.behaviors[-1:] * (len(rec.readings) - len(rec.behaviors)))
     return rec
+
+
+def drive_legs(
+    sim: Simulation,
+    office: OfficeMap,
+    legs: Sequence[Route],
+    controller: Controller,
+    behaviors: Mapping[int, Behavior],
+    start: Pose,
+    noise_seeds: Sequence[int | None],
+    *,
+    first_leg: int = 0,
+    time_limit_s: float = DEFAULT_TIME_LIMIT_S,
+    before_leg: Callable[[int, Route], None] | None = None,
+    after_leg: Callable[[int, Route, RunRecord], None] | None = None,
+) -> list[RunRecord]:
+    """Drive ``legs[first_leg:]`` one after the other in ``sim``, each with :func:`run_leg`.
+
+    Leg ``i`` starts at ``start`` (the first) or where the previous leg ended. ``noise_seeds[i]`` set:
+    the simulation's noise stream restarts from it at the leg's start (an errand's legs, so that a
+    resumed errand drives as an uninterrupted one); ``None``: the stream goes on. ``before_leg`` runs
+    first (the errands command teaches there), ``after_leg`` after (it commits its summary there).
+    """
+    behavior = BehaviorSubsystem()
+    pose = start
+    out = []
+    for i in range(first_leg, len(legs)):
+        leg = legs[i]
+        if before_leg is not None:
+            before_leg(i, leg)
+        if noise_seeds[i] is not None:
+            sim.reset(pose, seed=noise_seeds[i])
+        task = Task(office, leg.goal_room, pose, leg.start_room, time_limit_s, leg.goal_depth)
+        rec = run_leg(sim, task, controller, behavior, behaviors)
+        out.append(rec)
+        pose = sim.truth.pose
+        if after_leg is not None:
+            after_leg(i, leg, rec)
+    return out

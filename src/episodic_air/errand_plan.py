@@ -4,9 +4,9 @@
 drives it again, :func:`check_plan` plans each leg's route (:func:`~episodic_air.planner.plan_route`)
 and names the first leg that has none. A memory's :class:`RouteLedger` (``<memory>.routes.json``)
 says which routes its episodes demonstrate; :func:`previous_errands` reads the summary an earlier run
-left, and :func:`seed_to_resume` the seed of the run a rerun continues. :mod:`episodic_air.errands`
-drives the legs. Light on purpose (no simulator): a command refuses a bad plan, ledger or summary
-before the simulator is loaded.
+left, :func:`seed_to_resume` the seed of the run a rerun continues, and :func:`errand_noise_seeds` the
+noise stream of each leg. :mod:`episodic_air.errands` drives the legs. Light on purpose (no
+simulator): a command refuses a bad plan, ledger or summary before the simulator is loaded.
 """
 
 from __future__ import annotations
@@ -19,10 +19,11 @@ from typing import Any
 from episodic_air.outputs import atomic_write_json
 from episodic_air.planner import plan_route
 from episodic_air.routes import Route, RouteError
+from episodic_air.seeding import Seeds
 from episodic_air.world.office_map import OfficeMap
 
-__all__ = ["RouteLedger", "check_plan", "errand_route", "parse_plan", "previous_errands", "repeat_plan",
-           "seed_to_resume"]
+__all__ = ["RouteLedger", "check_plan", "errand_noise_seeds", "errand_route", "parse_plan", "previous_errands",
+           "repeat_plan", "seed_to_resume"]
 
 
 def parse_plan(text: str, option: str = "--plan") -> tuple[int, ...]:
@@ -68,6 +69,12 @@ def errand_route(office: OfficeMap, start_room: int, goal_room: int, *, from_arr
     no leg of its own to face the door: ``exit_room`` rotates until the doorway is centred ahead.
     ``from_arrival`` is kept for the callers that say where a leg starts."""
     return plan_route(office, start_room, goal_room)
+
+
+def errand_noise_seeds(seeds: Seeds, legs: int) -> list[int | None]:
+    """The noise stream each leg of an errand restarts from (``seeds.int_seed("noise", i)`` for leg ``i``),
+    so that a resumed errand drives as an uninterrupted one."""
+    return [seeds.int_seed("noise", i) for i in range(legs)]
 
 
 class RouteLedger:

@@ -20,16 +20,14 @@ drives exactly as an uninterrupted one.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 from episodic_air.agent import AIRAgent
-from episodic_air.behavior.subsystem import Behavior, BehaviorSubsystem
 from episodic_air.config import AIRConfig
-from episodic_air.controller import Controller
-from episodic_air.episodes import RunRecord, run_leg
-from episodic_air.errand_plan import RouteLedger, previous_errands
+from episodic_air.episodes import RunRecord, drive_legs
+from episodic_air.errand_plan import RouteLedger, errand_noise_seeds, previous_errands
 from episodic_air.logs.bag_writer import write_agent_bag
 from episodic_air.memory import EpisodicMemory
 from episodic_air.outputs import atomic_write_json, check_out_dir, out_dir
@@ -38,52 +36,12 @@ from episodic_air.progress import Progress
 from episodic_air.robot import OBS_DIM
 from episodic_air.routes import Route
 from episodic_air.seeding import Seeds
-from episodic_air.task import DEFAULT_TIME_LIMIT_S, Task
 from episodic_air.teaching import record_demonstrations
 from episodic_air.world.maps import OfficeMap
 from episodic_air.world.noisy import noisy_simulation, seeded_start
 from episodic_air.world.shortest_path import leg_floor
-from episodic_air.world.simulation import OfficeSimulation, Pose
 
-__all__ = ["drive_legs", "leg_summary", "run_errands"]
-
-
-def drive_legs(
-    sim: OfficeSimulation,
-    office: OfficeMap,
-    legs: Sequence[Route],
-    controller: Controller,
-    behaviors: dict[int, Behavior],
-    seeds: Seeds,
-    start: Pose,
-    *,
-    first_leg: int = 0,
-    time_limit_s: float = DEFAULT_TIME_LIMIT_S,
-    before_leg: Callable[[int, Route], None] | None = None,
-    after_leg: Callable[[int, Route, RunRecord], None] | None = None,
-) -> list[RunRecord]:
-    """Drive ``legs[first_leg:]`` one after the other, each from where the last ended (see the module doc).
-
-    Leg ``i`` starts at ``start`` (the first) or at the previous leg's end pose, with the noise
-    stream ``seeds.int_seed("noise", i)``; ``before_leg`` runs first (the CLI teaches there),
-    ``after_leg`` after (the CLI commits its summary there).
-    """
-    behavior = BehaviorSubsystem()
-    pose = start
-    out = []
-    for i in range(first_leg, len(legs)):
-        leg = legs[i]
-        if before_leg is not None:
-            before_leg(i, leg)
-        sim.reset(pose, seed=seeds.int_seed("noise", i))
-        task = Task(office, leg.goal_room, pose, leg.start_room, time_limit_s, leg.goal_depth)
-        rec = run_leg(sim, task, controller, behavior, behaviors)
-        out.append(rec)
-        t = sim.truth
-        pose = (t.x, t.y, t.yaw)
-        if after_leg is not None:
-            after_leg(i, leg, rec)
-    return out
+__all__ = ["leg_summary", "run_errands"]
 
 
 def leg_summary(leg: Route, rec: RunRecord, office: OfficeMap) -> dict[str, Any]:
@@ -145,8 +103,8 @@ def run_errands(office: OfficeMap, plan: Sequence[int], legs: Sequence[Route], m
         first = len(done)
         start = tuple(done[-1]["end_pose"]) if done else seeded_start(office, plan[0], seeds)
         with memory.provenance("own-run", seed):  # teach() marks its demonstrations itself
-            drive_legs(noisy_simulation(office, seeds), office, legs, agent, agent.by_id, seeds, start,  # type: ignore[arg-type]
-                       first_leg=first, before_leg=teach, after_leg=commit)
+            drive_legs(noisy_simulation(office, seeds), office, legs, agent, agent.by_id, start,
+                       errand_noise_seeds(seeds, len(legs)), first_leg=first, before_leg=teach, after_leg=commit)
         bar.close()
         summary = _errands_summary(command, done, len(plan) - 1, len(memory))
     atomic_write_json(summary_path, summary)

@@ -5,9 +5,10 @@ import numpy as np
 import pytest
 import scipy.stats
 
-from episodic_air.evaluation.conditions import SPEED_CONDITIONS, make_trial
+from episodic_air.evaluation.conditions import make_trial
 from episodic_air.evaluation.controllers import CONTROLLERS, register_controller
 from episodic_air.evaluation.evaluate import evaluate
+from episodic_air.evaluation.spec import SPEED_CONDITIONS, EvaluationSpec
 from episodic_air.evaluation.stats import mean_ci95, wilson_ci95
 from episodic_air.world.maps import load_map
 
@@ -55,8 +56,9 @@ def test_registry_rejects_duplicates() -> None:
 
 
 def test_evaluate_two_trials_every_field(tmp_path: Path) -> None:
-    res = evaluate(2, tmp_path, route_name="tiny_room1_to_room2", demos=1, workers=1, progress=False,
-                   time_limit_s=120.0, conditions=("nominal", "perturbed"))
+    spec = EvaluationSpec(tuple(CONTROLLERS.names()), ("nominal", "perturbed"), trials=2, demos=1,
+                          route="tiny_room1_to_room2", time_limit_s=120.0)
+    res = evaluate(spec, tmp_path, workers=1, progress=False)
     data = json.loads((tmp_path / "evaluation.json").read_text())
     assert data == json.loads(json.dumps(res))
     assert set(data["conditions"]) == {"nominal", "perturbed"}
@@ -114,8 +116,9 @@ def test_speed_conditions_change_only_the_drive() -> None:
 def test_speed_one_is_the_nominal_trial_and_slow_takes_longer(tmp_path: Path) -> None:
     """speed-1.0 must reproduce the nominal run exactly (same pose, noise and drive); at x0.7 the
     schemata cover the same route more slowly."""
-    res = evaluate(1, tmp_path, controllers=["switching"], conditions=["nominal", "speed-1.0", "speed-0.7"],
-                   route_name="tiny_room1_to_room2", demos=1, workers=1, progress=False, time_limit_s=120.0)
+    spec = EvaluationSpec(("switching",), ("nominal", "speed-1.0", "speed-0.7"), trials=1, demos=1,
+                          route="tiny_room1_to_room2", time_limit_s=120.0)
+    res = evaluate(spec, tmp_path, workers=1, progress=False)
     timing = ("matching_us_median", "act_us_median")
     rows = {r["condition"]: {k: v for k, v in r.items() if k not in timing} for r in res["trials"]}
     assert rows["speed-1.0"] == {**rows["nominal"], "condition": "speed-1.0"}
@@ -126,9 +129,9 @@ def test_speed_one_is_the_nominal_trial_and_slow_takes_longer(tmp_path: Path) ->
 def test_evaluate_record_writes_a_bag_per_leg(tmp_path: Path) -> None:
     from rosbags.rosbag2 import Reader
 
-    res = evaluate(1, tmp_path / "eval", controllers=["air", "switching"], conditions=["nominal"],
-                   route_name="tiny_room1_to_room2", demos=1, workers=1, progress=False, time_limit_s=60.0,
-                   record=tmp_path / "bags")
+    spec = EvaluationSpec(("air", "switching"), ("nominal",), trials=1, demos=1, route="tiny_room1_to_room2",
+                          time_limit_s=60.0, record=str(tmp_path / "bags"))
+    res = evaluate(spec, tmp_path / "eval", workers=1, progress=False)
     for row in res["trials"]:
         bag = tmp_path / "bags" / row["controller"] / "nominal" / f"seed{row['seed']}"
         with Reader(bag) as reader:

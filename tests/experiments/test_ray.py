@@ -28,10 +28,11 @@ def test_ray_and_in_process_give_identical_results() -> None:
 def test_evaluate_on_ray_equals_the_process_pool() -> None:
     """`evaluate --ray-address local` gives the same trial rows as the in-process runner, seed for seed."""
     pytest.importorskip("ray")
-    from episodic_air.evaluation.trial import TrialSpec, trial_rows
+    from episodic_air.evaluation.spec import EvaluationSpec
+    from episodic_air.evaluation.trial import trial_rows
 
-    spec = TrialSpec(("air", "switching", "replay"), ("nominal", "perturbed"), "tiny_room1_to_room2", demos=1,
-                     time_limit_s=60.0)
+    spec = EvaluationSpec(("air", "switching", "replay"), ("nominal", "perturbed"), demos=1,
+                          route="tiny_room1_to_room2", time_limit_s=60.0)
     tasks = [(s, spec) for s in (0, 1)]
     runner = RayRunner("local", num_cpus=2)
     try:

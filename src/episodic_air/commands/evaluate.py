@@ -5,18 +5,25 @@ from __future__ import annotations
 import argparse
 
 from episodic_air.commands.common import PEER_NAMES, add_config, nonneg_int, positive_int, room
+from episodic_air.evaluation.spec import (
+    CONDITIONS,
+    DEFAULT_ROUTE,
+    ERRANDS,
+    ERRANDS_PLAN,
+    SPEED_CONDITIONS,
+    EvaluationSpec,
+)
 
-__all__ = ["CONDITION_NAMES", "CONTROLLER_NAMES", "ERRANDS", "FAULT_NAMES", "SPEED_NAMES", "add_parser", "run"]
+__all__ = ["CONTROLLER_NAMES", "FAULT_NAMES", "add_parser", "run", "spec_from_args"]
 
 # The names the help lists and the options are checked against, restated here so that neither --help nor a
-# refused name loads a controller (numba, scikit-learn): a test holds each equal to its registry
-# (evaluation.controllers.CONTROLLERS, evaluation.conditions).
+# refused name loads a controller (numba, scikit-learn) or the sensor faults (numpy): a test holds each equal to
+# its registry (evaluation.controllers.CONTROLLERS, evaluation.conditions.FAULT_CONDITIONS).
 CONTROLLER_NAMES = ("air", "air-paper", "air-full", "replay", "wander", "switching", *PEER_NAMES)
-CONDITION_NAMES = ("nominal", "perturbed", "kidnapped")
 FAULT_NAMES = ("fault-dead_sonar", "fault-dropout_bursts", "fault-stuck_bumper")
-SPEED_NAMES = tuple(f"speed-{s:.1f}" for s in (0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3))
-ERRANDS = "errands"
-ERRANDS_PLAN = "8,2,9,5,8"
+_DEFAULT = EvaluationSpec(CONTROLLER_NAMES)
+"""The spec of ``episodic-air evaluate`` without options: the options' defaults."""
+_PLAN = ",".join(str(r) for r in ERRANDS_PLAN)
 
 
 def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -27,25 +34,27 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
                                    "DIR/evaluation.png. Progress (trials done, ETA, the success so far) goes to "
                                    "stderr.",
                        epilog="Exit status: 0 written, 2 refused (bad input: one line on stderr, nothing written).")
-    p.add_argument("--trials", type=positive_int, default=20, metavar="N",
-                   help="trials (seeds) per controller and condition (default 20)")
+    p.add_argument("--trials", type=positive_int, default=_DEFAULT.trials, metavar="N",
+                   help=f"trials (seeds) per controller and condition (default {_DEFAULT.trials})")
     p.add_argument("--out", default="runs/evaluate", metavar="DIR", help="output folder (default runs/evaluate)")
     add_config(p, "the configuration of the 'air' and 'air-full' controllers")
-    p.add_argument("--first-seed", type=nonneg_int, default=0, metavar="S", help="the first trial seed (default 0)")
-    p.add_argument("--demos", type=positive_int, default=5, metavar="K", help="demonstrations per trial (default 5)")
+    p.add_argument("--first-seed", type=nonneg_int, default=_DEFAULT.first_seed, metavar="S",
+                   help=f"the first trial seed (default {_DEFAULT.first_seed})")
+    p.add_argument("--demos", type=positive_int, default=_DEFAULT.demos, metavar="K",
+                   help=f"demonstrations per trial (default {_DEFAULT.demos})")
     p.add_argument("--controllers", default=",".join(CONTROLLER_NAMES), metavar="NAMES",
                    help=f"comma-separated subset of {', '.join(CONTROLLER_NAMES)} (default all; '' for none)")
-    p.add_argument("--conditions", default=",".join(CONDITION_NAMES), metavar="NAMES",
-                   help=f"comma-separated subset of {', '.join(CONDITION_NAMES)} (default all three), or any of "
+    p.add_argument("--conditions", default=",".join(_DEFAULT.conditions), metavar="NAMES",
+                   help=f"comma-separated subset of {', '.join(CONDITIONS)} (default all three), or any of "
                         "the conditions below")
     p.add_argument("--faults", action="store_true",
                    help=f"also run the nominal world under each sensor fault ({', '.join(FAULT_NAMES)})")
     p.add_argument("--speeds", action="store_true",
-                   help=f"also run the nominal world at each fixed speed factor ({', '.join(SPEED_NAMES)})")
+                   help=f"also run the nominal world at each fixed speed factor ({', '.join(SPEED_CONDITIONS)})")
     p.add_argument("--errands", action="store_true",
-                   help=f"also run the errands condition (plan {ERRANDS_PLAN}, success per leg)")
-    p.add_argument("--errands-plan", default=ERRANDS_PLAN, metavar="A,B,...",
-                   help=f"the errands condition's plan (default {ERRANDS_PLAN})")
+                   help=f"also run the errands condition (plan {_PLAN}, success per leg)")
+    p.add_argument("--errands-plan", default=_PLAN, metavar="A,B,...",
+                   help=f"the errands condition's plan (default {_PLAN})")
     p.add_argument("--workers", type=positive_int, default=2, metavar="N",
                    help="worker processes (default 2; 1 = in-process)")
     p.add_argument("--ray-address", default=None, metavar="ADDR",
@@ -55,7 +64,7 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
                    help="an extra AIR controller NAME with CONFIG (a preset or a TOML), on the same demonstrations; "
                         "repeatable")
     p.add_argument("--route", default=None, metavar="ROUTE",
-                   help="a shipped route name or a route TOML (default room8_to_room2)")
+                   help=f"a shipped route name or a route TOML (default {DEFAULT_ROUTE})")
     p.add_argument("--map", default=None, metavar="MAP",
                    help="with --from/--to: plan the main route on this map instead")
     p.add_argument("--from", dest="from_room", type=room, default=None, metavar="A",
@@ -64,27 +73,22 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     p.set_defaults(run=run)
 
 
-def run(args: argparse.Namespace) -> int:
-    """Check every option, then :func:`episodic_air.evaluation.evaluate.evaluate`; print the tables."""
+def spec_from_args(args: argparse.Namespace) -> EvaluationSpec:
+    """The evaluation the options ask for, every option checked (a one-line ``ValueError`` or the loaders'
+    errors otherwise), before a simulator, numba or scikit-learn is loaded."""
     # Imported here, not at the top: --help and argument errors load no numpy.
-    from pathlib import Path
-
     from episodic_air.config import load_air_config
     from episodic_air.errand_plan import check_plan, parse_plan
-    from episodic_air.outputs import check_out_dir
-    from episodic_air.planner import plan_route
-    from episodic_air.routes import load_route
-    from episodic_air.world.maps import load_map
 
     config = load_air_config(args.config) if args.config else None
-    controllers = [c for c in args.controllers.split(",") if c]
+    controllers = tuple(c for c in args.controllers.split(",") if c)
     conditions = [c for c in args.conditions.split(",") if c] + (list(FAULT_NAMES) if args.faults else [])
-    conditions += [c for c in SPEED_NAMES if args.speeds and c not in conditions]
+    conditions += [c for c in SPEED_CONDITIONS if args.speeds and c not in conditions]
     conditions += [ERRANDS] if args.errands and ERRANDS not in conditions else []
     for c in controllers:  # as evaluate() checks them, before it is loaded
         if c not in CONTROLLER_NAMES:
             raise ValueError(f"--controllers: unknown controller {c!r} (known: {', '.join(CONTROLLER_NAMES)})")
-    known = (*CONDITION_NAMES, *FAULT_NAMES, *SPEED_NAMES, ERRANDS)
+    known = (*CONDITIONS, *FAULT_NAMES, *SPEED_CONDITIONS, ERRANDS)
     for c in conditions:
         if c not in known:
             raise ValueError(f"--conditions: unknown condition {c!r} (known: {', '.join(known)})")
@@ -103,23 +107,30 @@ def run(args: argparse.Namespace) -> int:
         if args.from_room is None or args.to_room is None:
             raise ValueError("--map/--from/--to: all three are needed to plan the main route")
         planned = (args.map or "office", args.from_room, args.to_room)
-        office = load_map(planned[0])  # the main route, as a trial finds it (TrialSpec.main_route)
-        plan_route(office, args.from_room, args.to_room)
-    else:
-        office = load_map(load_route(args.route or "room8_to_room2").map)
-    errands_plan = parse_plan(args.errands_plan, "--errands-plan")
+    spec = EvaluationSpec(controllers, tuple(conditions), trials=args.trials, first_seed=args.first_seed,
+                          demos=args.demos, route=args.route or DEFAULT_ROUTE, planned=planned, config=config,
+                          variants=tuple(variants), errands_plan=parse_plan(args.errands_plan, "--errands-plan"),
+                          record=args.record)
+    office, _ = spec.main_route()  # as a trial finds it
     if ERRANDS in conditions:
-        check_plan(office, errands_plan, "--errands-plan")
+        check_plan(office, spec.errands_plan, "--errands-plan")
+    return spec
+
+
+def run(args: argparse.Namespace) -> int:
+    """Check every option (:func:`spec_from_args`), then :func:`episodic_air.evaluation.evaluate.evaluate`;
+    print the tables."""
+    # Imported here, not at the top: --help and argument errors load no numpy.
+    from episodic_air.outputs import check_out_dir
+
+    spec = spec_from_args(args)
     out = check_out_dir(args.out)
     if args.record is not None:
         check_out_dir(args.record, "--record")
     # Imported only now: a refusal above loads no simulator, numba, matplotlib or scikit-learn.
     from episodic_air.evaluation.evaluate import evaluate
 
-    res = evaluate(args.trials, out, controllers=controllers, conditions=conditions, first_seed=args.first_seed,
-                   demos=args.demos, route_name=args.route or "room8_to_room2", planned=planned, config=config,
-                   workers=args.workers, ray_address=args.ray_address, errands_plan=errands_plan,
-                   record=None if args.record is None else Path(args.record), variants=variants)
+    res = evaluate(spec, out, workers=args.workers, ray_address=args.ray_address)
     for cond, block in res["conditions"].items():
         print(f"\n{cond}")
         print(f"  {'controller':11s} {'success':>8s} {'path ratio':>11s} {'time s':>8s} {'match us':>9s}")

@@ -1,7 +1,6 @@
-"""Evaluation: AIR against its peers on the same seeds, starts, noise, perturbations and demonstrations."""
+"""Evaluation: AIR against its peers on the same seeds, starts, noise, perturbations and demonstrations.
 
-from episodic_air.evaluation.conditions import CONDITIONS, Trial, make_trial
-from episodic_air.evaluation.controllers import CONTROLLERS
-from episodic_air.evaluation.stats import mean_ci95
-
-__all__ = ["CONDITIONS", "CONTROLLERS", "Trial", "make_trial", "mean_ci95"]
+:mod:`~episodic_air.evaluation.spec` says what an evaluation runs, :mod:`~episodic_air.evaluation.evaluate`
+runs it, one trial at a time (:mod:`~episodic_air.evaluation.trial`). Importing the package loads
+nothing else, so that the command line reads the spec at once.
+"""

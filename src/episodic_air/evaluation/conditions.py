@@ -16,30 +16,19 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from episodic_air.evaluation.spec import CONDITIONS, ERRANDS, KIDNAPPED, SPEED_CONDITIONS
 from episodic_air.seeding import Seeds
 from episodic_air.world.faults import FAULTS, FaultySimulation, make_fault
 from episodic_air.world.maps import Obstacle, OfficeMap
 from episodic_air.world.noisy import noisy_simulation
 from episodic_air.world.simulation import OfficeSimulation, Pose, start_pose
 
-__all__ = [
-    "ALL_CONDITIONS", "CONDITIONS", "ERRANDS", "ERRANDS_PLAN", "FAULT_CONDITIONS", "KIDNAPPED", "SPEED_CONDITIONS",
-    "Trial", "make_trial",
-]
+__all__ = ["ALL_CONDITIONS", "FAULT_CONDITIONS", "Trial", "make_trial"]
 
-KIDNAPPED = "kidnapped"
-ERRANDS = "errands"
-CONDITIONS = ("nominal", "perturbed", KIDNAPPED)
-"""The conditions ``evaluate`` runs by default (``--faults``, ``--speeds``, ``--errands`` add more)."""
 FAULT_CONDITIONS = tuple(f"fault-{name}" for name in FAULTS)
 """The nominal world seen through one faulty sensor each (``evaluate --faults``)."""
-SPEED_CONDITIONS = tuple(f"speed-{s:.1f}" for s in (0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3))
-"""The nominal world with the robot's drive scaled by one fixed factor each (``evaluate --speeds``):
-the speed part of ``perturbed`` alone, factor by factor; ``speed-1.0`` is the nominal trial itself."""
 ALL_CONDITIONS = CONDITIONS + FAULT_CONDITIONS + SPEED_CONDITIONS + (ERRANDS,)
-ERRANDS_PLAN = (8, 2, 9, 5, 8)
-"""The office errand of ``evaluate``'s ``errands`` condition: four legs, one through the junction
-into Room 9 and one back out of it."""
+"""Every condition a trial knows (the named ones: :mod:`episodic_air.evaluation.spec`)."""
 
 
 @dataclass(frozen=True)

@@ -6,9 +6,11 @@ Writes ``evaluation.json``::
       {"controllers": {NAME: {"success_rate", "success_ci95", "path_ratio_mean", "path_ratio_ci95",
       "time_s_mean", "time_s_ci95", "matching_us_median", "trials"}}}}, "trials": [...]}
 
-and ``evaluation.png``. A trial (one seed) records its demonstrations once and runs every controller
-under every condition (:mod:`episodic_air.evaluation.trial`); trials run on a process pool or Ray
-(``--ray-address``), each a pure function of its seed, so the runner does not change the results.
+and ``evaluation.png``. :func:`evaluate` runs one :class:`~episodic_air.evaluation.spec.EvaluationSpec`
+(what the command line's options build). A trial (one seed) records its demonstrations once and runs
+every controller under every condition (:mod:`episodic_air.evaluation.trial`); trials run on a
+process pool or Ray (``--ray-address``), each a pure function of its seed, so the runner does not
+change the results.
 Path ratio = ground-truth path length over the shortest collision-free path from where the leg
 started (successful legs only); time = simulated seconds to the goal (successful legs only);
 matching time = the median over all event-matching cycles. Under ``errands`` every leg is a row.
@@ -23,12 +25,12 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
-from episodic_air.config import AIRConfig
 from episodic_air.errand_plan import check_plan
-from episodic_air.evaluation.conditions import ALL_CONDITIONS, CONDITIONS, ERRANDS, ERRANDS_PLAN
+from episodic_air.evaluation.conditions import ALL_CONDITIONS
 from episodic_air.evaluation.controllers import CONTROLLERS, effective_config
+from episodic_air.evaluation.spec import ERRANDS, EvaluationSpec
 from episodic_air.evaluation.stats import mean_ci95, wilson_ci95
-from episodic_air.evaluation.trial import TrialSpec, trial_rows
+from episodic_air.evaluation.trial import trial_rows
 from episodic_air.experiments.runner import RayRunner, make_runner
 from episodic_air.progress import Progress
 from episodic_air.world.noisy import NOISE_DROPOUT, NOISE_SIGMA
@@ -66,51 +68,31 @@ def summarise(trials: Sequence[dict[str, Any]]) -> dict[str, Any]:
     return out
 
 
-def evaluate(
-    trials: int,
-    out: Path,
-    *,
-    controllers: Sequence[str] = tuple(CONTROLLERS.names()),
-    conditions: Sequence[str] = CONDITIONS,
-    first_seed: int = 0,
-    demos: int = 5,
-    route_name: str = "room8_to_room2",
-    config: AIRConfig | None = None,
-    workers: int = 2,
-    ray_address: str | None = None,
-    time_limit_s: float = 300.0,
-    errands_plan: Sequence[int] = ERRANDS_PLAN,
-    variants: Sequence[tuple[str, AIRConfig]] = (),
-    record: Path | None = None,
-    planned: tuple[str, int, int] | None = None,
-    progress: bool = True,
-) -> dict[str, Any]:
-    """Run the comparison and write ``evaluation.json`` and ``evaluation.png`` into ``out``.
+def evaluate(spec: EvaluationSpec, out: Path, *, workers: int = 2, ray_address: str | None = None,
+             progress: bool = True) -> dict[str, Any]:
+    """Run ``spec`` and write ``evaluation.json`` and ``evaluation.png`` into ``out``.
 
-    ``variants``: extra AIR controllers (name, configuration) on the same demonstrations. ``record``:
-    a folder where every leg of every controller is also written as a ROS 2 bag. ``planned``:
-    (map, start room, goal room), the main route planned from the map instead of ``route_name``.
+    The trials run in-process (``workers`` 1), on a process pool of ``workers`` or on Ray (``ray_address``);
+    each is a pure function of its seed and ``spec``, so the runner changes no result.
     """
-    for c in controllers:
+    for c in spec.controllers:
         if c not in CONTROLLERS:
             raise ValueError(f"--controllers: unknown controller {c!r} (known: {', '.join(CONTROLLERS.names())})")
-    for c in conditions:
+    for c in spec.conditions:
         if c not in ALL_CONDITIONS:
             raise ValueError(f"--conditions: unknown condition {c!r} (known: {', '.join(ALL_CONDITIONS)})")
-    spec = TrialSpec(tuple(controllers), tuple(conditions), route_name, demos, time_limit_s, config,
-                     tuple(errands_plan), tuple(variants), None if record is None else str(record), planned)
     office, route = spec.main_route()
-    if ERRANDS in conditions:
-        check_plan(office, errands_plan, "--errands-plan")
+    if ERRANDS in spec.conditions:
+        check_plan(office, spec.errands_plan, "--errands-plan")
     floor = shortest_path(office, route.start_room, route.goal_room).length
     runner = make_runner(workers, ray_address)
-    tasks = [(s, spec) for s in range(first_seed, first_seed + trials)]
+    tasks = [(s, spec) for s in spec.seeds]
     # Trials in blocks of the runner's width, so that progress is seen; each trial is a pure function of
     # its seed, so the blocks change no result.
     block = max(1, int(getattr(runner, "workers", len(tasks))))
     rows: list[dict[str, Any]] = []
     try:
-        with Progress(trials, "evaluate", "trials", enabled=progress) as bar:
+        with Progress(spec.trials, "evaluate", "trials", enabled=progress) as bar:
             for i in range(0, len(tasks), block):
                 for trial in runner.map(trial_rows, tasks[i:i + block]):
                     rows.extend(trial)
@@ -118,17 +100,19 @@ def evaluate(
     finally:
         if isinstance(runner, RayRunner):
             runner.shutdown()
-    configs = {c: (None if (cfg := effective_config(c, config)) is None else asdict(cfg)) for c in controllers}
-    configs.update({name: asdict(cfg) for name, cfg in variants})
+    configs = {c: (None if (cfg := effective_config(c, spec.config)) is None else asdict(cfg))
+               for c in spec.controllers}
+    configs.update({name: asdict(cfg) for name, cfg in spec.variants})
+    planned = spec.planned
     result = {
-        "settings": {"trials": trials, "first_seed": first_seed, "demonstrations": demos,
+        "settings": {"trials": spec.trials, "first_seed": spec.first_seed, "demonstrations": spec.demos,
                      "route": route.name if planned is None else f"planned {planned[0]}: {planned[1]} -> {planned[2]}",
                      "shortest_path_m": floor, "sonar_noise_sigma_m": NOISE_SIGMA, "dropout_prob": NOISE_DROPOUT,
                      "start_jitter": "+-0.3 m, +-15 deg", "perturbed": "0.4 m box in the hallway, speed x0.7-1.3",
                      "kidnapped": "a pose on the route's hallway centre line, facing along it",
-                     "errands_plan": list(errands_plan) if ERRANDS in conditions else None,
-                     "time_limit_s": time_limit_s, "runner": runner.describe(),
-                     "config": "default" if config is None else "from --config",
+                     "errands_plan": list(spec.errands_plan) if ERRANDS in spec.conditions else None,
+                     "time_limit_s": spec.time_limit_s, "runner": runner.describe(),
+                     "config": "default" if spec.config is None else "from --config",
                      "controllers": configs, "peers": _peer_settings(rows)},
         "conditions": summarise(rows),
         "trials": rows,

@@ -15,6 +15,7 @@ from pathlib import Path
 
 from episodic_air.config import load_config
 from episodic_air.evaluation.evaluate import evaluate
+from episodic_air.evaluation.spec import CONDITIONS, EvaluationSpec
 
 __all__ = ["ablation"]
 
@@ -31,8 +32,8 @@ STEPS = {
 def ablation(configs: Path, out: Path, trials: int, first_seed: int, workers: int) -> dict[str, dict[str, object]]:
     """Run ``evaluate`` for each step's config; returns {step: {condition: figures}}."""
     variants = [(step, load_config(configs / f"{step}.toml")) for step in STEPS]
-    res = evaluate(trials, out, controllers=[], first_seed=first_seed, variants=variants, workers=workers,
-                   conditions=("nominal", "perturbed", "kidnapped"), progress=False)
+    spec = EvaluationSpec((), CONDITIONS, trials=trials, first_seed=first_seed, variants=tuple(variants))
+    res = evaluate(spec, out, workers=workers, progress=False)
     table = {step: {c: v["controllers"][step] for c, v in res["conditions"].items()} for step in STEPS}
     (out / "ablation.json").write_text(json.dumps(table, indent=2) + "\n")
     return table

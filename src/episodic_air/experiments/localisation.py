@@ -37,20 +37,20 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from episodic_air.agent_config import behavior_table
-from episodic_air.behavior.subsystem import BehaviorSubsystem, default_library
+from episodic_air.behavior.subsystem import default_library
 from episodic_air.config import load_air_config
-from episodic_air.episodes import RunRecord, run_leg
-from episodic_air.evaluation.conditions import make_trial
+from episodic_air.episodes import RunRecord, drive_legs
 from episodic_air.evaluation.controllers import TrialContext, air_builder
+from episodic_air.evaluation.plans import main_route_plan
+from episodic_air.evaluation.spec import CONDITIONS, EvaluationSpec
 from episodic_air.evaluation.stats import wilson_ci95
-from episodic_air.evaluation.trial import TrialSpec, truth_of
+from episodic_air.evaluation.trial import truth_of
 from episodic_air.experiments.common import ROUTE, parse_variants, write_with_rows
 from episodic_air.experiments.runner import make_runner
 from episodic_air.memory import EpisodicMemory
 from episodic_air.planner import hallway_route
 from episodic_air.routes import load_route
 from episodic_air.seeding import Seeds
-from episodic_air.task import Task, room_goal_name
 from episodic_air.teaching import record_demonstration_runs
 from episodic_air.world.maps import OfficeMap, load_map
 from episodic_air.world.pioneer import OBS_DIM
@@ -59,12 +59,11 @@ from episodic_air.world.route_poses import arc_length_along
 __all__ = ["CONDITIONS", "HALLWAY_M", "SLIP_M", "BeliefError", "LocalisationTask", "belief_errors", "first_lost",
            "localisation", "localisation_trial", "main", "region", "summarise"]
 
-CONDITIONS = ("nominal", "perturbed", "kidnapped")
 HALLWAY_M = 1.0
 """Both poses within this of the hallway centre line: the along-route error is defined."""
 SLIP_M = 2.0
 """Half the office's door spacing (4 m): an along-route error this large is a door away."""
-N_DEMOS = TrialSpec.demos
+N_DEMOS = EvaluationSpec.demos
 """The demonstrations per trial: evaluate's."""
 
 
@@ -161,12 +160,12 @@ def localisation_trial(task: LocalisationTask) -> list[dict[str, Any]]:
     for name, config in task.variants:
         build = air_builder(load_air_config(config))
         for cond in task.conditions:
-            trial = make_trial(office, route.start_room, route.goal_room, task.seed, cond)
-            sim = trial.simulation(office)
-            ctx = TrialContext(office, seeds, [lesson], {room_goal_name(route.goal_room): route}, truth_of(sim), None)
+            plan = main_route_plan(office, route, task.seed, cond, lesson)
+            sim = plan.trial.simulation(office)
+            ctx = TrialContext(office, seeds, list(plan.lessons), plan.routes, truth_of(sim), None)
             controller: Any = build(ctx)  # AIR's learner: its agent holds the memory the beliefs index
-            leg = Task(office, route.goal_room, trial.pose, route.start_room, task.time_limit_s, route.goal_depth)
-            rec = run_leg(sim, leg, controller, BehaviorSubsystem(), behavior_ids)
+            (rec,) = drive_legs(sim, office, plan.legs, controller, behavior_ids, plan.trial.pose, plan.noise_seeds,
+                                time_limit_s=task.time_limit_s)
             errors = belief_errors(rec, controller.agent.episodic.memory, taught, polyline)
             lost = first_lost(errors)
             rows.append({"variant": name, "condition": cond, "seed": task.seed, "success": bool(rec.success),

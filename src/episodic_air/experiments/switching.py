@@ -13,7 +13,8 @@ import json
 
 import numpy as np
 
-from episodic_air.evaluation.trial import TrialSpec, run_trial
+from episodic_air.evaluation.spec import EvaluationSpec
+from episodic_air.evaluation.trial import run_trial
 from episodic_air.routes import load_route
 from episodic_air.world.maps import load_map
 from episodic_air.world.shortest_path import shortest_path
@@ -30,7 +31,8 @@ def switching_trials(
     floor = shortest_path(office, route.start_room, route.goal_room).length
     runs = []
     for seed in seeds:
-        (r,) = run_trial(seed, TrialSpec(("switching",), ("nominal",), route_name, 0, time_limit_s))
+        (r,) = run_trial(seed, EvaluationSpec(("switching",), ("nominal",), demos=0, route=route_name,
+                                              time_limit_s=time_limit_s))
         runs.append({"seed": seed, "success": r["success"], "path_ratio": r["path_length_m"] / floor,
                      "time_s": r["time_s"], "collisions": r["collisions"]})
     ok = [r for r in runs if r["success"]]

@@ -51,7 +51,7 @@ def noisy_simulation(office: OfficeMap, seeds: Seeds | int, **world: Any) -> Off
     return simulation_with_noise(office, as_seeds(seeds).int_seed("noise"), **world)
 
 
-def seeded_start(office: OfficeMap, room: int, seeds: Seeds | int, **jitter: float) -> Pose:
+def seeded_start(office: OfficeMap, room: int, seeds: Seeds | int, **jitter: Any) -> Pose:
     """A start pose in ``room`` (:func:`start_pose`: its centre, facing its door, jittered; ``jitter``:
     its ``jitter_xy`` and ``jitter_yaw_deg``) from the run's ``start`` stream."""
     return start_pose(office, room, as_seeds(seeds).rng("start"), **jitter)

@@ -1,0 +1,80 @@
+"""What one evaluation runs, in one picklable spec: controllers, conditions, seeds, route and settings.
+
+``episodic-air evaluate`` builds an :class:`EvaluationSpec` from its options
+(:func:`episodic_air.commands.evaluate.spec_from_args`), :func:`~episodic_air.evaluation.evaluate.evaluate`
+runs it, and every trial carries it to its worker process or Ray task
+(:func:`~episodic_air.evaluation.trial.run_trial`). Light on purpose (the standard library only):
+the command line reads its defaults and the conditions' names here before anything is loaded.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from episodic_air.config import AIRConfig
+    from episodic_air.routes import Route
+    from episodic_air.world.maps import OfficeMap
+
+__all__ = ["CONDITIONS", "DEFAULT_ROUTE", "ERRANDS", "ERRANDS_PLAN", "KIDNAPPED", "SPEED_CONDITIONS",
+           "EvaluationSpec"]
+
+KIDNAPPED = "kidnapped"
+ERRANDS = "errands"
+CONDITIONS = ("nominal", "perturbed", KIDNAPPED)
+"""The conditions ``evaluate`` runs by default (``--faults``, ``--speeds``, ``--errands`` add more)."""
+SPEED_CONDITIONS = tuple(f"speed-{s:.1f}" for s in (0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3))
+"""The nominal world with the robot's drive scaled by one fixed factor each (``evaluate --speeds``):
+the speed part of ``perturbed`` alone, factor by factor; ``speed-1.0`` is the nominal trial itself."""
+ERRANDS_PLAN = (8, 2, 9, 5, 8)
+"""The office errand of ``evaluate``'s ``errands`` condition: four legs, one through the junction
+into Room 9 and one back out of it."""
+DEFAULT_ROUTE = "room8_to_room2"
+"""The main route of a trial unless another is named or planned."""
+
+
+@dataclass(frozen=True)
+class EvaluationSpec:
+    """Every controller under every condition on trials ``first_seed .. first_seed + trials - 1``."""
+
+    controllers: tuple[str, ...]
+    """Registered controllers by name (:data:`~episodic_air.evaluation.controllers.CONTROLLERS`), in order."""
+    conditions: tuple[str, ...] = CONDITIONS
+    trials: int = 20
+    first_seed: int = 0
+    demos: int = 5
+    """Demonstrations of each route per trial."""
+    route: str = DEFAULT_ROUTE
+    """A shipped route name or a route TOML: the trial's main route (unless ``planned``)."""
+    planned: tuple[str, int, int] | None = None
+    """(map, start room, goal room): the main route planned from the map instead of ``route``."""
+    config: AIRConfig | None = None
+    """The configuration of the ``air`` and ``air-full`` controllers (``None``: the default)."""
+    variants: tuple[tuple[str, AIRConfig], ...] = ()
+    """Extra AIR controllers by name and configuration (the ablation's steps), run after ``controllers``."""
+    errands_plan: tuple[int, ...] = ERRANDS_PLAN
+    """The rooms of the ``errands`` condition, in order (each consecutive pair a leg)."""
+    record: str | None = None
+    """A folder: every leg is also written there as a ROS 2 bag (``evaluate --record``)."""
+    time_limit_s: float = 300.0
+    """Simulated seconds each leg may take (the leg's default, :data:`~episodic_air.task.DEFAULT_TIME_LIMIT_S`)."""
+
+    @property
+    def seeds(self) -> range:
+        """The trial seeds, in order."""
+        return range(self.first_seed, self.first_seed + self.trials)
+
+    def main_route(self) -> tuple[OfficeMap, Route]:
+        """The map and the trial's main route (a route file, or planned from the map); a bad route or
+        map raises the loader's one-line error."""
+        # Imported here: the command line imports this module before anything is loaded.
+        from episodic_air.planner import plan_route
+        from episodic_air.routes import load_route
+        from episodic_air.world.maps import load_map
+
+        if self.planned is not None:
+            office = load_map(self.planned[0])
+            return office, plan_route(office, self.planned[1], self.planned[2])
+        route = load_route(self.route)
+        return load_map(route.map), route
