@@ -24,10 +24,11 @@ from episodic_air.behavior.subsystem import BehaviorLibrary, BehaviorSubsystem, 
 from episodic_air.config import AIRConfig
 from episodic_air.controller import Demonstration
 from episodic_air.demonstration import demonstrate_leg
-from episodic_air.episodes import LegLog, RunRecord, Simulation, run_leg
+from episodic_air.episodes import LegLog, RunRecord, run_leg
 from episodic_air.episodic.goals import Goal, GoalRegistry
 from episodic_air.episodic.selection import Selection
 from episodic_air.episodic.subsystem import Decision, EpisodicSubsystem
+from episodic_air.leg_world import Simulation
 from episodic_air.memory import EpisodicMemory
 from episodic_air.robot import OBS_DIM
 from episodic_air.routes import Route

@@ -18,7 +18,8 @@ from numpy.typing import NDArray
 from episodic_air.behavior.status import Status
 from episodic_air.behavior.subsystem import Behavior, BehaviorSubsystem
 from episodic_air.controller import Demonstration
-from episodic_air.episodes import RunRecord, Simulation, run_leg
+from episodic_air.episodes import RunRecord, run_leg
+from episodic_air.leg_world import Simulation
 from episodic_air.routes import Route, check_on_map
 from episodic_air.task import DEFAULT_TIME_LIMIT_S, Task
 from episodic_air.world.maps import OfficeMap

@@ -1,11 +1,13 @@
-"""Running one leg: the world side of the loop, shared by AIR, the demonstrator and every peer.
+"""Running one leg: the loop shared by AIR, the demonstrator and every peer.
 
-:func:`run_leg` owns the simulation and the :class:`~episodic_air.task.Task`: at each 10 Hz tick it
-reads the 32 readings, passes them through the behavior subsystem's sensor check (its output feeds
-both layers), asks the task whether the robot has arrived (ground truth, the environment's alone),
-asks the controller for the behavior of the tick, and drives the motor schemata. The controller is
-told when the leg ends, with the readings on arrival. Every controller is run by this one loop, so
-"arrived", the time limit and the tick order are the same for all of them.
+:func:`run_leg` steps the leg's world (:class:`~episodic_air.leg_world.LegWorld`: the simulation
+under the :class:`~episodic_air.task.Task`, the world the Gymnasium environment steps too): at each
+10 Hz tick it checks the 32 readings (:func:`~episodic_air.validation.validate_pioneer_observation`),
+passes them through the behavior subsystem's sensor check (its output feeds both layers), asks the
+world whether the robot has arrived (ground truth, the environment's alone), asks the controller for
+the behavior of the tick, and drives the motor schemata. The controller is told when the leg ends,
+with the readings on arrival. Every controller is run by this one loop, so "arrived", the time limit
+and the tick order are the same for all of them.
 
 :func:`drive_legs` runs a plan of legs in one world, each leg from where the last one ended: a
 single drive is a plan of one leg, an errand one of several.
@@ -16,36 +18,23 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Protocol
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from episodic_air.behavior.subsystem import Behavior, BehaviorSubsystem
 from episodic_air.controller import Controller, Demonstration
+from episodic_air.leg_world import LegWorld, Simulation
 from episodic_air.routes import Route
 from episodic_air.task import DEFAULT_TIME_LIMIT_S, Task
 from episodic_air.validation import validate_pioneer_observation
 from episodic_air.world.maps import OfficeMap
-from episodic_air.world.simulation import GroundTruth, Pose
+from episodic_air.world.simulation import Pose
 
-__all__ = ["LegLog", "RunRecord", "Simulation", "drive_legs", "run_leg"]
+__all__ = ["LegLog", "RunRecord", "drive_legs", "run_leg"]
 
 FloatArray = NDArray[np.float64]
-
-
-class Simulation(Protocol):
-    """What a leg needs of a world: :class:`OfficeSimulation` or a wrapper of it (faults)."""
-
-    def reset(self, pose: Any = ..., seed: int | None = None) -> FloatArray: ...
-
-    def step(self, v: float, omega: float) -> FloatArray: ...
-
-    @property
-    def observation(self) -> FloatArray: ...
-
-    @property
-    def truth(self) -> GroundTruth: ...
 
 
 @dataclass
@@ -130,19 +119,18 @@ def run_leg(
     :class:`LegLog` as ``controller.log`` (AIR: its events, matching times, decisions); the record
     holds it as ``rec.log``.
     """
+    world = LegWorld(sim, task)
+    obs = validate_pioneer_observation(world.start())
     if task.start is not None:
-        obs = validate_pioneer_observation(sim.reset(task.start))
         behavior.reset()
     else:
-        obs = validate_pioneer_observation(sim.observation)
         behavior.begin_leg()  # a manoeuvre of the last leg neither goes on nor reports into this one
-    t0 = sim.truth
-    rec = RunRecord(False, 0.0, 0.0, 0, start_pose=(t0.x, t0.y, t0.yaw))
+    rec = RunRecord(False, 0.0, 0.0, 0, start_pose=world.start_truth.pose)
     controller.begin(task.goal_name)
-    for _ in range(task.ticks):
+    while not world.out_of_time:
         seen = behavior.sense(obs)  # stuck bumpers and dead sonars masked, for both layers
         rec.readings.append(obs)
-        if task.arrived(sim.truth):
+        if world.arrived:
             controller.end(True, seen)
             rec.success = True
             break
@@ -150,17 +138,14 @@ def run_leg(
         b = controller.act(seen, behavior.status)
         rec.act_s.append(time.perf_counter() - t_act)
         v, w = behavior.drive(behaviors[b], seen)
-        obs = validate_pioneer_observation(sim.step(v, w))  # a broken sensor stream stops here, named
-        t = sim.truth
-        rec.poses.append((t.x, t.y, t.yaw))
+        obs = validate_pioneer_observation(world.step(v, w))  # a broken sensor stream stops here, named
+        rec.poses.append(world.truth.pose)
         rec.behaviors.append(b)
         rec.observations.append(obs)
         rec.commands.append((v, w))
     else:
         controller.end(False, None)
-    t = sim.truth
-    rec.time_s, rec.path_length_m = t.time - t0.time, t.distance - t0.distance
-    rec.collisions = t.collisions - t0.collisions
+    rec.time_s, rec.path_length_m, rec.collisions = world.since_start()
     log = getattr(controller, "log", None)
     if isinstance(log, LegLog):
         rec.log = log

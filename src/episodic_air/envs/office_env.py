@@ -2,15 +2,22 @@
 
 Observation: the 32 readings (16 sonar ranges in m, then 16 bumpers in {0, 1}), nothing else.
 Action: ``(v, omega)`` in m/s and rad/s, within the Pioneer's limits. One step is one 10 Hz control
-tick. ``terminated`` when the episode's :class:`~episodic_air.task.Task` says the robot has arrived
-(its centre at least ``arrival_margin`` m inside the goal room's walls, 1 m by default: the same rule
-as every controller of ``evaluate``); ``truncated`` at ``time_limit_s`` of simulated time. Reward:
-the task's, 1 on arrival, 0 otherwise. ``info`` carries the ground truth
+tick of the leg's world (:class:`~episodic_air.leg_world.LegWorld`), the world every controller of
+the library is stepped in by :func:`~episodic_air.episodes.run_leg`. ``terminated`` when the
+episode's :class:`~episodic_air.task.Task` says the robot has arrived (its centre at least
+``arrival_margin`` m inside the goal room's walls, 1 m by default: the same rule as every controller
+of ``evaluate``); ``truncated`` when the leg's ticks (``time_limit_s`` of simulated time) are spent.
+Reward: the task's, 1 on arrival, 0 otherwise. ``info`` carries the ground truth
 (:class:`~episodic_air.world.simulation.GroundTruth` fields plus ``start_room`` and ``goal_room``),
 which a controller must not read.
 
-``reset(seed=..., options={"start_room": 8, "goal_room": 2})``; ``options["pose"] = (x, y, yaw)``
-overrides the randomised start pose.
+``reset(seed=s, options={"start_room": 8, "goal_room": 2})`` starts run ``s`` as the library's
+commands start it (:mod:`episodic_air.world.noisy`): the simulation's noise from the ``noise``
+stream of ``Seeds(s)``, the start pose's jitter from its ``start`` stream; ``options["pose"] =
+(x, y, yaw)`` overrides the start pose. With ``sonar_noise_sigma=NOISE_SIGMA`` and
+``dropout_prob=NOISE_DROPOUT`` (the runs' noise) the readings are those AIR gets in run ``s``. A
+reset without a seed starts a run seed drawn from the environment's generator. Sensor faults and
+sonar noise for any environment: :mod:`episodic_air.envs.wrappers`.
 """
 
 from __future__ import annotations
@@ -24,11 +31,14 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from episodic_air.leg_world import LegWorld
+from episodic_air.seeding import Seeds
 from episodic_air.task import DEFAULT_GOAL_DEPTH_M, Task
 from episodic_air.world.maps import Obstacle, OfficeMap, load_map
+from episodic_air.world.noisy import noisy_simulation, seeded_start
 from episodic_air.world.pioneer import MAX_OMEGA, MAX_V, N_BUMPERS, N_SONARS, SONAR_MAX_RANGE
 from episodic_air.world.render import render_rgb
-from episodic_air.world.simulation import GroundTruth, OfficeSimulation, start_pose
+from episodic_air.world.simulation import GroundTruth
 
 __all__ = ["OfficeEnv"]
 
@@ -67,14 +77,10 @@ class OfficeEnv(gym.Env[np.ndarray, np.ndarray]):
         self.jitter_yaw_deg = float(jitter_yaw_deg)
         self.arrival_margin = float(arrival_margin)
         self.render_mode = render_mode
-        self.sim = OfficeSimulation(
-            self.office_map,
-            seed=None,
-            sonar_noise_sigma=sonar_noise_sigma,
-            dropout_prob=dropout_prob,
-            speed_scale=speed_scale,
-            extra_obstacles=extra_obstacles,
-        )
+        self._world_settings: dict[str, Any] = {
+            "sonar_noise_sigma": sonar_noise_sigma, "dropout_prob": dropout_prob, "speed_scale": speed_scale,
+            "extra_obstacles": tuple(extra_obstacles)}
+        self.sim = noisy_simulation(self.office_map, Seeds(0), **self._world_settings)  # replaced at each reset
         self.action_space = spaces.Box(
             low=np.array([-MAX_V, -MAX_OMEGA], dtype=np.float32),
             high=np.array([MAX_V, MAX_OMEGA], dtype=np.float32),
@@ -88,7 +94,8 @@ class OfficeEnv(gym.Env[np.ndarray, np.ndarray]):
         self._trail: list[tuple[float, float]] = []
         self._episode_goal = goal_room
         self._episode_start = start_room
-        self._task = Task(self.office_map, goal_room, None, start_room, self.time_limit_s, self.arrival_margin)
+        self._world = LegWorld(self.sim, Task(self.office_map, goal_room, None, start_room, self.time_limit_s,
+                                              self.arrival_margin))
 
     def _info(self, truth: GroundTruth) -> dict[str, Any]:
         info = asdict(truth)
@@ -110,16 +117,20 @@ class OfficeEnv(gym.Env[np.ndarray, np.ndarray]):
         for key, room in (("start_room", self._episode_start), ("goal_room", self._episode_goal)):
             if room not in self.office_map.rooms:
                 raise ValueError(f"{key}={room}: no such room in map '{self.office_map.name}'")
+        seeds = Seeds(seed if seed is not None else int(self.np_random.integers(2**31)))
         if "pose" in options:
             pose = tuple(float(v) for v in options["pose"])
             if len(pose) != 3:
                 raise ValueError(f"options['pose'] must be (x, y, yaw), got {options['pose']!r}")
         else:
-            pose = start_pose(self.office_map, self._episode_start, self.np_random, self.jitter_xy, self.jitter_yaw_deg)
-        self._task = Task(self.office_map, self._episode_goal, pose, self._episode_start, self.time_limit_s,
-                          self.arrival_margin)
-        obs = self.sim.reset(pose, seed=int(self.np_random.integers(2**63)))
-        truth = self.sim.truth
+            pose = seeded_start(self.office_map, self._episode_start, seeds, jitter_xy=self.jitter_xy,
+                                jitter_yaw_deg=self.jitter_yaw_deg)
+        task = Task(self.office_map, self._episode_goal, pose, self._episode_start, self.time_limit_s,
+                    self.arrival_margin)
+        self.sim = noisy_simulation(self.office_map, seeds, **self._world_settings)
+        self._world = LegWorld(self.sim, task)
+        obs = self._world.start()
+        truth = self._world.truth
         self._trail = [(truth.x, truth.y)]
         return obs, self._info(truth)
 
@@ -128,13 +139,13 @@ class OfficeEnv(gym.Env[np.ndarray, np.ndarray]):
         a = np.asarray(action, dtype=np.float64).reshape(-1)
         if a.shape != (2,) or not np.all(np.isfinite(a)):
             raise ValueError(f"action must be two finite numbers (v, omega), got {action!r}")
-        obs = self.sim.step(a[0], a[1])
-        truth = self.sim.truth
+        obs = self._world.step(a[0], a[1])
+        truth = self._world.truth
         if self.render_mode is not None:
             self._trail.append((truth.x, truth.y))
-        terminated = self._task.arrived(truth)
-        truncated = (not terminated) and truth.time >= self.time_limit_s - 1e-9
-        return obs, self._task.reward(truth), terminated, truncated, self._info(truth)
+        terminated = self._world.arrived
+        truncated = (not terminated) and self._world.out_of_time
+        return obs, self._world.task.reward(truth), terminated, truncated, self._info(truth)
 
     def render(self) -> np.ndarray | None:  # type: ignore[override]
         """The top-down picture (``render_mode="rgb_array"``): map, trail, robot and its sonar rays."""

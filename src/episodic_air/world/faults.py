@@ -7,9 +7,11 @@ Three faults of a real Pioneer's sensors, each seeded by an injected :class:`num
   consecutive ticks (a cable, crosstalk, a soft absorbing surface);
 * :class:`StuckBumper` -- one bumper sector reads pressed (1) forever.
 
-:class:`FaultySimulation` wraps a simulation and applies a list of faults to every observation it
-returns; it has the simulation's ``reset / step / observation / truth`` API, so a controller (e.g.
-``AIRAgent.drive``) drives it unchanged. The faults touch the readings only, never the physics or
+:class:`FaultyReadings` applies a list of faults to a stream of readings, re-armed at each run's
+start. :class:`FaultySimulation` wraps a simulation with it; it has the simulation's
+``reset / step / observation / truth`` API, so a controller (e.g. ``AIRAgent.drive``) drives it
+unchanged. The Gymnasium wrapper :class:`episodic_air.envs.wrappers.SensorFaults` applies the same
+:class:`FaultyReadings` to an environment. The faults touch the readings only, never the physics or
 the ground truth. Same generator seed, same simulation seed, same commands: same corrupted stream.
 
 :data:`FAULTS` names a default instance of each (for command lines): ``make_fault("dead_sonar")``.
@@ -31,6 +33,7 @@ __all__ = [
     "FAULTS",
     "DeadSonar",
     "DropoutBursts",
+    "FaultyReadings",
     "FaultySimulation",
     "SensorFault",
     "StuckBumper",
@@ -148,37 +151,61 @@ def make_fault(name: str) -> SensorFault:
         raise ValueError(f"unknown sensor fault {name!r} (known: {', '.join(sorted(FAULTS))})") from None
 
 
-class FaultySimulation:
-    """``sim`` seen through faulty sensors: same ``reset/step/observation/truth`` API.
+class FaultyReadings:
+    """``faults`` applied in order to a stream of 32-reading observations; ``rng`` drives their randomness
+    (independent of the simulation's own sonar noise). Armed when built, re-armed at each run's start."""
 
-    Every observation returned (by :meth:`reset`, :meth:`step`, :attr:`observation`) is the wrapped
-    simulation's, corrupted by each of ``faults`` in order; ``rng`` drives the faults' randomness
-    (independent of the simulation's own sonar noise). Other attributes (``office_map``, ``pose``,
-    ``time``, ...) are the wrapped simulation's.
-    """
-
-    def __init__(self, sim: OfficeSimulation, faults: Sequence[SensorFault], rng: np.random.Generator) -> None:
+    def __init__(self, faults: Sequence[SensorFault], rng: np.random.Generator) -> None:
         if not isinstance(rng, np.random.Generator):
             raise TypeError(f"rng: expected a numpy.random.Generator, got {type(rng).__name__}")
-        self.sim = sim
         self.faults: tuple[SensorFault, ...] = tuple(faults)
         self.rng = rng
-        self._obs = np.zeros(OBS_DIM)
+        self.arm()
+
+    def arm(self) -> None:
+        """A run starts: each fault draws what it chooses at random (which sensor, ...)."""
         for f in self.faults:
             f.reset(self.rng)
 
-    def _corrupt(self, obs: FloatArray) -> FloatArray:
+    def corrupt(self, obs: FloatArray) -> FloatArray:
+        """A corrupted copy of this tick's readings ``obs``."""
         o = np.array(obs, dtype=np.float64)
         for f in self.faults:
             f.apply(o, self.rng)
-        self._obs = o
-        return o.copy()
+        return o
+
+
+class FaultySimulation:
+    """``sim`` seen through faulty sensors (:class:`FaultyReadings`): same ``reset/step/observation/truth`` API.
+
+    Every observation returned (by :meth:`reset`, :meth:`step`, :attr:`observation`) is the wrapped
+    simulation's, corrupted by each of ``faults`` in order; ``rng`` drives the faults' randomness.
+    Other attributes (``office_map``, ``pose``, ``time``, ...) are the wrapped simulation's.
+    """
+
+    def __init__(self, sim: OfficeSimulation, faults: Sequence[SensorFault], rng: np.random.Generator) -> None:
+        self.readings = FaultyReadings(faults, rng)
+        self.sim = sim
+        self._obs = np.zeros(OBS_DIM)
+
+    @property
+    def faults(self) -> tuple[SensorFault, ...]:
+        """The faults, in the order they are applied."""
+        return self.readings.faults
+
+    @property
+    def rng(self) -> np.random.Generator:
+        """The faults' generator."""
+        return self.readings.rng
+
+    def _corrupt(self, obs: FloatArray) -> FloatArray:
+        self._obs = self.readings.corrupt(obs)
+        return self._obs.copy()
 
     def reset(self, pose: Pose | FloatArray = (0.0, 0.0, 0.0), seed: int | None = None) -> FloatArray:
         """Reset the simulation (see :meth:`OfficeSimulation.reset`), re-arm the faults, return the faulty reading."""
         obs = self.sim.reset(pose, seed=seed)
-        for f in self.faults:
-            f.reset(self.rng)
+        self.readings.arm()
         return self._corrupt(obs)
 
     def step(self, v: float, omega: float) -> FloatArray:

@@ -35,7 +35,7 @@ from episodic_air.world.pioneer import (
     SONAR_RAYS,
 )
 
-__all__ = ["GroundTruth", "OfficeSimulation", "start_pose"]
+__all__ = ["GroundTruth", "OfficeSimulation", "add_sonar_noise", "start_pose"]
 
 Pose = tuple[float, float, float]
 
@@ -161,12 +161,7 @@ class OfficeSimulation:
         rays = d.sensordata.reshape(N_SONARS, SONAR_RAYS)
         # -1 = no hit within the cutoff: max range
         np.min(np.where(rays < 0.0, SONAR_MAX_RANGE, rays), axis=1, out=sonar)
-        if self.sonar_noise_sigma > 0.0:
-            sonar += self.rng.normal(0.0, self.sonar_noise_sigma, N_SONARS)
-            np.maximum(sonar, 0.0, out=sonar)  # (np.clip is slower on 16 numbers)
-            np.minimum(sonar, SONAR_MAX_RANGE, out=sonar)
-        if self.dropout_prob > 0.0:
-            sonar[self.rng.random(N_SONARS) < self.dropout_prob] = SONAR_MAX_RANGE
+        add_sonar_noise(sonar, self.rng, self.sonar_noise_sigma, self.dropout_prob)
         bump.fill(0.0)
         if d.ncon:
             x, y, yaw = d.qpos[0], d.qpos[1], d.qpos[2]
@@ -215,6 +210,18 @@ class OfficeSimulation:
         with mujoco.Renderer(self.model, height, width) as renderer:
             renderer.update_scene(self.data, camera="top")
             return np.asarray(renderer.render()).copy()
+
+
+def add_sonar_noise(sonar: np.ndarray, rng: np.random.Generator, sigma: float, dropout: float) -> None:
+    """The sonar noise model, in place on the 16 ranges ``sonar``: Gaussian noise of ``sigma`` m (the
+    result kept within 0..max range), then each reading a dropout (max range) with probability
+    ``dropout``; nothing is drawn for a zero ``sigma`` or ``dropout``."""
+    if sigma > 0.0:
+        sonar += rng.normal(0.0, sigma, N_SONARS)
+        np.maximum(sonar, 0.0, out=sonar)  # (np.clip is slower on 16 numbers)
+        np.minimum(sonar, SONAR_MAX_RANGE, out=sonar)
+    if dropout > 0.0:
+        sonar[rng.random(N_SONARS) < dropout] = SONAR_MAX_RANGE
 
 
 def start_pose(
