@@ -1,0 +1,46 @@
+"""Every condition of a trial is a plan of legs: the main route's one leg, or the errand's legs."""
+
+from __future__ import annotations
+
+import pytest
+
+from episodic_air.evaluation.conditions import make_trial
+from episodic_air.evaluation.plans import trial_plans
+from episodic_air.evaluation.spec import EvaluationSpec
+from episodic_air.evaluation.trial import run_trial
+from episodic_air.seeding import Seeds
+
+SPEC = EvaluationSpec(("switching",), ("nominal", "kidnapped", "errands"), demos=1, route="tiny_room1_to_room2",
+                      errands_plan=(1, 2, 1, 2), time_limit_s=60.0)
+
+
+def test_the_plans_of_a_trial() -> None:
+    office, route = SPEC.main_route()
+    plans = trial_plans(office, route, 3, SPEC)
+    nominal, kidnapped, errands = plans["nominal"], plans["kidnapped"], plans["errands"]
+    for plan, start in ((nominal, 1), (kidnapped, None)):  # the main route, in the simulation's own noise stream
+        assert plan.legs == (route,) and plan.noise_seeds == (None,) and plan.from_rooms == (start,)
+        assert plan.record_names == ("seed3",) and plan.routes == {"room2": route}
+    assert nominal.lessons[0] is kidnapped.lessons[0] and len(nominal.lessons[0]) == 1  # recorded once, shared
+    assert nominal.trial == make_trial(office, 1, 2, 3, "nominal")
+    assert kidnapped.trial.pose != nominal.trial.pose
+    # The errand: each leg from where the last ended, its own noise stream, a route taught the first time only.
+    assert [(leg.start_room, leg.goal_room) for leg in errands.legs] == [(1, 2), (2, 1), (1, 2)]
+    assert errands.legs[0] is route and errands.lessons[0] is nominal.lessons[0]
+    assert [d.goal for d in errands.lessons[1]] == ["room1"] and errands.lessons[2] == []
+    assert errands.noise_seeds == tuple(Seeds(3).int_seed("noise", i) for i in range(3))
+    assert errands.from_rooms == (1, 2, 1) and errands.record_names == ("seed3_leg1", "seed3_leg2", "seed3_leg3")
+    assert errands.trial.pose == nominal.trial.pose
+
+
+def test_a_trial_drives_every_plan_through_one_loop() -> None:
+    rows = run_trial(3, SPEC)
+    assert [(r["condition"], r["leg"], r["start_room"], r["goal_room"]) for r in rows] == [
+        ("nominal", 0, 1, 2), ("kidnapped", 0, None, 2), ("errands", 0, 1, 2), ("errands", 1, 2, 1),
+        ("errands", 2, 1, 2)]
+    assert all(r["success"] for r in rows)
+    office, route = SPEC.main_route()
+    for before, leg in zip(rows[2:], rows[3:], strict=False):  # each leg starts where the last one arrived
+        x, y, _ = leg["start_pose"]
+        assert office.rooms[before["goal_room"]].contains(x, y, margin=route.goal_depth)
+    assert rows[2]["start_pose"] == pytest.approx(rows[0]["start_pose"])  # the errand starts where nominal does
