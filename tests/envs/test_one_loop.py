@@ -74,7 +74,7 @@ def test_another_run_seed_gives_other_readings() -> None:
 
 @pytest.mark.parametrize("fault", sorted(FAULTS))
 def test_the_fault_wrapper_is_the_evaluations_faulty_world(fault: str) -> None:
-    """``fault-<name>`` of trial 5 (:meth:`Trial.simulation`) against the wrapper on the env of run 5."""
+    """A trial's ``fault-<name>`` world (:meth:`Trial.simulation`) against the wrapper on the env of the same run."""
     seed = 5
     trial = make_trial(TINY, ROUTE.start_room, ROUTE.goal_room, seed, f"fault-{fault}")
     rec = _demonstrate(trial.simulation(TINY), trial.pose)
