@@ -67,7 +67,7 @@ docs: install
 	$(BIN)/episodic-air map office --out docs/map_office.png
 	rm -f runs/errands.sqlite runs/errands.sqlite.routes.json docs/errands/summary.json
 	-$(BIN)/episodic-air errands --memory runs/errands.sqlite --map office --plan 8,2,9,5,8 --seed 0 --out docs/errands
-	$(BIN)/episodic-air evaluate --trials 12 --first-seed 12000 --controllers air,switching \
+	$(BIN)/episodic-air evaluate --trials 50 --first-seed 12000 --controllers air,switching \
 	    --conditions nominal,perturbed,kidnapped --faults --errands --out docs
 	$(BIN)/episodic-air evaluate --trials 6 --first-seed 12000 --controllers pfoe,bc-gbt \
 	    --conditions nominal,kidnapped --errands --out docs/peers/closed_loop
