@@ -3,14 +3,13 @@
 ``episodic-air evaluate`` builds an :class:`EvaluationSpec` from its options
 (:func:`episodic_air.commands.evaluate.spec_from_args`), :func:`~episodic_air.evaluation.evaluate.evaluate`
 runs it, and every trial carries it to its worker process or Ray task
-(:func:`~episodic_air.evaluation.trial.run_trial`). Light on purpose (the standard library only):
+(:func:`~episodic_air.evaluation.trial.run_trial`). Light on purpose (``typing`` only):
 the command line reads its defaults and the conditions' names here before anything is loaded.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 if TYPE_CHECKING:
     from episodic_air.config import AIRConfig
@@ -34,9 +33,11 @@ DEFAULT_ROUTE = "room8_to_room2"
 """The main route of a trial unless another is named or planned."""
 
 
-@dataclass(frozen=True)
-class EvaluationSpec:
-    """Every controller under every condition on trials ``first_seed .. first_seed + trials - 1``."""
+class EvaluationSpec(NamedTuple):
+    """Every controller under every condition on trials ``first_seed .. first_seed + trials - 1``.
+
+    A named tuple, not a dataclass: ``dataclasses`` loads ``inspect``, some 20 ms of every
+    ``--help``, and the command line builds its defaults from this class."""
 
     controllers: tuple[str, ...]
     """Registered controllers by name (:data:`~episodic_air.evaluation.controllers.CONTROLLERS`), in order."""
