@@ -17,7 +17,8 @@ Registered kinds (``kind`` of :class:`Manoeuvre`):
   centred ahead, then drive through it; done when the forward sonars, having looked through it,
   read the near wall of the space beyond (a hallway's far side) with the doorway behind.
 * ``TurnOntoHallway`` -- rotate toward ``side`` until the two forward sonars, having read a near
-  wall, read far (the hallway's axis); holds by following the hallway.
+  wall, read far (the hallway's axis) with the +-30 deg sonars not both on a wall across (far
+  between them is a door in the hallway's far side); holds by following the hallway.
 * ``TakeSideDoor`` -- *take the side door*: follow the hallway until an opening on ``side`` is
   level with the robot (both side sonars far beyond the wall), turn toward it until the forward
   sonars see through it, then pass it as ``ThroughDoor`` does.
