@@ -63,7 +63,7 @@ HALLWAY_M = 1.0
 """Both poses within this of the hallway centre line: the along-route error is defined."""
 SLIP_M = 2.0
 """Half the office's door spacing (4 m): an along-route error this large is a door away."""
-N_DEMOS = EvaluationSpec.demos
+N_DEMOS: int = EvaluationSpec._field_defaults["demos"]
 """The demonstrations per trial: evaluate's."""
 
 
