@@ -115,7 +115,7 @@ def test_stuck_bumper_is_masked_only_when_nothing_is_near() -> None:
     assert not bs2.check.masked_bumpers.any()
 
 
-def test_dead_sonar_is_replaced_by_its_nearer_neighbour() -> None:
+def test_dead_sonar_is_replaced_by_its_neighbours() -> None:
     check = SensorCheck(dead_ticks=4, dead_neighbour_range=1.5)
     hall = np.full(16, 1.0)
     hall[3] = 5.0  # sonar 3 hears nothing while 2 and 4 see walls at 1.0 and 1.2 m
@@ -123,7 +123,7 @@ def test_dead_sonar_is_replaced_by_its_nearer_neighbour() -> None:
     obs = np.concatenate([hall, NO_BUMP])
     outs = [check(obs) for _ in range(5)]
     np.testing.assert_array_equal(outs[0], obs)  # believed at first
-    assert check.masked_sonars[3] and outs[-1][3] == pytest.approx(1.0)
+    assert check.masked_sonars[3] and outs[-1][3] == pytest.approx(1.1)  # 20 deg from each: their mean
     assert np.all(np.delete(outs[-1], 3) == np.delete(obs, 3))
     assert obs[3] == 5.0  # the input is not modified
     view = np.full(16, 1.0)
@@ -150,6 +150,21 @@ def test_schema_registry_refuses_a_second_registration() -> None:
     assert SCHEMATA.names() == before and "MoveForward" in SCHEMATA
 
 
+def test_a_masked_sonar_reads_its_neighbours_interpolated_by_heading() -> None:
+    # in a hallway 2 m wide, facing along it, 0.4 m right of its centre line
+    hall = np.array([1.4, 1.8, 2.8, 4.9, 4.9, 1.2, 0.8, 0.6, 0.6, 0.8, 1.2, 4.9, 4.9, 2.8, 1.8, 1.4])
+    for dead, expected in ((7, 0.6), (0, 1.4), (4, (4.9 + 1.2) / 2), (1, (2 * 2.8 + 1.4) / 3)):
+        # 7 and 0: the twin of the same heading across the axle; 4 (-10 deg): the mean of +10 and
+        # -30 deg; 1 (+50 deg): 20 deg from +30 deg (2.8 m), 40 deg from +90 deg (1.4 m)
+        check = SensorCheck(dead_ticks=3, dead_neighbour_range=5.1)
+        readings = hall.copy()
+        readings[dead] = 5.0
+        for _ in range(3):
+            out = check(np.concatenate([readings, NO_BUMP]))
+        assert check.masked_sonars[dead] and out[dead] == pytest.approx(expected), dead
+        assert np.array_equal(np.delete(out[:16], dead), np.delete(readings, dead))
+
+
 def test_default_check_masks_a_dead_sonar_inside_a_room_not_a_view_along_a_hallway() -> None:
     check = SensorCheck()  # the defaults: 20 ticks, neighbours nearer than 3.5 m
     room = np.array([2.0, 2.4, 2.6, 2.9, 2.8, 2.5, 2.2, 2.0, 2.1, 2.3, 2.7, 3.1, 3.0, 2.6, 2.2, 2.0])
@@ -159,7 +174,8 @@ def test_default_check_masks_a_dead_sonar_inside_a_room_not_a_view_along_a_hallw
         check(obs)
     assert not check.masked_sonars[11]  # 19 ticks: still believed
     out = check(obs)
-    assert check.masked_sonars[11] and out[11] == pytest.approx(2.7)  # the nearer neighbour
+    # sonar 11 (-170 deg) is 20 deg from each neighbour (-150 deg: 2.7 m; +170 deg: 3.0 m): their mean
+    assert check.masked_sonars[11] and out[11] == pytest.approx(2.85)
     hall = np.array([1.0, 1.3, 2.0, 5.0, 5.0, 2.0, 1.3, 1.0, 1.0, 1.3, 2.0, 5.0, 5.0, 2.0, 1.3, 1.0])
     check.reset()
     for _ in range(100):  # along a hallway both ways: each silent sonar has a silent neighbour

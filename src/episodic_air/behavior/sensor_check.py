@@ -9,10 +9,14 @@ Two checks, both stateful over consecutive control ticks (call :meth:`SensorChec
   its neighbours on the ring read closer than ``dead_neighbour_range`` (3.5 m: 1.5 m short of the
   5 m range) is taken as dead: a 15 deg beam between two echoes 20-40 deg away is unlikely to see
   nothing within 5 m for 2 s on end (a view along a hallway is shared by the neighbour looking along
-  it too). It reads the nearer of its neighbours (conservative for obstacle avoidance) until it
-  hears an echo again. The manoeuvres' triggers see the masked readings, so a dead sonar, once
-  masked, is no opening for ``exit_room`` to turn toward (inside a 4 m room its neighbours read
-  2-3 m: the 1.5 m this check once asked for let it stand as an opening there).
+  it too). Until it hears an echo again it reads its two neighbours interpolated by heading
+  (:func:`neighbour_weights`): a side sonar beside its twin of the same heading on the other side
+  of the axle (7 and 8, 0 and 15) reads what the twin reads; a forward sonar between two 20 deg
+  away reads their mean. (The nearer neighbour hides the view along a hallway from the forward
+  pair: a turn onto the hallway never sees its axis.) The manoeuvres' triggers see the masked
+  readings, so a dead sonar, once masked, is no opening for ``exit_room`` to turn toward (inside
+  a 4 m room its neighbours read 2-3 m: the 1.5 m this check once asked for let it stand as an
+  opening there).
 
 The check sees only the readings; the cleaned observation feeds both layers of the agent.
 """
@@ -27,6 +31,19 @@ from episodic_air.robot import BUMPER_ANGLES, N_SONARS, SONAR_ANGLES, SONAR_MAX_
 __all__ = ["SensorCheck"]
 
 FloatArray = NDArray[np.float64]
+
+
+def neighbour_weights() -> FloatArray:
+    """(16,): the weight of each sonar's left ring neighbour (index - 1) in its stand-in reading,
+    1 - weight that of its right neighbour (index + 1): linear in heading between the two."""
+    ring = np.arange(N_SONARS)
+
+    def away(other: NDArray[np.int64]) -> FloatArray:
+        return np.abs(np.angle(np.exp(1j * (SONAR_ANGLES[other] - SONAR_ANGLES))))
+
+    to_left, to_right = away((ring - 1) % N_SONARS), away((ring + 1) % N_SONARS)
+    out: FloatArray = to_right / (to_left + to_right)
+    return out
 
 
 def _bumper_neighbours() -> NDArray[np.bool_]:
@@ -53,6 +70,7 @@ class SensorCheck:
         self._facing = _bumper_neighbours()
         ring = np.arange(N_SONARS)
         self._left, self._right = (ring - 1) % N_SONARS, (ring + 1) % N_SONARS
+        self._left_weight = neighbour_weights()
         self.reset()
 
     def reset(self) -> None:
@@ -78,6 +96,7 @@ class SensorCheck:
         if not (self.masked_sonars.any() or self.masked_bumpers.any()):
             return observation
         out = observation.copy()
-        out[:N_SONARS] = np.where(self.masked_sonars, np.minimum(left, right), sonar)
+        stand_in = self._left_weight * left + (1.0 - self._left_weight) * right
+        out[:N_SONARS] = np.where(self.masked_sonars, stand_in, sonar)
         out[N_SONARS : 2 * N_SONARS] = np.where(self.masked_bumpers, 0.0, bumpers)
         return out
