@@ -188,3 +188,30 @@ def test_default_check_masks_a_dead_sonar_inside_a_room_not_a_view_along_a_hallw
     for _ in range(100):
         check(np.concatenate([corner, NO_BUMP]))
     assert not check.masked_sonars.any()
+
+
+def test_a_behavior_that_keeps_its_course_turns_back_before_a_u_turn() -> None:
+    from episodic_air.behavior.subsystem import TURN_BACK_LIMIT_RAD, TURN_BACK_TO_RAD
+    from episodic_air.robot import CONTROL_DT, MAX_OMEGA
+
+    spec = [["TurnLeft", {"gain": 1.0}]]  # a pull straight to the left: the blend turns in place
+    obs = np.concatenate([FREE, NO_BUMP])
+    left = 0.8 * math.pi / 2  # omega = k_omega * 90 deg (under MAX_OMEGA)
+    for keeps in (False, True):
+        bs = BehaviorSubsystem()
+        b = Behavior.from_spec("pull_left", spec, keeps_course=keeps)
+        omegas = [bs.command(b, obs)[1] for _ in range(60)]
+        if not keeps:
+            assert omegas == pytest.approx([left] * 60)  # round and round
+            continue
+        # hand-computed: left until the commanded turns reach the limit, then right at full rate
+        # until within TURN_BACK_TO_RAD, then left again
+        ticks_left = math.ceil(TURN_BACK_LIMIT_RAD / (left * CONTROL_DT))
+        swing = ticks_left * left * CONTROL_DT
+        ticks_back = math.ceil((swing - TURN_BACK_TO_RAD) / (MAX_OMEGA * CONTROL_DT))
+        expected = [left] * ticks_left + [-MAX_OMEGA] * ticks_back + [left]
+        assert omegas[: len(expected)] == pytest.approx(expected)
+        assert max(np.cumsum(omegas)) * CONTROL_DT <= TURN_BACK_LIMIT_RAD + left * CONTROL_DT + 1e-9  # never round
+    # a new behavior starts its own count; the spec (the memory's identity) ignores the flag
+    assert Behavior.from_spec("a", spec, keeps_course=True).spec == Behavior.from_spec("a", spec).spec
+    assert default_library()["follow_hallway"].keeps_course and not default_library()["wander"].keeps_course

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import json
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -25,10 +25,15 @@ FloatArray = NDArray[np.float64]
 
 @dataclass(frozen=True)
 class Behavior:
-    """A named set of instantiated schemata (Eq 4)."""
+    """A named set of instantiated schemata (Eq 4).
+
+    ``keeps_course``: the behavior never turns the robot round (see
+    :class:`~episodic_air.behavior.subsystem.BehaviorSubsystem`); how it is driven, not what it is,
+    so it is not part of the spec (the memory's identity of the behavior)."""
 
     name: str
     schemata: tuple[Schema, ...]
+    keeps_course: bool = field(default=False, compare=False)
 
     @property
     def spec(self) -> str:
@@ -44,7 +49,7 @@ class Behavior:
         return total
 
     @staticmethod
-    def from_spec(name: str, spec: Sequence[Sequence[Any]]) -> Behavior:
+    def from_spec(name: str, spec: Sequence[Sequence[Any]], keeps_course: bool = False) -> Behavior:
         """Build from ``[[schema_name, {param: value}], ...]`` (the TOML / JSON form)."""
         schemata = []
         for i, item in enumerate(spec):
@@ -53,4 +58,4 @@ class Behavior:
             schemata.append(make_schema(str(item[0]), **item[1]))
         if not schemata:
             raise SchemaError(f"behavior '{name}': expected at least one schema")
-        return Behavior(name, tuple(schemata))
+        return Behavior(name, tuple(schemata), keeps_course)

@@ -409,4 +409,4 @@ def make_manoeuvre(name: str, kind: str, **params: str) -> Manoeuvre:
     except TypeError as exc:
         raise SchemaError(f"manoeuvre '{name}' ({kind}): {exc}") from None
     hold = _PASS if isinstance(run, ThroughDoor | TakeSideDoor) else _FOLLOW
-    return Manoeuvre(name, hold, kind, tuple(sorted(params.items())), factory)
+    return Manoeuvre(name, hold, kind=kind, params=tuple(sorted(params.items())), factory=factory)

@@ -8,6 +8,14 @@ into wheel commands:
     theta = atan2(V_y, V_x),  omega = k_omega * theta,  v = v_max * min(|V|, 1) * max(cos theta, 0)
 
 so a vector to the side turns the robot in place and a vector ahead drives it straight.
+
+A plain behavior that ``keeps_course`` (``follow_hallway``) never turns the robot round: the
+subsystem adds up the turns it has commanded since the behavior began (its own commands, an
+efference copy: no odometry, no pose), and once they reach :data:`TURN_BACK_LIMIT_RAD` one way, it
+turns back in place until they are within :data:`TURN_BACK_TO_RAD` of where it began. Without it
+a box in a hallway turns the robot away, the wall beyond turns it further, and it follows the
+hallway back the way it came (the schemata have no direction of travel: facing a wall, which way
+round they turn is left to the sonar noise).
 """
 
 from __future__ import annotations
@@ -25,11 +33,17 @@ from episodic_air.behavior.schemata import SchemaError
 from episodic_air.behavior.sensor_check import SensorCheck
 from episodic_air.behavior.status import EndWatch, Status
 from episodic_air.registry import Registry
-from episodic_air.robot import MAX_OMEGA, MAX_V, N_SONARS
+from episodic_air.robot import CONTROL_DT, MAX_OMEGA, MAX_V, N_SONARS
 
 __all__ = ["Behavior", "BehaviorLibrary", "BehaviorSubsystem", "default_library", "manoeuvre_ends"]
 
 FloatArray = NDArray[np.float64]
+
+TURN_BACK_LIMIT_RAD = math.radians(100.0)
+"""A behavior that keeps its course turns the robot at most this far one way from where it began
+(a right angle and some: a bend in the hallway is taken, a U-turn is not)."""
+TURN_BACK_TO_RAD = math.radians(30.0)
+"""...and then turns back in place to within this of where it began."""
 
 class BehaviorLibrary(Registry[Behavior]):
     """The behaviors a demonstrator or AIR can instantiate, by name; duplicates raise."""
@@ -62,7 +76,8 @@ def default_library() -> BehaviorLibrary:
     swirl = ["SwirlObstacle", {"gain": 0.6}]
     fwd = ["MoveForward", {"gain": 1.0}]
     plain: dict[str, list[list[Any]]] = {"wander": [fwd, avoid, swirl], "follow_hallway": [fwd, avoid, center]}
-    behaviors: list[Behavior] = [Behavior.from_spec(name, s) for name, s in plain.items()]
+    behaviors: list[Behavior] = [Behavior.from_spec(name, s, keeps_course=name == "follow_hallway")
+                                 for name, s in plain.items()]
     behaviors += [
         make_manoeuvre("exit_room", "ThroughDoor", target="deepest"),
         make_manoeuvre("turn_right", "TurnOntoHallway", side="right"),
@@ -99,6 +114,9 @@ class BehaviorSubsystem:
         self.status = Status.RUNNING
         """The report on the behavior driven last (:meth:`drive`), for the controller's next choice."""
         self._running: tuple[str, ManoeuvreRun] | None = None  # (spec, run) of the manoeuvre under way
+        self._plain: str | None = None  # the spec of the plain behavior under way
+        self._swing = 0.0  # the turns commanded since it began (rad, + left)
+        self._turning_back = False
 
     def reset(self) -> None:
         """A new run: forget the sensor history, and any manoeuvre (:meth:`begin_leg`)."""
@@ -110,6 +128,7 @@ class BehaviorSubsystem:
         sensor history is kept: the same sensors go on)."""
         self.status = Status.RUNNING
         self._running = None
+        self._plain = None
 
     def sense(self, observation: FloatArray) -> FloatArray:
         """The readings with implausible ones masked (advances the check by one tick)."""
@@ -120,7 +139,19 @@ class BehaviorSubsystem:
         sonar, bumpers = observation[:N_SONARS], observation[N_SONARS : 2 * N_SONARS]
         if not isinstance(behavior, Manoeuvre):
             self._running, self.status = None, Status.RUNNING
-            return self.blend(behavior.vector(sonar, bumpers))
+            if behavior.spec != self._plain:
+                self._plain, self._swing, self._turning_back = behavior.spec, 0.0, False
+            v, omega = self.blend(behavior.vector(sonar, bumpers))
+            if behavior.keeps_course:
+                if abs(self._swing) >= TURN_BACK_LIMIT_RAD:
+                    self._turning_back = True
+                elif abs(self._swing) <= TURN_BACK_TO_RAD:
+                    self._turning_back = False
+                if self._turning_back:
+                    v, omega = 0.0, -math.copysign(self.max_omega, self._swing)
+            self._swing += omega * CONTROL_DT
+            return v, omega
+        self._plain = None
         if self._running is None or self._running[0] != behavior.spec or self._running[1].status is Status.FAILED:
             self._running = (behavior.spec, behavior.start())  # a new manoeuvre, or one that failed tried again
         vec, self.status = self._running[1].step(sonar, bumpers)
