@@ -15,7 +15,8 @@ efference copy: no odometry, no pose), and once they reach :data:`TURN_BACK_LIMI
 turns back in place until they are within :data:`TURN_BACK_TO_RAD` of where it began. Without it
 a box in a hallway turns the robot away, the wall beyond turns it further, and it follows the
 hallway back the way it came (the schemata have no direction of travel: facing a wall, which way
-round they turn is left to the sonar noise).
+round they turn is left to the sonar noise). While it turns back, or its vector points more than
+:data:`DETOUR_RAD` off ahead (something in the way), it reports :attr:`Status.DETOURING`.
 """
 
 from __future__ import annotations
@@ -44,6 +45,9 @@ TURN_BACK_LIMIT_RAD = math.radians(100.0)
 (a right angle and some: a bend in the hallway is taken, a U-turn is not)."""
 TURN_BACK_TO_RAD = math.radians(30.0)
 """...and then turns back in place to within this of where it began."""
+DETOUR_RAD = math.radians(45.0)
+"""A course-keeping behavior whose vector points farther than this off ahead is on a detour (in a
+clear hallway it points within some 10 deg)."""
 
 class BehaviorLibrary(Registry[Behavior]):
     """The behaviors a demonstrator or AIR can instantiate, by name; duplicates raise."""
@@ -141,7 +145,8 @@ class BehaviorSubsystem:
             self._running, self.status = None, Status.RUNNING
             if behavior.spec != self._plain:
                 self._plain, self._swing, self._turning_back = behavior.spec, 0.0, False
-            v, omega = self.blend(behavior.vector(sonar, bumpers))
+            vec = behavior.vector(sonar, bumpers)
+            v, omega = self.blend(vec)
             if behavior.keeps_course:
                 if abs(self._swing) >= TURN_BACK_LIMIT_RAD:
                     self._turning_back = True
@@ -149,6 +154,8 @@ class BehaviorSubsystem:
                     self._turning_back = False
                 if self._turning_back:
                     v, omega = 0.0, -math.copysign(self.max_omega, self._swing)
+                if self._turning_back or abs(math.atan2(vec[1], vec[0])) > DETOUR_RAD:
+                    self.status = Status.DETOURING
             self._swing += omega * CONTROL_DT
             return v, omega
         self._plain = None

@@ -16,7 +16,12 @@ shipped map (sonar noise and dropouts as in ``evaluate``):
   (:func:`~episodic_air.planner.opening_lead`) to 1 m before it or 0.3 m past it (+-0.25 m across,
   heading along the hallway +-10 deg), every junction turn of every planned route of the map;
   success: done, then 4 s of ``follow_hallway`` carry the robot at least 0.8 m along the new
-  hallway, heading within 25 deg of its axis (the error reported is at done).
+  hallway, heading within 25 deg of its axis (the error reported is at done);
+* ``pass_box`` -- ``follow_hallway`` (a plain behavior) past a 0.4 m box standing 0.6 m off the
+  hallway's centre line between two neighbouring doors, within a quarter of the way from
+  half-way (as ``evaluate``'s ``perturbed`` places it), from 2.5-3.5 m before it (+-0.3 m
+  across, heading along the hallway +-15 deg), the drive's speed scaled by 0.7-1.3; success: within 60 s the robot is 1.5 m past the box, in the
+  hallway, heading within 45 deg of the way it was going (the error reported).
 
 Every start is drawn from the trial's own stream; rows carry Wilson 95 % intervals.
 """
@@ -39,6 +44,7 @@ from episodic_air.planner import hallway_route, plan_route
 from episodic_air.teaching import arrival_pose
 from episodic_air.world.maps import MAPS, OfficeMap, load_map
 from episodic_air.world.noisy import simulation_with_noise
+from episodic_air.world.office_map import Obstacle
 from episodic_air.world.simulation import OfficeSimulation, Pose, start_pose
 
 __all__ = ["drive_manoeuvre", "main", "measure_map"]
@@ -115,6 +121,55 @@ def _take_hallway(office: OfficeMap, sim: OfficeSimulation, rng: np.random.Gener
     return status is Status.DONE and err < 25.0 and moved >= 0.8 and office.in_hallway(t.x, t.y), err
 
 
+def box_stretches(office: OfficeMap) -> list[tuple[tuple[float, float], tuple[float, float]]]:
+    """Neighbouring doors' hallway points along one straight hallway (where ``perturbed`` puts a box)."""
+    points = sorted({office.hallway_point(n) for n in office.rooms})
+
+    def on_segment(p: tuple[float, float], a: tuple[float, float], b: tuple[float, float]) -> bool:
+        return math.isclose(math.dist(a, p) + math.dist(p, b), math.dist(a, b))
+
+    out = []
+    for a, b in itertools.combinations(points, 2):
+        mid = ((a[0] + b[0]) / 2.0, (a[1] + b[1]) / 2.0)
+        straight = math.isclose(a[0], b[0]) or math.isclose(a[1], b[1])
+        alone = not any(on_segment(p, a, b) for p in points if p not in (a, b))
+        if straight and alone and math.dist(a, b) > 1.0 and office.in_hallway(*mid):
+            out.append((a, b))
+    return out
+
+
+def _pass_box(office: OfficeMap, seed: int, rng: np.random.Generator,
+              stretches: list[tuple[tuple[float, float], tuple[float, float]]]) -> tuple[bool, float] | None:
+    a, b = stretches[int(rng.integers(len(stretches)))]
+    if rng.random() < 0.5:
+        a, b = b, a
+    length = math.dist(a, b)
+    ux, uy = (b[0] - a[0]) / length, (b[1] - a[1]) / length  # the travel direction
+    nx, ny = -uy, ux
+    side = float(rng.choice([-1.0, 1.0]))
+    shift = float(rng.uniform(-0.25, 0.25)) * length / 2.0  # as perturbed: within a quarter of mid-way
+    cx, cy = (a[0] + b[0]) / 2.0 + shift * ux, (a[1] + b[1]) / 2.0 + shift * uy  # the box, on the centre line
+    bx, by = cx + side * 0.6 * nx, cy + side * 0.6 * ny
+    back, across = float(rng.uniform(2.5, 3.5)), float(rng.uniform(-0.3, 0.3))
+    x, y = cx - back * ux + across * nx, cy - back * uy + across * ny
+    if not (office.in_hallway(x, y) and office.in_hallway(cx + 1.5 * ux, cy + 1.5 * uy)):
+        return None  # the hallway does not run on 3 m before and 1.5 m past the box here
+    box = Obstacle(center=(bx, by), size=(0.4, 0.4), yaw=float(rng.uniform(0, math.pi / 2)))
+    sim = simulation_with_noise(office, seed, speed_scale=float(rng.uniform(0.7, 1.3)), extra_obstacles=(box,))
+    travel = math.atan2(uy, ux)
+    obs = sim.reset((x, y, travel + math.radians(float(rng.uniform(-15, 15)))))
+    lib, bs = default_library(), BehaviorSubsystem()
+    for _ in range(600):  # 60 s
+        obs = sim.step(*bs.drive(lib["follow_hallway"], bs.sense(obs)))
+        t = sim.truth
+        if (t.x - cx) * ux + (t.y - cy) * uy >= 1.5:
+            break
+    t = sim.truth
+    err = abs(math.degrees(_wrap(t.yaw - travel)))
+    past = (t.x - cx) * ux + (t.y - cy) * uy >= 1.5
+    return past and office.in_hallway(t.x, t.y) and err < 45.0, err
+
+
 def measure_map(map_name: str, trials: int, seed: int) -> list[dict[str, Any]]:
     """The rows of one map: each scenario of the module docstring, ``trials`` starts each."""
     office = load_map(map_name)
@@ -122,12 +177,19 @@ def measure_map(map_name: str, trials: int, seed: int) -> list[dict[str, Any]]:
     rooms = sorted(office.rooms)
     rows = []
     approaches = junction_approaches(office)
-    for scenario in ("exit+turn", "exit-from-arrival", "take_door", "take_hallway"):
+    stretches = box_stretches(office)
+    for scenario in ("exit+turn", "exit-from-arrival", "take_door", "take_hallway", "pass_box"):
         ok: list[bool] = []
         errors: list[float] = []
-        if scenario == "take_hallway" and not approaches:
-            continue  # no junction on this map
+        if (scenario == "take_hallway" and not approaches) or (scenario == "pass_box" and not stretches):
+            continue  # no junction (no two doors on one hallway) on this map
         for _ in range(trials):
+            if scenario == "pass_box":
+                result = _pass_box(office, int(rng.integers(2**31)), rng, stretches)
+                if result is not None:
+                    ok.append(result[0])
+                    errors.append(result[1])
+                continue
             sim = simulation_with_noise(office, int(rng.integers(2**31)))
             if scenario == "take_hallway":
                 good, err = _take_hallway(office, sim, rng, approaches)
