@@ -190,8 +190,8 @@ def test_default_check_masks_a_dead_sonar_inside_a_room_not_a_view_along_a_hallw
     assert not check.masked_sonars.any()
 
 
-def test_a_behavior_that_keeps_its_course_turns_back_before_a_u_turn() -> None:
-    from episodic_air.behavior.subsystem import TURN_BACK_LIMIT_RAD, TURN_BACK_TO_RAD
+def test_a_behavior_that_keeps_its_course_turns_back_before_a_u_turn_twice() -> None:
+    from episodic_air.behavior.course import MAX_TURN_BACKS, TURN_BACK_LIMIT_RAD, TURN_BACK_TO_RAD
     from episodic_air.robot import CONTROL_DT, MAX_OMEGA
 
     spec = [["TurnLeft", {"gain": 1.0}]]  # a pull straight to the left: the blend turns in place
@@ -200,9 +200,9 @@ def test_a_behavior_that_keeps_its_course_turns_back_before_a_u_turn() -> None:
     for keeps in (False, True):
         bs = BehaviorSubsystem()
         b = Behavior.from_spec("pull_left", spec, keeps_course=keeps)
-        omegas = [bs.command(b, obs)[1] for _ in range(60)]
+        omegas = [bs.command(b, obs)[1] for _ in range(150)]
         if not keeps:
-            assert omegas == pytest.approx([left] * 60)  # round and round
+            assert omegas == pytest.approx([left] * 150)  # round and round
             continue
         # hand-computed: left until the commanded turns reach the limit, then right at full rate
         # until within TURN_BACK_TO_RAD, then left again
@@ -211,8 +211,12 @@ def test_a_behavior_that_keeps_its_course_turns_back_before_a_u_turn() -> None:
         ticks_back = math.ceil((swing - TURN_BACK_TO_RAD) / (MAX_OMEGA * CONTROL_DT))
         expected = [left] * ticks_left + [-MAX_OMEGA] * ticks_back + [left]
         assert omegas[: len(expected)] == pytest.approx(expected)
-        assert max(np.cumsum(omegas)) * CONTROL_DT <= TURN_BACK_LIMIT_RAD + left * CONTROL_DT + 1e-9  # never round
-    # a new behavior starts its own count; the spec (the memory's identity) ignores the flag
+        backs = [i for i in range(1, 150) if omegas[i] < 0 <= omegas[i - 1]]
+        assert len(backs) == MAX_TURN_BACKS  # then the way on is blocked: the turn round is let be
+        assert sum(omegas) * CONTROL_DT > 2 * math.pi
+        kept = next(i for i in range(backs[-1], 150) if omegas[i] > 0)  # the last turn back is over
+        assert max(np.cumsum(omegas[:kept])) * CONTROL_DT <= TURN_BACK_LIMIT_RAD + left * CONTROL_DT + 1e-9
+    # the spec (the memory's identity of a behavior) ignores the flag
     assert Behavior.from_spec("a", spec, keeps_course=True).spec == Behavior.from_spec("a", spec).spec
     assert default_library()["follow_hallway"].keeps_course and not default_library()["wander"].keeps_course
 

@@ -9,14 +9,9 @@ into wheel commands:
 
 so a vector to the side turns the robot in place and a vector ahead drives it straight.
 
-A plain behavior that ``keeps_course`` (``follow_hallway``) never turns the robot round: the
-subsystem adds up the turns it has commanded since the behavior began (its own commands, an
-efference copy: no odometry, no pose), and once they reach :data:`TURN_BACK_LIMIT_RAD` one way, it
-turns back in place until they are within :data:`TURN_BACK_TO_RAD` of where it began. Without it
-a box in a hallway turns the robot away, the wall beyond turns it further, and it follows the
-hallway back the way it came (the schemata have no direction of travel: facing a wall, which way
-round they turn is left to the sonar noise). While it turns back, or its vector points more than
-:data:`DETOUR_RAD` off ahead (something in the way), it reports :attr:`Status.DETOURING`.
+A plain behavior that ``keeps_course`` (``follow_hallway``) never turns the robot round
+(:mod:`episodic_air.behavior.course`), and reports :attr:`Status.DETOURING` while something in the
+way steers it off its course.
 """
 
 from __future__ import annotations
@@ -29,25 +24,18 @@ import numpy as np
 from numpy.typing import NDArray
 
 from episodic_air.behavior.behavior import Behavior
+from episodic_air.behavior.course import CourseKeeper
 from episodic_air.behavior.manoeuvres import Manoeuvre, ManoeuvreRun, make_manoeuvre
 from episodic_air.behavior.schemata import SchemaError
 from episodic_air.behavior.sensor_check import SensorCheck
 from episodic_air.behavior.status import EndWatch, Status
 from episodic_air.registry import Registry
-from episodic_air.robot import CONTROL_DT, MAX_OMEGA, MAX_V, N_SONARS
+from episodic_air.robot import MAX_OMEGA, MAX_V, N_SONARS
 
 __all__ = ["Behavior", "BehaviorLibrary", "BehaviorSubsystem", "default_library", "manoeuvre_ends"]
 
 FloatArray = NDArray[np.float64]
 
-TURN_BACK_LIMIT_RAD = math.radians(100.0)
-"""A behavior that keeps its course turns the robot at most this far one way from where it began
-(a right angle and some: a bend in the hallway is taken, a U-turn is not)."""
-TURN_BACK_TO_RAD = math.radians(30.0)
-"""...and then turns back in place to within this of where it began."""
-DETOUR_RAD = math.radians(45.0)
-"""A course-keeping behavior whose vector points farther than this off ahead is on a detour (in a
-clear hallway it points within some 10 deg)."""
 
 class BehaviorLibrary(Registry[Behavior]):
     """The behaviors a demonstrator or AIR can instantiate, by name; duplicates raise."""
@@ -119,8 +107,7 @@ class BehaviorSubsystem:
         """The report on the behavior driven last (:meth:`drive`), for the controller's next choice."""
         self._running: tuple[str, ManoeuvreRun] | None = None  # (spec, run) of the manoeuvre under way
         self._plain: str | None = None  # the spec of the plain behavior under way
-        self._swing = 0.0  # the turns commanded since it began (rad, + left)
-        self._turning_back = False
+        self.course = CourseKeeper(max_omega)  # of the plain behavior under way
 
     def reset(self) -> None:
         """A new run: forget the sensor history, and any manoeuvre (:meth:`begin_leg`)."""
@@ -144,19 +131,15 @@ class BehaviorSubsystem:
         if not isinstance(behavior, Manoeuvre):
             self._running, self.status = None, Status.RUNNING
             if behavior.spec != self._plain:
-                self._plain, self._swing, self._turning_back = behavior.spec, 0.0, False
+                self._plain = behavior.spec
+                self.course.reset()
             vec = behavior.vector(sonar, bumpers)
             v, omega = self.blend(vec)
-            if behavior.keeps_course:
-                if abs(self._swing) >= TURN_BACK_LIMIT_RAD:
-                    self._turning_back = True
-                elif abs(self._swing) <= TURN_BACK_TO_RAD:
-                    self._turning_back = False
-                if self._turning_back:
-                    v, omega = 0.0, -math.copysign(self.max_omega, self._swing)
-                if self._turning_back or abs(math.atan2(vec[1], vec[0])) > DETOUR_RAD:
-                    self.status = Status.DETOURING
-            self._swing += omega * CONTROL_DT
+            if not behavior.keeps_course:
+                return v, omega
+            v, omega = self.course.steer(v, omega, math.atan2(vec[1], vec[0]))
+            if self.course.detouring:
+                self.status = Status.DETOURING
             return v, omega
         self._plain = None
         if self._running is None or self._running[0] != behavior.spec or self._running[1].status is Status.FAILED:

@@ -20,8 +20,9 @@ shipped map (sonar noise and dropouts as in ``evaluate``):
 * ``pass_box`` -- ``follow_hallway`` (a plain behavior) past a 0.4 m box standing 0.6 m off the
   hallway's centre line between two neighbouring doors, within a quarter of the way from
   half-way (as ``evaluate``'s ``perturbed`` places it), from 2.5-3.5 m before it (+-0.3 m
-  across, heading along the hallway +-15 deg), the drive's speed scaled by 0.7-1.3; success: within 60 s the robot is 1.5 m past the box, in the
-  hallway, heading within 45 deg of the way it was going (the error reported).
+  across, heading along the hallway +-15 deg), the drive's speed scaled by 0.7-1.3; success:
+  within 60 s the robot is 1.5 m past the box, in the hallway, heading within 45 deg of the way
+  it was going (the error reported).
 
 Every start is drawn from the trial's own stream; rows carry Wilson 95 % intervals.
 """
