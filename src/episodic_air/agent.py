@@ -130,12 +130,10 @@ class AIRAgent:
         episode backs any behavior, Eq 15-17). When a manoeuvre ends (done or failed) an event is
         sampled there, as the operator's switch at the same trigger forced one in the
         demonstrations, and the next behavior is chosen; a manoeuvre just done is not chosen again.
-        While the behavior reports a detour no event is sampled (``sampling.hold_while_detouring``).
         """
         self.log.executed.append(self._executed)
         ended = self._ends.ended(status)
-        d = self.episodic.step(observation, self._executed, force_event=ended,
-                               hold_events=status is Status.DETOURING)
+        d = self.episodic.step(observation, self._executed, force_event=ended)
         if d.selection is not None:
             self.episodic.behavior = self._choose(d.selection, status, ended)
             d = replace(d, behavior=self.episodic.behavior)

@@ -104,10 +104,6 @@ class SamplingConfig:
     min_gap_ticks: int = 0
     """Departure: a peak closer than this many ticks to the previous event samples nothing
     (0 = off, as the paper); keeps episodes at the paper's 20-200 events on a noisy sonar."""
-    hold_while_detouring: bool = False
-    """Departure: no event (no peak, no heartbeat; a forced one still) while the reactive layer
-    reports the behavior detouring round something in the way (False = off, as the paper): the
-    clock of the heartbeat counts the route's progress only while the robot makes it."""
 
     @property
     def full_scale(self) -> tuple[float, ...]:
@@ -386,8 +382,7 @@ def default_config() -> AIRConfig:
 
     * events on the four side sonars (+-90 deg), a running median of 3, a refractory gap of 5 ticks
       and a heartbeat after 5 ticks without an event (Eq 8), so that an episode keeps the paper's
-      20-200 events and no stretch of route goes unsampled; no event while the robot detours round
-      something in the way (a box in the hallway: the heartbeat would count the stall as progress);
+      20-200 events and no stretch of route goes unsampled;
     * epsilon_m = 0 and a d = 0 stay term of weight 2 (Eq 13): no teleporting between look-alike
       doors, and the belief can wait when the robot is slower than the demonstrations;
     * the sensor model as the mean per-sensor log-likelihood at temperature 0.1 (Eq 12);
@@ -403,7 +398,6 @@ def default_config() -> AIRConfig:
         sampling__median_window=3,
         sampling__heartbeat_ticks=5,
         sampling__min_gap_ticks=5,
-        sampling__hold_while_detouring=True,
         matching__epsilon_m=0.0,
         matching__stay_weight=2.0,
         likelihood__aggregation="mean",

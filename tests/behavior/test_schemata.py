@@ -219,23 +219,3 @@ def test_a_behavior_that_keeps_its_course_turns_back_before_a_u_turn_twice() -> 
     # the spec (the memory's identity of a behavior) ignores the flag
     assert Behavior.from_spec("a", spec, keeps_course=True).spec == Behavior.from_spec("a", spec).spec
     assert default_library()["follow_hallway"].keeps_course and not default_library()["wander"].keeps_course
-
-
-def test_a_course_keeping_behavior_reports_a_detour_and_a_detour_ends_nothing() -> None:
-    from episodic_air.behavior.status import EndWatch, Status
-
-    obs = np.concatenate([FREE, NO_BUMP])
-    ahead = Behavior.from_spec("ahead", [["MoveForward", {"gain": 1.0}]], keeps_course=True)
-    veer = Behavior.from_spec("veer", [["MoveForward", {"gain": 1.0}], ["TurnLeft", {"gain": 1.1}]],
-                              keeps_course=True)  # 47.7 deg off ahead
-    slight = Behavior.from_spec("slight", [["MoveForward", {"gain": 1.0}], ["TurnLeft", {"gain": 0.9}]],
-                                keeps_course=True)  # 42.0 deg
-    plain = Behavior.from_spec("veer", [["MoveForward", {"gain": 1.0}], ["TurnLeft", {"gain": 1.1}]])
-    for b, expected in ((ahead, Status.RUNNING), (veer, Status.DETOURING), (slight, Status.RUNNING),
-                        (plain, Status.RUNNING)):
-        bs = BehaviorSubsystem()
-        bs.command(b, obs)
-        assert bs.status is expected, b.name
-    watch = EndWatch()
-    assert [watch.ended(s) for s in (Status.RUNNING, Status.DETOURING, Status.RUNNING, Status.DONE,
-                                     Status.DONE)] == [False, False, False, True, False]

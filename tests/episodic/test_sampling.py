@@ -95,22 +95,3 @@ def test_running_median_equals_numpy_median() -> None:
             lo = max(0, t - window + 1)
             want = np.median(stream[lo : t + 1] * s._inv_scale, axis=0)
             np.testing.assert_array_equal(got, want)
-
-
-def test_hold_samples_no_peak_nor_heartbeat_but_a_forced_event() -> None:
-    steps = [20, 45, 80]
-    stream = stream_with_steps(120, steps)
-    cfg = SamplingConfig(heartbeat_ticks=10)
-    free = run(EventSampler(cfg, 4), stream)
-    assert 20 in free and 45 in free and 30 in free  # a peak, and a heartbeat 10 ticks after it
-
-    s = EventSampler(cfg, 4)
-    held = []
-    for t, o in enumerate(stream):
-        ev = s.update(o, hold=40 <= t <= 60, force=t == 50)
-        if ev is not None:
-            held.append(ev.tick)
-    # ticks 40-60 hold: the peak at 45 and the heartbeats are not sampled; the forced one at 50 is
-    assert [t for t in free if t < 39] == [t for t in held if t < 39]
-    assert [t for t in held if 39 <= t <= 59] == [49]
-    assert 45 not in held and 80 in held

@@ -7,9 +7,9 @@ up the turns the behavior has commanded since it began (its own commands, an eff
 odometry, no pose) and, once they reach :data:`TURN_BACK_LIMIT_RAD` one way, turns the robot back in
 place until they are within :data:`TURN_BACK_TO_RAD` of where it began. A third time the way on is
 blocked (a dead end, or the behavior run where it has no course to keep, e.g. in a room), and the
-turn round is let be. While it turns back, or the behavior's vector points more than
-:data:`DETOUR_RAD` off ahead (something in the way), the robot is *detouring*: not getting on along
-the route.
+turn round is let be.
+
+Sampling no event while the robot detours was measured and not adopted (``docs/experimental.md``).
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ import math
 
 from episodic_air.robot import CONTROL_DT
 
-__all__ = ["DETOUR_RAD", "MAX_TURN_BACKS", "TURN_BACK_LIMIT_RAD", "TURN_BACK_TO_RAD", "CourseKeeper"]
+__all__ = ["MAX_TURN_BACKS", "TURN_BACK_LIMIT_RAD", "TURN_BACK_TO_RAD", "CourseKeeper"]
 
 TURN_BACK_LIMIT_RAD = math.radians(100.0)
 """The commanded turns one way that start a turn back (a right angle and some: a bend in the hallway
@@ -27,9 +27,6 @@ TURN_BACK_TO_RAD = math.radians(30.0)
 """...which ends within this of where the behavior began."""
 MAX_TURN_BACKS = 2
 """Turn-backs in one run of the behavior; at the next limit the way on is taken to be blocked."""
-DETOUR_RAD = math.radians(45.0)
-"""A vector this far off ahead is a detour round something in the way (in a clear hallway the
-behavior's vector points within some 10 deg of ahead)."""
 
 
 class CourseKeeper:
@@ -44,11 +41,9 @@ class CourseKeeper:
         self.swing = 0.0  # the turns commanded since the run began (rad, + left)
         self.turning_back = False
         self.turn_backs = 0
-        self.detouring = False
 
-    def steer(self, v: float, omega: float, heading: float) -> tuple[float, float]:
-        """The wheel command (v, omega) of the behavior, whose vector points ``heading`` (rad, 0 =
-        ahead), kept to its course; :attr:`detouring` says whether the robot is on a detour."""
+    def steer(self, v: float, omega: float) -> tuple[float, float]:
+        """The wheel command (v, omega) of the behavior, kept to its course."""
         if self.turn_backs <= MAX_TURN_BACKS:
             if not self.turning_back and abs(self.swing) >= TURN_BACK_LIMIT_RAD:
                 self.turn_backs += 1
@@ -57,6 +52,5 @@ class CourseKeeper:
                 self.turning_back = False
         if self.turning_back:
             v, omega = 0.0, -math.copysign(self.max_omega, self.swing)
-        self.detouring = self.turning_back or abs(heading) > DETOUR_RAD
         self.swing += omega * CONTROL_DT
         return v, omega

@@ -3,15 +3,14 @@
 A manoeuvre (:mod:`episodic_air.behavior.manoeuvres`) ends on its own perceptual trigger (what the
 sonars see, never the pose): it reports :attr:`Status.DONE` when its trigger fires and
 :attr:`Status.FAILED` when it gives up. A plain behavior (a set of motor schemata with no trigger,
-e.g. ``follow_hallway``) is :attr:`Status.RUNNING` (the episodic layer decides when it ends), or
-:attr:`Status.DETOURING` while one that keeps its course is turned off it by something in the way.
+e.g. ``follow_hallway``) is always :attr:`Status.RUNNING`: the episodic layer decides when it ends.
 """
 
 from __future__ import annotations
 
 import enum
 
-__all__ = ["ENDS", "EndWatch", "Status"]
+__all__ = ["EndWatch", "Status"]
 
 
 class Status(enum.Enum):
@@ -20,12 +19,6 @@ class Status(enum.Enum):
     RUNNING = "running"
     DONE = "done"
     FAILED = "failed"
-    DETOURING = "detouring"
-    """Running, but steered well off its course (or turning back to it): not getting on along the route."""
-
-
-ENDS = frozenset({Status.DONE, Status.FAILED})
-"""The reports that end a manoeuvre."""
 
 
 class EndWatch:
@@ -38,7 +31,7 @@ class EndWatch:
 
     def ended(self, status: Status) -> bool:
         """This tick's report (on the behavior that ran up to it): has it just ended?"""
-        out = status in ENDS and self._last not in ENDS
+        out = status is not Status.RUNNING and self._last is Status.RUNNING
         self._last = status
         return out
 

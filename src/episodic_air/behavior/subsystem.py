@@ -10,8 +10,7 @@ into wheel commands:
 so a vector to the side turns the robot in place and a vector ahead drives it straight.
 
 A plain behavior that ``keeps_course`` (``follow_hallway``) never turns the robot round
-(:mod:`episodic_air.behavior.course`), and reports :attr:`Status.DETOURING` while something in the
-way steers it off its course.
+(:mod:`episodic_air.behavior.course`).
 """
 
 from __future__ import annotations
@@ -133,14 +132,8 @@ class BehaviorSubsystem:
             if behavior.spec != self._plain:
                 self._plain = behavior.spec
                 self.course.reset()
-            vec = behavior.vector(sonar, bumpers)
-            v, omega = self.blend(vec)
-            if not behavior.keeps_course:
-                return v, omega
-            v, omega = self.course.steer(v, omega, math.atan2(vec[1], vec[0]))
-            if self.course.detouring:
-                self.status = Status.DETOURING
-            return v, omega
+            v, omega = self.blend(behavior.vector(sonar, bumpers))
+            return self.course.steer(v, omega) if behavior.keeps_course else (v, omega)
         self._plain = None
         if self._running is None or self._running[0] != behavior.spec or self._running[1].status is Status.FAILED:
             self._running = (behavior.spec, behavior.start())  # a new manoeuvre, or one that failed tried again

@@ -113,13 +113,10 @@ class EventSampler:
         out: FloatArray = self.w * self._prev_z
         return out
 
-    def update(
-        self, observation: FloatArray, *, force: bool = False, hold: bool = False
-    ) -> SampledObservation | None:
+    def update(self, observation: FloatArray, *, force: bool = False) -> SampledObservation | None:
         """Feed o_t; return the observation of t-1 if Eq 8 finds a peak there (or one is forced).
 
-        ``force=True`` samples o_{t-1} regardless (e.g. an operator's behavior switch);
-        ``hold=True`` samples nothing but a forced event (the stream is still learnt, Eq 6-7).
+        ``force=True`` samples o_{t-1} regardless (e.g. an operator's behavior switch).
         """
         self.tick += 1
         z = self._filtered(observation * self._inv_scale)
@@ -141,8 +138,6 @@ class EventSampler:
         hb = self.config.heartbeat_ticks
         if not peak and hb and self.tick - 1 - self._last_event_tick >= hb:
             peak, reason = True, "heartbeat"  # departure: no stretch of route goes unsampled
-        if hold:
-            peak = False  # departure: the robot is detouring, not getting on along the route
         if force and self._prev_raw is not None:
             peak, reason = True, "forced"
         result = None

@@ -120,24 +120,21 @@ class EpisodicSubsystem:
         *,
         goal_reached: bool = False,
         force_event: bool = False,
-        hold_events: bool = False,
         select: bool = True,
     ) -> Decision:
         """One control cycle. ``executed_behavior`` is the behavior that ran during this tick.
 
         ``select=False`` records without matching (a demonstration: the operator decides).
         ``force_event`` samples the previous observation whatever Eq 8 says (e.g. at an
-        operator's switch); ``hold_events`` samples none but a forced one (the reactive layer
-        reports a detour, ``sampling.hold_while_detouring``). ``goal_reached`` closes the episode
-        with this observation as its last, rewarded event.
+        operator's switch). ``goal_reached`` closes the episode with this observation as its
+        last, rewarded event.
         """
         o = self._validated(observation)
         b_exec = self._validated_behavior(executed_behavior)
 
         goal = self._goal(o)  # Eq 21 (may close the episode of a goal given up)
         closed: int | None = None
-        hold = hold_events and self.config.sampling.hold_while_detouring
-        sampled = self.sampler.update(o, force=force_event, hold=hold)  # Eq 6-8
+        sampled = self.sampler.update(o, force=force_event)  # Eq 6-8
         event_behavior = self._prev_behavior if self._prev_behavior is not None else b_exec
         self._prev_behavior = b_exec
         theta_goal = self.config.goals.theta_goal
