@@ -87,6 +87,9 @@ BEYOND_WALL_M = 1.6
 """Through a doorway, a wall nearer than this ahead is the far side of the hallway beyond it."""
 OPENING_DEPTH_M = 1.0
 """How much farther than the wall beside it an opening must read."""
+SEARCH_TICKS = 50
+"""A whole turn in place at the blend's rate (some 7 deg a tick): a doorway not seen by then is
+searched for again at half the rate (:class:`ThroughDoor`)."""
 ALIGN_TOL_RAD = math.radians(12.0)
 """An opening this close to straight ahead is centred."""
 NEAR_FRONT_M = 2.0
@@ -217,7 +220,7 @@ class ThroughDoor(ManoeuvreRun):
     """Face the doorway (``target``: the deepest opening on the ring, or the one nearest ahead), pass it."""
 
     def __init__(self, target: str = "deepest") -> None:
-        super().__init__({"align": 80, "pass": 120})
+        super().__init__({"align": SEARCH_TICKS + 2 * SEARCH_TICKS + 20, "pass": 120})
         self.target = target
         self.direction = 0.0  # the rotation chosen (+1 left, -1 right), kept once chosen
         self._pass = _Pass(out_to_hallway=target == "deepest")
@@ -239,6 +242,10 @@ class ThroughDoor(ManoeuvreRun):
                     # the way round is chosen once, toward the first target: a target seen now on
                     # one side and now on the other (two look-alike openings) does not stall the turn
                     self.direction = 1.0 if heading > 0 else -1.0
+                if heading is None and self.ticks > SEARCH_TICKS and self.ticks % 2:
+                    # a whole turn and no opening: a door far off shows through one beam at a time,
+                    # for less than a tick of a turn at full rate; search again at half the rate
+                    return _sum(_AVOID_ONLY, sonar, bumpers)
                 return _rotate(self.direction or 1.0, sonar, bumpers)
         vec, done = self._pass(sonar, seen, bumpers)
         if done:

@@ -9,6 +9,9 @@ shipped map (sonar noise and dropouts as in ``evaluate``):
   robot in the hallway, heading within 25 deg of the hallway's axis;
 * ``exit-from-arrival`` -- the same from where a robot that just arrived stands (1.1-1.4 m inside
   the door, facing into the room, as an errand's next leg starts);
+* ``exit-from-anywhere`` -- ``exit_room`` alone from anywhere in a room at least 0.6 m from its
+  walls, facing anywhere (a robot that took a wrong door, or was put down in a room); success:
+  done with the robot in the hallway (the heading error is against the door's outward normal);
 * ``take_door`` -- from the hallway 1.0-2.0 m before a door (heading along the hallway +-10 deg,
   no other opening on the door's side in between), the side-door manoeuvre; success: done (or
   arrived 1 m inside the room) with the heading error against the door's inward normal reported;
@@ -179,7 +182,7 @@ def measure_map(map_name: str, trials: int, seed: int) -> list[dict[str, Any]]:
     rows = []
     approaches = junction_approaches(office)
     stretches = box_stretches(office)
-    for scenario in ("exit+turn", "exit-from-arrival", "take_door", "take_hallway", "pass_box"):
+    for scenario in ("exit+turn", "exit-from-arrival", "exit-from-anywhere", "take_door", "take_hallway", "pass_box"):
         ok: list[bool] = []
         errors: list[float] = []
         if (scenario == "take_hallway" and not approaches) or (scenario == "pass_box" and not stretches):
@@ -199,6 +202,15 @@ def measure_map(map_name: str, trials: int, seed: int) -> list[dict[str, Any]]:
                 continue
             room = int(rng.choice(rooms))
             door = office.door_of(room)
+            if scenario == "exit-from-anywhere":
+                r = office.rooms[room]
+                pose = (float(rng.uniform(r.xmin + 0.6, r.xmax - 0.6)), float(rng.uniform(r.ymin + 0.6, r.ymax - 0.6)),
+                        float(rng.uniform(-math.pi, math.pi)))
+                status = drive_manoeuvre(sim, "exit_room", pose)
+                t = sim.truth
+                ok.append(status is Status.DONE and office.in_hallway(t.x, t.y))
+                errors.append(abs(math.degrees(_wrap(t.yaw - math.atan2(door.normal[1], door.normal[0])))))
+                continue
             if scenario == "take_door":
                 ax, ay = _travel_axis(office, room)
                 sign = float(rng.choice([-1.0, 1.0]))
