@@ -16,13 +16,13 @@ def ulps(got: np.ndarray, want: np.ndarray) -> np.ndarray:
 
 def run_exp(x: np.ndarray, top: float) -> tuple[np.ndarray, float, float]:
     e = np.empty_like(x)
-    s, t = exp_shifted(x, top, e, np.empty_like(x), np.empty(x.shape[0], dtype=np.int64))
+    s, t = exp_shifted(x, top, e)
     return e, s, t
 
 
 def run_log(a: np.ndarray, b: np.ndarray | None = None) -> np.ndarray:
     out = np.empty_like(a)
-    log_add(a, np.zeros_like(a) if b is None else b, out, np.empty_like(a), np.empty(a.shape[0], dtype=np.int64))
+    log_add(a, np.zeros_like(a) if b is None else b, out)
     return out
 
 
@@ -83,3 +83,12 @@ def test_log_matches_numpy_on_any_nonnegative_floats(values: list[float]) -> Non
     assert np.array_equal(np.isneginf(got), a == 0.0)
     ok = a > 0.0
     assert np.all(np.abs(got[ok] - want[ok]) <= np.spacing(np.abs(want[ok])))
+
+
+def test_log_add_returns_the_max_it_wrote(rng: np.random.Generator) -> None:
+    a = np.concatenate([rng.uniform(0.0, 2.0, 1000), [0.0, 0.0]])
+    b = rng.normal(0.0, 50.0, a.shape[0])
+    out = np.empty_like(a)
+    assert log_add(a, b, out) == out.max() and np.isneginf(out[-2:]).all()
+    assert log_add(np.zeros(3), np.ones(3), np.empty(3)) == -np.inf  # every a = 0
+    assert log_add(np.zeros(0), np.zeros(0), np.empty(0)) == -np.inf

@@ -12,12 +12,14 @@ Every kernel has a numpy reference it must equal to ~1e-12 (``tests/episodic/tes
 is a loop LLVM vectorises:
 
 1. :func:`_predict` and :func:`_sense`, for each event q: the band ``pred_q = sum_{d=1..w} Poisson(d) bel(q - d)``
-   (+ the optional stay term), the kappa_m weight and the epsilon_m floor; and
+   (+ the optional stay term), the kappa_m weight and the epsilon_m floor (Eq 13-14), with their sum
+   (> 0 iff some prediction is); and
    ``ll_q = factor * d2_q`` with ``d2_q = sum_s w_s (x_qs - o_s)^2`` expanded as
    ``|x_q|^2_w - 2 x_q . (w o) + |o|^2_w`` -- one dot product per event, ``|x_q|^2_w`` cached when the
    recalled set changes (as the numpy reference, :class:`~episodic_air.episodic.likelihood.SensorModel`);
-2. ``x_q = log pred_q + ll_q`` (:func:`~episodic_air.episodic.vmath.log_add`; ``x_q = ll_q`` if no
-   prediction is > 0: the filter relocalises on the sensor model), its max and first argmax;
+2. ``x_q = log pred_q + ll_q`` (Eq 11 in log space; :func:`~episodic_air.episodic.vmath.log_add`;
+   ``x_q = ll_q`` if no prediction is > 0: the filter relocalises on the sensor model) and its max, in
+   one loop; the first argmax is looked for once, in the first block holding the episode's max;
 3. ``e_q = exp(x_q - max)``, ``S = sum e_q`` and ``T = sum e_q (x_q - max)``
    (:func:`~episodic_air.episodic.vmath.exp_shifted`; terms under ``exp(-700)`` are flushed to 0, so no
    belief goes subnormal -- subnormal arithmetic is much slower);
@@ -29,7 +31,7 @@ is a loop LLVM vectorises:
 
 Departures from a direct transcription, each for speed, each held to the reference by the tests: the
 log and exp are :mod:`~episodic_air.episodic.vmath`'s (within 1 ulp of numpy's; libm's scalar calls
-kept the loops scalar); the band is zero-padded to
+kept the loops scalar), and so is the max (LLVM's ``maxnum``: a select kept it scalar); the band is zero-padded to
 :data:`BAND_UNROLL` events so that its loop has a fixed length; sums are reassociated into SIMD lanes.
 
 Episodes of at least ``EventMatcher.parallel_min_events`` events (default :data:`PARALLEL_MIN_EVENTS`:
@@ -49,7 +51,7 @@ from numba import njit, prange
 from numpy.typing import NDArray
 
 from episodic_air.episodic.motion import MotionArrays
-from episodic_air.episodic.vmath import exp_shifted, log_add
+from episodic_air.episodic.vmath import exp_shifted, fmax, log_add
 
 __all__ = [
     "BAND_UNROLL", "BLOCK", "PARALLEL_MIN_EVENTS", "EpisodeArrays", "KernelArgs", "Outputs", "Scratch", "SensorArrays",
@@ -97,11 +99,10 @@ class SensorArrays(NamedTuple):
 
 
 class Scratch(NamedTuple):
-    """Scratch of one kernel call (:func:`scratch_for` the longest episode): three rows of a block
-    (prediction, log-likelihood, temporary), its int64 bits, x_q of the whole episode, each block's max."""
+    """Scratch of one kernel call (:func:`scratch_for` the longest episode): two rows of a block
+    (prediction, log-likelihood), x_q of the whole episode, each block's max."""
 
     buf: NDArray[np.float64]
-    bits: NDArray[np.int64]
     xs: NDArray[np.float64]
     block_tops: NDArray[np.float64]
 
@@ -160,27 +161,27 @@ def _predict(
     bel = belief[v + lo - window : v + hi]
     beh = behaviors[v + lo : v + hi]
     out = pred[:n]
+    total = 0.0  # every term is >= 0, so the sum is > 0 iff one of them is (a sum vectorises, a max does not)
     if window == BAND_UNROLL:  # a fixed-length inner loop: unrolled, and the loop over events vectorised
         for i in range(n):
-            acc = 0.0
+            acc = stay * bel[i + BAND_UNROLL]  # stay = 0 unless the (departure) stay term is on
             for d in range(1, BAND_UNROLL + 1):
                 acc += band[d] * bel[i + BAND_UNROLL - d]
-            out[i] = acc
-    else:
+            p = acc * _behavior_weight(beh[i], executed, kappa) + floor
+            out[i] = p
+            total += p
+        return total > 0.0
+    for i in range(n):
+        out[i] = stay * bel[i + window]
+    for d in range(1, window + 1):
+        w_d = band[d]
         for i in range(n):
-            out[i] = 0.0
-        for d in range(1, window + 1):
-            w_d = band[d]
-            for i in range(n):
-                out[i] += w_d * bel[i + window - d]
+            out[i] += w_d * bel[i + window - d]
     for i in range(n):
-        acc = out[i] + stay * bel[i + window]  # stay = 0 unless the (departure) stay term is on
-        acc *= _behavior_weight(beh[i], executed, kappa)
-        out[i] = acc + floor
-    top = 0.0
-    for i in range(n):
-        top = out[i] if out[i] > top else top
-    return top > 0.0
+        p = out[i] * _behavior_weight(beh[i], executed, kappa) + floor
+        out[i] = p
+        total += p
+    return total > 0.0
 
 
 @njit(cache=True, fastmath=_FAST)
@@ -217,16 +218,25 @@ def sq_norms_into(obs: np.ndarray, row0: int, n: int, weights: np.ndarray, out: 
         out[q] = acc
 
 
-@njit(cache=True, fastmath={"nnan"}, error_model="numpy")
-def _max_first(x: np.ndarray) -> tuple[float, int]:
-    """(max x, the first index holding it); x has no NaN ((-inf, 0) if every value is -inf)."""
+@njit(cache=True, error_model="numpy")
+def _first_argmax(xs: np.ndarray, block_tops: np.ndarray, top: float, n: int) -> int:
+    """The first q - 1 with xs[q - 1] == top (the first block whose max is ``top``, then its first event)."""
+    for c in range((n + BLOCK - 1) // BLOCK):
+        if block_tops[c] == top:
+            for i in range(c * BLOCK, min(n, (c + 1) * BLOCK)):
+                if xs[i] == top:
+                    return i
+    return 0
+
+
+@njit(cache=True, error_model="numpy")
+def _copy_max(src: np.ndarray, dst: np.ndarray) -> float:
+    """dst = src; returns max(src)."""
     top = -np.inf
-    for i in range(x.shape[0]):
-        top = x[i] if x[i] > top else top
-    for i in range(x.shape[0]):
-        if x[i] == top:
-            return top, i
-    return top, 0
+    for i in range(src.shape[0]):
+        dst[i] = src[i]
+        top = fmax(top, src[i])
+    return top
 
 
 @njit(cache=True, error_model="numpy")
@@ -241,31 +251,27 @@ def _entropy(s_sum: float, t_sum: float, n: int) -> float:
 @njit(cache=True, error_model="numpy")
 def _block_log_posterior(
     obs: np.ndarray, e: int, lo: int, hi: int, episodes: tuple, o_terms: tuple, factor: float,  # type: ignore[type-arg]
-    motion: tuple, executed: int, floor: float, uniform: bool, scratch: tuple,  # type: ignore[type-arg]
-) -> tuple[bool, float, int]:
+    motion: tuple, executed: int, floor: float, uniform: bool, buf: np.ndarray, xs: np.ndarray,
+) -> tuple[bool, float]:
     """Passes 1-2 for events q in [lo, hi) of episode ``e``: xs[q-1] = log pred_q + ll_q (or ll_q if
-    ``uniform``); returns (any pred > 0, the block's max, its first argmax as an event index - 1).
+    ``uniform``); returns (any pred > 0, the block's max). ``buf`` is two rows of scratch.
 
     A block no prediction reaches (all 0: epsilon_m = 0 and no belief within the band) is skipped --
     no sensor model, no log -- and returns a max of -inf; ``xs`` is then not written for it.
     """
     rows, _sizes, virtual, belief, behaviors, sq_norms = episodes
     wo, o_norm = o_terms
-    buf, bits, xs, _tops = scratch
     v = virtual[e]
     n = hi - lo
-    pred, ll, tmp, ib = buf[0, :n], buf[1, :n], buf[2, :n], bits[:n]
+    pred, ll = buf[0, :n], buf[1, :n]
     x = xs[lo - 1 : hi - 1]
     any_pos = _predict(v, lo, hi, belief, behaviors, motion, executed, floor, pred)
     if not (any_pos or uniform):
-        return False, -np.inf, lo - 1
+        return False, -np.inf
     _sense(obs, rows[e], v, lo, hi, sq_norms, wo, o_norm, factor, ll)
     if uniform:  # the relocalisation sweep: the prediction is uniform, the sensor model decides
-        x[:] = ll
-    else:
-        log_add(pred, ll, x, tmp, ib)
-    top, k = _max_first(x)
-    return any_pos, top, lo - 1 + k
+        return any_pos, _copy_max(ll, x)
+    return any_pos, log_add(pred, ll, x)
 
 
 @njit(cache=True, error_model="numpy")
@@ -279,27 +285,27 @@ def _episode_serial(
     skipped block.
     """
     _rows, sizes, virtual, belief, _behaviors, _sq = episodes
-    buf, bits, xs, block_tops = scratch
+    buf, xs, block_tops = scratch
     _band, _stay, _kappa, epsilon = motion
     n, v = sizes[e], virtual[e]
     floor = epsilon * mass  # epsilon_m of Eq 13 over the belief's mass
     reloc = False
-    top, k = -np.inf, 0
+    top = -np.inf
     for _sweep in range(2):  # a second sweep only if no prediction was > 0 (relocalisation)
         any_pos = False
         for lo in range(1, n + 1, BLOCK):
-            pos, t, i = _block_log_posterior(
+            pos, t = _block_log_posterior(
                 obs, e, lo, min(n + 1, lo + BLOCK), episodes, o_terms, factor, motion, executed, floor, reloc,
-                scratch,
+                buf, xs,
             )
             block_tops[(lo - 1) // BLOCK] = t
             any_pos = any_pos or pos
-            if t > top:
-                top, k = t, i
+            top = fmax(top, t)
         if any_pos or reloc:
             break
         reloc = True
-        top, k = -np.inf, 0
+        top = -np.inf
+    k = _first_argmax(xs, block_tops, top, n)
     # Pass 3: e_q = exp(x_q - max) straight into the belief (the old one is no longer read). It stays
     # unnormalised (max e = 1): the next prediction is linear in it and its log shifts by the constant
     # log S, which the max-shift cancels; the matcher divides by S when a belief is read.
@@ -309,7 +315,7 @@ def _episode_serial(
         if block_tops[lo // BLOCK] == -np.inf:  # a skipped block: every e_q is exactly 0
             belief[v + 1 + lo : v + 1 + hi] = 0.0
             continue
-        s_b, t_b = exp_shifted(xs[lo:hi], top, belief[v + 1 + lo : v + 1 + hi], buf[2, : hi - lo], bits[: hi - lo])
+        s_b, t_b = exp_shifted(xs[lo:hi], top, belief[v + 1 + lo : v + 1 + hi])
         s_sum += s_b
         t_sum += t_b
     belief[v] = 0.0
@@ -331,29 +337,23 @@ def _episode_parallel(
     nblocks = (n + BLOCK - 1) // BLOCK
     floor = epsilon * mass
     tops = np.full(nblocks, -np.inf)
-    firsts = np.zeros(nblocks, dtype=np.int64)
     pos = np.zeros(nblocks, dtype=np.bool_)
     reloc = False
     for _sweep in range(2):
         for c in prange(nblocks):
             lo = 1 + c * BLOCK
             hi = min(n + 1, lo + BLOCK)
-            scratch = (np.empty((3, hi - lo)), np.empty(hi - lo, dtype=np.int64), xs, tops)
-            p_c, t_c, i_c = _block_log_posterior(
-                obs, e, lo, hi, episodes, o_terms, factor, motion, executed, floor, reloc, scratch,
+            p_c, t_c = _block_log_posterior(
+                obs, e, lo, hi, episodes, o_terms, factor, motion, executed, floor, reloc, np.empty((2, hi - lo)),
+                xs,
             )
             pos[c] = p_c
             tops[c] = t_c
-            firsts[c] = i_c
         if reloc or np.any(pos):
             break
         reloc = True
     top = tops.max()
-    k = 0
-    for c in range(nblocks):
-        if tops[c] == top:
-            k = firsts[c]
-            break
+    k = _first_argmax(xs, tops, top, n)
     ssum = np.zeros(nblocks)
     tsum = np.zeros(nblocks)
     for c in prange(nblocks):
@@ -362,9 +362,7 @@ def _episode_parallel(
         if tops[c] == -np.inf:  # a skipped block: every e_q is exactly 0
             belief[v + 1 + lo : v + 1 + hi] = 0.0
             continue
-        tmp = np.empty(hi - lo)
-        bits = np.empty(hi - lo, dtype=np.int64)
-        s_c, t_c = exp_shifted(xs[lo:hi], top, belief[v + 1 + lo : v + 1 + hi], tmp, bits)
+        s_c, t_c = exp_shifted(xs[lo:hi], top, belief[v + 1 + lo : v + 1 + hi])
         ssum[c] = s_c
         tsum[c] = t_c
     s_sum = ssum.sum()
@@ -375,10 +373,10 @@ def _episode_parallel(
 
 def scratch_for(longest: int) -> Scratch:
     """The scratch :func:`limited_update` needs for episodes of up to ``longest`` events: float
-    (3, min(longest, BLOCK)), int64 (min(longest, BLOCK),), float (longest,) and float (blocks,)."""
+    (2, min(longest, BLOCK)), float (longest,) and float (blocks,)."""
     b = min(longest, BLOCK)
     blocks = (longest + BLOCK - 1) // BLOCK
-    return Scratch(np.empty((3, b)), np.empty(b, dtype=np.int64), np.empty(longest), np.empty(blocks))
+    return Scratch(np.empty((2, b)), np.empty(longest), np.empty(blocks))
 
 
 @njit(cache=True)  # no reassociation: the same sum, in the same order, for both entry points
@@ -447,7 +445,7 @@ def parallel_episode_update(obs: np.ndarray, e: int, o: np.ndarray, executed: in
     if not math.isfinite(o_norm):
         return -1
     h, k, peak, reloc, mass = _episode_parallel(obs, e, layout, (wo, o_norm), factor, motion, executed,
-                                                values[2, e], scratch[2])
+                                                values[2, e], scratch[1])
     _store(events, values, e, theta, h, k, peak, mass)
     return 1 if reloc else 0
 
