@@ -42,7 +42,8 @@ clean: clean-numba
 	rm -rf $(VENV) build *.egg-info src/*.egg-info .pytest_cache .mypy_cache .ruff_cache
 
 # numba's on-disk cache is keyed on each function's own file only: after editing a module that
-# jitted code in another file calls (e.g. episodic/vmath.py, called by episodic/kernels.py), drop it.
+# jitted code in another file calls (e.g. episodic/vmath.py or episodic/intrinsics.py, called by
+# episodic/kernels.py), drop it.
 .PHONY: clean-numba
 clean-numba:
 	find src -name '*.nbi' -delete -o -name '*.nbc' -delete

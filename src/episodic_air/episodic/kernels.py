@@ -31,8 +31,10 @@ is a loop LLVM vectorises:
 
 Departures from a direct transcription, each for speed, each held to the reference by the tests: the
 log and exp are :mod:`~episodic_air.episodic.vmath`'s (within 1 ulp of numpy's; libm's scalar calls
-kept the loops scalar), and so is the max (LLVM's ``maxnum``: a select kept it scalar); the band is zero-padded to
-:data:`BAND_UNROLL` events so that its loop has a fixed length; sums are reassociated into SIMD lanes.
+kept the loops scalar); the max is LLVM's ``maxnum`` (:mod:`~episodic_air.episodic.intrinsics`; a
+select kept its loop scalar); the band is zero-padded to :data:`BAND_UNROLL` events so that its loop
+has a fixed length; sums are reassociated into SIMD lanes; the readings are prefetched
+:data:`PREFETCH_BYTES` ahead of the loop that reads them.
 
 Episodes of at least ``EventMatcher.parallel_min_events`` events (default :data:`PARALLEL_MIN_EVENTS`:
 off) go to :func:`parallel_episode_update`, which spreads their blocks over the numba threads
@@ -50,12 +52,14 @@ import numpy as np
 from numba import njit, prange
 from numpy.typing import NDArray
 
+from episodic_air.episodic.intrinsics import fmax, prefetch
 from episodic_air.episodic.motion import MotionArrays
-from episodic_air.episodic.vmath import exp_shifted, fmax, log_add
+from episodic_air.episodic.vmath import exp_shifted, log_add
 
 __all__ = [
-    "BAND_UNROLL", "BLOCK", "PARALLEL_MIN_EVENTS", "EpisodeArrays", "KernelArgs", "Outputs", "Scratch", "SensorArrays",
-    "limited_update", "parallel_episode_update", "scratch_for", "sq_norms_into", "utilities_backward",
+    "BAND_UNROLL", "BLOCK", "PARALLEL_MIN_EVENTS", "PREFETCH_BYTES", "EpisodeArrays", "KernelArgs", "Outputs",
+    "Scratch", "SensorArrays", "limited_update", "parallel_episode_update", "scratch_for", "sq_norms_into",
+    "utilities_backward",
 ]
 
 PARALLEL_MIN_EVENTS = 1 << 62
@@ -66,8 +70,14 @@ BAND_UNROLL = 8
 """A band of up to this many events is zero-padded to it: a fixed-length loop the compiler unrolls."""
 
 BLOCK = 2_048
-"""Events per block: each block's scratch (3 rows + int64 bits, 64 KB) stays in cache, so a long
+"""Events per block: each block's scratch (2 rows, 32 KB) stays in cache, so a long
 episode streams its readings once and touches each per-event array only a few times."""
+
+PREFETCH_BYTES = 4_096
+"""How far ahead of the event it reads :func:`_sense` prefetches the readings: a 4 KB page (16 events of
+32 readings); 2-16 KB measured alike on the benchmarks' 2-core VM."""
+
+_LINE = 8  # float64 per 64-byte cache line: one prefetch per line of a row
 
 _FAST = {"reassoc", "contract"}  # lets the compiler reassociate sums into SIMD lanes; no finite-math assumption
 
@@ -192,13 +202,22 @@ def _sense(
     """ll[q-lo] = log p(o | e_q) (Eq 12) for q in [lo, hi): one dot product per event, vectorised
     across the m sensors. ``sq_norms`` (at the flat positions of the beliefs) holds ``sum_s w_s x_qs^2``,
     ``wo = w o`` and ``o_norm = o . w o``: ``d2 = sq_norms - 2 x.wo + o_norm``, as in
-    :class:`~episodic_air.episodic.likelihood.SensorModel`."""
+    :class:`~episodic_air.episodic.likelihood.SensorModel`.
+
+    Each event first prefetches the readings :data:`PREFETCH_BYTES` ahead (``obs`` is C-contiguous, so
+    they are the next events' rows, into the next block): with the hardware prefetcher alone, a long
+    episode's loop waited on memory, slower than one ``obs.sum()`` over the same readings."""
     m = obs.shape[1]
     n = hi - lo
     sq = sq_norms[v + lo : v + hi]
     lls = ll[:n]
+    ahead = max(1, PREFETCH_BYTES // (8 * m)) * m  # in elements, whole rows
+    last = obs.shape[0] * m - 1
     for i in range(n):
         row = row0 + lo - 1 + i
+        at = row * m + ahead
+        for j in range(0, m, _LINE):
+            prefetch(obs, min(at + j, last))
         dot = 0.0
         for s in range(m):
             dot += obs[row, s] * wo[s]

@@ -1,13 +1,11 @@
-"""exp, log and max as code LLVM can vectorise, for the numba kernels of :mod:`.kernels`.
+"""exp and log as code LLVM can vectorise, for the numba kernels of :mod:`.kernels`.
 
 A call to libm's scalar ``exp`` or ``log`` keeps LLVM from vectorising the loop around it, and the
 two cost more per event than the rest of a limited-mode update. :func:`exp_term` and :func:`log_term`
 are written in plain float and integer arithmetic (no calls, no branches the vectoriser cannot turn
 into selects), so a loop calling them runs 4-8 lanes wide; the exponent of a float is set or read
-through a bit cast (:func:`_bits`, :func:`_float`: LLVM's ``bitcast``, which numba has no
-scalar form of). Likewise a max written as ``x if x > top else top`` keeps a loop scalar (LLVM
-vectorises that select only in a function marked no-NaN as a whole), so :func:`fmax` is LLVM's
-``maxnum``, which it vectorises.
+through a bit cast (:mod:`.intrinsics`), and :func:`log_add`'s max is LLVM's ``maxnum``, which
+vectorises too.
 
 * :func:`exp_term`: ``exp(y)`` for ``y`` in ``(-700, 0]`` and 0 at or below -700 (the kernels' flush,
   see :mod:`.kernels`). Cody-Waite reduction ``y = k ln2 + r``, ``|r| <= ln2 / 2``, and the Taylor
@@ -30,15 +28,13 @@ a cache entry on its own file only): run ``make clean-numba`` after a change her
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
-from typing import cast
 
 import numpy as np
-from llvmlite import ir
-from numba import njit, types
-from numba.extending import intrinsic
+from numba import njit
 
-__all__ = ["EXP_FLOOR", "exp_shifted", "exp_term", "fmax", "log_add", "log_term"]
+from episodic_air.episodic.intrinsics import bits_of, float_of, fmax
+
+__all__ = ["EXP_FLOOR", "exp_shifted", "exp_term", "log_add", "log_term"]
 
 EXP_FLOOR = -700.0
 """Below this, exp(x - top) is taken as 0 (< 1e-304 of the peak: no belief goes subnormal)."""
@@ -54,51 +50,6 @@ _ONE_BITS = 0x3FF0000000000000  # the exponent bits of 1.0
 
 _EXACT = {"contract"}  # FMA allowed, no reassociation: the polynomials keep their order
 _SUMS = {"reassoc", "contract"}  # the loops' sums split into SIMD lanes
-
-
-@intrinsic
-def _bits_of(typingctx, x):  # type: ignore[no-untyped-def]
-    """The int64 whose bits are those of the float64 ``x``."""
-    if x != types.float64:
-        return None
-
-    def codegen(context, builder, sig, args):  # type: ignore[no-untyped-def]
-        return builder.bitcast(args[0], ir.IntType(64))
-
-    return types.int64(types.float64), codegen
-
-
-@intrinsic
-def _float_of(typingctx, b):  # type: ignore[no-untyped-def]
-    """The float64 whose bits are those of the int64 ``b``."""
-    if b != types.int64:
-        return None
-
-    def codegen(context, builder, sig, args):  # type: ignore[no-untyped-def]
-        return builder.bitcast(args[0], ir.DoubleType())
-
-    return types.float64(types.int64), codegen
-
-
-@intrinsic
-def _fmax(typingctx, a, b):  # type: ignore[no-untyped-def]
-    """max(a, b) of two float64 that are not NaN (LLVM's ``maxnum``, flagged no-NaN: a max reduction
-    over a loop vectorises)."""
-    if a != types.float64 or b != types.float64:
-        return None
-
-    def codegen(context, builder, sig, args):  # type: ignore[no-untyped-def]
-        d = ir.DoubleType()
-        fn = builder.module.declare_intrinsic("llvm.maxnum", [d], ir.FunctionType(d, [d, d]))
-        return builder.call(fn, args, fastmath=("nnan", "nsz"))
-
-    return types.float64(types.float64, types.float64), codegen
-
-
-# The intrinsics as the compiled code calls them (the decorated functions' signatures are numba's typing hooks).
-_bits = cast(Callable[[float], int], _bits_of)
-_float = cast(Callable[[int | np.int64], float], _float_of)
-fmax = cast(Callable[[float, float], float], _fmax)
 
 
 @njit(cache=True, fastmath=_EXACT, error_model="numpy")
@@ -122,7 +73,7 @@ def exp_term(y: float) -> float:
     p = p * r + 0.5
     p = p * r + 1.0
     p = p * r + 1.0
-    scale = _float((np.int64(kf) + 1023) << 52)  # 2^k, k >= -1010: always a normal float
+    scale = float_of((np.int64(kf) + 1023) << 52)  # 2^k, k >= -1010: always a normal float
     return p * scale if keep else 0.0
 
 
@@ -132,8 +83,8 @@ def log_term(a: float) -> float:
     small = a < _MIN_NORMAL
     scaled = a * _TWO54 if small else a
     expo = (-54.0 if a > 0.0 else -np.inf) if small else 0.0
-    b = _bits(scaled)
-    m = _float((b & _MANTISSA) | _ONE_BITS)  # the mantissa, in [1, 2)
+    b = bits_of(scaled)
+    m = float_of((b & _MANTISSA) | _ONE_BITS)  # the mantissa, in [1, 2)
     expo += float((b >> 52) - 1023)
     big = m > _SQRT2
     m = m * 0.5 if big else m
@@ -161,7 +112,8 @@ def exp_shifted(x: np.ndarray, top: float, e: np.ndarray) -> tuple[float, float]
     """e = exp(x - top), flushed to 0 at or below -700; returns (sum e, sum e (x - top)).
 
     ``top`` must be >= every finite ``x_i`` (``x_i = -inf`` gives 0); ``e`` (of ``x``'s length) is the
-    output, distinct from ``x``.
+    output, distinct from ``x`` (an output overlapping an input would make LLVM fall back to its scalar
+    loop).
     """
     s_sum = 0.0
     t_sum = 0.0
