@@ -11,7 +11,10 @@
 * ``slope_limited_1e3_1e6``: log-log slope of the limited update, one episode of 10^3..10^6 events,
   m = 32; ``floor_ratio_1e6``: its time at 10^6 over ``obs.sum()`` of the same (10^6, 32) readings,
   the two called alternately 20 times (so that both see the same load; medians of each)
-  (the default one-thread kernel; ``limited_1e6_parallel_ms`` is the prange path, beside). These use
+  (the default one-thread kernel; ``limited_1e6_parallel_ms`` is the prange path, beside). The floor
+  is one pass over the readings as the user gives them (the memory's float64 array), and the kernel
+  reads that same array, no copy of it in another dtype; it prefetches the readings ahead of its loop
+  where ``obs.sum()`` does not, so the ratio can come out under 1. These use
   epsilon_m = 1e-3, so every event has a prediction (dense); ``limited_1e6_sparse_ms`` is the same
   10^6-event update with epsilon_m = 0 (the default config) and the belief near the start, where the
   kernel skips the blocks no prediction reaches;

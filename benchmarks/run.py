@@ -38,7 +38,7 @@ TARGETS = (
            "limited update, K = 5 x 200 events, m = 32 / one obs.sum() over the same 1000 x 32 readings"),
     Target("speedup_vs_hmmlearn_n1000", "limited_n1000_us", ">=", 20.0,
            "hmmlearn forward_scaling step / our update, 1000 states"),
-    Target("floor_ratio_1e6", "limited_1e6_ms", "<=", 2.5,
+    Target("floor_ratio_1e6", "limited_1e6_ms", "<=", 1.5,
            "limited update at 10^6 events / obs.sum() over the same readings"),
     Target("slope_limited_1e3_1e6", "limited_1e6_ms", "<=", 1.2, "log-log slope, one episode of 10^3..10^6 events"),
     Target("slope_full", "full_n2000_ms", ">=", 1.8, "log-log slope of the full mode, 100..2000 events (O(n^2))"),
