@@ -424,14 +424,15 @@ def _store(
 def limited_update(obs: np.ndarray, episodes: np.ndarray, o: np.ndarray, executed: int, args: tuple) -> int:  # type: ignore[type-arg]
     """One limited-mode update of the episodes ``episodes`` whose readings are rows of ``obs``.
 
-    ``o`` is the observation, ``executed`` the behavior b_tau, ``args`` the prepared
-    :class:`KernelArgs` (:meth:`KernelArgs.packed`). Writes the new beliefs *unnormalised* (their
-    max is 1; the outputs' mass, read before the update as the old belief's mass, is written after it)
-    and per episode the matched event (Eq 16: the argmax if the normalised entropy is <= theta, else
-    -1), the argmax, the normalised entropy and the peak (normalised) into :class:`Outputs`; returns
-    the number of relocalisations (episodes whose prediction was all zero), or -1, touching no belief,
-    if the observation is not finite. One thread; :func:`parallel_episode_update` is the ``prange``
-    path for one long episode.
+    ``obs`` is C-contiguous (:func:`~episodic_air.episodic.layout.reading_groups` makes it so; the
+    prefetch of :func:`_sense` reads it by flat index); ``o`` is the observation, ``executed`` the
+    behavior b_tau, ``args`` the prepared :class:`KernelArgs` (:meth:`KernelArgs.packed`). Writes the
+    new beliefs *unnormalised* (their max is 1; the outputs' mass, read before the update as the old
+    belief's mass, is written after it) and per episode the matched event (Eq 16: the argmax if the
+    normalised entropy is <= theta, else -1), the argmax, the normalised entropy and the peak
+    (normalised) into :class:`Outputs`; returns the number of relocalisations (episodes whose
+    prediction was all zero), or -1, touching no belief, if the observation is not finite. One thread;
+    :func:`parallel_episode_update` is the ``prange`` path for one long episode.
     """
     layout, sensor, motion, theta, scratch, out = args
     weights, factor = sensor
