@@ -12,12 +12,14 @@ Every kernel has a numpy reference it must equal to ~1e-12 (``tests/episodic/tes
 is a loop LLVM vectorises:
 
 1. :func:`_predict` and :func:`_sense`, for each event q: the band ``pred_q = sum_{d=1..w} Poisson(d) bel(q - d)``
-   (+ the optional stay term), the kappa_m weight and the epsilon_m floor; and
+   (+ the optional stay term), the kappa_m weight and the epsilon_m floor (Eq 13-14), with their sum
+   (> 0 iff some prediction is); and
    ``ll_q = factor * d2_q`` with ``d2_q = sum_s w_s (x_qs - o_s)^2`` expanded as
    ``|x_q|^2_w - 2 x_q . (w o) + |o|^2_w`` -- one dot product per event, ``|x_q|^2_w`` cached when the
    recalled set changes (as the numpy reference, :class:`~episodic_air.episodic.likelihood.SensorModel`);
-2. ``x_q = log pred_q + ll_q`` (:func:`~episodic_air.episodic.vmath.log_add`; ``x_q = ll_q`` if no
-   prediction is > 0: the filter relocalises on the sensor model), its max and first argmax;
+2. ``x_q = log pred_q + ll_q`` (Eq 11 in log space; :func:`~episodic_air.episodic.vmath.log_add`;
+   ``x_q = ll_q`` if no prediction is > 0: the filter relocalises on the sensor model) and its max, in
+   one loop; the first argmax is looked for once, in the first block holding the episode's max;
 3. ``e_q = exp(x_q - max)``, ``S = sum e_q`` and ``T = sum e_q (x_q - max)``
    (:func:`~episodic_air.episodic.vmath.exp_shifted`; terms under ``exp(-700)`` are flushed to 0, so no
    belief goes subnormal -- subnormal arithmetic is much slower);
@@ -29,8 +31,10 @@ is a loop LLVM vectorises:
 
 Departures from a direct transcription, each for speed, each held to the reference by the tests: the
 log and exp are :mod:`~episodic_air.episodic.vmath`'s (within 1 ulp of numpy's; libm's scalar calls
-kept the loops scalar); the band is zero-padded to
-:data:`BAND_UNROLL` events so that its loop has a fixed length; sums are reassociated into SIMD lanes.
+kept the loops scalar); the max is LLVM's ``maxnum`` (:mod:`~episodic_air.episodic.intrinsics`; a
+select kept its loop scalar); the band is zero-padded to :data:`BAND_UNROLL` events so that its loop
+has a fixed length; sums are reassociated into SIMD lanes; the readings are prefetched
+:data:`PREFETCH_BYTES` ahead of the loop that reads them.
 
 Episodes of at least ``EventMatcher.parallel_min_events`` events (default :data:`PARALLEL_MIN_EVENTS`:
 off) go to :func:`parallel_episode_update`, which spreads their blocks over the numba threads
@@ -48,12 +52,14 @@ import numpy as np
 from numba import njit, prange
 from numpy.typing import NDArray
 
+from episodic_air.episodic.intrinsics import fmax, prefetch
 from episodic_air.episodic.motion import MotionArrays
 from episodic_air.episodic.vmath import exp_shifted, log_add
 
 __all__ = [
-    "BAND_UNROLL", "BLOCK", "PARALLEL_MIN_EVENTS", "EpisodeArrays", "KernelArgs", "Outputs", "Scratch", "SensorArrays",
-    "limited_update", "parallel_episode_update", "scratch_for", "sq_norms_into", "utilities_backward",
+    "BAND_UNROLL", "BLOCK", "PARALLEL_MIN_EVENTS", "PREFETCH_BYTES", "EpisodeArrays", "KernelArgs", "Outputs",
+    "Scratch", "SensorArrays", "limited_update", "parallel_episode_update", "scratch_for", "sq_norms_into",
+    "utilities_backward",
 ]
 
 PARALLEL_MIN_EVENTS = 1 << 62
@@ -64,8 +70,14 @@ BAND_UNROLL = 8
 """A band of up to this many events is zero-padded to it: a fixed-length loop the compiler unrolls."""
 
 BLOCK = 2_048
-"""Events per block: each block's scratch (3 rows + int64 bits, 64 KB) stays in cache, so a long
+"""Events per block: each block's scratch (2 rows, 32 KB) stays in cache, so a long
 episode streams its readings once and touches each per-event array only a few times."""
+
+PREFETCH_BYTES = 4_096
+"""How far ahead of the event it reads :func:`_sense` prefetches the readings: a 4 KB page (16 events of
+32 readings); 2-16 KB measured alike on the benchmarks' 2-core VM."""
+
+_LINE = 8  # float64 per 64-byte cache line: one prefetch per line of a row
 
 _FAST = {"reassoc", "contract"}  # lets the compiler reassociate sums into SIMD lanes; no finite-math assumption
 
@@ -97,11 +109,10 @@ class SensorArrays(NamedTuple):
 
 
 class Scratch(NamedTuple):
-    """Scratch of one kernel call (:func:`scratch_for` the longest episode): three rows of a block
-    (prediction, log-likelihood, temporary), its int64 bits, x_q of the whole episode, each block's max."""
+    """Scratch of one kernel call (:func:`scratch_for` the longest episode): two rows of a block
+    (prediction, log-likelihood), x_q of the whole episode, each block's max."""
 
     buf: NDArray[np.float64]
-    bits: NDArray[np.int64]
     xs: NDArray[np.float64]
     block_tops: NDArray[np.float64]
 
@@ -160,27 +171,27 @@ def _predict(
     bel = belief[v + lo - window : v + hi]
     beh = behaviors[v + lo : v + hi]
     out = pred[:n]
+    total = 0.0  # every term is >= 0, so the sum is > 0 iff one of them is (a sum vectorises, a max does not)
     if window == BAND_UNROLL:  # a fixed-length inner loop: unrolled, and the loop over events vectorised
         for i in range(n):
-            acc = 0.0
+            acc = stay * bel[i + BAND_UNROLL]  # stay = 0 unless the (departure) stay term is on
             for d in range(1, BAND_UNROLL + 1):
                 acc += band[d] * bel[i + BAND_UNROLL - d]
-            out[i] = acc
-    else:
+            p = acc * _behavior_weight(beh[i], executed, kappa) + floor
+            out[i] = p
+            total += p
+        return total > 0.0
+    for i in range(n):
+        out[i] = stay * bel[i + window]
+    for d in range(1, window + 1):
+        w_d = band[d]
         for i in range(n):
-            out[i] = 0.0
-        for d in range(1, window + 1):
-            w_d = band[d]
-            for i in range(n):
-                out[i] += w_d * bel[i + window - d]
+            out[i] += w_d * bel[i + window - d]
     for i in range(n):
-        acc = out[i] + stay * bel[i + window]  # stay = 0 unless the (departure) stay term is on
-        acc *= _behavior_weight(beh[i], executed, kappa)
-        out[i] = acc + floor
-    top = 0.0
-    for i in range(n):
-        top = out[i] if out[i] > top else top
-    return top > 0.0
+        p = out[i] * _behavior_weight(beh[i], executed, kappa) + floor
+        out[i] = p
+        total += p
+    return total > 0.0
 
 
 @njit(cache=True, fastmath=_FAST)
@@ -191,13 +202,22 @@ def _sense(
     """ll[q-lo] = log p(o | e_q) (Eq 12) for q in [lo, hi): one dot product per event, vectorised
     across the m sensors. ``sq_norms`` (at the flat positions of the beliefs) holds ``sum_s w_s x_qs^2``,
     ``wo = w o`` and ``o_norm = o . w o``: ``d2 = sq_norms - 2 x.wo + o_norm``, as in
-    :class:`~episodic_air.episodic.likelihood.SensorModel`."""
+    :class:`~episodic_air.episodic.likelihood.SensorModel`.
+
+    Each event first prefetches the readings :data:`PREFETCH_BYTES` ahead (``obs`` is C-contiguous, so
+    they are the next events' rows, into the next block): with the hardware prefetcher alone, a long
+    episode's loop waited on memory, slower than one ``obs.sum()`` over the same readings."""
     m = obs.shape[1]
     n = hi - lo
     sq = sq_norms[v + lo : v + hi]
     lls = ll[:n]
+    ahead = max(1, PREFETCH_BYTES // (8 * m)) * m  # in elements, whole rows
+    last = obs.shape[0] * m - 1
     for i in range(n):
         row = row0 + lo - 1 + i
+        at = row * m + ahead
+        for j in range(0, m, _LINE):
+            prefetch(obs, min(at + j, last))
         dot = 0.0
         for s in range(m):
             dot += obs[row, s] * wo[s]
@@ -217,16 +237,25 @@ def sq_norms_into(obs: np.ndarray, row0: int, n: int, weights: np.ndarray, out: 
         out[q] = acc
 
 
-@njit(cache=True, fastmath={"nnan"}, error_model="numpy")
-def _max_first(x: np.ndarray) -> tuple[float, int]:
-    """(max x, the first index holding it); x has no NaN ((-inf, 0) if every value is -inf)."""
+@njit(cache=True, error_model="numpy")
+def _first_argmax(xs: np.ndarray, block_tops: np.ndarray, top: float, n: int) -> int:
+    """The first q - 1 with xs[q - 1] == top (the first block whose max is ``top``, then its first event)."""
+    for c in range((n + BLOCK - 1) // BLOCK):
+        if block_tops[c] == top:
+            for i in range(c * BLOCK, min(n, (c + 1) * BLOCK)):
+                if xs[i] == top:
+                    return i
+    return 0
+
+
+@njit(cache=True, error_model="numpy")
+def _copy_max(src: np.ndarray, dst: np.ndarray) -> float:
+    """dst = src; returns max(src)."""
     top = -np.inf
-    for i in range(x.shape[0]):
-        top = x[i] if x[i] > top else top
-    for i in range(x.shape[0]):
-        if x[i] == top:
-            return top, i
-    return top, 0
+    for i in range(src.shape[0]):
+        dst[i] = src[i]
+        top = fmax(top, src[i])
+    return top
 
 
 @njit(cache=True, error_model="numpy")
@@ -241,31 +270,27 @@ def _entropy(s_sum: float, t_sum: float, n: int) -> float:
 @njit(cache=True, error_model="numpy")
 def _block_log_posterior(
     obs: np.ndarray, e: int, lo: int, hi: int, episodes: tuple, o_terms: tuple, factor: float,  # type: ignore[type-arg]
-    motion: tuple, executed: int, floor: float, uniform: bool, scratch: tuple,  # type: ignore[type-arg]
-) -> tuple[bool, float, int]:
+    motion: tuple, executed: int, floor: float, uniform: bool, buf: np.ndarray, xs: np.ndarray,
+) -> tuple[bool, float]:
     """Passes 1-2 for events q in [lo, hi) of episode ``e``: xs[q-1] = log pred_q + ll_q (or ll_q if
-    ``uniform``); returns (any pred > 0, the block's max, its first argmax as an event index - 1).
+    ``uniform``); returns (any pred > 0, the block's max). ``buf`` is two rows of scratch.
 
     A block no prediction reaches (all 0: epsilon_m = 0 and no belief within the band) is skipped --
     no sensor model, no log -- and returns a max of -inf; ``xs`` is then not written for it.
     """
     rows, _sizes, virtual, belief, behaviors, sq_norms = episodes
     wo, o_norm = o_terms
-    buf, bits, xs, _tops = scratch
     v = virtual[e]
     n = hi - lo
-    pred, ll, tmp, ib = buf[0, :n], buf[1, :n], buf[2, :n], bits[:n]
+    pred, ll = buf[0, :n], buf[1, :n]
     x = xs[lo - 1 : hi - 1]
     any_pos = _predict(v, lo, hi, belief, behaviors, motion, executed, floor, pred)
     if not (any_pos or uniform):
-        return False, -np.inf, lo - 1
+        return False, -np.inf
     _sense(obs, rows[e], v, lo, hi, sq_norms, wo, o_norm, factor, ll)
     if uniform:  # the relocalisation sweep: the prediction is uniform, the sensor model decides
-        x[:] = ll
-    else:
-        log_add(pred, ll, x, tmp, ib)
-    top, k = _max_first(x)
-    return any_pos, top, lo - 1 + k
+        return any_pos, _copy_max(ll, x)
+    return any_pos, log_add(pred, ll, x)
 
 
 @njit(cache=True, error_model="numpy")
@@ -279,27 +304,27 @@ def _episode_serial(
     skipped block.
     """
     _rows, sizes, virtual, belief, _behaviors, _sq = episodes
-    buf, bits, xs, block_tops = scratch
+    buf, xs, block_tops = scratch
     _band, _stay, _kappa, epsilon = motion
     n, v = sizes[e], virtual[e]
     floor = epsilon * mass  # epsilon_m of Eq 13 over the belief's mass
     reloc = False
-    top, k = -np.inf, 0
+    top = -np.inf
     for _sweep in range(2):  # a second sweep only if no prediction was > 0 (relocalisation)
         any_pos = False
         for lo in range(1, n + 1, BLOCK):
-            pos, t, i = _block_log_posterior(
+            pos, t = _block_log_posterior(
                 obs, e, lo, min(n + 1, lo + BLOCK), episodes, o_terms, factor, motion, executed, floor, reloc,
-                scratch,
+                buf, xs,
             )
             block_tops[(lo - 1) // BLOCK] = t
             any_pos = any_pos or pos
-            if t > top:
-                top, k = t, i
+            top = fmax(top, t)
         if any_pos or reloc:
             break
         reloc = True
-        top, k = -np.inf, 0
+        top = -np.inf
+    k = _first_argmax(xs, block_tops, top, n)
     # Pass 3: e_q = exp(x_q - max) straight into the belief (the old one is no longer read). It stays
     # unnormalised (max e = 1): the next prediction is linear in it and its log shifts by the constant
     # log S, which the max-shift cancels; the matcher divides by S when a belief is read.
@@ -309,7 +334,7 @@ def _episode_serial(
         if block_tops[lo // BLOCK] == -np.inf:  # a skipped block: every e_q is exactly 0
             belief[v + 1 + lo : v + 1 + hi] = 0.0
             continue
-        s_b, t_b = exp_shifted(xs[lo:hi], top, belief[v + 1 + lo : v + 1 + hi], buf[2, : hi - lo], bits[: hi - lo])
+        s_b, t_b = exp_shifted(xs[lo:hi], top, belief[v + 1 + lo : v + 1 + hi])
         s_sum += s_b
         t_sum += t_b
     belief[v] = 0.0
@@ -331,29 +356,23 @@ def _episode_parallel(
     nblocks = (n + BLOCK - 1) // BLOCK
     floor = epsilon * mass
     tops = np.full(nblocks, -np.inf)
-    firsts = np.zeros(nblocks, dtype=np.int64)
     pos = np.zeros(nblocks, dtype=np.bool_)
     reloc = False
     for _sweep in range(2):
         for c in prange(nblocks):
             lo = 1 + c * BLOCK
             hi = min(n + 1, lo + BLOCK)
-            scratch = (np.empty((3, hi - lo)), np.empty(hi - lo, dtype=np.int64), xs, tops)
-            p_c, t_c, i_c = _block_log_posterior(
-                obs, e, lo, hi, episodes, o_terms, factor, motion, executed, floor, reloc, scratch,
+            p_c, t_c = _block_log_posterior(
+                obs, e, lo, hi, episodes, o_terms, factor, motion, executed, floor, reloc, np.empty((2, hi - lo)),
+                xs,
             )
             pos[c] = p_c
             tops[c] = t_c
-            firsts[c] = i_c
         if reloc or np.any(pos):
             break
         reloc = True
     top = tops.max()
-    k = 0
-    for c in range(nblocks):
-        if tops[c] == top:
-            k = firsts[c]
-            break
+    k = _first_argmax(xs, tops, top, n)
     ssum = np.zeros(nblocks)
     tsum = np.zeros(nblocks)
     for c in prange(nblocks):
@@ -362,9 +381,7 @@ def _episode_parallel(
         if tops[c] == -np.inf:  # a skipped block: every e_q is exactly 0
             belief[v + 1 + lo : v + 1 + hi] = 0.0
             continue
-        tmp = np.empty(hi - lo)
-        bits = np.empty(hi - lo, dtype=np.int64)
-        s_c, t_c = exp_shifted(xs[lo:hi], top, belief[v + 1 + lo : v + 1 + hi], tmp, bits)
+        s_c, t_c = exp_shifted(xs[lo:hi], top, belief[v + 1 + lo : v + 1 + hi])
         ssum[c] = s_c
         tsum[c] = t_c
     s_sum = ssum.sum()
@@ -375,10 +392,10 @@ def _episode_parallel(
 
 def scratch_for(longest: int) -> Scratch:
     """The scratch :func:`limited_update` needs for episodes of up to ``longest`` events: float
-    (3, min(longest, BLOCK)), int64 (min(longest, BLOCK),), float (longest,) and float (blocks,)."""
+    (2, min(longest, BLOCK)), float (longest,) and float (blocks,)."""
     b = min(longest, BLOCK)
     blocks = (longest + BLOCK - 1) // BLOCK
-    return Scratch(np.empty((3, b)), np.empty(b, dtype=np.int64), np.empty(longest), np.empty(blocks))
+    return Scratch(np.empty((2, b)), np.empty(longest), np.empty(blocks))
 
 
 @njit(cache=True)  # no reassociation: the same sum, in the same order, for both entry points
@@ -407,14 +424,15 @@ def _store(
 def limited_update(obs: np.ndarray, episodes: np.ndarray, o: np.ndarray, executed: int, args: tuple) -> int:  # type: ignore[type-arg]
     """One limited-mode update of the episodes ``episodes`` whose readings are rows of ``obs``.
 
-    ``o`` is the observation, ``executed`` the behavior b_tau, ``args`` the prepared
-    :class:`KernelArgs` (:meth:`KernelArgs.packed`). Writes the new beliefs *unnormalised* (their
-    max is 1; the outputs' mass, read before the update as the old belief's mass, is written after it)
-    and per episode the matched event (Eq 16: the argmax if the normalised entropy is <= theta, else
-    -1), the argmax, the normalised entropy and the peak (normalised) into :class:`Outputs`; returns
-    the number of relocalisations (episodes whose prediction was all zero), or -1, touching no belief,
-    if the observation is not finite. One thread; :func:`parallel_episode_update` is the ``prange``
-    path for one long episode.
+    ``obs`` is C-contiguous (:func:`~episodic_air.episodic.layout.reading_groups` makes it so; the
+    prefetch of :func:`_sense` reads it by flat index); ``o`` is the observation, ``executed`` the
+    behavior b_tau, ``args`` the prepared :class:`KernelArgs` (:meth:`KernelArgs.packed`). Writes the
+    new beliefs *unnormalised* (their max is 1; the outputs' mass, read before the update as the old
+    belief's mass, is written after it) and per episode the matched event (Eq 16: the argmax if the
+    normalised entropy is <= theta, else -1), the argmax, the normalised entropy and the peak
+    (normalised) into :class:`Outputs`; returns the number of relocalisations (episodes whose
+    prediction was all zero), or -1, touching no belief, if the observation is not finite. One thread;
+    :func:`parallel_episode_update` is the ``prange`` path for one long episode.
     """
     layout, sensor, motion, theta, scratch, out = args
     weights, factor = sensor
@@ -447,7 +465,7 @@ def parallel_episode_update(obs: np.ndarray, e: int, o: np.ndarray, executed: in
     if not math.isfinite(o_norm):
         return -1
     h, k, peak, reloc, mass = _episode_parallel(obs, e, layout, (wo, o_norm), factor, motion, executed,
-                                                values[2, e], scratch[2])
+                                                values[2, e], scratch[1])
     _store(events, values, e, theta, h, k, peak, mass)
     return 1 if reloc else 0
 
