@@ -133,7 +133,9 @@ class AIRAgent:
         """
         self.log.executed.append(self._executed)
         ended = self._ends.ended(status)
-        d = self.episodic.step(observation, self._executed, force_event=ended)
+        done = ended and status is Status.DONE and isinstance(self.by_id.get(self._executed), Manoeuvre)
+        d = self.episodic.step(observation, self._executed, force_event=ended,
+                               done_behavior=self._executed if done else None)
         if d.selection is not None:
             self.episodic.behavior = self._choose(d.selection, status, ended)
             d = replace(d, behavior=self.episodic.behavior)

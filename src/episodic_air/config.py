@@ -196,6 +196,10 @@ class MatchingConfig:
     """Departure: weight of a d = 0 "stay" term (relative to Poisson(0; d_bar)); 0 = the paper."""
     theta_h: float = 0.9
     """Novelty threshold theta_H of Eq 16 on the *normalised* entropy H / log2(n), in [0, 1]."""
+    done_weight: float = 1.0
+    """Departure: when a manoeuvre reports done, the belief on events that are not where that
+    manoeuvre ended in the episode (the end of one of its runs, +-1 event) is multiplied by this
+    (1 = off, as the paper, which has no manoeuvres): the trigger that ended it is evidence of place."""
 
     def validate(self, prefix: str = "matching") -> None:
         _check(f"{prefix}.d_bar", 0.0 < self.d_bar <= 10.0, "a number in (0, 10]", self.d_bar)
@@ -210,6 +214,7 @@ class MatchingConfig:
         _check(f"{prefix}.epsilon_m", 0.0 <= self.epsilon_m < 1.0, "a number in [0, 1)", self.epsilon_m)
         _check(f"{prefix}.stay_weight", 0.0 <= self.stay_weight <= 10.0, "a number in [0, 10]", self.stay_weight)
         _check(f"{prefix}.theta_h", 0.0 <= self.theta_h <= 1.0, "a number in [0, 1]", self.theta_h)
+        _check(f"{prefix}.done_weight", 0.0 < self.done_weight <= 1.0, "a number in (0, 1]", self.done_weight)
 
 
 @dataclass(frozen=True)
@@ -384,7 +389,9 @@ def default_config() -> AIRConfig:
       and a heartbeat after 5 ticks without an event (Eq 8), so that an episode keeps the paper's
       20-200 events and no stretch of route goes unsampled;
     * epsilon_m = 0 and a d = 0 stay term of weight 2 (Eq 13): no teleporting between look-alike
-      doors, and the belief can wait when the robot is slower than the demonstrations;
+      doors, and the belief can wait when the robot is slower than the demonstrations; a manoeuvre
+      that reports done weighs the belief toward where its runs end in each episode (weight 0.02
+      elsewhere, chosen on the tuning seeds 100-119: ``docs/tuning/done_weight_seeds100-119.json``);
     * the sensor model as the mean per-sensor log-likelihood at temperature 0.1 (Eq 12);
     * one vote per recalled episode in Eq 20, spread over the next behaviors by belief
       (``selection.rule = "belief"``), so that one episode an event ahead does not decide alone;
@@ -400,6 +407,7 @@ def default_config() -> AIRConfig:
         sampling__min_gap_ticks=5,
         matching__epsilon_m=0.0,
         matching__stay_weight=2.0,
+        matching__done_weight=0.02,
         likelihood__aggregation="mean",
         likelihood__temperature=0.1,
         recollection__key="name",

@@ -216,6 +216,28 @@ class EventMatcher:
         self.layout.belief[self.layout.span(i)] = b / b.sum()
         self._out.values[2, i] = 1.0  # the kernel's belief mass: this belief is normalised
 
+    def condition_on_end(self, behavior: int, weight: float) -> list[Match]:
+        """A manoeuvre ``behavior`` has just reported done: multiply the belief of every event that
+        is not where one of its runs ends in the episode (the run's last event, +-1) by ``weight``,
+        renormalise, and give Eq 15-17 on the result. The likelihood of "its trigger fired here"
+        (a departure: a done manoeuvre is an observation too). An episode where ``behavior`` never
+        ends keeps its belief; a belief with no mass left on the ends keeps it too (as if weighed by
+        ``weight`` everywhere)."""
+        if not 0.0 < weight <= 1.0:
+            raise ValueError(f"EventMatcher.condition_on_end: weight: expected a number in (0, 1], got {weight!r}")
+        for i, c in enumerate(self._chains):
+            b = c.behaviors
+            ends = (b == behavior) & np.append(b[1:] != behavior, True)
+            near = ends | np.append(ends[1:], False) | np.insert(ends[:-1], 0, False)
+            if not near.any():
+                continue
+            bel = self.belief(i)
+            weighed = bel.copy()
+            weighed[1:] *= np.where(near, 1.0, weight)
+            if weighed[1:].sum() > 0.0:
+                self.set_belief(i, weighed)
+        return self.matches()
+
     @property
     def episode_ids(self) -> list[int]:
         return [c.episode_id for c in self._chains]

@@ -120,14 +120,16 @@ class EpisodicSubsystem:
         *,
         goal_reached: bool = False,
         force_event: bool = False,
+        done_behavior: int | None = None,
         select: bool = True,
     ) -> Decision:
         """One control cycle. ``executed_behavior`` is the behavior that ran during this tick.
 
         ``select=False`` records without matching (a demonstration: the operator decides).
         ``force_event`` samples the previous observation whatever Eq 8 says (e.g. at an
-        operator's switch). ``goal_reached`` closes the episode with this observation as its
-        last, rewarded event.
+        operator's switch). ``done_behavior``: the manoeuvre that has just reported done (its
+        trigger fired), evidence of where the robot is (``matching.done_weight``). ``goal_reached``
+        closes the episode with this observation as its last, rewarded event.
         """
         o = self._validated(observation)
         b_exec = self._validated_behavior(executed_behavior)
@@ -163,6 +165,9 @@ class EpisodicSubsystem:
         matches = self.matcher.update(sampled.observation, executed)  # Eq 11-17
         if self.recovery.lost(self.matcher, matches):  # every belief at its episode's end: spread, match again
             matches = self.matcher.update(sampled.observation, executed)
+        weight = self.config.matching.done_weight
+        if done_behavior is not None and weight < 1.0:  # departure: where the manoeuvre's trigger fired
+            matches = self.matcher.condition_on_end(done_behavior, weight)
         selection = self._select(matches)  # Eq 18-20
         self.behavior = selection.behavior
         return Decision(self.behavior, goal.name, sampled, reward, recalled, matches, selection)
