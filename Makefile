@@ -70,7 +70,7 @@ docs: install
 	-$(BIN)/episodic-air errands --memory runs/errands.sqlite --map office --plan 8,2,9,5,8 --seed 0 --out docs/errands
 	$(BIN)/episodic-air evaluate --trials 50 --first-seed 12000 --controllers air,switching \
 	    --conditions nominal,perturbed,kidnapped --faults --errands --out docs
-	$(BIN)/episodic-air evaluate --trials 6 --first-seed 12000 --controllers pfoe,bc-gbt \
+	$(BIN)/episodic-air evaluate --trials 12 --first-seed 12000 --controllers pfoe,bc-gbt \
 	    --conditions nominal,kidnapped --errands --out docs/peers/closed_loop
 	$(BIN)/episodic-air evaluate --trials 8 --first-seed 12000 --controllers air,switching \
 	    --map two_halls --from 1 --to 2 --conditions nominal --errands --errands-plan 1,5,3,6,4,2 --out docs/two_halls
