@@ -133,7 +133,7 @@ class AIRAgent:
         """
         self.log.executed.append(self._executed)
         ended = self._ends.ended(status)
-        done = ended and status is Status.DONE and isinstance(self.by_id.get(self._executed), Manoeuvre)
+        done = ended and status is Status.DONE  # only a manoeuvre reports an end
         d = self.episodic.step(observation, self._executed, force_event=ended,
                                done_behavior=self._executed if done else None)
         if d.selection is not None:

@@ -105,7 +105,7 @@ class BehaviorSubsystem:
         self.status = Status.RUNNING
         """The report on the behavior driven last (:meth:`drive`), for the controller's next choice."""
         self._running: tuple[str, ManoeuvreRun] | None = None  # (spec, run) of the manoeuvre under way
-        self._plain: str | None = None  # the spec of the plain behavior under way
+        self._plain: Behavior | None = None  # the plain behavior under way
         self.course = CourseKeeper(max_omega)  # of the plain behavior under way
 
     def reset(self) -> None:
@@ -129,8 +129,8 @@ class BehaviorSubsystem:
         sonar, bumpers = observation[:N_SONARS], observation[N_SONARS : 2 * N_SONARS]
         if not isinstance(behavior, Manoeuvre):
             self._running, self.status = None, Status.RUNNING
-            if behavior.spec != self._plain:
-                self._plain = behavior.spec
+            if behavior != self._plain:  # its fields, not its JSON spec: this runs every tick
+                self._plain = behavior
                 self.course.reset()
             v, omega = self.blend(behavior.vector(sonar, bumpers))
             return self.course.steer(v, omega) if behavior.keeps_course else (v, omega)

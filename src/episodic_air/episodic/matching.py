@@ -231,8 +231,7 @@ class EventMatcher:
             near = ends | np.append(ends[1:], False) | np.insert(ends[:-1], 0, False)
             if not near.any():
                 continue
-            bel = self.belief(i)
-            weighed = bel.copy()
+            weighed = self.belief(i)  # a copy
             weighed[1:] *= np.where(near, 1.0, weight)
             if weighed[1:].sum() > 0.0:
                 self.set_belief(i, weighed)
