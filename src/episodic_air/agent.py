@@ -54,11 +54,14 @@ def goal_for_room(office_map: OfficeMap, room: int) -> Goal:
     return room_goals(office_map, [room])[0]
 
 
-def choose_next(selection: Selection, current: int, is_manoeuvre: bool, status: Status, ended: bool) -> int:
+def choose_next(selection: Selection, current: int, is_manoeuvre: bool, status: Status, ended: bool,
+                surprised: bool = False) -> int:
     """The behavior to run after a matching cycle: Eq 19-20's choice (``selection``), but a running
-    manoeuvre goes on (unless the cycle found no backing at all), and one that has just ended gives
-    way to the best-scored other behavior (if any is backed). ``current`` ran up to this reading."""
-    if is_manoeuvre and status is Status.RUNNING and not selection.fallback:
+    manoeuvre goes on (unless the cycle found no backing at all, or ``surprised``: the beliefs were
+    spread this cycle, so the manoeuvre was chosen where the robot is not), and one that has just
+    ended gives way to the best-scored other behavior (if any is backed). ``current`` ran up to this
+    reading."""
+    if is_manoeuvre and status is Status.RUNNING and not selection.fallback and not surprised:
         return current  # the manoeuvre ends on its own trigger, not at an ordinary event
     if ended and selection.behavior == current:
         others = {b: v for b, v in selection.scores.items() if b != current}
@@ -127,7 +130,7 @@ class AIRAgent:
         ``status`` is the reactive layer's report on the behavior that ran up to this reading. A
         manoeuvre that is still running is not cut short at an ordinary event: the beliefs are
         updated (Eq 11-17) but the manoeuvre goes on, unless the cycle is surprised (no recalled
-        episode backs any behavior, Eq 15-17). When a manoeuvre ends (done or failed) an event is
+        episode backs any behavior, Eq 15-17, or the beliefs were spread: recovery). When a manoeuvre ends (done or failed) an event is
         sampled there, as the operator's switch at the same trigger forced one in the
         demonstrations, and the next behavior is chosen; a manoeuvre just done is not chosen again.
         """
@@ -137,7 +140,7 @@ class AIRAgent:
         d = self.episodic.step(observation, self._executed, force_event=ended,
                                done_behavior=self._executed if done else None)
         if d.selection is not None:
-            self.episodic.behavior = self._choose(d.selection, status, ended)
+            self.episodic.behavior = self._choose(d.selection, status, ended, d.relocalised)
             d = replace(d, behavior=self.episodic.behavior)
         if self.episodic.behavior != self._executed:
             self._ends.switched()  # a new behavior: its report starts afresh
@@ -148,9 +151,9 @@ class AIRAgent:
         self._note(d)
         return self._executed
 
-    def _choose(self, selection: Selection, status: Status, ended: bool) -> int:
+    def _choose(self, selection: Selection, status: Status, ended: bool, surprised: bool) -> int:
         return choose_next(selection, self._executed, isinstance(self.by_id.get(self._executed), Manoeuvre),
-                           status, ended)
+                           status, ended, surprised)
 
     def end(self, reached: bool, observation: FloatArray | None = None) -> None:
         """Close the leg's episode; on arrival ``observation`` is its last, rewarded event."""
@@ -158,6 +161,7 @@ class AIRAgent:
             self.log.executed.append(self._executed)
             d = self.episodic.step(observation, self._executed, goal_reached=True)
             self._note(d)
+            self.episodic.recovery.know_start()  # the next leg sets out from this room, as its lessons did
         else:
             self.log.episode_id = self.episodic.close_episode(reached=False)
             self.episodic.recovery.forget_start()  # the next leg starts wherever this one gave up

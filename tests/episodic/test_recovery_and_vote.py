@@ -77,6 +77,23 @@ def test_an_unknown_start_is_spread_and_a_known_one_is_not() -> None:
     assert not off.before_update(m, chains, middle)
 
 
+def test_a_start_the_caller_knows_is_not_spread_by_the_misfit_test_once() -> None:
+    cfg = default_config()
+    m, chains, sigma = _matcher(cfg)
+    rec = Recovery(cfg.recovery, cfg.likelihood, sigma)
+    middle = np.array([3.0, 3.0])  # a misfit to the starts: spread, unless the caller knows the start
+    rec.know_start()
+    assert not rec.before_update(m, chains, middle) and m.belief(0)[0] == 1.0
+    m, chains, _ = _matcher(cfg)
+    rec.reset()  # the next run: known no longer, the misfit test is back
+    assert rec.before_update(m, chains, middle)
+    m, chains, _ = _matcher(cfg)
+    rec.reset()
+    rec.know_start()
+    rec.forget_start()  # the later word wins: unknown
+    assert rec.before_update(m, chains, np.array([0.0, 0.0]))
+
+
 def test_a_belief_at_every_episodes_end_is_spread_after_lost_events() -> None:
     cfg = default_config()
     m, chains, sigma = _matcher(cfg)

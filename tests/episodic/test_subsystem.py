@@ -173,3 +173,25 @@ def test_a_drive_stores_ticks_and_a_new_goal_restarts_them() -> None:
     assert drive.ticks is not None and other.ticks is not None
     assert drive.ticks.tolist() == _sampled_ticks(np.array(stream[:40]), np.zeros(40, bool))
     assert other.ticks.tolist() == _sampled_ticks(np.array(stream[40:60]), np.zeros(20, bool))
+
+
+def test_a_decision_says_when_its_beliefs_were_spread() -> None:
+    rng = np.random.default_rng(7)
+    mem = EpisodicMemory(M)
+    cfg = AIRConfig().with_(sampling=SamplingConfig(sensor_max=(5.0,)), likelihood__sigma=(0.3,),
+                            recollection__theta_rho=0.9, recovery__spread_unknown_start=True)
+    sub = EpisodicSubsystem(cfg, mem, GoalRegistry(M, [Goal("end", PLACES[-1])]), mu={"end": 1.0})
+    demonstrate(sub, rng)
+    # Start mid-route (at place 7): the first matched cycle's reading misfits the episode's start.
+    spreads = []
+    for o in world_stream(rng)[7 * TICKS_PER_PLACE:]:
+        d = sub.step(o, 0)
+        if d.selection is not None:
+            spreads.append(d.relocalised)
+    assert spreads[0] and not any(spreads[1:])
+    assert sub.recovery.spreads == 1
+    # The same start from the route's beginning: nothing spread.
+    sub.close_episode(store=False)
+    sub.recovery.reset()
+    flags = [d.relocalised for o in world_stream(rng) if (d := sub.step(o, 0)).selection is not None]
+    assert flags and not any(flags)

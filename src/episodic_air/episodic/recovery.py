@@ -15,7 +15,11 @@ two situations never resolve by filtering alone:
   in more than half of the recalled episodes (``recovery.start_misfit_nats``, k = ``start_events``).
   The episode's last k events are left out of the comparison: they are its arrival, standing in
   the goal room facing into it, which is just what a robot that arrived at the last errand sees at
-  the start of the next one (in look-alike rooms, often better than the demonstrations' own starts);
+  the start of the next one (in look-alike rooms, often better than the demonstrations' own starts).
+  A run whose caller knows where it starts (:meth:`Recovery.know_start`: the last leg arrived, so
+  the robot stands in the room this leg's demonstrations set out from) skips the test: entering
+  any room looks like standing in one, so the test can spread a start that was known (traced:
+  errands seed 12011, leg 9 -> 5, believed at Room 5's door and driven into Room 10);
 * **a lost belief** -- once every recalled belief sits on its episode's last events, no next
   behavior is backed (Eq 19) and the fallback runs until the time limit. :meth:`Recovery.lost`
   says when to spread every belief again and match the same event once more: on
@@ -63,6 +67,7 @@ class Recovery:
         self._models: dict[int, SensorModel] = {}
         self._first = True
         self._unknown = False
+        self._known = False
         self._streak = 0
         self._since = config.lost_events
 
@@ -74,7 +79,12 @@ class Recovery:
 
     def forget_start(self) -> None:
         """The next run's start is unknown (e.g. the last leg did not arrive): its first belief is spread."""
-        self._unknown = True
+        self._unknown, self._known = True, False
+
+    def know_start(self) -> None:
+        """The next run starts where its episodes did (e.g. the last leg arrived in the room the next
+        leg's demonstrations set out from): its first belief is not spread by the misfit test."""
+        self._unknown, self._known = False, True
 
     def _model(self, chain: Chain) -> SensorModel:
         model = self._models.get(chain.episode_id)
@@ -90,10 +100,11 @@ class Recovery:
             return False
         self._first = False
         unknown, self._unknown = self._unknown, False
+        known, self._known = self._known, False
         ids = matcher.episode_ids
         if not self.config.spread_unknown_start or not ids:
             return False
-        if not unknown:
+        if not unknown and not known:
             k = self.config.start_events
             misfits = [start_misfit(self._model(chains[eid]).log_likelihood(observation), k) for eid in ids]
             unknown = sum(g > self.config.start_misfit_nats for g in misfits) * 2 > len(misfits)

@@ -52,6 +52,7 @@ class Decision:
     matches: list[Match] = field(default_factory=list)
     selection: Selection | None = None
     closed_episode: int | None = None  # id of the episode stored by this step, if any
+    relocalised: bool = False  # the beliefs were spread this step (recovery: lost, or an unknown start)
 
 
 @dataclass
@@ -161,16 +162,17 @@ class EpisodicSubsystem:
         assert sampled is not None  # every other path has returned above
         recalled = self._recollect(goal)  # Eq 9-10
         executed = event_behavior  # b_tau: what ran up to this event
-        self.recovery.before_update(self.matcher, self.recalled_episodes, sampled.observation)  # an unknown start
+        spread = self.recovery.before_update(self.matcher, self.recalled_episodes, sampled.observation)
         matches = self.matcher.update(sampled.observation, executed)  # Eq 11-17
         if self.recovery.lost(self.matcher, matches):  # every belief at its episode's end: spread, match again
             matches = self.matcher.update(sampled.observation, executed)
+            spread = True
         weight = self.config.matching.done_weight
         if done_behavior is not None and weight < 1.0:  # departure: where the manoeuvre's trigger fired
             matches = self.matcher.condition_on_end(done_behavior, weight)
         selection = self._select(matches)  # Eq 18-20
         self.behavior = selection.behavior
-        return Decision(self.behavior, goal.name, sampled, reward, recalled, matches, selection)
+        return Decision(self.behavior, goal.name, sampled, reward, recalled, matches, selection, relocalised=spread)
 
     def record(
         self,

@@ -178,7 +178,7 @@ def replay_log(log: RobotLog, memory: EpisodicMemory, config: AIRConfig | None =
             d = air.step(o, current, force_event=ended)  # b_tau: AIR's own previous choice (no label given)
             if d.selection is not None:  # as AIRAgent.act: a running manoeuvre is not cut short
                 air.behavior = choose_next(d.selection, current, isinstance(runnable.get(current), Manoeuvre),
-                                           status, ended)
+                                           status, ended, d.relocalised)
                 d = replace(d, behavior=air.behavior)
             if air.behavior != current:
                 ends.switched()
