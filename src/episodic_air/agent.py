@@ -130,9 +130,10 @@ class AIRAgent:
         ``status`` is the reactive layer's report on the behavior that ran up to this reading. A
         manoeuvre that is still running is not cut short at an ordinary event: the beliefs are
         updated (Eq 11-17) but the manoeuvre goes on, unless the cycle is surprised (no recalled
-        episode backs any behavior, Eq 15-17, or the beliefs were spread: recovery). When a manoeuvre ends (done or failed) an event is
-        sampled there, as the operator's switch at the same trigger forced one in the
-        demonstrations, and the next behavior is chosen; a manoeuvre just done is not chosen again.
+        episode backs any behavior, Eq 15-17, or the beliefs were spread: recovery). When a
+        manoeuvre ends (done or failed) an event is sampled there, as the operator's switch at the
+        same trigger forced one in the demonstrations, and the next behavior is chosen; a manoeuvre
+        just done is not chosen again.
         """
         self.log.executed.append(self._executed)
         ended = self._ends.ended(status)

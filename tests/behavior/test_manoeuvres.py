@@ -72,6 +72,27 @@ def test_turn_reports_done_on_its_trigger_holds_and_fails_when_it_runs_out() -> 
     assert [run.step(r, bumpers)[1] for r in (near, near, dropout, near)] == [Status.RUNNING] * 4
 
 
+def test_turn_is_done_along_a_hallway_with_a_box_on_one_forward_sonar() -> None:
+    near, bumpers = np.full(16, 1.0), np.zeros(16)
+    boxed = np.full(16, 1.0)
+    boxed[[3, 4]] = [4.0, 1.9]  # down the hallway on the left forward sonar, a box 1.9 m off on the right
+    boxed[[2, 5]] = [2.0, 0.9]  # the hallway's side 2 m off on the left +-30 deg sonar, the box on the right
+    boxed[[11, 12]] = 4.5  # the hallway behind
+    run = TurnOntoHallway("right")
+    assert [run.step(r, bumpers)[1] for r in [near] * 3 + [boxed] * 2] == [Status.RUNNING] * 4 + [Status.DONE]
+    # the same view with the near wall behind: facing across the hallway (through a door), not along it
+    across = boxed.copy()
+    across[[11, 12]] = 1.1
+    run = TurnOntoHallway("right")
+    assert all(run.step(r, bumpers)[1] is Status.RUNNING for r in [near] * 3 + [across] * 5)
+    # the box too near (under 1 m) or the wall across on both +-30 deg sonars: not along either
+    for i, value in ((4, 0.8), (2, 1.1)):
+        other = boxed.copy()
+        other[i] = value
+        run = TurnOntoHallway("right")
+        assert all(run.step(r, bumpers)[1] is Status.RUNNING for r in [near] * 3 + [other] * 5), (i, value)
+
+
 def _ring(front: float, left: float, right: float, rest: float = 1.0) -> np.ndarray:
     r = np.full(16, rest)
     r[[3, 4]] = front

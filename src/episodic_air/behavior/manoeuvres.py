@@ -18,7 +18,9 @@ Registered kinds (``kind`` of :class:`Manoeuvre`):
   read the near wall of the space beyond (a hallway's far side) with the doorway behind.
 * ``TurnOntoHallway`` -- rotate toward ``side`` until the two forward sonars, having read a near
   wall, read far (the hallway's axis) with the +-30 deg sonars not both on a wall across (far
-  between them is a door in the hallway's far side); holds by following the hallway.
+  between them is a door in the hallway's far side), or one of them reads far and the other a box
+  some way down the hallway, with the hallway behind (the rear sonars far); holds by following the
+  hallway.
 * ``TakeSideDoor`` -- *take the side door*: follow the hallway until an opening on ``side`` is
   level with the robot (both side sonars far beyond the wall), turn toward it until the forward
   sonars see through it, then pass it as ``ThroughDoor`` does.
@@ -41,8 +43,10 @@ from numpy.typing import NDArray
 
 from episodic_air.behavior.behavior import Behavior
 from episodic_air.behavior.perception import (
+    FRONT,
     FRONT_SECTOR,
     LEFT_PAIR,
+    REAR,
     RIGHT_PAIR,
     front_range,
     gap,
@@ -96,6 +100,12 @@ NEAR_FRONT_M = 2.0
 """The forward sonars read a wall nearer than this: the turn is under way."""
 FAR_FRONT_M = 2.5
 """...and then farther than this: facing along a hallway (:class:`TurnOntoHallway`)."""
+CLEAR_AHEAD_M = 1.4
+"""Facing along a hallway, one forward sonar may read something in it (a box) no nearer than this
+(a corner, turning at a junction, reads nearer)..."""
+REAR_ALONG_M = 1.6
+"""...if the rearward sonars read farther than this: the hallway runs on behind too (facing across
+a hallway 2 m wide, they read its near wall, some 1 m off)."""
 THROUGH_FRONT_M = 2.0
 """...or farther than this: facing through the side door (:class:`TakeSideDoor`)."""
 CLEAR_TICKS = 8
@@ -129,6 +139,20 @@ _AVOID_ONLY = _schemata(_AVOID)
 def _rotate(direction: float, sonar: FloatArray, bumpers: FloatArray) -> FloatArray:
     """Turn toward ``direction`` (+1 left, -1 right) nearly in place, pushed off anything close."""
     return np.array([ROTATE_FORWARD_GAIN, direction]) + _sum(_AVOID_ONLY, sonar, bumpers)
+
+
+def _along_hallway(seen: FloatArray, box_ahead: bool = True) -> bool:
+    """Facing along a hallway: both forward sonars read farther than :data:`FAR_FRONT_M` with no wall
+    across; or one does and the other reads something in the hallway no nearer than
+    :data:`CLEAR_AHEAD_M` (a box), with no wall across and the rearward sonars reading farther than
+    :data:`REAR_ALONG_M` (the hallway behind). Without the second form a box a couple of metres down
+    the hallway turned the robot past its axis, to face the door it had come out of. ``box_ahead``
+    False: the first form only (at a junction, the corner and the hallway behind read the same)."""
+    a, b = (float(seen[i]) for i in FRONT)
+    if min(a, b) >= FAR_FRONT_M:
+        return not _wall_across(seen)
+    return (box_ahead and max(a, b) >= FAR_FRONT_M and min(a, b) >= CLEAR_AHEAD_M and not _wall_across(seen)
+            and min(float(seen[i]) for i in REAR) >= REAR_ALONG_M)
 
 
 def _wall_across(seen: FloatArray) -> bool:
@@ -260,6 +284,7 @@ class TurnOntoHallway(ManoeuvreRun):
     turn goes on."""
 
     LIMITS = {"turn": 80}  # ticks per phase
+    BOX_AHEAD = True  # a box down the hallway may stand on one forward sonar (:func:`_along_hallway`)
 
     def __init__(self, side: str = "left") -> None:
         super().__init__(dict(self.LIMITS))
@@ -267,12 +292,11 @@ class TurnOntoHallway(ManoeuvreRun):
         self.seen_near = False
 
     def advance(self, sonar: FloatArray, seen: FloatArray, bumpers: FloatArray) -> FloatArray:
-        ahead = front_range(seen)
-        if ahead < NEAR_FRONT_M:
-            self.seen_near = True
-        elif self.seen_near and ahead >= FAR_FRONT_M and not _wall_across(seen):
+        if self.seen_near and _along_hallway(seen, self.BOX_AHEAD):  # (a box ahead may read nearer than NEAR_FRONT_M)
             self.status = Status.DONE
             return self.hold(sonar, bumpers)
+        if front_range(seen) < NEAR_FRONT_M:
+            self.seen_near = True
         return _rotate(self.direction, sonar, bumpers)
 
     def hold(self, sonar: FloatArray, bumpers: FloatArray) -> FloatArray:
@@ -345,6 +369,7 @@ class TakeSideHallway(TurnOntoHallway):
     turn onto it as :class:`TurnOntoHallway` does."""
 
     LIMITS = {"follow": 400, "turn": 80}
+    BOX_AHEAD = False  # at a junction's corner one forward sonar reads near, the hallway behind far
 
     def __init__(self, side: str = "left") -> None:
         super().__init__(side)

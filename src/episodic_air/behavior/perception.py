@@ -43,6 +43,8 @@ FloatArray = NDArray[np.float64]
 
 FRONT = (3, 4)
 """The two forward sonars (+10 and -10 deg)."""
+REAR = (11, 12)
+"""The two rearward sonars (-170 and +170 deg)."""
 FRONT_SECTOR = (2, 3, 4, 5)
 """The sonars that look ahead (+-30 and +-10 deg)."""
 LEFT_PAIR = (0, 15)

@@ -9,6 +9,10 @@ shipped map (sonar noise and dropouts as in ``evaluate``):
   robot in the hallway, heading within 25 deg of the hallway's axis;
 * ``exit-from-arrival`` -- the same from where a robot that just arrived stands (1.1-1.4 m inside
   the door, facing into the room, as an errand's next leg starts);
+* ``exit+turn-box`` -- ``exit+turn`` from a room's centre with a 0.4 m box 0.6 m off the hallway's
+  centre line (either side, as ``perturbed`` places one), 1.5-2.5 m from the door along the way the
+  turn goes (not from a door with another across the hallway): one forward sonar reads the box when
+  the robot faces along the hallway;
 * ``exit-from-anywhere`` -- ``exit_room`` alone from anywhere in a room at least 0.6 m from its
   walls, facing anywhere (a robot that took a wrong door, or was put down in a room); success:
   done with the robot in the hallway (the heading error is against the door's outward normal);
@@ -174,6 +178,27 @@ def _pass_box(office: OfficeMap, seed: int, rng: np.random.Generator,
     return past and office.in_hallway(t.x, t.y) and err < 45.0, err
 
 
+def _exit_turn_box(office: OfficeMap, seed: int, rng: np.random.Generator, room: int) -> tuple[bool, float] | None:
+    door = office.door_of(room)
+    nx, ny = door.normal
+    hx, hy = office.hallway_point(room)
+    sides = [(s, d) for s, d in (("left", (-ny, nx)), ("right", (ny, -nx)))
+             if office.in_hallway(hx + 3.0 * d[0], hy + 3.0 * d[1])]
+    facing = [n for n in office.rooms if n != room and math.dist(office.hallway_point(n), (hx, hy)) < 1.5]
+    if not sides or facing:
+        return None  # a dead end both ways, or a door across the hallway (no room for a box off its line)
+    side, (dx, dy) = sides[int(rng.integers(len(sides)))]
+    along, off = float(rng.uniform(1.5, 2.5)), float(rng.choice([-1.0, 1.0])) * 0.6
+    box = Obstacle(center=(hx + along * dx - off * nx, hy + along * dy - off * ny), size=(0.4, 0.4),
+                   yaw=float(rng.uniform(0, math.pi / 2)))
+    sim = simulation_with_noise(office, seed, extra_obstacles=(box,))
+    first = drive_manoeuvre(sim, "exit_room", start_pose(office, room, rng))
+    second = drive_manoeuvre(sim, f"turn_{side}", None)
+    t = sim.truth
+    err = abs(math.degrees(_wrap(t.yaw - math.atan2(dy, dx))))
+    return first is Status.DONE and second is Status.DONE and office.in_hallway(t.x, t.y) and err < 25.0, err
+
+
 def measure_map(map_name: str, trials: int, seed: int) -> list[dict[str, Any]]:
     """The rows of one map: each scenario of the module docstring, ``trials`` starts each."""
     office = load_map(map_name)
@@ -182,7 +207,8 @@ def measure_map(map_name: str, trials: int, seed: int) -> list[dict[str, Any]]:
     rows = []
     approaches = junction_approaches(office)
     stretches = box_stretches(office)
-    for scenario in ("exit+turn", "exit-from-arrival", "exit-from-anywhere", "take_door", "take_hallway", "pass_box"):
+    for scenario in ("exit+turn", "exit+turn-box", "exit-from-arrival", "exit-from-anywhere", "take_door",
+                     "take_hallway", "pass_box"):
         ok: list[bool] = []
         errors: list[float] = []
         if (scenario == "take_hallway" and not approaches) or (scenario == "pass_box" and not stretches):
@@ -190,6 +216,12 @@ def measure_map(map_name: str, trials: int, seed: int) -> list[dict[str, Any]]:
         for _ in range(trials):
             if scenario == "pass_box":
                 result = _pass_box(office, int(rng.integers(2**31)), rng, stretches)
+                if result is not None:
+                    ok.append(result[0])
+                    errors.append(result[1])
+                continue
+            if scenario == "exit+turn-box":
+                result = _exit_turn_box(office, int(rng.integers(2**31)), rng, int(rng.choice(rooms)))
                 if result is not None:
                     ok.append(result[0])
                     errors.append(result[1])
