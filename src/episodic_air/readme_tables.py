@@ -286,6 +286,8 @@ TABLES: dict[str, Callable[[], str]] = {
     "two-halls": lambda: evaluation_table("docs/two_halls/evaluation.json"),
     "peers-closed-loop": lambda: evaluation_table("docs/peers/closed_loop/evaluation.json"),
     "peers-closed-loop-errand-legs": lambda: errand_legs_table("docs/peers/closed_loop/evaluation.json"),
+    "peers-closed-loop-perturbed": lambda: evaluation_table("docs/peers/closed_loop_perturbed/evaluation.json"),
+    "peers-wander": lambda: evaluation_table("docs/peers/wander/evaluation.json"),
     "two-halls-errand-legs": lambda: errand_legs_table("docs/two_halls/evaluation.json"),
     "errands-summary": errands_table,
     "speeds": lambda: speeds_table("docs/speeds/evaluation.json"),
