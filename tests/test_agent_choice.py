@@ -24,3 +24,12 @@ def test_a_spread_belief_or_no_backing_cuts_a_running_manoeuvre_short() -> None:
 def test_a_manoeuvre_just_done_gives_way_to_the_best_other() -> None:
     again = Selection(MANOEUVRE, scores={MANOEUVRE: 0.9, OTHER: 0.2, 7: 0.5}, support={MANOEUVRE: [1]})
     assert choose_next(again, MANOEUVRE, True, Status.DONE, True) == 7
+
+
+def test_the_manoeuvre_done_at_the_last_cycle_gives_way_at_this_one_too() -> None:
+    again = Selection(MANOEUVRE, scores={MANOEUVRE: 0.9, OTHER: 0.2, 7: 0.5}, support={MANOEUVRE: [1]})
+    follow = 9  # the plain behavior chosen when the manoeuvre ended, running now
+    assert choose_next(again, follow, False, Status.RUNNING, False, done_last=MANOEUVRE) == 7
+    assert choose_next(again, follow, False, Status.RUNNING, False) == MANOEUVRE  # an earlier one: no bar
+    only = Selection(MANOEUVRE, scores={MANOEUVRE: 0.9}, support={MANOEUVRE: [1]})
+    assert choose_next(only, follow, False, Status.RUNNING, False, done_last=MANOEUVRE) == MANOEUVRE  # nothing else

@@ -55,16 +55,19 @@ def goal_for_room(office_map: OfficeMap, room: int) -> Goal:
 
 
 def choose_next(selection: Selection, current: int, is_manoeuvre: bool, status: Status, ended: bool,
-                surprised: bool = False) -> int:
+                surprised: bool = False, done_last: int | None = None) -> int:
     """The behavior to run after a matching cycle: Eq 19-20's choice (``selection``), but a running
     manoeuvre goes on (unless the cycle found no backing at all, or ``surprised``: the beliefs were
     spread this cycle, so the manoeuvre was chosen where the robot is not), and one that has just
     ended gives way to the best-scored other behavior (if any is backed). ``current`` ran up to this
-    reading."""
+    reading. ``done_last``, the manoeuvre that reported done at the last matching cycle, gives way
+    the same way at this one (a departure: a belief left on its run's last-but-one event still sees
+    it ahead; traced: ``errands --seed 0``, leg 9 -> 5, take_hallway_left run twice at the junction)."""
     if is_manoeuvre and status is Status.RUNNING and not selection.fallback and not surprised:
         return current  # the manoeuvre ends on its own trigger, not at an ordinary event
-    if ended and selection.behavior == current:
-        others = {b: v for b, v in selection.scores.items() if b != current}
+    again = selection.behavior == current if ended else selection.behavior == done_last
+    if again:
+        others = {b: v for b, v in selection.scores.items() if b != selection.behavior}
         if others:
             return max(others, key=lambda b: (others[b], len(selection.support.get(b, ())), -b))
     return selection.behavior
@@ -104,6 +107,7 @@ class AIRAgent:
         self._ends = EndWatch()
         self._tick = 0
         self._spreads_at_begin = 0
+        self._done_last: int | None = None  # the manoeuvre that reported done at the last matching cycle
 
     @property
     def goal(self) -> Goal:
@@ -123,6 +127,7 @@ class AIRAgent:
         self.episodic.behavior = self.fallback_id  # the last leg's choice does not carry into this one
         self._ends = EndWatch()
         self._tick = 0
+        self._done_last = None
 
     def act(self, observation: FloatArray, status: Status = Status.RUNNING) -> int:
         """One cycle of Figure 1 on this tick's readings; the behavior to run until the next.
@@ -133,7 +138,7 @@ class AIRAgent:
         episode backs any behavior, Eq 15-17, or the beliefs were spread: recovery). When a
         manoeuvre ends (done or failed) an event is sampled there, as the operator's switch at the
         same trigger forced one in the demonstrations, and the next behavior is chosen; a manoeuvre
-        just done is not chosen again.
+        just done is not chosen again, there nor at the next matching cycle.
         """
         self.log.executed.append(self._executed)
         ended = self._ends.ended(status)
@@ -142,6 +147,7 @@ class AIRAgent:
                                done_behavior=self._executed if done else None)
         if d.selection is not None:
             self.episodic.behavior = self._choose(d.selection, status, ended, d.relocalised)
+            self._done_last = self._executed if done else None
             d = replace(d, behavior=self.episodic.behavior)
         if self.episodic.behavior != self._executed:
             self._ends.switched()  # a new behavior: its report starts afresh
@@ -154,7 +160,7 @@ class AIRAgent:
 
     def _choose(self, selection: Selection, status: Status, ended: bool, surprised: bool) -> int:
         return choose_next(selection, self._executed, isinstance(self.by_id.get(self._executed), Manoeuvre),
-                           status, ended, surprised)
+                           status, ended, surprised, self._done_last)
 
     def end(self, reached: bool, observation: FloatArray | None = None) -> None:
         """Close the leg's episode; on arrival ``observation`` is its last, rewarded event."""

@@ -36,7 +36,7 @@ import numpy as np
 
 from episodic_air.agent import choose_next
 from episodic_air.behavior.manoeuvres import Manoeuvre
-from episodic_air.behavior.status import EndWatch
+from episodic_air.behavior.status import EndWatch, Status
 from episodic_air.behavior.subsystem import BehaviorLibrary, BehaviorSubsystem, default_library
 from episodic_air.config import AIRConfig
 from episodic_air.controller import Controller, Demonstration
@@ -166,6 +166,7 @@ def replay_log(log: RobotLog, memory: EpisodicMemory, config: AIRConfig | None =
             peer.begin(goal.name)
         reactive = BehaviorSubsystem()  # AIR's choices run on the logged readings: its manoeuvres' reports
         ends = EndWatch()
+        done_last: int | None = None  # the manoeuvre that reported done at the last matching cycle
         for t in range(seg.start, seg.stop + 1):
             o = log.readings[t]
             for name, peer in peers.items():
@@ -178,7 +179,8 @@ def replay_log(log: RobotLog, memory: EpisodicMemory, config: AIRConfig | None =
             d = air.step(o, current, force_event=ended)  # b_tau: AIR's own previous choice (no label given)
             if d.selection is not None:  # as AIRAgent.act: a running manoeuvre is not cut short
                 air.behavior = choose_next(d.selection, current, isinstance(runnable.get(current), Manoeuvre),
-                                           status, ended, d.relocalised)
+                                           status, ended, d.relocalised, done_last)
+                done_last = current if ended and status is Status.DONE else None
                 d = replace(d, behavior=air.behavior)
             if air.behavior != current:
                 ends.switched()
