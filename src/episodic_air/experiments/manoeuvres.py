@@ -178,12 +178,19 @@ def _pass_box(office: OfficeMap, seed: int, rng: np.random.Generator,
     return past and office.in_hallway(t.x, t.y) and err < 45.0, err
 
 
-def _exit_turn_box(office: OfficeMap, seed: int, rng: np.random.Generator, room: int) -> tuple[bool, float] | None:
-    door = office.door_of(room)
-    nx, ny = door.normal
+def _turn_sides(office: OfficeMap, room: int) -> dict[str, tuple[float, float]]:
+    """The turns a route out of ``room``'s door can take, each with its travel direction: the sides
+    where the hallway runs on at least 3 m (a route never turns toward a dead end)."""
+    nx, ny = office.door_of(room).normal
     hx, hy = office.hallway_point(room)
-    sides = [(s, d) for s, d in (("left", (-ny, nx)), ("right", (ny, -nx)))
-             if office.in_hallway(hx + 3.0 * d[0], hy + 3.0 * d[1])]
+    return {s: d for s, d in (("left", (-ny, nx)), ("right", (ny, -nx)))
+            if office.in_hallway(hx + 3.0 * d[0], hy + 3.0 * d[1])}
+
+
+def _exit_turn_box(office: OfficeMap, seed: int, rng: np.random.Generator, room: int) -> tuple[bool, float] | None:
+    nx, ny = office.door_of(room).normal
+    hx, hy = office.hallway_point(room)
+    sides = list(_turn_sides(office, room).items())
     facing = [n for n in office.rooms if n != room and math.dist(office.hallway_point(n), (hx, hy)) < 1.5]
     if not sides or facing:
         return None  # a dead end both ways, or a door across the hallway (no room for a box off its line)
@@ -264,19 +271,15 @@ def measure_map(map_name: str, trials: int, seed: int) -> list[dict[str, Any]]:
                 continue
             pose = (start_pose(office, room, rng) if scenario == "exit+turn"
                     else arrival_pose(office, room, rng))
-            nx, ny = door.normal
-            hx, hy = office.hallway_point(room)
-            # a side the route can go: the hallway runs on at least 3 m that way (never toward a dead end)
-            sides = [s for s, (dx, dy) in (("left", (-ny, nx)), ("right", (ny, -nx)))
-                     if office.in_hallway(hx + 3.0 * dx, hy + 3.0 * dy)]
+            sides = _turn_sides(office, room)
             if not sides:
                 continue
             first = drive_manoeuvre(sim, "exit_room", pose)
-            side = str(rng.choice(sides))
+            side = str(rng.choice(list(sides)))
             second = drive_manoeuvre(sim, f"turn_{side}", None)
             t = sim.truth
-            want = math.atan2(nx, -ny) if side == "left" else math.atan2(-nx, ny)  # the normal turned 90 deg
-            err = abs(math.degrees(_wrap(t.yaw - want)))
+            dx, dy = sides[side]
+            err = abs(math.degrees(_wrap(t.yaw - math.atan2(dy, dx))))
             errors.append(err)
             ok.append(first is Status.DONE and second is Status.DONE and office.in_hallway(t.x, t.y) and err < 25.0)
         rows.append({"map": map_name, "scenario": scenario, **_rate(ok, errors)})
