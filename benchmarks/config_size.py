@@ -23,10 +23,11 @@ DEPARTURES = frozenset({
     "sampling.rms_floor", "sampling.detector", "sampling.spread_window", "sampling.spread_floor",
     "sampling.threshold", "sampling.cusum_drift", "sampling.anticipate", "sampling.predict_ticks",
     "recollection.reached_only", "matching.duration_sigma", "matching.duration_offset", "matching.duration_floor",
-    "matching.duration_stay", "matching.elapsed_sigma", "matching.elapsed_floor", "matching.outlier",
+    "matching.duration_stay", "matching.elapsed_sigma", "matching.elapsed_floor",
     "matching.relocalise", "matching.relocalise_nats", "matching.relocalise_patience", "selection.combine",
 })
-"""The departures that were measured and not adopted, by their key before they were retired."""
+"""The departures that were measured and not adopted, by their key before they were retired.
+(``matching.outlier`` was retired, then re-measured and adopted as ``likelihood.outlier``.)"""
 
 
 def _leaves(obj: Any, prefix: str = "") -> dict[str, Any]:

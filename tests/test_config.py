@@ -138,6 +138,7 @@ def test_shipped_configs_are_found() -> None:
     ("[matching]\naggregation = 'mean'\n",
      "config key 'matching.aggregation': moved, write it as 'likelihood.aggregation'"),
     ("[matching]\ntemperature = 0.1\n", "write it as 'likelihood.temperature'"),
+    ("[matching]\noutlier = 0.05\n", "write it as 'likelihood.outlier'"),
     ("[sampling]\ndetector = 'robust_peak'\n", "write it as 'experimental.event_test'"),
     ("[sampling]\nthreshold = 6.0\n", "write it as 'experimental.threshold'"),
 ])
@@ -151,7 +152,7 @@ def test_moved_keys_name_the_new_key(text: str, needle: str) -> None:
 
 @pytest.mark.parametrize("key", ["sampling.rms_floor", "sampling.anticipate", "sampling.predict_ticks",
                                  "recollection.reached_only", "matching.duration_sigma", "matching.elapsed_sigma",
-                                 "matching.outlier", "matching.relocalise", "selection.combine"])
+                                 "matching.relocalise", "selection.combine"])
 def test_retired_keys_say_so(key: str) -> None:
     section, name = key.split(".")
     with pytest.raises(ConfigError, match=f"config key '{key}': removed .*docs/experimental.md"):
@@ -176,7 +177,7 @@ def test_the_core_holds_no_departure_measured_and_not_adopted() -> None:
     assert DEPARTURES == RETIRED_KEYS | moved_to_plugins
     size = config_size()
     assert size["off_by_default_names"] == sorted(f"experimental.{f.name}" for f in fields(ExperimentalConfig))
-    assert size["settings"] == sum(size["sections"].values()) == 39
+    assert size["settings"] == sum(size["sections"].values()) == 40
     for key in DEPARTURES:
         section, name = key.split(".")
         with pytest.raises(ConfigError, match=key):

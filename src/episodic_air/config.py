@@ -142,6 +142,10 @@ class LikelihoodConfig:
     ``mean`` (departure: a per-sensor mean, so that 32 sensors do not make the filter overconfident)."""
     temperature: float = 1.0
     """Departure: the sensor model's log-likelihood (Eq 12) is divided by this (1 = the paper)."""
+    outlier: float = 0.0
+    """Departure: w of a Gaussian-outlier mixture per sensor in Eq 12, in [0, 0.5). Each sensor's
+    log f_L is truncated at -ln((1 - w) / w), so one that disagrees (a sonar an unseen box blocks, or
+    a swerve turns into a side opening) costs at most that much (0 = the paper's Gaussian)."""
 
     def validate(self, prefix: str = "likelihood") -> None:
         _check(
@@ -154,6 +158,7 @@ class LikelihoodConfig:
             f"{prefix}.aggregation", self.aggregation in get_args(Aggregation), "'sum' or 'mean'", self.aggregation
         )
         _check(f"{prefix}.temperature", 0.0 < self.temperature <= 1e3, "a number in (0, 1000]", self.temperature)
+        _check(f"{prefix}.outlier", 0.0 <= self.outlier < 0.5, "a number in [0, 0.5)", self.outlier)
 
 
 @dataclass(frozen=True)
@@ -392,7 +397,10 @@ def default_config() -> AIRConfig:
       doors, and the belief can wait when the robot is slower than the demonstrations; a manoeuvre
       that reports done weighs the belief toward where its runs end in each episode (weight 0.02
       elsewhere, chosen on the tuning seeds 100-119: ``docs/tuning/done_weight_seeds100-119.json``);
-    * the sensor model as the mean per-sensor log-likelihood at temperature 0.1 (Eq 12);
+    * the sensor model as the mean per-sensor log-likelihood at temperature 0.1 (Eq 12), each sensor's
+      term truncated as by a Gaussian-outlier mixture with w = 0.18 (``likelihood.outlier``), so that a
+      few sonars an unseen box blocks, or a swerve turns, cannot outvote the rest (w chosen on the
+      tuning seeds: ``docs/tuning/outlier.json``);
     * one vote per recalled episode in Eq 20, spread over the next behaviors by belief
       (``selection.rule = "belief"``), so that one episode an event ahead does not decide alone;
     * episodes recalled by their goal's name, not its look (Eq 10), so that look-alike rooms stay
@@ -410,6 +418,7 @@ def default_config() -> AIRConfig:
         matching__done_weight=0.02,
         likelihood__aggregation="mean",
         likelihood__temperature=0.1,
+        likelihood__outlier=0.18,
         recollection__key="name",
         selection__rule="belief",
         recovery__spread_unknown_start=True,
@@ -466,6 +475,7 @@ def _coerce(key: str, tp: Any, value: Any) -> Any:
 MOVED_KEYS = {
     "matching.aggregation": "likelihood.aggregation",
     "matching.temperature": "likelihood.temperature",
+    "matching.outlier": "likelihood.outlier",
     "sampling.detector": "experimental.event_test",
     "sampling.spread_window": "experimental.spread_window",
     "sampling.spread_floor": "experimental.spread_floor",
@@ -476,7 +486,7 @@ MOVED_KEYS = {
 RETIRED_KEYS = frozenset({
     "sampling.rms_floor", "sampling.cusum_drift", "sampling.anticipate", "sampling.predict_ticks",
     "recollection.reached_only", "matching.duration_sigma", "matching.duration_offset", "matching.duration_floor",
-    "matching.duration_stay", "matching.elapsed_sigma", "matching.elapsed_floor", "matching.outlier",
+    "matching.duration_stay", "matching.elapsed_sigma", "matching.elapsed_floor",
     "matching.relocalise", "matching.relocalise_nats", "matching.relocalise_patience", "selection.combine",
 })
 """Keys of departures that were measured, not adopted and removed (docs/experimental.md)."""

@@ -40,9 +40,11 @@ def assert_same(fast: EventMatcher, ref: EventMatcher, got: list, want: list, rt
 @pytest.mark.parametrize("window", [1, 5, 8, 12])  # <= 8: the unrolled band (zero-padded); 12: the generic loop
 @pytest.mark.parametrize("stay", [0.0, 1.0])
 @pytest.mark.parametrize("agg", ["sum", "mean"])
-def test_kernel_equals_numpy_and_naive(rng: np.random.Generator, stay: float, agg: str, window: int) -> None:
+@pytest.mark.parametrize("outlier", [0.0, 0.05])  # 0.05: the robust (truncated) sensor model
+def test_kernel_equals_numpy_and_naive(rng: np.random.Generator, stay: float, agg: str, window: int,
+                                       outlier: float) -> None:
     cfg = MatchingConfig(epsilon_m=1e-3, kappa_m=0.4, stay_weight=stay, window=window, d_bar=2.5)
-    sensor = LikelihoodConfig(aggregation=agg)  # type: ignore[arg-type]
+    sensor = LikelihoodConfig(aggregation=agg, outlier=outlier)  # type: ignore[arg-type]
     sigma = rng.uniform(0.3, 0.8, 32)
     obs = corridor_readings(40, 32, rng)
     chain = Chain(3, obs, (np.arange(40) // 5 % 3).astype(np.int32))
@@ -86,13 +88,14 @@ def test_kernel_relocalises_like_numpy(parallel: bool) -> None:
     assert fast.relocalisations == ref.relocalisations > 0
 
 
-def test_parallel_path_equals_serial(rng: np.random.Generator) -> None:
+@pytest.mark.parametrize("outlier", [0.0, 0.05])
+def test_parallel_path_equals_serial(rng: np.random.Generator, outlier: float) -> None:
     """A long episode takes the prange path; it must give the serial (and numpy) result."""
     n = 50_000 + 1234
     obs = np.repeat(corridor_readings(200, 4, rng), n // 200 + 1, axis=0)[:n] + rng.normal(0, 0.05, (n, 4))
     chain = Chain(1, obs, rng.integers(0, 3, n).astype(np.int32))
     fast, ref = pair(MatchingConfig(), np.full(4, 0.5), [chain],
-                     sensor=LikelihoodConfig(aggregation="mean", temperature=0.2))
+                     sensor=LikelihoodConfig(aggregation="mean", temperature=0.2, outlier=outlier))
     fast.parallel_min_events = 50_000  # 4 chunks, the last one short
     for tau in range(3):
         o = obs[7 * tau]

@@ -1,11 +1,12 @@
 import math
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from episodic_air.episodic.likelihood import SensorModel, sigma_vector, similarity
+from episodic_air.episodic.likelihood import SensorModel, robust_cap, robust_log_kernel, sigma_vector, similarity
 
 
 def naive_loglik(obs: np.ndarray, o: np.ndarray, sigma: np.ndarray) -> np.ndarray:
@@ -28,6 +29,38 @@ def test_sensor_model_mean_and_temperature(rng: np.random.Generator) -> None:
     o = obs[3] + 0.1
     got = SensorModel(obs, sigma, "mean", 0.1).log_likelihood(o)
     np.testing.assert_allclose(got, naive_loglik(obs, o, sigma) / 8 / 0.1, rtol=1e-11)
+
+
+def test_robust_sensor_model_matches_a_naive_truncated_sum(rng: np.random.Generator) -> None:
+    obs = rng.uniform(0, 5, (30, 16))
+    sigma = rng.uniform(0.2, 1.0, 16)
+    o = rng.uniform(0, 5, 16)
+    w = 0.05
+    floor = -math.log(0.95 / 0.05)  # hand-computed: ln(19) = 2.944
+    assert robust_cap(w) == pytest.approx(2.9444389791664403)
+    want = [sum(max(-0.5 * ((obs[q, s] - o[s]) / sigma[s]) ** 2, floor) for s in range(16)) / 16 / 0.1
+            for q in range(30)]
+    got = SensorModel(obs, sigma, "mean", 0.1, outlier=w).log_likelihood(o)
+    np.testing.assert_allclose(got, want, rtol=1e-12)
+    # the per-sensor form agrees, and w = 0 is the Gaussian's
+    np.testing.assert_allclose(robust_log_kernel(obs, o, sigma, w).sum(axis=1) / 1.6, want, rtol=1e-12)
+    np.testing.assert_allclose(SensorModel(obs, sigma, outlier=0.0).log_likelihood(o), naive_loglik(obs, o, sigma),
+                               rtol=1e-11)
+
+
+def test_one_wild_sensor_costs_at_most_the_cap(rng: np.random.Generator) -> None:
+    """The robust model's point: one sensor read 100 m off moves log p(o | e) by at most ln((1 - w) / w),
+    where the Gaussian's moves by the square of 100 / sigma."""
+    obs = rng.uniform(0, 5, (20, 8))
+    o = obs[4].copy()
+    wild = o.copy()
+    wild[3] += 100.0
+    sigma = np.full(8, 0.5)
+    robust = SensorModel(obs, sigma, outlier=0.1)
+    drop = robust.log_likelihood(o) - robust.log_likelihood(wild)
+    assert np.all(drop <= robust_cap(0.1) + 1e-12) and np.all(drop >= -robust_cap(0.1) - 1e-12)
+    gauss = SensorModel(obs, sigma)
+    assert (gauss.log_likelihood(o) - gauss.log_likelihood(wild))[4] > 1e4
 
 
 def test_exact_match_is_zero_not_negative_rounding() -> None:

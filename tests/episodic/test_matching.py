@@ -20,7 +20,10 @@ def naive_update(
     """Eq 11 as written: a double loop over target q and source j (index 0 = virtual start)."""
     n = obs.shape[0]
     sensor = LikelihoodConfig() if sensor is None else sensor
-    loglik = [sum(-0.5 * ((obs[q, s] - o[s]) / sigma[s]) ** 2 for s in range(obs.shape[1])) for q in range(n)]
+    # The robust model truncates each sensor's term at -ln((1 - w) / w) (w = 0: the Gaussian's, no floor).
+    floor = -math.log((1.0 - sensor.outlier) / sensor.outlier) if sensor.outlier > 0 else -math.inf
+    loglik = [sum(max(-0.5 * ((obs[q, s] - o[s]) / sigma[s]) ** 2, floor) for s in range(obs.shape[1]))
+              for q in range(n)]
     if sensor.aggregation == "mean":
         loglik = [v / obs.shape[1] for v in loglik]
     loglik = [v / sensor.temperature for v in loglik]

@@ -53,6 +53,7 @@ from episodic_air.behavior.perception import (
     openings,
     side_open,
     side_range,
+    side_wall,
 )
 from episodic_air.behavior.schemata import Schema, SchemaError, make_schema
 from episodic_air.behavior.status import Status
@@ -316,7 +317,9 @@ class _LevelWith:
     def __call__(self, seen: FloatArray) -> bool:
         near = side_range(seen, self.side)
         if self.wall is None:
-            self.wall = near
+            # across the axis, from the diagonal sonars too: a run started level with the opening
+            # (chosen an event late) must not take the opening's depth for the wall
+            self.wall = side_wall(seen, self.side)
         if side_open(seen, self.side, self.wall, OPENING_DEPTH_M):
             self.level += 1
         else:

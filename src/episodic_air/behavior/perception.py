@@ -37,6 +37,7 @@ __all__ = [
     "openings",
     "side_open",
     "side_range",
+    "side_wall",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -127,6 +128,15 @@ def side_range(sonar: FloatArray, side: str) -> float:
     """The nearer of the two side sonars of ``side``."""
     pair = LEFT_PAIR if side == "left" else RIGHT_PAIR
     return min(float(sonar[pair[0]]), float(sonar[pair[1]]))
+
+
+def side_wall(sonar: FloatArray, side: str) -> float:
+    """How far the nearest echo on ``side`` is across the robot's axis (m): each of that side's four
+    sonars (+-50, +-90 front and rear, +-130 deg) times |sin| of its bearing. Standing level with
+    an opening, the two +-90 deg sonars look through it, but the diagonal ones still see the wall
+    beside it."""
+    idx = LEFT_SIDE if side == "left" else RIGHT_SIDE
+    return float(min(float(sonar[i]) * abs(math.sin(float(SONAR_ANGLES[i]))) for i in idx))
 
 
 def front_range(sonar: FloatArray) -> float:

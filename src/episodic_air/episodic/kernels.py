@@ -102,10 +102,13 @@ class EpisodeArrays(NamedTuple):
 class SensorArrays(NamedTuple):
     """The sensor model of Eq 12 as the kernels read it: log p(o | e_q) = factor * sum_s w_s (x_qs - o_s)^2,
     ``weights`` = w = 1 / sigma^2 and ``factor`` = -1/2 times the aggregation and temperature scale
-    (0: a time update, p(o | e) = 1)."""
+    (0: a time update, p(o | e) = 1). With a finite ``cap`` (the robust model, ``likelihood.outlier``;
+    :func:`~episodic_air.episodic.likelihood.robust_cap`), each sensor's ``w_s (x_qs - o_s)^2 / 2`` is
+    truncated at ``cap`` first."""
 
     weights: NDArray[np.float64]
     factor: float
+    cap: float = math.inf
 
 
 class Scratch(NamedTuple):
@@ -196,7 +199,7 @@ def _predict(
 
 @njit(cache=True, fastmath=_FAST)
 def _sense(
-    obs: np.ndarray, row0: int, v: int, lo: int, hi: int, sq_norms: np.ndarray, wo: np.ndarray, o_norm: float,
+    obs: np.ndarray, row0: int, v: int, lo: int, hi: int, sq_norms: np.ndarray, o_terms: tuple,  # type: ignore[type-arg]
     factor: float, ll: np.ndarray,
 ) -> None:
     """ll[q-lo] = log p(o | e_q) (Eq 12) for q in [lo, hi): one dot product per event, vectorised
@@ -206,11 +209,18 @@ def _sense(
 
     Each event first prefetches the readings :data:`PREFETCH_BYTES` ahead (``obs`` is C-contiguous, so
     they are the next events' rows, into the next block): with the hardware prefetcher alone, a long
-    episode's loop waited on memory, slower than one ``obs.sum()`` over the same readings."""
+    episode's loop waited on memory, slower than one ``obs.sum()`` over the same readings.
+
+    ``o_terms`` = (w o, o . w o, o, w, cap): with a finite ``cap``, the robust model instead
+    (:func:`_sense_robust`)."""
+    wo, o_norm, o, weights, cap = o_terms
     m = obs.shape[1]
     n = hi - lo
-    sq = sq_norms[v + lo : v + hi]
     lls = ll[:n]
+    if cap < math.inf:
+        _sense_robust(obs, row0 + lo - 1, n, o, weights, cap, -2.0 * factor, lls)
+        return
+    sq = sq_norms[v + lo : v + hi]
     ahead = max(1, PREFETCH_BYTES // (8 * m)) * m  # in elements, whole rows
     last = obs.shape[0] * m - 1
     for i in range(n):
@@ -223,6 +233,22 @@ def _sense(
             dot += obs[row, s] * wo[s]
         d2 = sq[i] - 2.0 * dot + o_norm
         lls[i] = factor * (d2 if d2 > 0.0 else 0.0)  # the expansion can round a true 0 below 0
+
+
+@njit(cache=True, fastmath=_FAST)
+def _sense_robust(obs: np.ndarray, row0: int, n: int, o: np.ndarray, weights: np.ndarray, cap: float,
+                  scale: float, lls: np.ndarray) -> None:
+    """lls[i] = -scale * sum_s min(w_s (x_s - o_s)^2 / 2, cap) for rows row0..row0+n-1: the robust
+    sensor model (:func:`~episodic_air.episodic.likelihood.robust_log_kernel`), a truncated sum per
+    event (no quadratic form to expand; the min vectorises)."""
+    m = obs.shape[1]
+    for i in range(n):
+        row = row0 + i
+        acc = 0.0
+        for s in range(m):
+            d = obs[row, s] - o[s]
+            acc += min(0.5 * weights[s] * d * d, cap)
+        lls[i] = -scale * acc
 
 
 @njit(cache=True, fastmath=_FAST)
@@ -279,7 +305,6 @@ def _block_log_posterior(
     no sensor model, no log -- and returns a max of -inf; ``xs`` is then not written for it.
     """
     rows, _sizes, virtual, belief, behaviors, sq_norms = episodes
-    wo, o_norm = o_terms
     v = virtual[e]
     n = hi - lo
     pred, ll = buf[0, :n], buf[1, :n]
@@ -287,7 +312,7 @@ def _block_log_posterior(
     any_pos = _predict(v, lo, hi, belief, behaviors, motion, executed, floor, pred)
     if not (any_pos or uniform):
         return False, -np.inf
-    _sense(obs, rows[e], v, lo, hi, sq_norms, wo, o_norm, factor, ll)
+    _sense(obs, rows[e], v, lo, hi, sq_norms, o_terms, factor, ll)
     if uniform:  # the relocalisation sweep: the prediction is uniform, the sensor model decides
         return any_pos, _copy_max(ll, x)
     return any_pos, log_add(pred, ll, x)
@@ -435,12 +460,12 @@ def limited_update(obs: np.ndarray, episodes: np.ndarray, o: np.ndarray, execute
     :func:`parallel_episode_update` is the ``prange`` path for one long episode.
     """
     layout, sensor, motion, theta, scratch, out = args
-    weights, factor = sensor
+    weights, factor, cap = sensor
     events, values = out
     wo, o_norm = _observation_terms(o, weights)
     if not math.isfinite(o_norm):  # a NaN or inf reading: refuse before any belief is touched
         return -1
-    o_terms = (wo, o_norm)
+    o_terms = (wo, o_norm, o, weights, cap)
     relocs = 0
     for i in range(episodes.shape[0]):
         e = episodes[i]
@@ -459,12 +484,12 @@ def parallel_episode_update(obs: np.ndarray, e: int, o: np.ndarray, executed: in
     returns 1 if it relocalised, 0 if not, -1 (touching no belief) if the observation is not finite.
     """
     layout, sensor, motion, theta, scratch, out = args
-    weights, factor = sensor
+    weights, factor, cap = sensor
     events, values = out
     wo, o_norm = _observation_terms(o, weights)
     if not math.isfinite(o_norm):
         return -1
-    h, k, peak, reloc, mass = _episode_parallel(obs, e, layout, (wo, o_norm), factor, motion, executed,
+    h, k, peak, reloc, mass = _episode_parallel(obs, e, layout, (wo, o_norm, o, weights, cap), factor, motion, executed,
                                                 values[2, e], scratch[1])
     _store(events, values, e, theta, h, k, peak, mass)
     return 1 if reloc else 0

@@ -13,6 +13,9 @@ so that each factor lies in (0, 1]. Two forms are derived from it:
 * the **sensor model** log p(o | e) (Eq 12): ``sum_s log k_s`` (the product of the Gaussians, as
   the paper), or the mean over sensors divided by a temperature (a departure); the whole sensor
   model is the config's ``likelihood`` section (:class:`~episodic_air.config.LikelihoodConfig`).
+  With ``likelihood.outlier`` = w > 0 (a departure), each sensor's log-kernel is truncated,
+  ``max(log k_s, -ln((1 - w) / w))`` (:func:`robust_log_kernel`, the hard maximum of the
+  Gaussian-outlier mixture): a sensor that disagrees costs at most ln((1 - w) / w).
 
 :class:`SensorModel` evaluates the log-likelihood of one observation against *all* stored events
 with one matrix-vector product: with readings pre-scaled by 1/sigma,
@@ -22,12 +25,14 @@ sensor model a single BLAS pass over the readings, the O(n) memory-bandwidth flo
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from episodic_air.config import Aggregation
 
-__all__ = ["SensorModel", "log_kernel", "sensor_scale", "sigma_vector", "similarity"]
+__all__ = ["SensorModel", "log_kernel", "robust_cap", "robust_log_kernel", "sensor_scale", "sigma_vector", "similarity"]
 
 FloatArray = NDArray[np.float64]
 
@@ -49,6 +54,27 @@ def log_kernel(sample: ArrayLike, measurement: ArrayLike, sigma: ArrayLike) -> F
     d = (x - y) / np.asarray(sigma, dtype=np.float64)
     out: FloatArray = -0.5 * d * d
     return out
+
+
+def robust_cap(outlier: float) -> float:
+    """ln((1 - w) / w): the most one sensor can cost in the robust sensor model (w in (0, 1/2));
+    ``inf`` for w = 0 (the Gaussian: no cap)."""
+    if outlier <= 0.0:
+        return math.inf
+    return math.log1p(-outlier) - math.log(outlier)
+
+
+def robust_log_kernel(sample: ArrayLike, measurement: ArrayLike, sigma: ArrayLike, outlier: float) -> FloatArray:
+    """Per-sensor ``max(log k_s, -ln((1 - w) / w))``: the robust sensor model's log-kernel (departure).
+
+    The truncated quadratic of robust estimation: the hard maximum of the log of the Gaussian-outlier
+    mixture ``(1 - w) k_s + w`` (shifted by ln(1 - w), which every event shares), within ln 2 of it
+    everywhere -- the beam model's uniform "random reading" term (Thrun, Burgard and Fox,
+    *Probabilistic Robotics*, 6.3). A sonar that an unseen box blocks, or that a swerve turns into
+    a side opening, costs at most ln((1 - w) / w) however far its reading is from the stored one,
+    so a few such sonars cannot outvote the rest. ``w = 0`` gives :func:`log_kernel`.
+    """
+    return np.maximum(log_kernel(sample, measurement, sigma), -robust_cap(outlier))
 
 
 def sensor_scale(m: int, aggregation: Aggregation, temperature: float) -> float:
@@ -83,6 +109,9 @@ class SensorModel:
     aggregation, temperature:
         ``sum`` gives the paper's product of Gaussians; ``mean`` divides by m; both are then
         divided by ``temperature``.
+    outlier:
+        w of the robust per-sensor kernel (:func:`robust_log_kernel`); 0: the Gaussian, one gemv. The
+        truncation is not a quadratic form, so it costs a pass over the (n, m) readings.
     """
 
     def __init__(
@@ -91,6 +120,7 @@ class SensorModel:
         sigma: FloatArray,
         aggregation: Aggregation = "sum",
         temperature: float = 1.0,
+        outlier: float = 0.0,
     ) -> None:
         obs = np.asarray(observations, dtype=np.float64)
         if obs.ndim != 2 or obs.shape[1] != sigma.shape[0]:
@@ -100,12 +130,21 @@ class SensorModel:
         self.sq_norms: FloatArray = (obs * obs) @ self.weights
         self.scale = sensor_scale(obs.shape[1], aggregation, temperature)
         self.factor = -0.5 * self.scale
+        self.sigma = sigma
+        self.cap = robust_cap(outlier)
 
     def __len__(self) -> int:
         return int(self.observations.shape[0])
 
     def log_likelihood(self, observation: FloatArray, out: FloatArray | None = None) -> FloatArray:
         """(n,) log p(o | e_q) for every stored event q (Eq 12, in log space)."""
+        if math.isfinite(self.cap):  # the robust model: truncated per sensor, no quadratic form to expand
+            half_sq = np.square((self.observations - observation) / self.sigma)
+            half_sq *= 0.5
+            np.minimum(half_sq, self.cap, out=half_sq)
+            ll = np.sum(half_sq, axis=1, out=out)
+            ll *= -self.scale
+            return ll
         wo = observation * self.weights
         d2 = np.subtract(self.sq_norms, 2.0 * (self.observations @ wo), out=out)
         d2 += float(observation @ wo)

@@ -66,7 +66,7 @@ from episodic_air.episodic.kernels import (
     scratch_for,
 )
 from episodic_air.episodic.layout import FilterLayout
-from episodic_air.episodic.likelihood import SensorModel, sensor_scale
+from episodic_air.episodic.likelihood import SensorModel, robust_cap, sensor_scale
 from episodic_air.episodic.motion import MotionArrays, MotionModel
 
 __all__ = ["Backend", "Chain", "EventMatcher", "Match", "normalised_entropy"]
@@ -127,6 +127,7 @@ class EventMatcher:
         self._sensor_arrays = SensorArrays(
             1.0 / (self.sigma * self.sigma),
             -0.5 * sensor_scale(self.sigma.shape[0], self.sensor.aggregation, self.sensor.temperature),
+            robust_cap(self.sensor.outlier),
         )
         self._chains: list[Chain] = []
         self._models: list[SensorModel] = []
@@ -183,7 +184,8 @@ class EventMatcher:
         self._models = []
         if not self._kernel:
             self._models = [
-                SensorModel(c.observations, self.sigma, self.sensor.aggregation, self.sensor.temperature)
+                SensorModel(c.observations, self.sigma, self.sensor.aggregation, self.sensor.temperature,
+                            self.sensor.outlier)
                 for c in self._chains
             ]
         self._layout(self._chains, carried)

@@ -90,7 +90,7 @@ class Recovery:
         model = self._models.get(chain.episode_id)
         if model is None:
             lk = self.likelihood
-            model = SensorModel(chain.observations, self.sigma, lk.aggregation, lk.temperature)
+            model = SensorModel(chain.observations, self.sigma, lk.aggregation, lk.temperature, lk.outlier)
             self._models[chain.episode_id] = model
         return model
 
