@@ -4,6 +4,9 @@
   episodes of 200 events, m = 32, the episodes living in one ``EpisodicMemory``;
   ``matching_k5_over_pass``: the same update over one ``obs.sum()`` pass over the same 1000 x 32
   readings, the two called alternately (so that both see the same load; medians of each);
+* ``matching_k5_robust_over_gaussian``: the same K = 5 x 200 update with the default's robust sensor
+  model (``likelihood.outlier`` = 0.18: a truncated sum per event, no gemv) over the Gaussian's, the
+  two called alternately (a figure, not a target);
 * ``speedup_vs_hmmlearn_n1000``: hmmlearn's ``_hmmc.forward_scaling`` on a dense 1000-state chain,
   per time step (T = 50 steps in one call, divided by T), over our limited update of one
   1000-event episode, the two timed in alternating blocks; the emission probabilities are given to hmmlearn
@@ -32,7 +35,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from episodic_air.config import MatchingConfig
+from episodic_air.config import LikelihoodConfig, MatchingConfig
 from episodic_air.episodic.matching import Chain, EventMatcher
 from episodic_air.memory import Episode, EpisodicMemory
 
@@ -170,6 +173,22 @@ def _k5_and_pass(rng: np.random.Generator, repeats: int = 5000) -> tuple[float, 
     return _interleaved(drive, lambda: readings.sum(), repeats)
 
 
+def _robust_and_gaussian(rng: np.random.Generator, repeats: int = 3000) -> tuple[float, float]:
+    """(the K = 5 x 200 update with the default's robust sensor model, the same with the Gaussian), timed
+    alternately: the truncation has no quadratic form to expand, so it is a pass of its own."""
+    _, chains = memory_chains([200] * 5, rng)
+    cfg = MatchingConfig(transitions="limited", epsilon_m=1e-3)
+    drives = []
+    for outlier in (0.18, 0.0):
+        mt = EventMatcher(cfg, np.full(M, 0.5), sensor=LikelihoodConfig(aggregation="mean", temperature=0.1,
+                                                                          outlier=outlier))
+        mt.track(chains)
+        drives.append(_Drive(mt, chains[0].observations, chains[0].behaviors, np.random.default_rng(1)))
+        for _ in range(3):
+            drives[-1]()
+    return _interleaved(drives[0], drives[1], repeats)
+
+
 def _slope(sizes: list[int], times: list[float]) -> float:
     return float(np.polyfit(np.log(sizes), np.log(times), 1)[0])
 
@@ -245,6 +264,12 @@ def run() -> dict[str, float]:
     out["matching_k5_over_pass"] = k5 / one_pass
     print(f"limited update, K=5 x n=200, m={M}: {k5 * 1e6:.1f} us; one obs.sum() over the same readings "
           f"{one_pass * 1e6:.2f} us: ratio {k5 / one_pass:.1f}")
+
+    robust, gauss = _robust_and_gaussian(rng)
+    out["matching_k5_robust_us"] = robust * 1e6
+    out["matching_k5_robust_over_gaussian"] = robust / gauss
+    print(f"the same with the default's robust sensor model (likelihood.outlier = 0.18): {robust * 1e6:.1f} us, "
+          f"the Gaussian {gauss * 1e6:.1f} us: ratio {robust / gauss:.2f}")
 
     hmm, ours = _hmmlearn_and_ours(1000, rng)
     out["hmmlearn_step_n1000_us"] = hmm * 1e6

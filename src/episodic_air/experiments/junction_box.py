@@ -1,0 +1,136 @@
+"""The ``perturbed`` trials whose box stands in a side hallway's mouth, with a grid over the sensor model.
+
+``python -m episodic_air.experiments.junction_box --trials 24 --first-seed 100 --outlier 0,0.05,0.18
+--out docs/tuning/outlier.json``
+
+``evaluate``'s ``perturbed`` world puts an unseen 0.4 m box between two doors passed on the route
+(:mod:`~episodic_air.evaluation.conditions`). Where one of those stretches holds a junction, the box
+can stand in the mouth of the side hallway, on its side of the main one. Then the branch shows
+through the gaps beside the box like a door, the robot swerves past the box, and its sonars read as
+if it stood further on; under the Gaussian sensor model the belief left the junction a door ahead
+(traced in the issue notes). Such trials are about one in ten of ``perturbed``'s, too few for a
+20-trial run to measure, so this experiment draws them on purpose:
+
+1. from ``--first-seed`` up, keep the seeds whose ``perturbed`` box (:func:`make_trial` on the main
+   route) stands within the x-span (or y-span) of a hallway that meets the box's hallway from the
+   side the box is on (:func:`in_side_mouth`), until ``--trials`` are found;
+2. run AIR (the default configuration with ``likelihood.outlier`` = each value of ``--outlier``) on
+   those seeds under ``perturbed``, and also on the first ``--trials`` seeds from ``--first-seed``
+   under ``nominal`` and ``kidnapped``, through ``evaluate``'s own trial code
+   (:func:`~episodic_air.evaluation.trial.run_trial`);
+3. write per value and condition the successes, trials and Wilson 95 % interval, and the seeds.
+
+These are tuning seeds: the value adopted in the default was chosen here, never on ``evaluate``'s
+reported range.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from collections.abc import Sequence
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+from typing import Any
+
+from episodic_air.config import default_config
+from episodic_air.evaluation.conditions import make_trial
+from episodic_air.evaluation.spec import EvaluationSpec
+from episodic_air.evaluation.stats import wilson_ci95
+from episodic_air.evaluation.trial import run_trial
+from episodic_air.world.maps import Hallway, Obstacle, OfficeMap
+
+__all__ = ["in_side_mouth", "junction_box_seeds", "main"]
+
+
+def in_side_mouth(office: OfficeMap, box: Obstacle) -> bool:
+    """Does ``box`` stand in the mouth of a hallway that meets its own from the side it stands on?"""
+    x, y = box.center
+    here = [h for h in office.hallways if h.xmin <= x <= h.xmax and h.ymin <= y <= h.ymax]
+    for own in here:
+        along_x = own.xmax - own.xmin >= own.ymax - own.ymin
+        mid = (own.ymin + own.ymax) / 2 if along_x else (own.xmin + own.xmax) / 2
+        side = (y if along_x else x) - mid
+        for other in office.hallways:
+            if other is own or side == 0.0:
+                continue
+            if _meets_from(own, other, along_x, side > 0) and _spans(other, x if along_x else y, along_x):
+                return True
+    return False
+
+
+def _meets_from(own: Hallway, other: Hallway, along_x: bool, positive: bool) -> bool:
+    """Does ``other`` start at ``own``'s wall on the positive (or negative) side, across its axis?"""
+    eps = 1e-6
+    if along_x:
+        return abs(other.ymin - own.ymax) < eps if positive else abs(other.ymax - own.ymin) < eps
+    return abs(other.xmin - own.xmax) < eps if positive else abs(other.xmax - own.xmin) < eps
+
+
+def _spans(other: Hallway, at: float, along_x: bool) -> bool:
+    return other.xmin <= at <= other.xmax if along_x else other.ymin <= at <= other.ymax
+
+
+def junction_box_seeds(office: OfficeMap, start_room: int, goal_room: int, first_seed: int, count: int,
+                       limit: int = 100_000) -> list[int]:
+    """The first ``count`` seeds from ``first_seed`` whose ``perturbed`` box stands in a side hallway's mouth."""
+    out: list[int] = []
+    seed = first_seed
+    while len(out) < count and seed < first_seed + limit:
+        trial = make_trial(office, start_room, goal_room, seed, "perturbed")
+        if any(in_side_mouth(office, b) for b in trial.obstacles):
+            out.append(seed)
+        seed += 1
+    return out
+
+
+def _one(args: tuple[int, EvaluationSpec]) -> tuple[int, bool]:
+    seed, spec = args
+    rows = run_trial(seed, spec)
+    return seed, all(r["success"] for r in rows)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    p = argparse.ArgumentParser(prog="python -m episodic_air.experiments.junction_box", description=__doc__.split("\n")[0])
+    p.add_argument("--trials", type=int, default=24, help="trials per condition (default 24)")
+    p.add_argument("--first-seed", type=int, default=100, help="the first seed looked at (default 100: tuning seeds)")
+    p.add_argument("--outlier", default="0,0.05,0.18", help="likelihood.outlier values, comma-separated")
+    p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--out", default="docs/tuning/outlier.json")
+    a = p.parse_args(argv)
+    values = [float(v) for v in a.outlier.split(",")]
+    base = EvaluationSpec(controllers=("air",))
+    office, route = base.main_route()
+    start_room, goal_room = route.start_room, route.goal_room
+    seeds = {"perturbed (box in a side hallway's mouth)": junction_box_seeds(office, start_room, goal_room,
+                                                                               a.first_seed, a.trials),
+             "nominal": list(range(a.first_seed, a.first_seed + a.trials)),
+             "kidnapped": list(range(a.first_seed, a.first_seed + a.trials))}
+    t0 = time.perf_counter()
+    results: list[dict[str, Any]] = []
+    with ProcessPoolExecutor(a.workers) as pool:
+        for w in values:
+            config = default_config().with_(likelihood__outlier=w)
+            for label, group in seeds.items():
+                cond = label.split(" ")[0]
+                spec = base._replace(conditions=(cond,), config=config)
+                done = list(pool.map(_one, [(s, spec) for s in group]))
+                ok = sum(1 for _, good in done if good)
+                lo, hi = wilson_ci95(ok, len(done))
+                results.append({"outlier": w, "condition": label, "success": ok, "trials": len(done),
+                                "ci95": [round(100 * lo), round(100 * hi)],
+                                "failed_seeds": [s for s, good in done if not good]})
+                print(f"junction_box: outlier {w}: {label}: {ok}/{len(done)} [{round(100 * lo)}, {round(100 * hi)}]",
+                      flush=True)
+    out = {"command": "python -m episodic_air.experiments.junction_box " + " ".join(argv or []),
+           "route": [start_room, goal_room], "seeds": seeds, "results": results,
+           "wall_s": round(time.perf_counter() - t0, 1)}
+    Path(a.out).parent.mkdir(parents=True, exist_ok=True)
+    Path(a.out).write_text(json.dumps(out, indent=1) + "\n", encoding="utf-8")
+    print(f"wrote {a.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
