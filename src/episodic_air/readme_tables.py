@@ -271,6 +271,18 @@ def manoeuvres_table(rel: str = "docs/manoeuvres.json") -> str:
     return "\n".join(out)
 
 
+def outlier_grid_table(rel: str = "docs/tuning/outlier.json") -> str:
+    d = _load(rel)
+    out = [f"`{d['command']}` (`{rel}`)", "",
+           "| likelihood.outlier | condition | success [95% CI] (trials) | failed seeds |", "|---|---|---|---|"]
+    for r in d["results"]:
+        lo, hi = r["ci95"]
+        failed = ", ".join(str(s) for s in r["failed_seeds"]) or "-"
+        out.append(f"| {r['outlier']:g} | {r['condition']} | {_pct(r['success'] / r['trials'])} [{lo}, {hi}] "
+                   f"({r['trials']}) | {failed} |")
+    return "\n".join(out)
+
+
 def json_block(rel: str) -> Callable[[], str]:
     """A JSON file shown as it is (e.g. ``make demo``'s summary), in a fenced block."""
     def render() -> str:
@@ -304,6 +316,8 @@ TABLES: dict[str, Callable[[], str]] = {
     "relocalisation": relocalisation_table,
     "planner": planner_table,
     "manoeuvres": manoeuvres_table,
+    "outlier-grid": outlier_grid_table,
+    "tuning-perturbed-outlier": lambda: evaluation_table("docs/tuning/perturbed_outlier_7b3e49c.json"),
     "replay": replay_table,
     "replay-wall-following": lambda: replay_table("docs/replay/wall_following/replay.json"),
     "performance": performance_table,

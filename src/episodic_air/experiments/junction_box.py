@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 import time
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
@@ -98,6 +99,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--outlier", default="0,0.05,0.18", help="likelihood.outlier values, comma-separated")
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--out", default="docs/tuning/outlier.json")
+    argv = list(sys.argv[1:] if argv is None else argv)
     a = p.parse_args(argv)
     values = [float(v) for v in a.outlier.split(",")]
     base = EvaluationSpec(controllers=("air",))
@@ -123,7 +125,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                                 "failed_seeds": [s for s, good in done if not good]})
                 print(f"junction_box: outlier {w}: {label}: {ok}/{len(done)} [{round(100 * lo)}, {round(100 * hi)}]",
                       flush=True)
-    out = {"command": "python -m episodic_air.experiments.junction_box " + " ".join(argv or []),
+    out = {"command": "python -m episodic_air.experiments.junction_box " + " ".join(argv),
            "route": [start_room, goal_room], "seeds": seeds, "results": results,
            "wall_s": round(time.perf_counter() - t0, 1)}
     Path(a.out).parent.mkdir(parents=True, exist_ok=True)
