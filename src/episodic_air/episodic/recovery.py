@@ -32,6 +32,7 @@ Nothing here changes the filter between those moments.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from typing import Literal
 
 import numpy as np
 from numpy.typing import NDArray
@@ -43,6 +44,9 @@ from episodic_air.episodic.matching import Chain, EventMatcher, Match
 __all__ = ["END_EVENTS", "Recovery", "start_misfit"]
 
 FloatArray = NDArray[np.float64]
+StartKnowledge = Literal["test", "unknown", "known"]
+"""What a run's first matching cycle knows of its start: ``test`` it by the misfit test, ``unknown``
+(spread the belief: the last leg did not arrive), ``known`` (do not spread: it did)."""
 
 END_EVENTS = 2
 """A belief with half its mass on its episode's last this-many events is at the episode's end."""
@@ -66,8 +70,7 @@ class Recovery:
         self.spreads = 0  # global re-localisations since construction (all runs)
         self._models: dict[int, SensorModel] = {}
         self._first = True
-        self._unknown = False
-        self._known = False
+        self._next_start: StartKnowledge = "test"  # what the next run's first cycle knows of its start
         self._streak = 0
         self._since = config.lost_events
 
@@ -79,12 +82,12 @@ class Recovery:
 
     def forget_start(self) -> None:
         """The next run's start is unknown (e.g. the last leg did not arrive): its first belief is spread."""
-        self._unknown, self._known = True, False
+        self._next_start = "unknown"
 
     def know_start(self) -> None:
         """The next run starts where its episodes did (e.g. the last leg arrived in the room the next
         leg's demonstrations set out from): its first belief is not spread by the misfit test."""
-        self._unknown, self._known = False, True
+        self._next_start = "known"
 
     def _model(self, chain: Chain) -> SensorModel:
         model = self._models.get(chain.episode_id)
@@ -99,12 +102,12 @@ class Recovery:
         if not self._first:
             return False
         self._first = False
-        unknown, self._unknown = self._unknown, False
-        known, self._known = self._known, False
+        start, self._next_start = self._next_start, "test"
         ids = matcher.episode_ids
         if not self.config.spread_unknown_start or not ids:
             return False
-        if not unknown and not known:
+        unknown = start == "unknown"
+        if start == "test":
             k = self.config.start_events
             misfits = [start_misfit(self._model(chains[eid]).log_likelihood(observation), k) for eid in ids]
             unknown = sum(g > self.config.start_misfit_nats for g in misfits) * 2 > len(misfits)

@@ -1,6 +1,6 @@
 """The ``perturbed`` trials whose box stands in a side hallway's mouth, with a grid over the sensor model.
 
-``python -m episodic_air.experiments.junction_box --trials 24 --first-seed 100 --outlier 0,0.05,0.18
+``python -m episodic_air.experiments.junction_box --trials 20 --first-seed 100 --outlier 0,0.05,0.18
 --out docs/tuning/outlier.json``
 
 ``evaluate``'s ``perturbed`` world puts an unseen 0.4 m box between two doors passed on the route
@@ -93,8 +93,9 @@ def _one(args: tuple[int, EvaluationSpec]) -> tuple[int, bool]:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    p = argparse.ArgumentParser(prog="python -m episodic_air.experiments.junction_box", description=__doc__.split("\n")[0])
-    p.add_argument("--trials", type=int, default=24, help="trials per condition (default 24)")
+    p = argparse.ArgumentParser(prog="python -m episodic_air.experiments.junction_box",
+                                description=(__doc__ or "").split("\n")[0])
+    p.add_argument("--trials", type=int, default=20, help="trials per condition (default 20)")
     p.add_argument("--first-seed", type=int, default=100, help="the first seed looked at (default 100: tuning seeds)")
     p.add_argument("--outlier", default="0,0.05,0.18", help="likelihood.outlier values, comma-separated")
     p.add_argument("--workers", type=int, default=2)
