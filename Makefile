@@ -80,6 +80,8 @@ docs: install
 	    --map two_halls --from 1 --to 2 --conditions nominal --errands --errands-plan 1,5,3,6,4,2 --out docs/two_halls
 	$(BIN)/episodic-air evaluate --trials 4 --first-seed 8000 --controllers air --variant air-eq20=configs/default_eq20.toml \
 	    --variant salient=salient --conditions nominal,kidnapped --errands --workers 1 --out docs/selection
+	$(BIN)/episodic-air evaluate --trials 6 --first-seed 12000 --controllers air --variant salient=salient \
+	    --conditions nominal,perturbed,kidnapped --errands --out docs/salient
 	$(BIN)/episodic-air evaluate --trials 20 --first-seed 3000 --controllers air,air-paper,pfoe,bc-knn-memoryless,replay,switching \
 	    --conditions nominal --speeds --out docs/speeds
 	$(BIN)/python -m episodic_air.experiments.ablation --trials 20 --first-seed 1000 --out docs/ablation

@@ -300,6 +300,7 @@ TABLES: dict[str, Callable[[], str]] = {
     "peers-closed-loop-errand-legs": lambda: errand_legs_table("docs/peers/closed_loop/evaluation.json"),
     "peers-closed-loop-perturbed": lambda: evaluation_table("docs/peers/closed_loop_perturbed/evaluation.json"),
     "peers-wander": lambda: evaluation_table("docs/peers/wander/evaluation.json"),
+    "salient": lambda: evaluation_table("docs/salient/evaluation.json"),
     "two-halls-errand-legs": lambda: errand_legs_table("docs/two_halls/evaluation.json"),
     "errands-summary": errands_table,
     "speeds": lambda: speeds_table("docs/speeds/evaluation.json"),
