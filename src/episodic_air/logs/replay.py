@@ -176,11 +176,14 @@ def replay_log(log: RobotLog, memory: EpisodicMemory, config: AIRConfig | None =
                 continue
             current, status = air.behavior, reactive.status
             ended = ends.ended(status)
-            d = air.step(o, current, force_event=ended)  # b_tau: AIR's own previous choice (no label given)
+            done = ended and status is Status.DONE
+            # b_tau: AIR's own previous choice (no label given); a manoeuvre just done weighs the
+            # belief toward its runs' ends, as AIRAgent.act does (matching.done_weight)
+            d = air.step(o, current, force_event=ended, done_behavior=current if done else None)
             if d.selection is not None:  # as AIRAgent.act: a running manoeuvre is not cut short
                 air.behavior = choose_next(d.selection, current, isinstance(runnable.get(current), Manoeuvre),
                                            status, ended, d.relocalised, done_last)
-                done_last = current if ended and status is Status.DONE else None
+                done_last = current if done else None
                 d = replace(d, behavior=air.behavior)
             if air.behavior != current:
                 ends.switched()
