@@ -36,7 +36,7 @@ from episodic_air.task import DEFAULT_TIME_LIMIT_S, Task, room_goal_name
 from episodic_air.world.maps import OfficeMap
 from episodic_air.world.simulation import OfficeSimulation
 
-__all__ = ["AIRAgent", "RunRecord", "Simulation", "choose_next", "goal_for_room", "room_goals"]
+__all__ = ["AIRAgent", "NextChoice", "RunRecord", "Simulation", "choose_next", "goal_for_room", "room_goals"]
 
 FloatArray = NDArray[np.float64]
 
@@ -73,6 +73,20 @@ def choose_next(selection: Selection, current: int, is_manoeuvre: bool, status: 
     return selection.behavior
 
 
+class NextChoice:
+    """:func:`choose_next` with what it remembers between matching cycles (the manoeuvre that reported
+    done at the last one): one object per leg, for the live agent and the offline replay alike."""
+
+    def __init__(self) -> None:
+        self.done_last: int | None = None
+
+    def __call__(self, selection: Selection, current: int, is_manoeuvre: bool, status: Status, ended: bool,
+                 surprised: bool) -> int:
+        chosen = choose_next(selection, current, is_manoeuvre, status, ended, surprised, self.done_last)
+        self.done_last = current if ended and status is Status.DONE else None
+        return chosen
+
+
 class AIRAgent:
     """AIR over one memory: a controller for every leg (see the module doc)."""
 
@@ -107,7 +121,7 @@ class AIRAgent:
         self._ends = EndWatch()
         self._tick = 0
         self._spreads_at_begin = 0
-        self._done_last: int | None = None  # the manoeuvre that reported done at the last matching cycle
+        self._next_choice = NextChoice()
 
     @property
     def goal(self) -> Goal:
@@ -127,7 +141,7 @@ class AIRAgent:
         self.episodic.behavior = self.fallback_id  # the last leg's choice does not carry into this one
         self._ends = EndWatch()
         self._tick = 0
-        self._done_last = None
+        self._next_choice = NextChoice()
 
     def act(self, observation: FloatArray, status: Status = Status.RUNNING) -> int:
         """One cycle of Figure 1 on this tick's readings; the behavior to run until the next.
@@ -147,7 +161,6 @@ class AIRAgent:
                                done_behavior=self._executed if done else None)
         if d.selection is not None:
             self.episodic.behavior = self._choose(d.selection, status, ended, d.relocalised)
-            self._done_last = self._executed if done else None
             d = replace(d, behavior=self.episodic.behavior)
         if self.episodic.behavior != self._executed:
             self._ends.switched()  # a new behavior: its report starts afresh
@@ -159,8 +172,8 @@ class AIRAgent:
         return self._executed
 
     def _choose(self, selection: Selection, status: Status, ended: bool, surprised: bool) -> int:
-        return choose_next(selection, self._executed, isinstance(self.by_id.get(self._executed), Manoeuvre),
-                           status, ended, surprised, self._done_last)
+        return self._next_choice(selection, self._executed, isinstance(self.by_id.get(self._executed), Manoeuvre),
+                                 status, ended, surprised)
 
     def end(self, reached: bool, observation: FloatArray | None = None) -> None:
         """Close the leg's episode; on arrival ``observation`` is its last, rewarded event."""

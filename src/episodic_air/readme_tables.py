@@ -259,10 +259,15 @@ def errands_table(rel: str = "docs/errands/summary.json") -> str:
     return "\n".join(lines)
 
 
+def _caption(d: dict[str, Any], rel: str) -> list[str]:
+    """The lines above an experiment's table: the command that wrote its JSON, and the JSON."""
+    return [f"`{d['command']}` (`{rel}`)", ""]
+
+
 def manoeuvres_table(rel: str = "docs/manoeuvres.json") -> str:
     d = _load(rel)
-    out = [f"`{d['command']}` (`{rel}`)", "",
-           "| map | scenario | success [95% CI] (starts) | heading error median / max deg |", "|---|---|---|---|"]
+    out = [*_caption(d, rel), "| map | scenario | success [95% CI] (starts) | heading error median / max deg |",
+           "|---|---|---|---|"]
     for r in d["rows"]:
         lo, hi = r["ci95"]
         out.append(f"| {r['map']} | {r['scenario']} | {_pct(r['rate'])} [{100 * lo:.0f}, {100 * hi:.0f}] "
@@ -273,8 +278,8 @@ def manoeuvres_table(rel: str = "docs/manoeuvres.json") -> str:
 
 def outlier_grid_table(rel: str = "docs/tuning/outlier.json") -> str:
     d = _load(rel)
-    out = [f"`{d['command']}` (`{rel}`)", "",
-           "| likelihood.outlier | condition | success [95% CI] (trials) | failed seeds |", "|---|---|---|---|"]
+    out = [*_caption(d, rel), "| likelihood.outlier | condition | success [95% CI] (trials) | failed seeds |",
+           "|---|---|---|---|"]
     for r in d["results"]:
         lo, hi = r["ci95"]
         failed = ", ".join(str(s) for s in r["failed_seeds"]) or "-"

@@ -131,19 +131,16 @@ class SensorModel:
         self.scale = sensor_scale(obs.shape[1], aggregation, temperature)
         self.factor = -0.5 * self.scale
         self.sigma = sigma
-        self.cap = robust_cap(outlier)
+        self.outlier = outlier
 
     def __len__(self) -> int:
         return int(self.observations.shape[0])
 
     def log_likelihood(self, observation: FloatArray, out: FloatArray | None = None) -> FloatArray:
         """(n,) log p(o | e_q) for every stored event q (Eq 12, in log space)."""
-        if math.isfinite(self.cap):  # the robust model: truncated per sensor, no quadratic form to expand
-            half_sq = np.square((self.observations - observation) / self.sigma)
-            half_sq *= 0.5
-            np.minimum(half_sq, self.cap, out=half_sq)
-            ll = np.sum(half_sq, axis=1, out=out)
-            ll *= -self.scale
+        if self.outlier > 0.0:  # the robust model: truncated per sensor, no quadratic form to expand
+            ll = np.sum(robust_log_kernel(self.observations, observation, self.sigma, self.outlier), axis=1, out=out)
+            ll *= self.scale
             return ll
         wo = observation * self.weights
         d2 = np.subtract(self.sq_norms, 2.0 * (self.observations @ wo), out=out)

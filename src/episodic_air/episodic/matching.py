@@ -46,6 +46,7 @@ by the sensor model alone -- and the event is counted in ``relocalisations``.
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Sequence
 from typing import Literal, NamedTuple
@@ -167,8 +168,10 @@ class EventMatcher:
         args = KernelArgs(lay.kernel_arrays(), self._sensor_arrays, self._motion_arrays, self.config.theta_h,
                           self._scratch, self._out)
         self._args = args.packed()  # the update: predict and correct fused
-        # The predict step alone: p(o | e) = 1 everywhere; the correct step alone: the identity motion.
-        self._args_predict = args._replace(sensor=self._sensor_arrays._replace(factor=0.0)).packed()
+        # The predict step alone: p(o | e) = 1 everywhere (the Gaussian's path times 0: no truncated pass
+        # to zero out); the correct step alone: the identity motion.
+        no_sensing = self._sensor_arrays._replace(factor=0.0, cap=math.inf)
+        self._args_predict = args._replace(sensor=no_sensing).packed()
         self._args_correct = args._replace(motion=self._identity_motion).packed()
 
     def track(self, chains: Sequence[Chain]) -> None:

@@ -34,7 +34,7 @@ from typing import Any
 
 import numpy as np
 
-from episodic_air.agent import choose_next
+from episodic_air.agent import NextChoice
 from episodic_air.behavior.manoeuvres import Manoeuvre
 from episodic_air.behavior.status import EndWatch, Status
 from episodic_air.behavior.subsystem import BehaviorLibrary, BehaviorSubsystem, default_library
@@ -166,7 +166,7 @@ def replay_log(log: RobotLog, memory: EpisodicMemory, config: AIRConfig | None =
             peer.begin(goal.name)
         reactive = BehaviorSubsystem()  # AIR's choices run on the logged readings: its manoeuvres' reports
         ends = EndWatch()
-        done_last: int | None = None  # the manoeuvre that reported done at the last matching cycle
+        choose = NextChoice()
         for t in range(seg.start, seg.stop + 1):
             o = log.readings[t]
             for name, peer in peers.items():
@@ -181,9 +181,8 @@ def replay_log(log: RobotLog, memory: EpisodicMemory, config: AIRConfig | None =
             # belief toward its runs' ends, as AIRAgent.act does (matching.done_weight)
             d = air.step(o, current, force_event=ended, done_behavior=current if done else None)
             if d.selection is not None:  # as AIRAgent.act: a running manoeuvre is not cut short
-                air.behavior = choose_next(d.selection, current, isinstance(runnable.get(current), Manoeuvre),
-                                           status, ended, d.relocalised, done_last)
-                done_last = current if done else None
+                air.behavior = choose(d.selection, current, isinstance(runnable.get(current), Manoeuvre), status,
+                                      ended, d.relocalised)
                 d = replace(d, behavior=air.behavior)
             if air.behavior != current:
                 ends.switched()
