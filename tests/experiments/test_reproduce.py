@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import json
+import multiprocessing
+import os
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -20,7 +23,7 @@ from episodic_air.experiments.registry import (
     resolve_names,
 )
 from episodic_air.experiments.reproduce import reproduce
-from episodic_air.experiments.runner import InProcessRunner, PoolRunner, make_runner
+from episodic_air.experiments.runner import THREAD_VARIABLES, InProcessRunner, PoolRunner, make_runner
 
 
 def _dummy(ctx: Context) -> FigureResult:  # pragma: no cover - never run
@@ -100,6 +103,28 @@ def test_pool_and_in_process_give_identical_results() -> None:
     b = PoolRunner(2).map(corridor_pass, tasks)
     assert a == b
     assert a[0]["rms"] != a[1]["rms"]  # different seeds, different passes
+
+
+def native_threads(_: int) -> dict[str, int]:
+    """In a worker: the thread count of each native pool its numpy (BLAS) and scikit-learn (OpenMP) load."""
+    import sklearn.ensemble  # noqa: F401 -- loads scikit-learn's OpenMP runtime
+    from threadpoolctl import threadpool_info
+
+    return {info["user_api"]: int(info["num_threads"]) for info in threadpool_info()}
+
+
+def test_pool_workers_run_native_pools_on_one_thread(monkeypatch: pytest.MonkeyPatch) -> None:
+    # N workers on N cores: OpenMP trees in each worker spun 10x slower (runner's docstring)
+    for name in THREAD_VARIABLES:
+        monkeypatch.delenv(name, raising=False)
+    pools = PoolRunner(2).map(native_threads, [0, 1])
+    assert {"blas", "openmp"} <= set(pools[0])
+    assert all(n == 1 for p in pools for n in p.values())
+    ctx = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(1, mp_context=ctx) as bare:  # without the initializer: a pool per core
+        assert bare.submit(native_threads, 0).result()["openmp"] == os.cpu_count()
+    monkeypatch.setenv("OMP_NUM_THREADS", "2")  # a size the user set is kept too
+    assert PoolRunner(2).map(native_threads, [0, 1])[0]["openmp"] == 2
 
 
 def test_make_runner() -> None:

@@ -6,6 +6,9 @@ the same tasks; only the wall time differs. Results come back in task order.
 
 * :class:`InProcessRunner` -- a plain loop (what the timing figures use for their measurements).
 * :class:`PoolRunner` -- ``concurrent.futures.ProcessPoolExecutor`` (``--workers N``), the default.
+  Each worker runs its native thread pools (OpenMP, BLAS) on one thread: N workers already use N
+  cores, and scikit-learn's OpenMP trees in two workers on two cores spun ten times slower
+  (``evaluate --trials 2 --controllers bc-gbt --conditions nominal``: 249 s against 23 s here).
 * :class:`RayRunner` -- ``ray`` (an optional extra, ``pip install 'episodic-air[ray]'``), imported
   only when used: ``address="auto"`` joins a running cluster, ``"HOST:PORT"`` a given head node,
   ``"local"`` starts a private local instance with ``num_cpus`` CPUs. The package must be
@@ -15,11 +18,13 @@ the same tasks; only the wall time differs. Results come back in task order.
 from __future__ import annotations
 
 import multiprocessing
+import os
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from typing import Any, Protocol, TypeVar
 
-__all__ = ["InProcessRunner", "PoolRunner", "RayRunner", "Runner", "make_runner"]
+__all__ = ["InProcessRunner", "PoolRunner", "RayRunner", "Runner", "THREAD_VARIABLES", "make_runner",
+           "one_thread_per_worker"]
 
 T = TypeVar("T")
 R = TypeVar("R")
@@ -53,6 +58,17 @@ class InProcessRunner:
         return self.name
 
 
+THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+"""The environment variables that size the native thread pools a worker's libraries start."""
+
+
+def one_thread_per_worker() -> None:
+    """A pool worker's start-up: its native thread pools get one thread, unless the user set their
+    size. Run before the task's modules load (OpenMP and BLAS read these when they load)."""
+    for name in THREAD_VARIABLES:
+        os.environ.setdefault(name, "1")
+
+
 class PoolRunner:
     """A local ``ProcessPoolExecutor`` of ``workers`` processes (spawned: no forked threads)."""
 
@@ -68,7 +84,8 @@ class PoolRunner:
         if len(tasks) <= 1 or self.workers == 1:
             return [fn(t) for t in tasks]
         ctx = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=min(self.workers, len(tasks)), mp_context=ctx) as pool:
+        with ProcessPoolExecutor(max_workers=min(self.workers, len(tasks)), mp_context=ctx,
+                                 initializer=one_thread_per_worker) as pool:
             return list(pool.map(fn, tasks))
 
     def describe(self) -> str:
