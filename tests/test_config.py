@@ -1,8 +1,19 @@
+import itertools
 from pathlib import Path
 
 import pytest
 
-from episodic_air.config import AIRConfig, ConfigError, config_from_dict, load_config, save_config
+from episodic_air.config import (
+    AIRConfig,
+    ConfigError,
+    config_from_dict,
+    config_to_dict,
+    default_config,
+    load_config,
+    paper_config,
+    save_config,
+)
+from episodic_air.experiments.ablation import STEPS as ABLATION_STEPS
 
 
 def test_roundtrip(tmp_path: Path) -> None:
@@ -132,6 +143,27 @@ def test_every_shipped_config_loads_and_round_trips(path: Path, tmp_path: Path) 
 
 def test_shipped_configs_are_found() -> None:
     assert len(SHIPPED) >= 6 and any(p.name == "1_paper.toml" for p in SHIPPED)
+
+
+def _changed(a: AIRConfig, b: AIRConfig) -> set[str]:
+    da, db = config_to_dict(a), config_to_dict(b)
+    return {f"{sec}.{k}" for sec in da | db for k in da.get(sec, {}) | db.get(sec, {})
+            if da.get(sec, {}).get(k) != db.get(sec, {}).get(k)}
+
+
+def test_the_ablation_runs_from_the_paper_to_the_default() -> None:
+    # the ablation's steps are cumulative: the first is the paper, the last the default, and each
+    # step changes something (a departure added to the default and not here would fail this)
+    folder = SHIPPED[0].parent
+    steps = [load_config(folder / f"{step}.toml") for step in ABLATION_STEPS]
+    assert steps[0] == paper_config() and steps[-1] == default_config()
+    assert all(_changed(a, b) for a, b in itertools.pairwise(steps))
+    assert _changed(steps[-2], steps[-1]) == {"likelihood.outlier"}
+
+
+def test_the_eq20_config_is_the_default_but_for_eq20() -> None:
+    eq20 = load_config(SHIPPED[0].parent / "default_eq20.toml")
+    assert _changed(eq20, default_config()) == {"selection.rule"} and eq20.selection.rule == "eq20"
 
 
 @pytest.mark.parametrize(("text", "needle"), [

@@ -1,6 +1,6 @@
 """What each departure from the paper buys: ``air`` under cumulative configurations.
 
-``python -m episodic_air.experiments.ablation --trials 20 --first-seed 3000 --out docs/ablation`` runs
+``python -m episodic_air.experiments.ablation --trials 20 --first-seed 1000 --out docs/ablation`` runs
 ``evaluate`` once with one AIR controller per configuration file of ``configs/`` (each adds one
 group of departures to the previous one, ending at the default), all taught the same
 demonstrations on the same seeds, writes ``OUT/evaluation.json`` (and ``OUT/ablation.json``, the
@@ -24,9 +24,14 @@ STEPS = {
     "2_place_events": "+ events on the side sonars, median 3, gap 5, heartbeat 5 (Eq 8)",
     "3_no_teleport": "+ epsilon_m = 0 and a stay term (Eq 13)",
     "4_mean_likelihood": "+ mean log-likelihood at temperature 0.1 (Eq 12)",
-    "5_default": "+ stay weight 2 (Eq 13)",
-    "6_goal_names": "+ episodes recalled by their goal's name (Eq 10) = default",
+    "5_stay_weight": "+ stay weight 2 (Eq 13)",
+    "6_goal_names": "+ episodes recalled by their goal's name (Eq 10)",
+    "7_belief_vote": "+ each behavior weighed by the belief behind it (Eq 20)",
+    "8_recovery": "+ a spread belief where the start is unknown or every belief is at its end (Eq 11)",
+    "9_done_weight": "+ a manoeuvre done weighs the belief toward its runs' ends (Eq 11)",
+    "10_robust_sensors": "+ each sensor's term truncated, w = 0.18 (Eq 12) = default",
 }
+"""The cumulative configurations of ``configs/``, in order; the last is the default (tested)."""
 
 
 def ablation(configs: Path, out: Path, trials: int, first_seed: int, workers: int) -> dict[str, dict[str, object]]:
