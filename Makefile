@@ -70,12 +70,10 @@ docs: install
 	-$(BIN)/episodic-air errands --memory runs/errands.sqlite --map office --plan 8,2,9,5,8 --seed 0 --out docs/errands
 	$(BIN)/episodic-air evaluate --trials 50 --first-seed 12000 --controllers air,switching \
 	    --conditions nominal,perturbed,kidnapped --faults --errands --out docs
-	$(BIN)/episodic-air evaluate --trials 12 --first-seed 12000 --controllers pfoe,bc-gbt \
-	    --conditions nominal,kidnapped --errands --out docs/peers/closed_loop
-	$(BIN)/episodic-air evaluate --trials 12 --first-seed 12000 --controllers pfoe,bc-gbt,wander \
-	    --conditions perturbed --out docs/peers/closed_loop_perturbed
-	$(BIN)/episodic-air evaluate --trials 12 --first-seed 12000 --controllers wander \
-	    --conditions nominal,kidnapped --errands --out docs/peers/wander
+	$(BIN)/episodic-air evaluate --trials 50 --first-seed 12000 --controllers pfoe \
+	    --conditions nominal,perturbed,kidnapped --errands --out docs/peers/closed_loop
+	$(BIN)/episodic-air evaluate --trials 20 --first-seed 12000 --controllers bc-gbt,bc-history,wander \
+	    --conditions nominal,perturbed,kidnapped --errands --out docs/peers/cloning
 	$(BIN)/episodic-air evaluate --trials 8 --first-seed 12000 --controllers air,switching \
 	    --map two_halls --from 1 --to 2 --conditions nominal --errands --errands-plan 1,5,3,6,4,2 --out docs/two_halls
 	$(BIN)/episodic-air evaluate --trials 4 --first-seed 8000 --controllers air --variant air-eq20=configs/default_eq20.toml \

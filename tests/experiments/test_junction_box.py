@@ -1,7 +1,9 @@
 """The junction-box selection: hand-placed boxes on the office map, and the seeds it draws."""
 
+import pytest
+
 from episodic_air.evaluation.conditions import make_trial
-from episodic_air.experiments.junction_box import in_side_mouth, junction_box_seeds
+from episodic_air.experiments.junction_box import box_near, in_side_mouth, junction_box_seeds, main
 from episodic_air.world.maps import Obstacle, load_map
 
 
@@ -27,3 +29,26 @@ def test_the_seeds_drawn_are_exactly_those_whose_box_is_in_the_mouth() -> None:
     assert naive == seeds
     # another start gives other seeds
     assert junction_box_seeds(office, 8, 2, seeds[-1] + 1, 5)[0] > seeds[-1]
+
+
+def test_boxes_near_a_point_are_drawn_by_distance() -> None:
+    office = load_map("office")
+    near = box_near(11.8, -0.6, 0.5)
+    assert near(office, _box(11.8, -0.6)) and near(office, _box(12.2, -0.3))  # 0.5 m away: on the rim
+    assert not near(office, _box(12.3, -0.6 + 0.1)) and not near(office, _box(11.8, 0.6))
+    seeds = junction_box_seeds(office, 8, 2, 100, 4, keep=near)
+    naive = [s for s in range(100, seeds[-1] + 1)
+             if any(near(office, b) for b in make_trial(office, 8, 2, s, "perturbed").obstacles)]
+    assert naive == seeds and len(seeds) == 4
+    assert set(seeds).isdisjoint(junction_box_seeds(office, 8, 2, 100, 4))  # not the mouth's boxes
+
+
+@pytest.mark.parametrize(("args", "needle"), [
+    (["--near", "11.8"], "--near: expected X,Y or X,Y,R"),
+    (["--near", "1,2,-1"], "--near: expected X,Y or X,Y,R"),
+    (["--conditions", "perturbed,errands"], "--conditions: expected perturbed, nominal or kidnapped, got errands"),
+])
+def test_bad_arguments_are_named(args: list[str], needle: str, capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit) as exc:
+        main(["--trials", "1", *args])
+    assert exc.value.code == 2 and needle in capsys.readouterr().err

@@ -22,6 +22,10 @@ if it stood further on; under the Gaussian sensor model the belief left the junc
 
 These are tuning seeds: the value adopted in the default was chosen here, never on ``evaluate``'s
 reported range.
+
+``--near X,Y[,R]`` draws the trials whose box stands within R m (default 0.5) of (X, Y) instead, for
+any other placement that a run's failures point at (:func:`box_near`); ``--conditions`` picks which
+of the three groups run (``perturbed`` alone: the drawn boxes only).
 """
 
 from __future__ import annotations
@@ -30,7 +34,7 @@ import argparse
 import json
 import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
@@ -42,7 +46,7 @@ from episodic_air.evaluation.stats import wilson_ci95
 from episodic_air.evaluation.trial import run_trial
 from episodic_air.world.maps import Hallway, Obstacle, OfficeMap
 
-__all__ = ["in_side_mouth", "junction_box_seeds", "main"]
+__all__ = ["box_near", "in_side_mouth", "junction_box_seeds", "main"]
 
 
 def in_side_mouth(office: OfficeMap, box: Obstacle) -> bool:
@@ -73,14 +77,21 @@ def _spans(other: Hallway, at: float, along_x: bool) -> bool:
     return other.xmin <= at <= other.xmax if along_x else other.ymin <= at <= other.ymax
 
 
+def box_near(x: float, y: float, radius: float = 0.5) -> Callable[[OfficeMap, Obstacle], bool]:
+    """A box test: does the box's centre stand within ``radius`` m of (``x``, ``y``)?"""
+    return lambda office, box: (box.center[0] - x) ** 2 + (box.center[1] - y) ** 2 <= radius * radius
+
+
 def junction_box_seeds(office: OfficeMap, start_room: int, goal_room: int, first_seed: int, count: int,
-                       limit: int = 100_000) -> list[int]:
-    """The first ``count`` seeds from ``first_seed`` whose ``perturbed`` box stands in a side hallway's mouth."""
+                       limit: int = 100_000,
+                       keep: Callable[[OfficeMap, Obstacle], bool] = in_side_mouth) -> list[int]:
+    """The first ``count`` seeds from ``first_seed`` whose ``perturbed`` box passes ``keep`` (by
+    default: it stands in a side hallway's mouth)."""
     out: list[int] = []
     seed = first_seed
     while len(out) < count and seed < first_seed + limit:
         trial = make_trial(office, start_room, goal_room, seed, "perturbed")
-        if any(in_side_mouth(office, b) for b in trial.obstacles):
+        if any(keep(office, b) for b in trial.obstacles):
             out.append(seed)
         seed += 1
     return out
@@ -98,6 +109,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--trials", type=int, default=20, help="trials per condition (default 20)")
     p.add_argument("--first-seed", type=int, default=100, help="the first seed looked at (default 100: tuning seeds)")
     p.add_argument("--outlier", default="0,0.05,0.18", help="likelihood.outlier values, comma-separated")
+    p.add_argument("--near", default=None, metavar="X,Y[,R]",
+                   help="draw the boxes within R m (default 0.5) of (X, Y) instead of those in a side hallway's mouth")
+    p.add_argument("--conditions", default="perturbed,nominal,kidnapped",
+                   help="which groups run, comma-separated (default all three)")
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--out", default="docs/tuning/outlier.json")
     argv = list(sys.argv[1:] if argv is None else argv)
@@ -106,10 +121,26 @@ def main(argv: Sequence[str] | None = None) -> int:
     base = EvaluationSpec(controllers=("air",))
     office, route = base.main_route()
     start_room, goal_room = route.start_room, route.goal_room
-    seeds = {"perturbed (box in a side hallway's mouth)": junction_box_seeds(office, start_room, goal_room,
-                                                                               a.first_seed, a.trials),
-             "nominal": list(range(a.first_seed, a.first_seed + a.trials)),
-             "kidnapped": list(range(a.first_seed, a.first_seed + a.trials))}
+    keep: Callable[[OfficeMap, Obstacle], bool] = in_side_mouth
+    where = "box in a side hallway's mouth"
+    if a.near is not None:
+        try:
+            near = [float(v) for v in a.near.split(",")]
+            if len(near) not in (2, 3) or (len(near) == 3 and near[2] <= 0.0):
+                raise ValueError
+        except ValueError:
+            p.error(f"--near: expected X,Y or X,Y,R (metres, R > 0), got {a.near!r}")
+        keep = box_near(*near)
+        where = f"box within {near[2] if len(near) == 3 else 0.5:g} m of ({near[0]:g}, {near[1]:g})"
+    wanted = a.conditions.split(",")
+    unknown = sorted(set(wanted) - {"perturbed", "nominal", "kidnapped"})
+    if unknown:
+        p.error(f"--conditions: expected perturbed, nominal or kidnapped, got {', '.join(unknown)}")
+    groups = {f"perturbed ({where})": lambda: junction_box_seeds(office, start_room, goal_room, a.first_seed,
+                                                                a.trials, keep=keep),
+              "nominal": lambda: list(range(a.first_seed, a.first_seed + a.trials)),
+              "kidnapped": lambda: list(range(a.first_seed, a.first_seed + a.trials))}
+    seeds = {label: draw() for label, draw in groups.items() if label.split(" ")[0] in wanted}
     t0 = time.perf_counter()
     results: list[dict[str, Any]] = []
     with ProcessPoolExecutor(a.workers) as pool:
