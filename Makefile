@@ -89,6 +89,8 @@ docs: install
 	$(BIN)/python -m episodic_air.experiments.manoeuvres --trials 20 --seed 0 --out docs/manoeuvres.json
 	$(BIN)/python -m episodic_air.experiments.junction_box --trials 20 --first-seed 100 --outlier 0,0.05,0.18 \
 	    --out docs/tuning/outlier.json
+	$(BIN)/python -m episodic_air.experiments.junction_box --trials 20 --first-seed 100 --near 11.8,-0.6 \
+	    --conditions perturbed --outlier 0,0.18 --out docs/tuning/box_opposite_doors.json
 	rm -f runs/tiny.sqlite runs/tiny.sqlite.routes.json
 	$(BIN)/episodic-air import --memory runs/tiny.sqlite --csv $(LOGS)/tiny_demo_seed1.csv --topics $(LOGS)/tiny.toml
 	$(BIN)/episodic-air import --memory runs/tiny.sqlite --csv $(LOGS)/tiny_demo_seed2.csv --topics $(LOGS)/tiny.toml

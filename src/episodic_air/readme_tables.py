@@ -323,6 +323,7 @@ TABLES: dict[str, Callable[[], str]] = {
     "planner": planner_table,
     "manoeuvres": manoeuvres_table,
     "outlier-grid": outlier_grid_table,
+    "box-opposite-doors": lambda: outlier_grid_table("docs/tuning/box_opposite_doors.json"),
     "tuning-perturbed-outlier": lambda: evaluation_table("docs/tuning/perturbed_outlier_7b3e49c.json"),
     "replay": replay_table,
     "replay-wall-following": lambda: replay_table("docs/replay/wall_following/replay.json"),
