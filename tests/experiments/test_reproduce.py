@@ -114,7 +114,7 @@ def native_threads(_: int) -> dict[str, int]:
 
 
 def test_pool_workers_run_native_pools_on_one_thread(monkeypatch: pytest.MonkeyPatch) -> None:
-    # N workers on N cores: OpenMP trees in each worker spun 10x slower (runner's docstring)
+    # N workers on N cores: OpenMP trees with a thread per core in each worker spin (runner's docstring)
     for name in THREAD_VARIABLES:
         monkeypatch.delenv(name, raising=False)
     pools = PoolRunner(2).map(native_threads, [0, 1])

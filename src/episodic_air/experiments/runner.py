@@ -7,8 +7,8 @@ the same tasks; only the wall time differs. Results come back in task order.
 * :class:`InProcessRunner` -- a plain loop (what the timing figures use for their measurements).
 * :class:`PoolRunner` -- ``concurrent.futures.ProcessPoolExecutor`` (``--workers N``), the default.
   Each worker runs its native thread pools (OpenMP, BLAS) on one thread: N workers already use N
-  cores, and scikit-learn's OpenMP trees in two workers on two cores spun ten times slower
-  (``evaluate --trials 2 --controllers bc-gbt --conditions nominal``: 249 s against 23 s here).
+  cores, and scikit-learn's OpenMP trees in two workers on two cores spent most of their time spinning
+  (try ``evaluate --trials 2 --controllers bc-gbt --conditions nominal`` with OMP_NUM_THREADS=2).
 * :class:`RayRunner` -- ``ray`` (an optional extra, ``pip install 'episodic-air[ray]'``), imported
   only when used: ``address="auto"`` joins a running cluster, ``"HOST:PORT"`` a given head node,
   ``"local"`` starts a private local instance with ``num_cpus`` CPUs. The package must be
