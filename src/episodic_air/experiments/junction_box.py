@@ -77,7 +77,11 @@ def _spans(other: Hallway, at: float, along_x: bool) -> bool:
     return other.xmin <= at <= other.xmax if along_x else other.ymin <= at <= other.ymax
 
 
-def box_near(x: float, y: float, radius: float = 0.5) -> Callable[[OfficeMap, Obstacle], bool]:
+NEAR_RADIUS_M = 0.5
+"""How near (m) a box's centre must stand to ``--near``'s point when no radius is given."""
+
+
+def box_near(x: float, y: float, radius: float = NEAR_RADIUS_M) -> Callable[[OfficeMap, Obstacle], bool]:
     """A box test: does the box's centre stand within ``radius`` m of (``x``, ``y``)?"""
     return lambda office, box: (box.center[0] - x) ** 2 + (box.center[1] - y) ** 2 <= radius * radius
 
@@ -130,17 +134,20 @@ def main(argv: Sequence[str] | None = None) -> int:
                 raise ValueError
         except ValueError:
             p.error(f"--near: expected X,Y or X,Y,R (metres, R > 0), got {a.near!r}")
-        keep = box_near(*near)
-        where = f"box within {near[2] if len(near) == 3 else 0.5:g} m of ({near[0]:g}, {near[1]:g})"
+        x, y, radius = (*near, NEAR_RADIUS_M)[:3]
+        keep = box_near(x, y, radius)
+        where = f"box within {radius:g} m of ({x:g}, {y:g})"
     wanted = a.conditions.split(",")
     unknown = sorted(set(wanted) - {"perturbed", "nominal", "kidnapped"})
     if unknown:
         p.error(f"--conditions: expected perturbed, nominal or kidnapped, got {', '.join(unknown)}")
-    groups = {f"perturbed ({where})": lambda: junction_box_seeds(office, start_room, goal_room, a.first_seed,
-                                                                a.trials, keep=keep),
-              "nominal": lambda: list(range(a.first_seed, a.first_seed + a.trials)),
-              "kidnapped": lambda: list(range(a.first_seed, a.first_seed + a.trials))}
-    seeds = {label: draw() for label, draw in groups.items() if label.split(" ")[0] in wanted}
+    seeds: dict[str, list[int]] = {}
+    if "perturbed" in wanted:
+        seeds[f"perturbed ({where})"] = junction_box_seeds(office, start_room, goal_room, a.first_seed, a.trials,
+                                                           keep=keep)
+    for cond in ("nominal", "kidnapped"):
+        if cond in wanted:
+            seeds[cond] = list(range(a.first_seed, a.first_seed + a.trials))
     t0 = time.perf_counter()
     results: list[dict[str, Any]] = []
     with ProcessPoolExecutor(a.workers) as pool:
