@@ -74,6 +74,12 @@ docs: install
 	    --conditions nominal,perturbed,kidnapped --errands --out docs/peers/closed_loop
 	$(BIN)/episodic-air evaluate --trials 20 --first-seed 12000 --controllers bc-gbt,bc-history,wander \
 	    --conditions nominal,perturbed,kidnapped --errands --out docs/peers/cloning
+	$(BIN)/episodic-air evaluate --trials 20 --first-seed 12000 --controllers air,switching,pfoe,bc-history,bc-gbt,wander \
+	    --conditions errands-speed --out docs/errands_speed
+	$(BIN)/episodic-air evaluate --trials 20 --first-seed 12000 --controllers pfoe,bc-history,bc-gbt,wander \
+	    --conditions fault-dead_sonar,fault-dropout_bursts,fault-stuck_bumper --out docs/peers/faults
+	$(BIN)/episodic-air evaluate --trials 20 --first-seed 12000 --controllers pfoe-1pct,pfoe-advance,pfoe-mode,pfoe-replay \
+	    --conditions nominal,perturbed,kidnapped --errands --out docs/peers/pfoe_variants
 	$(BIN)/episodic-air evaluate --trials 8 --first-seed 12000 --controllers air,switching \
 	    --map two_halls --from 1 --to 2 --conditions nominal --errands --errands-plan 1,5,3,6,4,2 --out docs/two_halls
 	$(BIN)/episodic-air evaluate --trials 4 --first-seed 8000 --controllers air --variant air-eq20=configs/default_eq20.toml \

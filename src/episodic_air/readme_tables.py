@@ -53,12 +53,12 @@ def evaluation_table(rel: str = "docs/evaluation.json") -> str:
     return "\n".join(lines)
 
 
-def errand_legs_table(rel: str = "docs/evaluation.json") -> str:
-    """Under ``errands``: success of each leg of the plan, per controller."""
+def errand_legs_table(rel: str = "docs/evaluation.json", condition: str = "errands") -> str:
+    """Under an errand condition (``errands``, ``errands-speed``): success of each leg of the plan, per controller."""
     data = _load(rel)
-    rows = [t for t in data["trials"] if t["condition"] == "errands"]
+    rows = [t for t in data["trials"] if t["condition"] == condition]
     if not rows:
-        return "(no errands condition in " + rel + ")"
+        return f"(no {condition} condition in {rel})"
     legs = sorted({(t["leg"], t["start_room"], t["goal_room"]) for t in rows})
     head = "| controller | " + " | ".join(f"leg {i + 1}: {a} -> {b}" for i, a, b in legs) + " | all legs |"
     lines = [head, "|---" * (len(legs) + 2) + "|"]
@@ -307,6 +307,8 @@ TABLES: dict[str, Callable[[], str]] = {
     "peers-cloning-errand-legs": lambda: errand_legs_table("docs/peers/cloning/evaluation.json"),
     "salient": lambda: evaluation_table("docs/salient/evaluation.json"),
     "two-halls-errand-legs": lambda: errand_legs_table("docs/two_halls/evaluation.json"),
+    "errands-speed": lambda: evaluation_table("docs/errands_speed/evaluation.json"),
+    "errands-speed-legs": lambda: errand_legs_table("docs/errands_speed/evaluation.json", "errands-speed"),
     "errands-summary": errands_table,
     "speeds": lambda: speeds_table("docs/speeds/evaluation.json"),
     "events": lambda: evaluation_table("docs/events/evaluation.json"),

@@ -44,3 +44,23 @@ def test_a_trial_drives_every_plan_through_one_loop() -> None:
         x, y, _ = leg["start_pose"]
         assert office.rooms[before["goal_room"]].contains(x, y, margin=route.goal_depth)
     assert rows[2]["start_pose"] == pytest.approx(rows[0]["start_pose"])  # the errand starts where nominal does
+
+
+def test_errands_at_speed_are_the_errand_at_the_perturbed_trials_speed_without_its_box() -> None:
+    spec = SPEC._replace(conditions=("perturbed", "errands", "errands-speed"))
+    assert spec.drives_errands and not SPEC._replace(conditions=("nominal", "perturbed")).drives_errands
+    office, route = spec.main_route()
+    speeds = []
+    for seed in (3, 4):
+        plans = trial_plans(office, route, seed, spec)
+        perturbed, errands, at_speed = plans["perturbed"], plans["errands"], plans["errands-speed"]
+        assert perturbed.trial.obstacles and not at_speed.trial.obstacles  # the box left out
+        assert at_speed.trial.speed_scale == perturbed.trial.speed_scale != 1.0 == errands.trial.speed_scale
+        assert 0.7 <= at_speed.trial.speed_scale <= 1.3
+        assert at_speed.trial.pose == errands.trial.pose
+        # The same legs, noise streams and lessons (recorded in the nominal world) as the nominal errand.
+        assert at_speed.legs == errands.legs and at_speed.noise_seeds == errands.noise_seeds
+        assert [[d.goal for d in lesson] for lesson in at_speed.lessons] == [
+            [d.goal for d in lesson] for lesson in errands.lessons]
+        speeds.append(at_speed.trial.speed_scale)
+    assert speeds[0] != speeds[1]  # another seed, another speed

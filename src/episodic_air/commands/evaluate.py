@@ -8,6 +8,7 @@ from episodic_air.commands.common import PEER_NAMES, add_config, nonneg_int, pos
 from episodic_air.evaluation.spec import (
     CONDITIONS,
     DEFAULT_ROUTE,
+    ERRAND_CONDITIONS,
     ERRANDS,
     ERRANDS_PLAN,
     SPEED_CONDITIONS,
@@ -46,7 +47,8 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
                    help=f"comma-separated subset of {', '.join(CONTROLLER_NAMES)} (default all; '' for none)")
     p.add_argument("--conditions", default=",".join(_DEFAULT.conditions), metavar="NAMES",
                    help=f"comma-separated subset of {', '.join(CONDITIONS)} (default all three), or any of "
-                        "the conditions below")
+                        "the conditions below, or errands-perturbed (the errands plan in the perturbed world: "
+                        "the trial's box and speed factor on every leg)")
     p.add_argument("--faults", action="store_true",
                    help=f"also run the nominal world under each sensor fault ({', '.join(FAULT_NAMES)})")
     p.add_argument("--speeds", action="store_true",
@@ -88,7 +90,7 @@ def spec_from_args(args: argparse.Namespace) -> EvaluationSpec:
     for c in controllers:  # as evaluate() checks them, before it is loaded
         if c not in CONTROLLER_NAMES:
             raise ValueError(f"--controllers: unknown controller {c!r} (known: {', '.join(CONTROLLER_NAMES)})")
-    known = (*CONDITIONS, *FAULT_NAMES, *SPEED_CONDITIONS, ERRANDS)
+    known = (*CONDITIONS, *FAULT_NAMES, *SPEED_CONDITIONS, *ERRAND_CONDITIONS)
     for c in conditions:
         if c not in known:
             raise ValueError(f"--conditions: unknown condition {c!r} (known: {', '.join(known)})")
@@ -112,7 +114,7 @@ def spec_from_args(args: argparse.Namespace) -> EvaluationSpec:
                           variants=tuple(variants), errands_plan=parse_plan(args.errands_plan, "--errands-plan"),
                           record=args.record)
     office, _ = spec.main_route()  # as a trial finds it
-    if ERRANDS in conditions:
+    if spec.drives_errands:
         check_plan(office, spec.errands_plan, "--errands-plan")
     return spec
 

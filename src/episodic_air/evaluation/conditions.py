@@ -6,8 +6,10 @@ and -- under ``perturbed`` -- the same unseen box in the hallway (between two do
 that the schemata alone can pass it) and the same speed factor in [0.7, 1.3] on the robot's drive.
 ``kidnapped`` starts the robot at a random pose on the hallway part of the demonstrated route,
 facing along it. ``errands`` drives a plan of several legs in the nominal world, each leg from
-where the last one ended. Demonstrations are always recorded in the nominal world. Each random
-draw has its own stream (:class:`~episodic_air.seeding.Seeds`).
+where the last one ended; ``errands-speed`` drives it with the speed factor that ``perturbed``
+draws for the plan's first leg (for the default plan, the trial's own) and no box. Demonstrations
+are always recorded in the nominal world. Each random draw has its own stream
+(:class:`~episodic_air.seeding.Seeds`).
 """
 
 from __future__ import annotations
@@ -16,7 +18,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from episodic_air.evaluation.spec import CONDITIONS, ERRANDS, KIDNAPPED, SPEED_CONDITIONS
+from episodic_air.evaluation.spec import (
+    CONDITIONS,
+    ERRAND_CONDITIONS,
+    ERRANDS,
+    ERRANDS_SPEED,
+    KIDNAPPED,
+    SPEED_CONDITIONS,
+)
 from episodic_air.seeding import Seeds
 from episodic_air.world.faults import FAULTS, FaultySimulation, make_fault
 from episodic_air.world.maps import Obstacle, OfficeMap
@@ -27,7 +36,7 @@ __all__ = ["ALL_CONDITIONS", "FAULT_CONDITIONS", "Trial", "make_trial"]
 
 FAULT_CONDITIONS = tuple(f"fault-{name}" for name in FAULTS)
 """The nominal world seen through one faulty sensor each (``evaluate --faults``)."""
-ALL_CONDITIONS = CONDITIONS + FAULT_CONDITIONS + SPEED_CONDITIONS + (ERRANDS,)
+ALL_CONDITIONS = CONDITIONS + FAULT_CONDITIONS + SPEED_CONDITIONS + ERRAND_CONDITIONS
 """Every condition a trial knows (the named ones: :mod:`episodic_air.evaluation.spec`)."""
 
 
@@ -70,7 +79,8 @@ def make_trial(office_map: OfficeMap, start_room: int, goal_room: int, seed: int
     """Draw the trial of ``seed`` under ``condition`` for the route ``start_room -> goal_room``.
 
     The start pose does not depend on the condition (but under ``kidnapped``); ``errands`` starts in
-    ``start_room`` too (the plan's first room).
+    ``start_room`` too (the plan's first room), and ``errands-speed`` at the speed factor that
+    ``perturbed`` draws for the route ``start_room -> goal_room`` (the plan's first leg), without its box.
     """
     if condition not in ALL_CONDITIONS:
         raise ValueError(f"condition: expected one of {', '.join(ALL_CONDITIONS)}, got {condition!r}")
@@ -89,5 +99,6 @@ def make_trial(office_map: OfficeMap, start_room: int, goal_room: int, seed: int
     if condition in SPEED_CONDITIONS:
         return Trial(seed, condition, pose, float(condition.removeprefix("speed-")), ())
     rng = seeds.rng("perturbation")
-    box = _hallway_box(office_map, start_room, goal_room, rng)
-    return Trial(seed, condition, pose, float(rng.uniform(0.7, 1.3)), (box,))
+    box = _hallway_box(office_map, start_room, goal_room, rng)  # drawn first under both: the same speed factor
+    speed = float(rng.uniform(0.7, 1.3))
+    return Trial(seed, condition, pose, speed, () if condition == ERRANDS_SPEED else (box,))

@@ -28,7 +28,7 @@ from typing import Any
 from episodic_air.errand_plan import check_plan
 from episodic_air.evaluation.conditions import ALL_CONDITIONS
 from episodic_air.evaluation.controllers import CONTROLLERS, effective_config
-from episodic_air.evaluation.spec import ERRANDS, EvaluationSpec
+from episodic_air.evaluation.spec import EvaluationSpec
 from episodic_air.evaluation.stats import mean_ci95, wilson_ci95
 from episodic_air.evaluation.trial import trial_rows
 from episodic_air.experiments.runner import RayRunner, make_runner
@@ -82,7 +82,7 @@ def evaluate(spec: EvaluationSpec, out: Path, *, workers: int = 2, ray_address: 
         if c not in ALL_CONDITIONS:
             raise ValueError(f"--conditions: unknown condition {c!r} (known: {', '.join(ALL_CONDITIONS)})")
     office, route = spec.main_route()
-    if ERRANDS in spec.conditions:
+    if spec.drives_errands:
         check_plan(office, spec.errands_plan, "--errands-plan")
     floor = shortest_path(office, route.start_room, route.goal_room).length
     runner = make_runner(workers, ray_address)
@@ -110,7 +110,7 @@ def evaluate(spec: EvaluationSpec, out: Path, *, workers: int = 2, ray_address: 
                      "shortest_path_m": floor, "sonar_noise_sigma_m": NOISE_SIGMA, "dropout_prob": NOISE_DROPOUT,
                      "start_jitter": "+-0.3 m, +-15 deg", "perturbed": "0.4 m box in the hallway, speed x0.7-1.3",
                      "kidnapped": "a pose on the route's hallway centre line, facing along it",
-                     "errands_plan": list(spec.errands_plan) if ERRANDS in spec.conditions else None,
+                     "errands_plan": list(spec.errands_plan) if spec.drives_errands else None,
                      "time_limit_s": spec.time_limit_s, "runner": runner.describe(),
                      "config": "default" if spec.config is None else "from --config",
                      "controllers": configs, "peers": _peer_settings(rows)},

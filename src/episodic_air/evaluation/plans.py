@@ -2,10 +2,10 @@
 
 A :class:`TrialPlan` holds the condition's world (:class:`~episodic_air.evaluation.conditions.Trial`),
 its legs in order, what is taught right before each leg, the noise stream each leg restarts from
-and how the rows and bags name each leg. Every condition but ``errands`` is one leg, the trial's
-main route, in the simulation's own noise stream; ``errands`` is the plan's legs, each from where
-the last one ended with a noise stream of its own (as the ``errands`` command drives them), a leg
-taught right before it the first time its route comes up.
+and how the rows and bags name each leg. Every condition but the errand ones is one leg, the trial's
+main route, in the simulation's own noise stream; ``errands`` (and ``errands-speed``) is the plan's
+legs, each from where the last one ended with a noise stream of its own (as the ``errands`` command
+drives them), a leg taught right before it the first time its route comes up.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ from dataclasses import dataclass
 from episodic_air.controller import Demonstration
 from episodic_air.errand_plan import errand_noise_seeds, errand_route
 from episodic_air.evaluation.conditions import Trial, make_trial
-from episodic_air.evaluation.spec import ERRANDS, KIDNAPPED, EvaluationSpec
+from episodic_air.evaluation.spec import ERRAND_CONDITIONS, ERRANDS, KIDNAPPED, EvaluationSpec
 from episodic_air.routes import Route
 from episodic_air.seeding import Seeds
 from episodic_air.task import room_goal_name
@@ -55,10 +55,10 @@ def main_route_plan(office: OfficeMap, route: Route, seed: int, condition: str,
 
 
 def errands_plan(office: OfficeMap, route: Route, seeds: Seeds, spec: EvaluationSpec,
-                 taught: list[Demonstration]) -> TrialPlan:
-    """The ``errands`` condition: the legs of ``spec.errands_plan``; a leg equal to the main route (the first
-    only) is taught ``taught``, every other route's demonstrations are recorded here (route key: the leg's
-    number)."""
+                 taught: list[Demonstration], condition: str = ERRANDS) -> TrialPlan:
+    """An errand condition (``errands``, ``errands-speed``): the legs of ``spec.errands_plan``; a leg
+    equal to the main route (the first only) is taught ``taught``, every other route's demonstrations are
+    recorded here (route key: the leg's number), in the nominal world whatever the condition."""
     plan = spec.errands_plan
     recorded: dict[tuple[int, int], list[Demonstration]] = {(route.start_room, route.goal_room): taught}
     driven: set[tuple[int, int]] = set()
@@ -72,7 +72,7 @@ def errands_plan(office: OfficeMap, route: Route, seeds: Seeds, spec: Evaluation
                                                      from_arrival=i > 0)
         lessons.append([] if (a, b) in driven else recorded[(a, b)])
         driven.add((a, b))
-    trial = make_trial(office, plan[0], plan[1], seeds.seed, ERRANDS)
+    trial = make_trial(office, plan[0], plan[1], seeds.seed, condition)
     return TrialPlan(trial, tuple(legs), tuple(lessons), tuple(errand_noise_seeds(seeds, len(legs))),
                      tuple(leg.start_room for leg in legs),
                      tuple(f"seed{seeds.seed}_leg{i + 1}" for i in range(len(legs))))
@@ -83,5 +83,5 @@ def trial_plans(office: OfficeMap, route: Route, seed: int, spec: EvaluationSpec
     once (route key 0), shared by every condition."""
     seeds = Seeds(seed)
     taught = record_demonstrations(office, route, seeds, spec.demos, 0, spec.time_limit_s)
-    return {cond: errands_plan(office, route, seeds, spec, taught) if cond == ERRANDS
+    return {cond: errands_plan(office, route, seeds, spec, taught, cond) if cond in ERRAND_CONDITIONS
             else main_route_plan(office, route, seed, cond, taught) for cond in spec.conditions}

@@ -16,11 +16,18 @@ if TYPE_CHECKING:
     from episodic_air.routes import Route
     from episodic_air.world.maps import OfficeMap
 
-__all__ = ["CONDITIONS", "DEFAULT_ROUTE", "ERRANDS", "ERRANDS_PLAN", "KIDNAPPED", "SPEED_CONDITIONS",
-           "EvaluationSpec"]
+__all__ = ["CONDITIONS", "DEFAULT_ROUTE", "ERRANDS", "ERRANDS_SPEED", "ERRANDS_PLAN", "ERRAND_CONDITIONS",
+           "KIDNAPPED", "SPEED_CONDITIONS", "EvaluationSpec"]
 
 KIDNAPPED = "kidnapped"
 ERRANDS = "errands"
+ERRANDS_SPEED = "errands-speed"
+"""The errand plan with the robot's drive scaled on every leg by the trial's ``perturbed`` speed factor
+(the demonstrations stay nominal), so that no leg runs at its demonstrations' pace. No box: the main
+route's box can stand in the mouth of the side hallway an errand leg turns into or out of, where
+the ground-truth switcher fails too (tried with the box on seeds 12000-12006: legs 2 -> 9 and 9 -> 5)."""
+ERRAND_CONDITIONS = (ERRANDS, ERRANDS_SPEED)
+"""The conditions that drive the errand plan (success per leg)."""
 CONDITIONS = ("nominal", "perturbed", KIDNAPPED)
 """The conditions ``evaluate`` runs by default (``--faults``, ``--speeds``, ``--errands`` add more)."""
 SPEED_CONDITIONS = tuple(f"speed-{s:.1f}" for s in (0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3))
@@ -60,6 +67,11 @@ class EvaluationSpec(NamedTuple):
     """A folder: every leg is also written there as a ROS 2 bag (``evaluate --record``)."""
     time_limit_s: float = 300.0
     """Simulated seconds each leg may take (the leg's default, :data:`~episodic_air.task.DEFAULT_TIME_LIMIT_S`)."""
+
+    @property
+    def drives_errands(self) -> bool:
+        """Does a condition of this spec drive the errand plan (:data:`ERRAND_CONDITIONS`)?"""
+        return any(c in ERRAND_CONDITIONS for c in self.conditions)
 
     @property
     def seeds(self) -> range:
