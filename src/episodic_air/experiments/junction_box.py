@@ -35,7 +35,6 @@ import json
 import sys
 import time
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
@@ -44,6 +43,7 @@ from episodic_air.evaluation.conditions import make_trial
 from episodic_air.evaluation.spec import EvaluationSpec
 from episodic_air.evaluation.stats import wilson_ci95
 from episodic_air.evaluation.trial import run_trial
+from episodic_air.experiments.runner import make_runner
 from episodic_air.world.maps import Hallway, Obstacle, OfficeMap
 
 __all__ = ["box_near", "in_side_mouth", "junction_box_seeds", "main"]
@@ -150,20 +150,22 @@ def main(argv: Sequence[str] | None = None) -> int:
             seeds[cond] = list(range(a.first_seed, a.first_seed + a.trials))
     t0 = time.perf_counter()
     results: list[dict[str, Any]] = []
-    with ProcessPoolExecutor(a.workers) as pool:
-        for w in values:
-            config = default_config().with_(likelihood__outlier=w)
-            for label, group in seeds.items():
-                cond = label.split(" ")[0]
-                spec = base._replace(conditions=(cond,), config=config)
-                done = list(pool.map(_one, [(s, spec) for s in group]))
-                ok = sum(1 for _, good in done if good)
-                lo, hi = wilson_ci95(ok, len(done))
-                results.append({"outlier": w, "condition": label, "success": ok, "trials": len(done),
-                                "ci95": [round(100 * lo), round(100 * hi)],
-                                "failed_seeds": [s for s, good in done if not good]})
-                print(f"junction_box: outlier {w}: {label}: {ok}/{len(done)} [{round(100 * lo)}, {round(100 * hi)}]",
-                      flush=True)
+    if a.workers < 1:
+        p.error(f"--workers: expected an integer >= 1, got {a.workers}")
+    runner = make_runner(a.workers)  # one-thread workers, as evaluate's
+    for w in values:
+        config = default_config().with_(likelihood__outlier=w)
+        for label, group in seeds.items():
+            cond = label.split(" ")[0]
+            spec = base._replace(conditions=(cond,), config=config)
+            done = runner.map(_one, [(s, spec) for s in group])
+            ok = sum(1 for _, good in done if good)
+            lo, hi = wilson_ci95(ok, len(done))
+            results.append({"outlier": w, "condition": label, "success": ok, "trials": len(done),
+                            "ci95": [round(100 * lo), round(100 * hi)],
+                            "failed_seeds": [s for s, good in done if not good]})
+            print(f"junction_box: outlier {w}: {label}: {ok}/{len(done)} [{round(100 * lo)}, {round(100 * hi)}]",
+                  flush=True)
     out = {"command": "python -m episodic_air.experiments.junction_box " + " ".join(argv),
            "route": [start_room, goal_room], "seeds": seeds, "results": results,
            "wall_s": round(time.perf_counter() - t0, 1)}
