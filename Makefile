@@ -109,6 +109,8 @@ docs: install
 	$(BIN)/episodic-air replay --memory runs/wall_following.sqlite --csv $(LOGS)/wall_following_lap4.csv \
 	    --topics $(LOGS)/wall_following.toml --peers $(REPLAY_PEERS) --train $(LOGS)/wall_following_laps1-3.csv \
 	    --out docs/replay/wall_following
+	$(BIN)/episodic-air replay --memory runs/wall_following.sqlite --csv $(LOGS)/wall_following_lap4.csv \
+	    --topics $(LOGS)/wall_following.toml --config configs/9_done_weight.toml --out docs/replay/wall_following_gaussian
 	$(BIN)/episodic-air reproduce all --out docs/results
 	$(BIN)/python -m episodic_air.readme_tables
 	$(BIN)/python -m episodic_air.readme_tables --readme docs/experimental.md
