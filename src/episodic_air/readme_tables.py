@@ -305,6 +305,7 @@ TABLES: dict[str, Callable[[], str]] = {
     "peers-closed-loop-errand-legs": lambda: errand_legs_table("docs/peers/closed_loop/evaluation.json"),
     "peers-cloning": lambda: evaluation_table("docs/peers/cloning/evaluation.json"),
     "peers-cloning-errand-legs": lambda: errand_legs_table("docs/peers/cloning/evaluation.json"),
+    "peers-faults": lambda: evaluation_table("docs/peers/faults/evaluation.json"),
     "salient": lambda: evaluation_table("docs/salient/evaluation.json"),
     "two-halls-errand-legs": lambda: errand_legs_table("docs/two_halls/evaluation.json"),
     "errands-speed": lambda: evaluation_table("docs/errands_speed/evaluation.json"),
