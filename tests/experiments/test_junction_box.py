@@ -47,7 +47,7 @@ def test_boxes_near_a_point_are_drawn_by_distance() -> None:
     (["--near", "11.8"], "--near: expected X,Y or X,Y,R"),
     (["--near", "1,2,-1"], "--near: expected X,Y or X,Y,R"),
     (["--conditions", "perturbed,errands"], "--conditions: expected perturbed, nominal or kidnapped, got errands"),
-    (["--workers", "0"], "--workers: expected an integer >= 1, got 0"),
+    (["--workers", "0"], "--workers: expected an integer >= 1, got '0'"),
 ])
 def test_bad_arguments_are_named(args: list[str], needle: str, capsys: pytest.CaptureFixture[str]) -> None:
     with pytest.raises(SystemExit) as exc:

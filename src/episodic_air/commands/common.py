@@ -8,6 +8,8 @@ from __future__ import annotations
 import argparse
 import os
 
+from episodic_air.arg_types import nonneg_int, positive_int
+
 __all__ = ["EXIT_CODES", "FRAME", "PEER_NAMES", "PRESET_NAMES", "SHIPPED_MAPS", "add_config", "add_log_arguments",
            "add_route_options", "add_seed", "fresh_seed", "nonneg_int", "positive_int", "room", "seed_of"]
 
@@ -25,26 +27,6 @@ FRAME = ("Poses are in the map's frame: x and y in metres, x to the east (right 
          "every room, door and hallway with its coordinates.")
 EXIT_CODES = ("Exit status: 0 done (every drive reached its goal), 1 done but a drive did not reach its goal, "
               "2 refused (bad input: one line on stderr, no file or folder created or changed).")
-
-
-def _int_at_least(low: int, text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        v = low - 1
-    if v < low:
-        raise argparse.ArgumentTypeError(f"expected an integer >= {low}, got {text!r}")
-    return v
-
-
-def positive_int(text: str) -> int:
-    """An argparse type: an integer >= 1."""
-    return _int_at_least(1, text)
-
-
-def nonneg_int(text: str) -> int:
-    """An argparse type: an integer >= 0."""
-    return _int_at_least(0, text)
 
 
 def room(text: str) -> int:

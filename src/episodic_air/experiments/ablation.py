@@ -13,6 +13,7 @@ import argparse
 import json
 from pathlib import Path
 
+from episodic_air.arg_types import nonneg_int, positive_int
 from episodic_air.config import load_config
 from episodic_air.evaluation.evaluate import evaluate
 from episodic_air.evaluation.spec import CONDITIONS, EvaluationSpec
@@ -57,14 +58,14 @@ def markdown(table: dict[str, dict[str, object]]) -> str:
     return "\n".join(rows)
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__)
-    p.add_argument("--trials", type=int, default=20)
-    p.add_argument("--first-seed", type=int, default=0)
-    p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--trials", type=positive_int, default=20)
+    p.add_argument("--first-seed", type=nonneg_int, default=0)
+    p.add_argument("--workers", type=positive_int, default=2)
     p.add_argument("--configs", default="configs")
     p.add_argument("--out", default="runs/ablation")
-    a = p.parse_args()
+    a = p.parse_args(argv)
     table = ablation(Path(a.configs), Path(a.out), a.trials, a.first_seed, a.workers)
     print(markdown(table))
 

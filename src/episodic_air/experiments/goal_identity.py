@@ -41,6 +41,7 @@ from pathlib import Path
 from typing import Any
 
 from episodic_air.agent import AIRAgent
+from episodic_air.arg_types import nonneg_int, positive_int
 from episodic_air.config import AIRConfig, default_config, paper_config
 from episodic_air.controller import Demonstration
 from episodic_air.evaluation.stats import wilson_ci95
@@ -165,9 +166,10 @@ def summarise(rows: Sequence[dict[str, Any]]) -> dict[str, dict[str, Any]]:
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=(__doc__ or "").split("\n\n")[0])
-    p.add_argument("--trials", type=int, default=20, help="trial seeds first-seed .. first-seed+N-1 (default 20)")
-    p.add_argument("--first-seed", type=int, default=5000, help="the first trial seed (default 5000)")
-    p.add_argument("--demos", type=int, default=5, help="demonstrations per goal room (default 5)")
+    p.add_argument("--trials", type=positive_int, default=20,
+                   help="trial seeds first-seed .. first-seed+N-1 (default 20)")
+    p.add_argument("--first-seed", type=nonneg_int, default=5000, help="the first trial seed (default 5000)")
+    p.add_argument("--demos", type=positive_int, default=5, help="demonstrations per goal room (default 5)")
     p.add_argument("--paper", action="store_true", help="also measure the paper configuration")
     p.add_argument("--control", action="store_true",
                    help=f"also measure '{ALONE}': the default over the goal's own demonstrations only")

@@ -26,6 +26,7 @@ from typing import Any
 
 import numpy as np
 
+from episodic_air.arg_types import nonneg_int, positive_int
 from episodic_air.evaluation.stats import wilson_ci95
 from episodic_air.experiments.common import parse_variants, write_with_rows
 from episodic_air.experiments.history import N_DEMOS, HistoryTask, history_repetition
@@ -93,12 +94,12 @@ def summarise(rows: list[dict[str, Any]], variants: dict[str, str]) -> dict[str,
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--repeats", type=int, default=16)
-    p.add_argument("--drives", type=int, default=30)
-    p.add_argument("--seed", type=int, default=0, help="base seed; every repetition derives its own")
+    p.add_argument("--repeats", type=positive_int, default=16)
+    p.add_argument("--drives", type=positive_int, default=30)
+    p.add_argument("--seed", type=nonneg_int, default=0, help="base seed; every repetition derives its own")
     p.add_argument("--variant", action="append", default=[], metavar="NAME=CONFIG",
                    help="a configuration to run beside the default (a preset name or an AIR config TOML)")
-    p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--workers", type=positive_int, default=2)
     p.add_argument("--out", type=Path, default=Path("runs/growing_memory.json"))
     a = p.parse_args(argv)
     problem = None

@@ -38,6 +38,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
+from episodic_air.arg_types import nonneg_int, positive_int
 from episodic_air.config import default_config
 from episodic_air.evaluation.conditions import make_trial
 from episodic_air.evaluation.spec import EvaluationSpec
@@ -110,14 +111,15 @@ def _one(args: tuple[int, EvaluationSpec]) -> tuple[int, bool]:
 def main(argv: Sequence[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python -m episodic_air.experiments.junction_box",
                                 description=(__doc__ or "").split("\n")[0])
-    p.add_argument("--trials", type=int, default=20, help="trials per condition (default 20)")
-    p.add_argument("--first-seed", type=int, default=100, help="the first seed looked at (default 100: tuning seeds)")
+    p.add_argument("--trials", type=positive_int, default=20, help="trials per condition (default 20)")
+    p.add_argument("--first-seed", type=nonneg_int, default=100,
+                   help="the first seed looked at (default 100: tuning seeds)")
     p.add_argument("--outlier", default="0,0.05,0.18", help="likelihood.outlier values, comma-separated")
     p.add_argument("--near", default=None, metavar="X,Y[,R]",
                    help="draw the boxes within R m (default 0.5) of (X, Y) instead of those in a side hallway's mouth")
     p.add_argument("--conditions", default="perturbed,nominal,kidnapped",
                    help="which groups run, comma-separated (default all three)")
-    p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--workers", type=positive_int, default=2)
     p.add_argument("--out", default="docs/tuning/outlier.json")
     argv = list(sys.argv[1:] if argv is None else argv)
     a = p.parse_args(argv)
@@ -150,8 +152,6 @@ def main(argv: Sequence[str] | None = None) -> int:
             seeds[cond] = list(range(a.first_seed, a.first_seed + a.trials))
     t0 = time.perf_counter()
     results: list[dict[str, Any]] = []
-    if a.workers < 1:
-        p.error(f"--workers: expected an integer >= 1, got {a.workers}")
     runner = make_runner(a.workers)  # one-thread workers, as evaluate's
     for w in values:
         config = default_config().with_(likelihood__outlier=w)

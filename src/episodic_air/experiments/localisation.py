@@ -37,6 +37,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from episodic_air.agent_config import behavior_table
+from episodic_air.arg_types import nonneg_int, positive_int
 from episodic_air.behavior.subsystem import default_library
 from episodic_air.config import load_air_config
 from episodic_air.episodes import RunRecord, drive_legs
@@ -217,12 +218,12 @@ def localisation(variants: dict[str, str], trials: int, first_seed: int, workers
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--trials", type=int, default=20)
-    p.add_argument("--first-seed", type=int, default=3000)
+    p.add_argument("--trials", type=positive_int, default=20)
+    p.add_argument("--first-seed", type=nonneg_int, default=3000)
     p.add_argument("--conditions", default=",".join(CONDITIONS))
     p.add_argument("--variant", action="append", default=[], metavar="NAME=CONFIG",
                    help="a configuration to run beside the default (a preset name or an AIR config TOML)")
-    p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--workers", type=positive_int, default=2)
     p.add_argument("--out", type=Path, default=Path("docs/events/localisation.json"))
     a = p.parse_args(argv)
     conditions = tuple(c for c in a.conditions.split(",") if c)

@@ -44,6 +44,7 @@ from typing import Any
 
 import numpy as np
 
+from episodic_air.arg_types import nonneg_int, positive_int
 from episodic_air.behavior.status import Status
 from episodic_air.behavior.subsystem import BehaviorSubsystem, default_library
 from episodic_air.evaluation.stats import wilson_ci95
@@ -289,8 +290,8 @@ def measure_map(map_name: str, trials: int, seed: int) -> list[dict[str, Any]]:
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python -m episodic_air.experiments.manoeuvres",
                                 description="Each manoeuvre on its own, from a spread of poses.")
-    p.add_argument("--trials", type=int, default=30, help="starts per map and scenario (default 30)")
-    p.add_argument("--seed", type=int, default=0, help="the starts' stream (default 0)")
+    p.add_argument("--trials", type=positive_int, default=30, help="starts per map and scenario (default 30)")
+    p.add_argument("--seed", type=nonneg_int, default=0, help="the starts' stream (default 0)")
     p.add_argument("--out", default="docs/manoeuvres.json", help="the JSON written (default docs/manoeuvres.json)")
     args = p.parse_args(argv)
     if args.trials < 1:

@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from episodic_air.agent_config import behavior_table
+from episodic_air.arg_types import positive_int
 from episodic_air.behavior.subsystem import default_library
 from episodic_air.demonstration import Demonstrator, demonstrate_leg
 from episodic_air.memory import EpisodicMemory
@@ -97,7 +98,7 @@ def check_map(name: str, seeds: list[int], time_limit_s: float = 300.0) -> dict[
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--out", required=True, help="JSON file to write (e.g. docs/planner.json)")
-    p.add_argument("--seeds", type=int, default=5, help="runs per pair, seeds 1..N (default 5)")
+    p.add_argument("--seeds", type=positive_int, default=5, help="runs per pair, seeds 1..N (default 5)")
     p.add_argument("--maps", default=",".join(MAPS_CHECKED), help="comma-separated map names")
     a = p.parse_args(argv)
     t0 = time.process_time()

@@ -13,6 +13,7 @@ import json
 
 import numpy as np
 
+from episodic_air.arg_types import nonneg_int, positive_int
 from episodic_air.evaluation.spec import EvaluationSpec
 from episodic_air.evaluation.trial import run_trial
 from episodic_air.routes import load_route
@@ -46,12 +47,12 @@ def switching_trials(
     }
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__)
-    p.add_argument("--seeds", type=int, default=20)
-    p.add_argument("--first-seed", type=int, default=0)
+    p.add_argument("--seeds", type=positive_int, default=20)
+    p.add_argument("--first-seed", type=nonneg_int, default=0)
     p.add_argument("--route", default="room8_to_room2")
-    a = p.parse_args()
+    a = p.parse_args(argv)
     res = switching_trials(a.route, range(a.first_seed, a.first_seed + a.seeds))
     print(json.dumps({k: v for k, v in res.items() if k != "runs"}, indent=2))
 
