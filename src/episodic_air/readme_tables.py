@@ -102,12 +102,15 @@ def ablation_table(rel: str = "docs/ablation/ablation.json") -> str:
 
     data = _load(rel)
     conds = list(next(iter(data.values())))
-    lines = ["| configuration | " + " | ".join(f"{c} success | {c} path ratio" for c in conds) + " |",
-             "|---" * (1 + 2 * len(conds)) + "|"]
+    lines = ["| configuration | " + " | ".join(f"{c} success [95% CI] (trials) | {c} path ratio" for c in conds)
+             + " |", "|---" * (1 + 2 * len(conds)) + "|"]
     for step, block in data.items():
         cells = []
         for c in conds:
-            cells += [_pct(block[c]["success_rate"]), _num(block[c]["path_ratio_mean"])]
+            r = block[c]
+            lo, hi = r["success_ci95"]
+            cells += [f"{_pct(r['success_rate'])} [{100 * lo:.0f}, {100 * hi:.0f}] ({r['trials']})",
+                      _num(r["path_ratio_mean"])]
         lines.append(f"| {STEPS.get(step, step)} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
