@@ -309,6 +309,8 @@ TABLES: dict[str, Callable[[], str]] = {
     "peers-cloning": lambda: evaluation_table("docs/peers/cloning/evaluation.json"),
     "peers-cloning-errand-legs": lambda: errand_legs_table("docs/peers/cloning/evaluation.json"),
     "peers-faults": lambda: evaluation_table("docs/peers/faults/evaluation.json"),
+    "peers-pfoe-variants": lambda: evaluation_table("docs/peers/pfoe_variants/evaluation.json"),
+    "peers-pfoe-variants-errand-legs": lambda: errand_legs_table("docs/peers/pfoe_variants/evaluation.json"),
     "salient": lambda: evaluation_table("docs/salient/evaluation.json"),
     "two-halls-errand-legs": lambda: errand_legs_table("docs/two_halls/evaluation.json"),
     "errands-speed": lambda: evaluation_table("docs/errands_speed/evaluation.json"),
