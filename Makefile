@@ -86,8 +86,8 @@ docs: install
 	    --variant salient=salient --conditions nominal,kidnapped --errands --workers 1 --out docs/selection
 	$(BIN)/episodic-air evaluate --trials 6 --first-seed 12000 --controllers air --variant salient=salient \
 	    --conditions nominal,perturbed,kidnapped --errands --out docs/salient
-	$(BIN)/episodic-air evaluate --trials 20 --first-seed 3000 --controllers air,air-paper,pfoe,bc-knn-memoryless,replay,switching \
-	    --conditions nominal --speeds --out docs/speeds
+	$(BIN)/episodic-air evaluate --trials 20 --first-seed 3000 --controllers air,bc-history,replay,switching,wander \
+	    --conditions "" --speeds --out docs/speeds
 	$(BIN)/python -m episodic_air.experiments.ablation --trials 20 --first-seed 1000 --out docs/ablation
 	$(BIN)/python -m episodic_air.experiments.goal_identity --trials 20 --first-seed 5000 --paper --control \
 	    --out docs/goal_identity.json

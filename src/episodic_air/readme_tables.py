@@ -74,14 +74,21 @@ def errand_legs_table(rel: str = "docs/evaluation.json", condition: str = "erran
 
 
 def speeds_table(rel: str = "docs/speeds.json") -> str:
-    """Success rate per fixed speed factor and controller."""
+    """Successes of trials [Wilson 95 % CI, %] per fixed speed factor and controller."""
     data = _load(rel)
     conds = [c for c in data["conditions"] if c.startswith("speed-")]
     names = list(dict.fromkeys(n for c in conds for n in data["conditions"][c]["controllers"]))
     lines = ["| speed factor | " + " | ".join(c.removeprefix("speed-") for c in conds) + " |",
              "|---" * (len(conds) + 1) + "|"]
     for n in names:
-        cells = [_pct(data["conditions"][c]["controllers"].get(n, {}).get("success_rate")) for c in conds]
+        cells = []
+        for c in conds:
+            r = data["conditions"][c]["controllers"].get(n)
+            if r is None:
+                cells.append("-")
+                continue
+            lo, hi = r["success_ci95"]
+            cells.append(f"{round(r['success_rate'] * r['trials'])}/{r['trials']} [{100 * lo:.0f}, {100 * hi:.0f}]")
         lines.append(f"| {n} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
 

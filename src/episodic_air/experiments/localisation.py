@@ -218,7 +218,7 @@ def localisation(variants: dict[str, str], trials: int, first_seed: int, workers
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--trials", type=positive_int, default=20)
+    p.add_argument("--trials", type=int, default=20)  # checked below, with the other options' errors
     p.add_argument("--first-seed", type=nonneg_int, default=3000)
     p.add_argument("--conditions", default=",".join(CONDITIONS))
     p.add_argument("--variant", action="append", default=[], metavar="NAME=CONFIG",
