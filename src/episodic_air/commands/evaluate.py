@@ -47,8 +47,8 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
                    help=f"comma-separated subset of {', '.join(CONTROLLER_NAMES)} (default all; '' for none)")
     p.add_argument("--conditions", default=",".join(_DEFAULT.conditions), metavar="NAMES",
                    help=f"comma-separated subset of {', '.join(CONDITIONS)} (default all three), or any of "
-                        "the conditions below, or errands-perturbed (the errands plan in the perturbed world: "
-                        "the trial's box and speed factor on every leg)")
+                        "the conditions below, or errands-speed (the errands plan at the speed factor perturbed "
+                        "draws, no box)")
     p.add_argument("--faults", action="store_true",
                    help=f"also run the nominal world under each sensor fault ({', '.join(FAULT_NAMES)})")
     p.add_argument("--speeds", action="store_true",
