@@ -38,6 +38,12 @@ def _ci(ci: list[float] | None, fmt: str = ".2f") -> str:
     return "" if not ci else f" [{format(ci[0], fmt)}, {format(ci[1], fmt)}]"
 
 
+def _success(r: dict[str, Any]) -> str:
+    """A summary row's success: rate [Wilson 95 % CI, %] (trials)."""
+    lo, hi = r["success_ci95"]
+    return f"{_pct(r['success_rate'])} [{100 * lo:.0f}, {100 * hi:.0f}] ({r['trials']})"
+
+
 def evaluation_table(rel: str = "docs/evaluation.json") -> str:
     """Success, path ratio (95 % CI), time and matching cost per condition and controller."""
     data = _load(rel)
@@ -45,9 +51,8 @@ def evaluation_table(rel: str = "docs/evaluation.json") -> str:
              "act µs/tick | matching µs/event |", "|---|---|---|---|---|---|---|"]
     for cond, block in data["conditions"].items():
         for name, r in block["controllers"].items():
-            lo, hi = r["success_ci95"]
-            lines.append(f"| {cond} | {name} | {_pct(r['success_rate'])} [{100 * lo:.0f}, {100 * hi:.0f}] "
-                         f"({r['trials']}) | {_num(r['path_ratio_mean'])}{_ci(r['path_ratio_ci95'])} | "
+            lines.append(f"| {cond} | {name} | {_success(r)} | "
+                         f"{_num(r['path_ratio_mean'])}{_ci(r['path_ratio_ci95'])} | "
                          f"{_num(r['time_s_mean'], '.0f')} | {_num(r.get('act_us_median'), '.0f')} | "
                          f"{_num(r['matching_us_median'], '.0f')} |")
     return "\n".join(lines)
@@ -74,21 +79,15 @@ def errand_legs_table(rel: str = "docs/evaluation.json", condition: str = "erran
 
 
 def speeds_table(rel: str = "docs/speeds.json") -> str:
-    """Successes of trials [Wilson 95 % CI, %] per fixed speed factor and controller."""
+    """Success [Wilson 95 % CI] (trials) per fixed speed factor and controller."""
     data = _load(rel)
     conds = [c for c in data["conditions"] if c.startswith("speed-")]
     names = list(dict.fromkeys(n for c in conds for n in data["conditions"][c]["controllers"]))
     lines = ["| speed factor | " + " | ".join(c.removeprefix("speed-") for c in conds) + " |",
              "|---" * (len(conds) + 1) + "|"]
     for n in names:
-        cells = []
-        for c in conds:
-            r = data["conditions"][c]["controllers"].get(n)
-            if r is None:
-                cells.append("-")
-                continue
-            lo, hi = r["success_ci95"]
-            cells.append(f"{round(r['success_rate'] * r['trials'])}/{r['trials']} [{100 * lo:.0f}, {100 * hi:.0f}]")
+        rows = [data["conditions"][c]["controllers"].get(n) for c in conds]
+        cells = ["-" if r is None else _success(r) for r in rows]
         lines.append(f"| {n} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
@@ -114,10 +113,7 @@ def ablation_table(rel: str = "docs/ablation/ablation.json") -> str:
     for step, block in data.items():
         cells = []
         for c in conds:
-            r = block[c]
-            lo, hi = r["success_ci95"]
-            cells += [f"{_pct(r['success_rate'])} [{100 * lo:.0f}, {100 * hi:.0f}] ({r['trials']})",
-                      _num(r["path_ratio_mean"])]
+            cells += [_success(block[c]), _num(block[c]["path_ratio_mean"])]
         lines.append(f"| {STEPS.get(step, step)} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
