@@ -85,12 +85,33 @@ def test_turn_is_done_along_a_hallway_with_a_box_on_one_forward_sonar() -> None:
     across[[11, 12]] = 1.1
     run = TurnOntoHallway("right")
     assert all(run.step(r, bumpers)[1] is Status.RUNNING for r in [near] * 3 + [across] * 5)
-    # the box too near (under 1 m) or the wall across on both +-30 deg sonars: not along either
-    for i, value in ((4, 0.8), (2, 1.1)):
-        other = boxed.copy()
+    # the wall across on both +-30 deg sonars: not along
+    other = boxed.copy()
+    other[2] = 1.1
+    run = TurnOntoHallway("right")
+    assert all(run.step(r, bumpers)[1] is Status.RUNNING for r in [near] * 3 + [other] * 5)
+    # a box nearer than 1.4 m (just past the door): along only with a wall beside the robot, parallel to it
+    skewed = boxed.copy()
+    skewed[4] = 0.8  # the box 0.8 m off on the right forward sonar
+    skewed[[1, 14]] = [1.0, 1.6]  # the left wall's diagonals read 0.6 m apart: turned some 25 deg off it
+    skewed[[6, 9]] = [0.7, 1.3]  # and the right side's too
+    run = TurnOntoHallway("right")
+    assert all(run.step(r, bumpers)[1] is Status.RUNNING for r in [near] * 3 + [skewed] * 5)
+    parallel = skewed.copy()
+    parallel[[1, 14]] = [1.25, 1.3]  # the left wall beside (its +-90 deg sonars read 1.0 m), its diagonals alike
+    run = TurnOntoHallway("right")
+    assert [run.step(r, bumpers)[1] for r in [near] * 3 + [parallel] * 2] == [Status.RUNNING] * 4 + [Status.DONE]
+    # ... and not with the box under 0.6 m, nor facing across a hallway (the rear sonars on its near wall)
+    for i, value in ((4, 0.5), (11, 1.0)):
+        other = parallel.copy()
         other[i] = value
         run = TurnOntoHallway("right")
         assert all(run.step(r, bumpers)[1] is Status.RUNNING for r in [near] * 3 + [other] * 5), (i, value)
+    # the +-90 deg sonars of the parallel side far (along the hallway: facing across it): not along
+    other = parallel.copy()
+    other[[0, 15]] = 2.0
+    run = TurnOntoHallway("right")
+    assert all(run.step(r, bumpers)[1] is Status.RUNNING for r in [near] * 3 + [other] * 5)
 
 
 def _ring(front: float, left: float, right: float, rest: float = 1.0) -> np.ndarray:

@@ -19,7 +19,9 @@ Registered kinds (``kind`` of :class:`Manoeuvre`):
 * ``TurnOntoHallway`` -- rotate toward ``side`` until the two forward sonars, having read a near
   wall, read far (the hallway's axis) with the +-30 deg sonars not both on a wall across (far
   between them is a door in the hallway's far side), or one of them reads far and the other a box
-  some way down the hallway, with the hallway behind (the rear sonars far); holds by following the
+  some way down the hallway, with the hallway behind (the rear sonars far), or -- a box nearer,
+  just past the door -- one far and the other on the box with a wall beside the robot and parallel
+  to it (a side's +-90 deg sonars near, its +-50 and +-130 deg sonars alike); holds by following the
   hallway.
 * ``TakeSideDoor`` -- *take the side door*: follow the hallway until an opening on ``side`` is
   level with the robot (both side sonars far beyond the wall), turn toward it until the forward
@@ -116,6 +118,20 @@ SMOOTHING_TICKS = 3
 """The triggers see the per-sonar median of this many readings."""
 WALL_TRACK_M = 0.25
 """A side reading this much farther than the tracked wall still moves it (the robot drifting away)."""
+BOX_CLEAR_M = 0.6
+"""Facing along a hallway with its walls parallel beside the robot, one forward sonar may read a box
+no nearer than this (:func:`_parallel_past_box`)."""
+REAR_PAST_BOX_M = 1.2
+"""...with the rearward sonars farther than this (facing across a hallway 2 m wide they read its near
+wall, some 0.8 m off; along it, a hallway's end 1.5 m behind reads farther)..."""
+SIDE_SONARS = ((LEFT_PAIR, (1, 14)), (RIGHT_PAIR, (6, 9)))
+"""Each side's +-90 deg pair and its +-50 / +-130 deg diagonal pair."""
+PARALLEL_WALL_M = 1.5
+"""Both +-90 deg sonars of a side read nearer than this: a wall beside the robot (facing across a
+hallway they read along it, farther)..."""
+PARALLEL_TOL_M = 0.25
+"""...and its two diagonal sonars read within this of each other: the wall is parallel to the robot
+(some 7 deg off, 1 m from a wall, they read 0.3 m apart)."""
 END_AHEAD_M = 1.0
 """The forward sonars read a wall nearer than this, with the turn's side open beyond it: the robot
 stands in the middle of the hallway that crosses the end of its own (a T, :class:`TakeSideHallway`)."""
@@ -154,6 +170,23 @@ def _along_hallway(seen: FloatArray, box_ahead: bool = True) -> bool:
         return not _wall_across(seen)
     return (box_ahead and max(a, b) >= FAR_FRONT_M and min(a, b) >= CLEAR_AHEAD_M and not _wall_across(seen)
             and min(float(seen[i]) for i in REAR) >= REAR_ALONG_M)
+
+
+def _parallel_past_box(seen: FloatArray) -> bool:
+    """Facing along a hallway past a box near ahead: one forward sonar reads farther than
+    :data:`FAR_FRONT_M`, the other something no nearer than :data:`BOX_CLEAR_M`, no wall across,
+    the rearward sonars farther than :data:`REAR_PAST_BOX_M`, and on one side a wall beside the robot
+    (its +-90 deg sonars near) and parallel to it (its +-50 and +-130 deg sonars read it alike). A box 1-1.4 m
+    ahead of a robot that has just turned out of a door fails :func:`_along_hallway`'s
+    :data:`CLEAR_AHEAD_M`, and the turn went on to face the door it had come out of; a turn some
+    way short of the axis reads the diagonal pairs far apart."""
+    a, b = (float(seen[i]) for i in FRONT)
+    if max(a, b) < FAR_FRONT_M or min(a, b) < BOX_CLEAR_M or _wall_across(seen):
+        return False
+    if min(float(seen[i]) for i in REAR) < REAR_PAST_BOX_M:
+        return False
+    return any(max(float(seen[a]), float(seen[b])) < PARALLEL_WALL_M
+               and abs(float(seen[f]) - float(seen[r])) < PARALLEL_TOL_M for (a, b), (f, r) in SIDE_SONARS)
 
 
 def _wall_across(seen: FloatArray) -> bool:
@@ -293,7 +326,8 @@ class TurnOntoHallway(ManoeuvreRun):
         self.seen_near = False
 
     def advance(self, sonar: FloatArray, seen: FloatArray, bumpers: FloatArray) -> FloatArray:
-        if self.seen_near and _along_hallway(seen, self.BOX_AHEAD):  # (a box ahead may read nearer than NEAR_FRONT_M)
+        if self.seen_near and (_along_hallway(seen, self.BOX_AHEAD)  # (a box ahead may read nearer than NEAR_FRONT_M)
+                               or (self.BOX_AHEAD and _parallel_past_box(seen))):
             self.status = Status.DONE
             return self.hold(sonar, bumpers)
         if front_range(seen) < NEAR_FRONT_M:
