@@ -336,6 +336,9 @@ TABLES: dict[str, Callable[[], str]] = {
     "outlier-grid": outlier_grid_table,
     "box-opposite-doors": lambda: outlier_grid_table("docs/tuning/box_opposite_doors.json"),
     "tuning-perturbed-outlier": lambda: evaluation_table("docs/tuning/perturbed_outlier_7b3e49c.json"),
+    "tuning-perturbed-turn-before": lambda: evaluation_table(
+        "docs/tuning/perturbed_seeds100-399_ff60906/evaluation.json"),
+    "tuning-perturbed-turn": lambda: evaluation_table("docs/tuning/perturbed_seeds100-399_parallel/evaluation.json"),
     "replay": replay_table,
     "replay-wall-following": lambda: replay_table("docs/replay/wall_following/replay.json"),
     "performance": performance_table,

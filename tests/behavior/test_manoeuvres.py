@@ -177,7 +177,9 @@ def test_library_manoeuvres_and_the_subsystem_restart() -> None:
 def test_each_manoeuvre_from_a_spread_of_poses(map_name: str) -> None:
     rows = {r["scenario"]: r for r in measure_map(map_name, 8, seed=11)}
     # the floors sit below the rates measured on 20 starts (docs/manoeuvres.json), at 8 starts each
-    for scenario, least in (("exit+turn", 5), ("exit-from-arrival", 5), ("take_door", 6), ("take_hallway", 6)):
+    # exit+turn-box: 5/6 and 8/8 here; 2/6 and 6/8 before the turn's parallel-wall trigger
+    for scenario, least in (("exit+turn", 5), ("exit+turn-box", 4), ("exit-from-arrival", 5), ("take_door", 6),
+                            ("take_hallway", 6)):
         row = rows[scenario]
         assert row["trials"] >= 6 and row["success"] >= min(least, row["trials"]), row
         lo, hi = row["ci95"]
