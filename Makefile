@@ -82,6 +82,9 @@ docs: install
 	    --conditions nominal,perturbed,kidnapped --errands --out docs/peers/pfoe_variants
 	$(BIN)/episodic-air evaluate --trials 8 --first-seed 12000 --controllers air,switching \
 	    --map two_halls --from 1 --to 2 --conditions nominal --errands --errands-plan 1,5,3,6,4,2 --out docs/two_halls
+	$(BIN)/episodic-air evaluate --trials 8 --first-seed 12000 --controllers pfoe,pfoe-1pct,bc-history,bc-gbt,wander \
+	    --map two_halls --from 1 --to 2 --conditions "" --errands --errands-plan 1,5,3,6,4,2 --workers 1 \
+	    --out docs/two_halls/peers
 	$(BIN)/episodic-air evaluate --trials 4 --first-seed 8000 --controllers air --variant air-eq20=configs/default_eq20.toml \
 	    --variant salient=salient --conditions nominal,kidnapped --errands --workers 1 --out docs/selection
 	$(BIN)/episodic-air evaluate --trials 6 --first-seed 12000 --controllers air --variant salient=salient \

@@ -307,6 +307,8 @@ TABLES: dict[str, Callable[[], str]] = {
     "evaluation": evaluation_table,
     "errand-legs": errand_legs_table,
     "two-halls": lambda: evaluation_table("docs/two_halls/evaluation.json"),
+    "two-halls-peers": lambda: evaluation_table("docs/two_halls/peers/evaluation.json"),
+    "two-halls-peers-legs": lambda: errand_legs_table("docs/two_halls/peers/evaluation.json"),
     "peers-closed-loop": lambda: evaluation_table("docs/peers/closed_loop/evaluation.json"),
     "peers-closed-loop-errand-legs": lambda: errand_legs_table("docs/peers/closed_loop/evaluation.json"),
     "peers-cloning": lambda: evaluation_table("docs/peers/cloning/evaluation.json"),
