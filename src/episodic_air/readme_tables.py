@@ -308,6 +308,7 @@ TABLES: dict[str, Callable[[], str]] = {
     "errand-legs": errand_legs_table,
     "two-halls": lambda: evaluation_table("docs/two_halls/evaluation.json"),
     "two-halls-peers": lambda: evaluation_table("docs/two_halls/peers/evaluation.json"),
+    "peers-pfoe-1pct": lambda: evaluation_table("docs/peers/pfoe_1pct/evaluation.json"),
     "two-halls-peers-legs": lambda: errand_legs_table("docs/two_halls/peers/evaluation.json"),
     "peers-closed-loop": lambda: evaluation_table("docs/peers/closed_loop/evaluation.json"),
     "peers-closed-loop-errand-legs": lambda: errand_legs_table("docs/peers/closed_loop/evaluation.json"),
