@@ -131,7 +131,7 @@ PARALLEL_WALL_M = 1.5
 hallway they read along it, farther)..."""
 PARALLEL_TOL_M = 0.25
 """...and its two diagonal sonars read within this of each other: the wall is parallel to the robot
-(some 7 deg off, 1 m from a wall, they read 0.3 m apart)."""
+(0.9 m from a wall and 12 deg off it, their 15 deg beams read 0.3 m apart; 25 deg off, 0.75 m)."""
 END_AHEAD_M = 1.0
 """The forward sonars read a wall nearer than this, with the turn's side open beyond it: the robot
 stands in the middle of the hallway that crosses the end of its own (a T, :class:`TakeSideHallway`)."""
@@ -185,8 +185,9 @@ def _parallel_past_box(seen: FloatArray) -> bool:
         return False
     if min(float(seen[i]) for i in REAR) < REAR_PAST_BOX_M:
         return False
-    return any(max(float(seen[a]), float(seen[b])) < PARALLEL_WALL_M
-               and abs(float(seen[f]) - float(seen[r])) < PARALLEL_TOL_M for (a, b), (f, r) in SIDE_SONARS)
+    return any(max(float(seen[front_side]), float(seen[rear_side])) < PARALLEL_WALL_M
+               and abs(float(seen[front_diagonal]) - float(seen[rear_diagonal])) < PARALLEL_TOL_M
+               for (front_side, rear_side), (front_diagonal, rear_diagonal) in SIDE_SONARS)
 
 
 def _wall_across(seen: FloatArray) -> bool:
