@@ -120,7 +120,7 @@ WALL_TRACK_M = 0.25
 """A side reading this much farther than the tracked wall still moves it (the robot drifting away)."""
 BOX_CLEAR_M = 0.6
 """Facing along a hallway with its walls parallel beside the robot, one forward sonar may read a box
-no nearer than this (:func:`_parallel_past_box`)."""
+no nearer than this (:func:`_along_hallway`)."""
 REAR_PAST_BOX_M = 1.2
 """...with the rearward sonars farther than this (facing across a hallway 2 m wide they read its near
 wall, some 0.8 m off; along it, a hallway's end 1.5 m behind reads farther)..."""
@@ -160,31 +160,35 @@ def _rotate(direction: float, sonar: FloatArray, bumpers: FloatArray) -> FloatAr
 
 def _along_hallway(seen: FloatArray, box_ahead: bool = True) -> bool:
     """Facing along a hallway: both forward sonars read farther than :data:`FAR_FRONT_M` with no wall
-    across; or one does and the other reads something in the hallway no nearer than
-    :data:`CLEAR_AHEAD_M` (a box), with no wall across and the rearward sonars reading farther than
-    :data:`REAR_ALONG_M` (the hallway behind). Without the second form a box a couple of metres down
-    the hallway turned the robot past its axis, to face the door it had come out of. ``box_ahead``
-    False: the first form only (at a junction, the corner and the hallway behind read the same)."""
+    across; or one does and the other reads something in the hallway (a box), no nearer than
+    :data:`CLEAR_AHEAD_M` with the rearward sonars reading farther than :data:`REAR_ALONG_M` (the
+    hallway behind), or no nearer than :data:`BOX_CLEAR_M` with them farther than
+    :data:`REAR_PAST_BOX_M` and a wall beside the robot, parallel to it (:func:`_parallel_wall`).
+    Without the box forms a box a couple of metres down the hallway turned the robot past its axis,
+    to face the door it had come out of; a box 1-1.4 m ahead of a robot that has just turned out of
+    a door (just past it) did so through the first box form, and a turn some way short of the axis
+    reads the diagonal pairs of :func:`_parallel_wall` far apart. ``box_ahead`` False: the first form
+    only (at a junction, the corner and the hallway behind read the same)."""
     a, b = (float(seen[i]) for i in FRONT)
     if min(a, b) >= FAR_FRONT_M:
         return not _wall_across(seen)
-    return (box_ahead and max(a, b) >= FAR_FRONT_M and min(a, b) >= CLEAR_AHEAD_M and not _wall_across(seen)
-            and min(float(seen[i]) for i in REAR) >= REAR_ALONG_M)
+    if not box_ahead:
+        return False
+    return (_one_far_past_a_box(seen, CLEAR_AHEAD_M, REAR_ALONG_M)
+            or (_one_far_past_a_box(seen, BOX_CLEAR_M, REAR_PAST_BOX_M) and _parallel_wall(seen)))
 
 
-def _parallel_past_box(seen: FloatArray) -> bool:
-    """Facing along a hallway past a box near ahead: one forward sonar reads farther than
-    :data:`FAR_FRONT_M`, the other something no nearer than :data:`BOX_CLEAR_M`, no wall across,
-    the rearward sonars farther than :data:`REAR_PAST_BOX_M`, and on one side a wall beside the robot
-    (its +-90 deg sonars near) and parallel to it (its +-50 and +-130 deg sonars read it alike). A box 1-1.4 m
-    ahead of a robot that has just turned out of a door fails :func:`_along_hallway`'s
-    :data:`CLEAR_AHEAD_M`, and the turn went on to face the door it had come out of; a turn some
-    way short of the axis reads the diagonal pairs far apart."""
+def _one_far_past_a_box(seen: FloatArray, clear_m: float, rear_m: float) -> bool:
+    """One forward sonar reads farther than :data:`FAR_FRONT_M`, the other something no nearer than
+    ``clear_m``; no wall across; the rearward sonars read farther than ``rear_m``."""
     a, b = (float(seen[i]) for i in FRONT)
-    if max(a, b) < FAR_FRONT_M or min(a, b) < BOX_CLEAR_M or _wall_across(seen):
-        return False
-    if min(float(seen[i]) for i in REAR) < REAR_PAST_BOX_M:
-        return False
+    return (max(a, b) >= FAR_FRONT_M and min(a, b) >= clear_m and not _wall_across(seen)
+            and min(float(seen[i]) for i in REAR) >= rear_m)
+
+
+def _parallel_wall(seen: FloatArray) -> bool:
+    """On one side a wall beside the robot (its +-90 deg sonars nearer than :data:`PARALLEL_WALL_M`)
+    and parallel to it (its +-50 and +-130 deg sonars within :data:`PARALLEL_TOL_M` of each other)."""
     return any(max(float(seen[front_side]), float(seen[rear_side])) < PARALLEL_WALL_M
                and abs(float(seen[front_diagonal]) - float(seen[rear_diagonal])) < PARALLEL_TOL_M
                for (front_side, rear_side), (front_diagonal, rear_diagonal) in SIDE_SONARS)
@@ -327,8 +331,7 @@ class TurnOntoHallway(ManoeuvreRun):
         self.seen_near = False
 
     def advance(self, sonar: FloatArray, seen: FloatArray, bumpers: FloatArray) -> FloatArray:
-        if self.seen_near and (_along_hallway(seen, self.BOX_AHEAD)  # (a box ahead may read nearer than NEAR_FRONT_M)
-                               or (self.BOX_AHEAD and _parallel_past_box(seen))):
+        if self.seen_near and _along_hallway(seen, self.BOX_AHEAD):  # (a box ahead may read nearer than NEAR_FRONT_M)
             self.status = Status.DONE
             return self.hold(sonar, bumpers)
         if front_range(seen) < NEAR_FRONT_M:
