@@ -81,12 +81,12 @@ docs: install
 	$(BIN)/episodic-air evaluate --trials 20 --first-seed 12000 --controllers pfoe-1pct,pfoe-advance,pfoe-mode,pfoe-replay \
 	    --conditions nominal,perturbed,kidnapped --errands --out docs/peers/pfoe_variants
 	$(BIN)/episodic-air evaluate --trials 20 --first-seed 12000 --controllers pfoe-1pct \
-	    --conditions errands-speed,fault-dead_sonar,fault-dropout_bursts,fault-stuck_bumper --workers 1 \
+	    --conditions errands-speed,fault-dead_sonar,fault-dropout_bursts,fault-stuck_bumper \
 	    --out docs/peers/pfoe_1pct
 	$(BIN)/episodic-air evaluate --trials 8 --first-seed 12000 --controllers air,switching \
 	    --map two_halls --from 1 --to 2 --conditions nominal --errands --errands-plan 1,5,3,6,4,2 --out docs/two_halls
 	$(BIN)/episodic-air evaluate --trials 8 --first-seed 12000 --controllers pfoe,pfoe-1pct,bc-history,bc-gbt,wander \
-	    --map two_halls --from 1 --to 2 --conditions "" --errands --errands-plan 1,5,3,6,4,2 --workers 1 \
+	    --map two_halls --from 1 --to 2 --conditions "" --errands --errands-plan 1,5,3,6,4,2 \
 	    --out docs/two_halls/peers
 	$(BIN)/episodic-air evaluate --trials 4 --first-seed 8000 --controllers air --variant air-eq20=configs/default_eq20.toml \
 	    --variant salient=salient --conditions nominal,kidnapped --errands --workers 1 --out docs/selection

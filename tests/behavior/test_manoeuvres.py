@@ -114,6 +114,52 @@ def test_turn_is_done_along_a_hallway_with_a_box_on_one_forward_sonar() -> None:
     assert all(run.step(r, bumpers)[1] is Status.RUNNING for r in [near] * 3 + [other] * 5)
 
 
+def test_junction_turn_goes_at_half_rate_once_its_leading_forward_sonar_reads_far() -> None:
+    bumpers = np.zeros(16)
+    t_end = _ring(0.9, 4.5, 4.5)  # a T: the crossing hallway's far wall within 1 m, both sides open
+    leading = np.full(16, 1.0)
+    leading[3] = 4.0  # turning left: the left forward sonar (+10 deg) reads along the new hallway first
+    trailing = np.full(16, 1.0)
+    trailing[4] = 4.0  # the right one far: the hallway being left (a turn's start at a junction)
+    for ring, paused in ((leading, True), (trailing, False)):
+        run = TakeSideHallway("left")
+        run.step(t_end, bumpers)
+        assert run.phase == "turn"
+        turns = [run.step(r, bumpers)[0][1] for r in [t_end] * 2 + [ring] * 6]
+        assert turns[:3] == [1.0] * 3  # full rate (the median of 3 sees the new ring from its 2nd tick)
+        # run.ticks counts the turn's ticks from 1 after the tick that ended the follow: 4..8 here
+        expected = [0.0 if paused and tick % 2 else 1.0 for tick in range(4, 9)]
+        assert turns[3:] == expected, (paused, turns)
+    run = TakeSideHallway("right")  # turning right, the right forward sonar leads
+    run.step(t_end, bumpers)
+    turns = [run.step(r, bumpers)[0][1] for r in [t_end] * 2 + [trailing] * 6]
+    assert turns[:3] == [-1.0] * 3 and turns[3:] == [-1.0, 0.0, -1.0, 0.0, -1.0]
+    # the turn out of a door onto the hallway keeps its full rate (TurnOntoHallway.SLOW_NEAR_AXIS)
+    run = TurnOntoHallway("left")
+    turns = [run.step(r, bumpers)[0][1] for r in [np.full(16, 1.0)] * 3 + [leading] * 6]
+    assert turns == [1.0] * 9
+
+
+def test_a_manoeuvre_s_triggers_start_with_the_readings_before_it() -> None:
+    lib = default_library()
+    room = np.concatenate([np.full(16, 2.0), np.zeros(16)])
+    room[[11, 12]] = 4.0  # the doorway behind the robot (it has just come in)
+    dropout = room.copy()
+    dropout[[3, 4]] = 5.0  # both forward echoes missed on the tick exit_room starts: read as a doorway ahead
+    primed = BehaviorSubsystem()
+    for _ in range(2):
+        primed.drive(lib["wander"], room)
+    v, omega = primed.drive(lib["exit_room"], dropout)
+    # the median with the two ticks before: no opening ahead; it turns toward the one behind
+    assert v == pytest.approx(0.0, abs=1e-9) and omega > 0
+    fresh = BehaviorSubsystem()  # nothing before it (the run's first tick): the dropout is taken for the doorway
+    v, omega = fresh.drive(lib["exit_room"], dropout)
+    assert v > 0 and omega == pytest.approx(0.0, abs=1e-9)
+    primed.reset()  # a new run forgets the readings too
+    v, _ = primed.drive(lib["exit_room"], dropout)
+    assert v > 0
+
+
 def _ring(front: float, left: float, right: float, rest: float = 1.0) -> np.ndarray:
     r = np.full(16, rest)
     r[[3, 4]] = front

@@ -29,14 +29,15 @@ Registered kinds (``kind`` of :class:`Manoeuvre`):
 * ``TakeSideHallway`` -- *turn into the side hallway* at a junction: follow the hallway until an
   opening on ``side`` is level (as ``TakeSideDoor``), or the hallway ends ahead in a T with that
   side open, then rotate toward it until the forward sonars, having read a wall, read far along
-  the new hallway; holds by following it.
+  the new hallway, at half rate once the forward sonar on that side reads far (near the axis);
+  holds by following it.
 """
 
 from __future__ import annotations
 
 import json
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -115,7 +116,8 @@ CLEAR_TICKS = 8
 """Both side pairs read clear of a doorway's jambs this many ticks in a row (some 0.35 m of travel):
 out of the doorway (:class:`ThroughDoor`)."""
 SMOOTHING_TICKS = 3
-"""The triggers see the per-sonar median of this many readings."""
+"""The triggers see the per-sonar median of this many readings (those before the manoeuvre began
+included: :meth:`Manoeuvre.start`)."""
 WALL_TRACK_M = 0.25
 """A side reading this much farther than the tracked wall still moves it (the robot drifting away)."""
 BOX_CLEAR_M = 0.6
@@ -194,6 +196,16 @@ def _parallel_wall(seen: FloatArray) -> bool:
                for (front_side, rear_side), (front_diagonal, rear_diagonal) in SIDE_SONARS)
 
 
+def _nearly_along(seen: FloatArray, direction: float) -> bool:
+    """The forward sonar on the side the robot turns toward (the one that leads) reads farther than
+    :data:`FAR_FRONT_M`: a turn near the new hallway's axis. Both forward sonars read far only
+    within some 6 deg of the axis of a hallway 2 m wide (their 15 deg beams 10 deg off the heading);
+    at a full rate of 7-9 deg a tick that window holds one smoothed reading or none, and at a T the
+    turn went on round to face the way it had come. (The trailing sonar reads far at the turn's
+    start, along the hallway being left.)"""
+    return float(seen[FRONT[0] if direction > 0 else FRONT[1]]) >= FAR_FRONT_M
+
+
 def _wall_across(seen: FloatArray) -> bool:
     """Both +-30 deg sonars read a wall nearer than :data:`ACROSS_WALL_M`: a wall across ahead (the
     far side of a hallway 2 m wide or less; facing along one, they read its sides some 2 m off)."""
@@ -210,9 +222,16 @@ class ManoeuvreRun:
         self._limits = limits
         self._recent: list[FloatArray] = []  # the last SMOOTHING_TICKS sonar readings
 
+    def prime(self, recent: Sequence[FloatArray]) -> None:
+        """Start the triggers' window with the readings of the ticks just before this run (oldest
+        first): a dropout on the run's first tick is then outvoted too."""
+        self._recent = [np.asarray(r, dtype=np.float64) for r in list(recent)[-(SMOOTHING_TICKS - 1):]]
+
     def _smoothed(self, sonar: FloatArray) -> FloatArray:
         """The per-sonar median of the last :data:`SMOOTHING_TICKS` readings: what the triggers see, so
-        that a dropout (one missed echo, read as the maximum range) opens no wall."""
+        that a dropout (one missed echo, read as the maximum range) opens no wall. Without
+        :meth:`prime` the first tick's reading stood alone: a dropout straight ahead of a robot
+        inside a room read as a doorway, and ``exit_room`` drove into the room."""
         self._recent = [*self._recent[-(SMOOTHING_TICKS - 1):], np.asarray(sonar, dtype=np.float64)]
         out: FloatArray = np.median(np.stack(self._recent), axis=0)
         return out
@@ -320,10 +339,13 @@ class TurnOntoHallway(ManoeuvreRun):
     """Rotate toward ``side`` until the forward sonars, having seen a near wall, see far: along a
     hallway. Far ahead with the +-30 deg sonars both reading a wall across (nearer than
     :data:`ACROSS_WALL_M`) is the view through a door in the hallway's far side, not along it: the
-    turn goes on."""
+    turn goes on. With ``SLOW_NEAR_AXIS`` it pauses every other tick near the axis
+    (:func:`_nearly_along`), so that the smoothed readings catch the few degrees where both forward
+    sonars read far."""
 
     LIMITS = {"turn": 80}  # ticks per phase
     BOX_AHEAD = True  # a box down the hallway may stand on one forward sonar (:func:`_along_hallway`)
+    SLOW_NEAR_AXIS = False  # (slowing this turn too cost kidnapped trials on tuning seeds: README, Manoeuvres)
 
     def __init__(self, side: str = "left") -> None:
         super().__init__(dict(self.LIMITS))
@@ -336,6 +358,8 @@ class TurnOntoHallway(ManoeuvreRun):
             return self.hold(sonar, bumpers)
         if front_range(seen) < NEAR_FRONT_M:
             self.seen_near = True
+        if self.SLOW_NEAR_AXIS and self.seen_near and _nearly_along(seen, self.direction) and self.ticks % 2:
+            return np.zeros(2)  # near the axis, half rate: a tick's pause every other tick
         return _rotate(self.direction, sonar, bumpers)
 
     def hold(self, sonar: FloatArray, bumpers: FloatArray) -> FloatArray:
@@ -411,6 +435,7 @@ class TakeSideHallway(TurnOntoHallway):
 
     LIMITS = {"follow": 400, "turn": 80}
     BOX_AHEAD = False  # at a junction's corner one forward sonar reads near, the hallway behind far
+    SLOW_NEAR_AXIS = True  # turned at full rate from a T's middle, it went on round to face the way it came
 
     def __init__(self, side: str = "left") -> None:
         super().__init__(side)
@@ -449,9 +474,12 @@ class Manoeuvre(Behavior):
         """Canonical JSON of the manoeuvre: ``[["manoeuvre", kind, {param: value}]]``."""
         return json.dumps([["manoeuvre", self.kind, dict(self.params)]], sort_keys=True)
 
-    def start(self) -> ManoeuvreRun:
-        """A fresh run of the manoeuvre, in its first phase."""
-        return self.factory(**dict(self.params))
+    def start(self, recent: Sequence[FloatArray] = ()) -> ManoeuvreRun:
+        """A fresh run of the manoeuvre, in its first phase; ``recent``: the sonar readings of the
+        ticks just before it, oldest first (:meth:`ManoeuvreRun.prime`)."""
+        run = self.factory(**dict(self.params))
+        run.prime(recent)
+        return run
 
 
 class ManoeuvreRegistry(Registry[Callable[..., ManoeuvreRun]]):

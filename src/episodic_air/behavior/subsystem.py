@@ -16,6 +16,7 @@ A plain behavior that ``keeps_course`` (``follow_hallway``) never turns the robo
 from __future__ import annotations
 
 import math
+from collections import deque
 from collections.abc import Iterable
 from typing import Any
 
@@ -24,7 +25,7 @@ from numpy.typing import NDArray
 
 from episodic_air.behavior.behavior import Behavior
 from episodic_air.behavior.course import CourseKeeper
-from episodic_air.behavior.manoeuvres import Manoeuvre, ManoeuvreRun, make_manoeuvre
+from episodic_air.behavior.manoeuvres import SMOOTHING_TICKS, Manoeuvre, ManoeuvreRun, make_manoeuvre
 from episodic_air.behavior.schemata import SchemaError
 from episodic_air.behavior.sensor_check import SensorCheck
 from episodic_air.behavior.status import EndWatch, Status
@@ -105,12 +106,14 @@ class BehaviorSubsystem:
         self.status = Status.RUNNING
         """The report on the behavior driven last (:meth:`drive`), for the controller's next choice."""
         self._running: tuple[str, ManoeuvreRun] | None = None  # (spec, run) of the manoeuvre under way
+        self._recent_sonar: deque[FloatArray] = deque(maxlen=SMOOTHING_TICKS - 1)  # for a new run's triggers
         self._plain: Behavior | None = None  # the plain behavior under way
         self.course = CourseKeeper(max_omega)  # of the plain behavior under way
 
     def reset(self) -> None:
         """A new run: forget the sensor history, and any manoeuvre (:meth:`begin_leg`)."""
         self.check.reset()
+        self._recent_sonar.clear()
         self.begin_leg()
 
     def begin_leg(self) -> None:
@@ -132,12 +135,16 @@ class BehaviorSubsystem:
             if behavior != self._plain:  # its fields, not its JSON spec: this runs every tick
                 self._plain = behavior
                 self.course.reset()
+            self._recent_sonar.append(np.array(sonar, dtype=np.float64))
             v, omega = self.blend(behavior.vector(sonar, bumpers))
             return self.course.steer(v, omega) if behavior.keeps_course else (v, omega)
         self._plain = None
         if self._running is None or self._running[0] != behavior.spec or self._running[1].status is Status.FAILED:
-            self._running = (behavior.spec, behavior.start())  # a new manoeuvre, or one that failed tried again
+            # a new manoeuvre, or one that failed tried again; its triggers' window starts with the
+            # readings just before it
+            self._running = (behavior.spec, behavior.start(tuple(self._recent_sonar)))
         vec, self.status = self._running[1].step(sonar, bumpers)
+        self._recent_sonar.append(np.array(sonar, dtype=np.float64))
         return self.blend(vec)
 
     def command(self, behavior: Behavior, observation: FloatArray) -> tuple[float, float]:
@@ -171,7 +178,7 @@ def manoeuvre_ends(readings: FloatArray, behaviors: list[Behavior | None]) -> li
             ends.switched()
         previous = b
         if b is None:
-            bs.begin_leg()
+            bs.reset()  # (no readings are driven through it: a manoeuvre after this starts with none)
         else:
             bs.drive(b, np.asarray(readings[t], dtype=np.float64))
     return out
