@@ -342,6 +342,13 @@ TABLES: dict[str, Callable[[], str]] = {
     "tuning-perturbed-turn-before": lambda: evaluation_table(
         "docs/tuning/perturbed_seeds100-399_ff60906/evaluation.json"),
     "tuning-perturbed-turn": lambda: evaluation_table("docs/tuning/perturbed_seeds100-399_parallel/evaluation.json"),
+    "tuning-window-errands-before": lambda: evaluation_table(
+        "docs/tuning/errands_seeds100-139_3f88b5d/evaluation.json"),
+    "tuning-window-errands": lambda: evaluation_table("docs/tuning/errands_seeds100-139_172bc8f/evaluation.json"),
+    "tuning-window-kidnapped-before": lambda: evaluation_table(
+        "docs/tuning/kidnapped_seeds100-299_3f88b5d/evaluation.json"),
+    "tuning-window-kidnapped": lambda: evaluation_table("docs/tuning/kidnapped_seeds100-299_172bc8f/evaluation.json"),
+    "tuning-window-perturbed": lambda: evaluation_table("docs/tuning/perturbed_seeds100-399_172bc8f/evaluation.json"),
     "replay": replay_table,
     "replay-wall-following": lambda: replay_table("docs/replay/wall_following/replay.json"),
     "performance": performance_table,

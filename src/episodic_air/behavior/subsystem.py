@@ -87,9 +87,11 @@ class BehaviorSubsystem:
     """Executes one behavior: readings in, (v, omega) out.
 
     Its state is a :class:`~episodic_air.behavior.sensor_check.SensorCheck` (stuck bumpers, dead
-    sonars) and the run of the manoeuvre being driven, if any; call :meth:`reset` at the start of
-    each run. A manoeuvre starts when it is driven after another behavior and goes on while it is
-    driven again (one that has failed starts afresh: the controller chose to try it again);
+    sonars), the last two sonar readings driven (a new manoeuvre's triggers start from them,
+    :meth:`~episodic_air.behavior.manoeuvres.ManoeuvreRun.prime`) and the run of the manoeuvre
+    being driven, if any; call :meth:`reset` at the start of each run. A manoeuvre starts when it
+    is driven after another behavior and goes on while it is driven again (one that has failed
+    starts afresh: the controller chose to try it again);
     :attr:`status` is its report after the last :meth:`drive`. :meth:`command` checks the
     readings and drives; the agent calls :meth:`sense` once per tick instead, so that the episodic
     layer sees the same cleaned readings, and then :meth:`drive`.
