@@ -132,21 +132,25 @@ class BehaviorSubsystem:
     def drive(self, behavior: Behavior, observation: FloatArray) -> tuple[float, float]:
         """(v, omega) for ``behavior`` on already-checked readings; :attr:`status` reports on it."""
         sonar, bumpers = observation[:N_SONARS], observation[N_SONARS : 2 * N_SONARS]
-        if not isinstance(behavior, Manoeuvre):
+        if isinstance(behavior, Manoeuvre):
+            command = self._drive_manoeuvre(behavior, sonar, bumpers)
+        else:
             self._running, self.status = None, Status.RUNNING
             if behavior != self._plain:  # its fields, not its JSON spec: this runs every tick
                 self._plain = behavior
                 self.course.reset()
-            self._recent_sonar.append(np.array(sonar, dtype=np.float64))
             v, omega = self.blend(behavior.vector(sonar, bumpers))
-            return self.course.steer(v, omega) if behavior.keeps_course else (v, omega)
+            command = self.course.steer(v, omega) if behavior.keeps_course else (v, omega)
+        self._recent_sonar.append(np.array(sonar, dtype=np.float64))  # every reading driven, whatever ran
+        return command
+
+    def _drive_manoeuvre(self, behavior: Manoeuvre, sonar: FloatArray, bumpers: FloatArray) -> tuple[float, float]:
         self._plain = None
         if self._running is None or self._running[0] != behavior.spec or self._running[1].status is Status.FAILED:
             # a new manoeuvre, or one that failed tried again; its triggers' window starts with the
             # readings just before it
             self._running = (behavior.spec, behavior.start(tuple(self._recent_sonar)))
         vec, self.status = self._running[1].step(sonar, bumpers)
-        self._recent_sonar.append(np.array(sonar, dtype=np.float64))
         return self.blend(vec)
 
     def command(self, behavior: Behavior, observation: FloatArray) -> tuple[float, float]:
