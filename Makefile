@@ -5,17 +5,27 @@ BIN     := $(VENV)/bin
 STAMP   := $(VENV)/.installed
 export MPLBACKEND := Agg
 
-.PHONY: install test lint typecheck pytest demo bench soak clean docs
+.PHONY: install test lint typecheck pytest demo bench soak clean docs site
 
 $(BIN)/python:
 	$(PY) -m venv $(VENV) || python3 -m venv $(VENV)
 	$(BIN)/pip install -q --upgrade pip
 
-$(STAMP): pyproject.toml | $(BIN)/python
-	$(BIN)/pip install -q -e '.[test,dev,bench]'
+# The exact versions come from constraints.txt (pyproject.toml holds the ranges a library user gets).
+$(STAMP): pyproject.toml constraints.txt | $(BIN)/python
+	$(BIN)/pip install -q -c constraints.txt -e '.[test,dev,bench]'
 	touch $(STAMP)
 
 install: $(STAMP)
+
+DOCS_STAMP := $(VENV)/.installed-docs
+$(DOCS_STAMP): pyproject.toml constraints.txt $(STAMP)
+	$(BIN)/pip install -q -c constraints.txt -e '.[docs]'
+	touch $(DOCS_STAMP)
+
+# The documentation site (mkdocs.yml, pages under docs/), warnings as errors, into site/.
+site: $(DOCS_STAMP)
+	$(BIN)/mkdocs build --strict --site-dir site
 
 lint: install
 	$(BIN)/ruff check src tests benchmarks
@@ -51,7 +61,7 @@ clean-numba:
 # The Ray runner on a private local 2-CPU Ray (installs the optional extra .[ray]).
 .PHONY: test-ray
 test-ray: install
-	$(BIN)/pip install -q -e '.[ray]'
+	$(BIN)/pip install -q -c constraints.txt -e '.[ray]'
 	EPISODIC_AIR_TEST_RAY=1 $(BIN)/pytest tests/experiments/test_ray.py
 
 # Every committed figure of the README and the reports, regenerated. Each line is the named command of one
