@@ -24,9 +24,17 @@ same legs for any two rooms of any map:
      ``take_door_right`` (the side the goal door is on) until in the goal room: the manoeuvre
      follows on to the door, turns in and passes it.
 
-   When the goal door faces the start door across the hallway (its hallway point within
-   :data:`ACROSS_M` of the start door's along the hallway), the robot crosses straight over:
+   When the goal door is *straight across* from the start door (:func:`straight_across`: the two
+   doors are in opposite walls of the same hallway and their openings overlap along it by at least
+   the robot's width, :data:`~episodic_air.robot.BODY_WIDTH`, so that a robot crossing
+   perpendicular to the hallway passes through both), the robot crosses straight over:
    ``exit_room`` until done, then ``enter_room``.
+
+The routes the legs cannot express are a U-turn (a stretch of hallway that reverses the one before:
+``RouteError``) and a door whose hallway point lies on a junction's centre line (the robot would
+leave its door straight into the side hallway). Neither arises from the shortest route between two
+doors that each open onto one hallway, clear of the other hallways' mouths, on maps whose hallways
+meet at right angles; :mod:`episodic_air.world.buildings` generates only such maps.
 
 Only the existing conditions of :mod:`episodic_air.routes` are used; the behaviors are those
 of :func:`~episodic_air.behavior.subsystem.default_library`.
@@ -39,23 +47,24 @@ import math
 
 import numpy as np
 
+from episodic_air.robot import BODY_WIDTH
 from episodic_air.routes import Leg, Route, RouteError
 from episodic_air.world.office_map import Hallway, OfficeMap
 
 __all__ = [
-    "ACROSS_M",
     "OPENING_LEAD_MAX_M",
     "check_room",
     "check_rooms",
+    "door_overlap",
     "hallway_route",
     "junctions",
     "opening_lead",
     "plan_route",
     "side_openings",
+    "straight_across",
 ]
 
 OPENING_LEAD_MAX_M = 2.0  # m: the most before an opening's centre that the manoeuvre taking it is started
-ACROSS_M = 1.0  # m: a goal door this close along the hallway is crossed to straight
 
 _EPS = 1e-6
 _HEADINGS = {(1, 0): 0.0, (0, 1): 90.0, (-1, 0): 180.0, (0, -1): -90.0}
@@ -274,6 +283,35 @@ def opening_lead(office_map: OfficeMap, start: np.ndarray, target: tuple[float, 
     return float(start[axis]) + sign * at
 
 
+def door_overlap(office_map: OfficeMap, room_a: int, room_b: int) -> float:
+    """How far (m) the openings of the doors of ``room_a`` and ``room_b`` overlap along the wall line:
+    ``min(hi_a, hi_b) - max(lo_a, lo_b)`` of the two openings ``[centre - width/2, centre + width/2]``
+    along the door walls' direction (negative: the gap between them; ``-inf`` when the walls are not
+    parallel)."""
+    a, b = office_map.door_of(room_a), office_map.door_of(room_b)
+    if a.orientation != b.orientation:
+        return -math.inf
+    axis = 0 if a.orientation == "horizontal" else 1
+    lo_a, hi_a = a.center[axis] - a.width / 2.0, a.center[axis] + a.width / 2.0
+    lo_b, hi_b = b.center[axis] - b.width / 2.0, b.center[axis] + b.width / 2.0
+    return min(hi_a, hi_b) - max(lo_a, lo_b)
+
+
+def straight_across(office_map: OfficeMap, start_room: int, goal_room: int) -> bool:
+    """True when ``goal_room``'s door is straight across the hallway from ``start_room``'s.
+
+    The two doors open onto the same hallway from its opposite walls (outward normals opposite) and
+    their openings overlap along the hallway by at least the robot's width
+    (:func:`door_overlap` ``>=`` :data:`~episodic_air.robot.BODY_WIDTH`): a robot that leaves the
+    start door perpendicular to the hallway, anywhere in the shared stretch, passes the goal door."""
+    a, b = office_map.door_of(start_room), office_map.door_of(goal_room)
+    if _door_hallway(office_map, start_room) != _door_hallway(office_map, goal_room):
+        return False
+    if abs(a.normal[0] + b.normal[0]) > _EPS or abs(a.normal[1] + b.normal[1]) > _EPS:
+        return False
+    return door_overlap(office_map, start_room, goal_room) >= BODY_WIDTH - _EPS
+
+
 def plan_route(office_map: OfficeMap, start_room: int, goal_room: int, *, goal_depth: float = 1.0) -> Route:
     """The demonstrator's route from ``start_room`` to ``goal_room``, written from the map.
 
@@ -287,7 +325,7 @@ def plan_route(office_map: OfficeMap, start_room: int, goal_room: int, *, goal_d
     in_dir = (-int(round(goal_door.normal[0])), -int(round(goal_door.normal[1])))
     where = f"map '{office_map.name}', room {start_room} -> room {goal_room}"
     legs = [Leg("exit_room", (("done", True),))]
-    if float(np.abs(poly[-1] - poly[0]).sum()) < ACROSS_M and len(poly) <= 2 and in_dir == out_dir:
+    if straight_across(office_map, start_room, goal_room):
         legs.append(Leg("enter_room", (("in_room", goal_room),)))  # straight across the hallway
     else:
         heading = out_dir
