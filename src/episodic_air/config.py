@@ -29,6 +29,8 @@ from typing import Any, Literal, Union, get_args, get_origin, get_type_hints
 
 import tomli_w
 
+from episodic_air.errors import EpisodicAirError
+
 __all__ = [
     "AIRConfig",
     "ConfigError",
@@ -63,7 +65,7 @@ SelectionRule = Literal["eq20", "belief"]
 EventTest = Literal["eq8", "robust_peak"]
 
 
-class ConfigError(ValueError):
+class ConfigError(EpisodicAirError):
     """A configuration value or key is wrong; the message names the key."""
 
 

@@ -28,6 +28,8 @@ from importlib import resources
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from episodic_air.errors import EpisodicAirError
+
 if TYPE_CHECKING:  # pragma: no cover
     from episodic_air.behavior.subsystem import BehaviorLibrary
     from episodic_air.world.office_map import OfficeMap
@@ -49,7 +51,7 @@ _CONDITIONS = {
 _ROUTE_KEYS = {"name", "map", "start_room", "goal_room", "goal_depth", "legs"}
 
 
-class RouteError(ValueError):
+class RouteError(EpisodicAirError):
     """A route file is malformed; the message names the file, the key and the problem."""
 
 

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from episodic_air.errors import EpisodicAirError
 from episodic_air.robot import ticks_in
 from episodic_air.world.office_map import OfficeMap, Room
 from episodic_air.world.simulation import GroundTruth, Pose
@@ -26,7 +27,7 @@ DEFAULT_TIME_LIMIT_S = 300.0
 """Simulated seconds a leg may take before it is given up."""
 
 
-class TaskError(ValueError):
+class TaskError(EpisodicAirError):
     """A task names a room the map does not have, or a bad limit; the message says which."""
 
 

@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from episodic_air.errors import EpisodicAirError
 from episodic_air.registry import Registry
 from episodic_air.robot import BUMPER_ANGLES, N_SONARS, SONAR_ANGLES
 
@@ -43,7 +44,7 @@ SIDES: dict[str, tuple[int, ...]] = {
 }
 
 
-class SchemaError(ValueError):
+class SchemaError(EpisodicAirError):
     """An unknown schema or a bad schema parameter; the message names it."""
 
 

@@ -28,6 +28,7 @@ from episodic_air.episodic.recollection import Recollector
 from episodic_air.episodic.recovery import Recovery
 from episodic_air.episodic.sampling import EventSampler, SampledObservation
 from episodic_air.episodic.selection import Selection, UtilityCache, select_behavior, select_by_belief
+from episodic_air.errors import EpisodicAirError
 from episodic_air.experimental import event_test
 from episodic_air.memory import Episode, EpisodicMemory
 
@@ -36,7 +37,7 @@ __all__ = ["Decision", "EpisodicSubsystem", "ObservationError"]
 FloatArray = NDArray[np.float64]
 
 
-class ObservationError(ValueError):
+class ObservationError(EpisodicAirError):
     """An observation handed to the subsystem is malformed; the message says how."""
 
 

@@ -31,6 +31,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
 
+from episodic_air.errors import EpisodicAirError
+
 __all__ = [
     "BEHAVIOR_TOPIC",
     "BELIEF_TOPIC",
@@ -73,7 +75,7 @@ def sonar_frame(i: int) -> str:
     return f"sonar_{i:02d}"
 
 
-class LogError(ValueError):
+class LogError(EpisodicAirError):
     """A robot log (bag or CSV) or its topic spec cannot be used; the message names file, topic or row."""
 
 

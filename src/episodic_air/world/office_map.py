@@ -11,12 +11,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from episodic_air.errors import EpisodicAirError
+
 __all__ = ["Door", "Hallway", "MapError", "Obstacle", "OfficeMap", "Room"]
 
 _EPS = 1e-6
 
 
-class MapError(ValueError):
+class MapError(EpisodicAirError):
     """A map file is wrong; the message names the file, the key and the problem."""
 
 
