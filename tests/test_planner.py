@@ -8,7 +8,7 @@ import pytest
 from episodic_air.agent import AIRAgent
 from episodic_air.experiments.planner_check import demonstrate_route
 from episodic_air.memory import EpisodicMemory
-from episodic_air.planner import hallway_route, junctions, plan_route
+from episodic_air.planner import door_overlap, hallway_route, junctions, plan_route, straight_across
 from episodic_air.routes import Leg, RouteError, load_route
 from episodic_air.world.maps import load_map, map_from_dict
 from episodic_air.world.noisy import simulation_with_noise
@@ -142,3 +142,60 @@ def test_planned_routes_drive_to_the_goal(map_name: str, a: int, b: int) -> None
     assert all(r["success"] for r in runs)
     assert all(r["last_leg"] == len(route.legs) - 1 for r in runs)
     assert runs[0]["path_length_m"] != runs[1]["path_length_m"]  # another seed, another run
+
+
+def _across_map(offset: float, width: float) -> dict[str, object]:
+    """Room 1 north of a 2 m hallway (door centre x = 5 on its south wall), Room 2 south of it (door centre
+    x = 5 + ``offset`` on its north wall); both doors ``width`` wide."""
+    return {"name": "across", "hallways": [{"name": "main", "x": [0.0, 14.0], "y": [-1.0, 1.0]}],
+            "rooms": [{"number": 1, "x": [3.0, 7.0], "y": [1.0, 5.0], "door": {"center": [5.0, 1.0], "width": width}},
+                      {"number": 2, "x": [3.0, 9.0], "y": [-5.0, -1.0],
+                       "door": {"center": [5.0 + offset, -1.0], "width": width}}]}
+
+
+@pytest.mark.parametrize(("offset", "width", "across"), [
+    (0.0, 1.0, True), (0.5, 1.0, True),  # openings overlap by 1.0 and 0.5 m, at least the robot's 0.425 m
+    (0.6, 1.0, False),  # 0.4 m of overlap: turned onto the hallway (a 1 m constant called this straight across)
+    (1.0, 1.5, True),  # 0.5 m of overlap with the doors' centres 1 m apart (the constant said: not across)
+])
+def test_straight_across_is_an_overlap_of_the_openings_by_the_robots_width(
+        offset: float, width: float, across: bool) -> None:
+    m = map_from_dict(_across_map(offset, width))
+    assert door_overlap(m, 1, 2) == pytest.approx(width - offset)
+    assert straight_across(m, 1, 2) is across and straight_across(m, 2, 1) is across
+    if across:
+        assert plan_route(m, 1, 2).legs == (EXIT, enter(2))
+    else:
+        # out facing south, left to east; Room 2's door (x 5.1-6.1) on the right: halfway from the start
+        # (x = 5) to its near edge, x = 5.05
+        assert plan_route(m, 1, 2).legs == (EXIT, turn("left"), follow("x_above", 5.05), door("right", 2))
+
+
+def test_doors_on_the_same_wall_are_never_straight_across() -> None:
+    same = _across_map(0.0, 1.0)
+    same["rooms"][1] = {"number": 2, "x": [7.0, 11.0], "y": [1.0, 5.0],  # type: ignore[index]
+                        "door": {"center": [7.6, 1.0], "width": 1.0}}
+    m = map_from_dict(same)
+    assert door_overlap(m, 1, 2) == pytest.approx(-1.6) and not straight_across(m, 1, 2)
+
+
+def test_hand_derived_legs_through_both_corners_of_a_u() -> None:
+    # base x 0-20 (y -1..1), left x 0-2 and right x 18-20 going north to y = 11; Room 1 on the left hallway's
+    # east wall (door (2, 8)), Room 2 on the right one's west wall (door (18, 8)).
+    u = map_from_dict({
+        "name": "u", "hallways": [{"name": "base", "x": [0.0, 20.0], "y": [-1.0, 1.0]},
+                                  {"name": "left", "x": [0.0, 2.0], "y": [1.0, 11.0]},
+                                  {"name": "right", "x": [18.0, 20.0], "y": [1.0, 11.0]}],
+        "rooms": [{"number": 1, "x": [2.0, 6.0], "y": [6.0, 10.0], "door": {"center": [2.0, 8.0], "width": 1.0}},
+                  {"number": 2, "x": [14.0, 18.0], "y": [6.0, 10.0], "door": {"center": [18.0, 8.0], "width": 1.0}}]})
+    np.testing.assert_array_equal(hallway_route(u, 1, 2), [[1.0, 8.0], [1.0, 0.0], [19.0, 0.0], [19.0, 8.0]])
+    # out facing west, left to south; the base's mouth (y -1..1) is 2 m before its centre line: y = 2; left
+    # to east; the right hallway's mouth (x 18-20) is the next opening on the left after the left hallway's
+    # (x 0-2): halfway x = 10, but at most 2 m before its centre: x = 17; left to north; Room 2's door
+    # (y 7.5-8.5) after the base's mouth (up to y = 1): halfway 4.25, at most 2 m before: y = 6; on the left.
+    assert plan_route(u, 1, 2).legs == (
+        EXIT, turn("left"), follow("y_below", 2.0), hallway("left"), follow("x_above", 17.0), hallway("left"),
+        follow("y_above", 6.0), door("left", 2))
+    assert plan_route(u, 2, 1).legs == (
+        EXIT, turn("right"), follow("y_below", 2.0), hallway("right"), follow("x_below", 3.0), hallway("right"),
+        follow("y_above", 6.0), door("right", 1))
