@@ -25,7 +25,7 @@ $(DOCS_STAMP): pyproject.toml constraints.txt $(STAMP)
 
 # The documentation site (mkdocs.yml, pages under docs/), warnings as errors, into site/.
 site: $(DOCS_STAMP)
-	$(BIN)/mkdocs build --strict --site-dir site
+	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict --site-dir site
 
 lint: install
 	$(BIN)/ruff check src tests benchmarks
@@ -64,9 +64,10 @@ test-ray: install
 	$(BIN)/pip install -q -c constraints.txt -e '.[ray]'
 	EPISODIC_AIR_TEST_RAY=1 $(BIN)/pytest tests/experiments/test_ray.py
 
-# Every committed figure of the README and the reports, regenerated. Each line is the named command of one
-# artifact under docs/; the README's tables are then re-rendered from them. The JSONs that docs/experimental.md
-# cites were written by the make docs of commit 1de051e (the departures measured there are retired).
+# Every committed figure of the README and the site, regenerated. Each line is the named command of one
+# artifact under docs/ (docs/index.md lists them all); the tables of the README and of every page are then
+# re-rendered from them. The JSONs that docs/experimental.md cites were written by the make docs of an
+# earlier round (the departures measured there are retired).
 LOGS := src/episodic_air/data/logs
 REPLAY_PEERS := pfoe,pfoe-1pct,pfoe-advance,pfoe-mode,pfoe-replay,bc-gbt,bc-history,bc-knn-memoryless,bc-mlp-1s
 docs: install
@@ -128,5 +129,6 @@ docs: install
 	$(BIN)/episodic-air replay --memory runs/wall_following.sqlite --csv $(LOGS)/wall_following_lap4.csv \
 	    --topics $(LOGS)/wall_following.toml --config configs/9_done_weight.toml --out docs/replay/wall_following_gaussian
 	$(BIN)/episodic-air reproduce all --out docs/results
+	$(BIN)/python -m episodic_air.world.buildings --out docs/buildings.json --buildings 30
 	$(BIN)/python -m episodic_air.readme_tables
-	$(BIN)/python -m episodic_air.readme_tables --readme docs/experimental.md
+	for page in $$(grep -rl --include='*.md' '<!-- table: ' docs); do $(BIN)/python -m episodic_air.readme_tables --readme $$page; done

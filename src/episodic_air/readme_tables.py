@@ -78,6 +78,32 @@ def errand_legs_table(rel: str = "docs/evaluation.json", condition: str = "erran
     return "\n".join(lines)
 
 
+def headline_table(rel: str = "docs/evaluation.json") -> str:
+    """One run's success [Wilson 95 % CI] (trials) and path ratio per condition, AIR beside its reference."""
+    data = _load(rel)
+    names = list(dict.fromkeys(n for b in data["conditions"].values() for n in b["controllers"]))
+    lines = ["| condition | " + " | ".join(f"{n}: success [95% CI] (trials) | {n}: path / shortest" for n in names)
+             + " |", "|---" * (1 + 2 * len(names)) + "|"]
+    for cond, block in data["conditions"].items():
+        cells = []
+        for n in names:
+            r = block["controllers"].get(n)
+            cells += ["-", "-"] if r is None else [_success(r), _num(r["path_ratio_mean"])]
+        lines.append(f"| {cond} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def baselines_table(rel: str = "docs/peers/cloning/evaluation.json", names: tuple[str, ...] = ("wander",)) -> str:
+    """The trivial baselines' success [Wilson 95 % CI] (trials) per condition of their run."""
+    data = _load(rel)
+    lines = ["| condition | " + " | ".join(f"{n}: success [95% CI] (trials)" for n in names) + " |",
+             "|---" * (1 + len(names)) + "|"]
+    for cond, block in data["conditions"].items():
+        cells = ["-" if (r := block["controllers"].get(n)) is None else _success(r) for n in names]
+        lines.append(f"| {cond} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 def speeds_table(rel: str = "docs/speeds.json") -> str:
     """Success [Wilson 95 % CI] (trials) per fixed speed factor and controller."""
     data = _load(rel)
@@ -305,6 +331,8 @@ def json_block(rel: str) -> Callable[[], str]:
 
 TABLES: dict[str, Callable[[], str]] = {
     "evaluation": evaluation_table,
+    "headline": headline_table,
+    "baselines": baselines_table,
     "errand-legs": errand_legs_table,
     "two-halls": lambda: evaluation_table("docs/two_halls/evaluation.json"),
     "two-halls-peers": lambda: evaluation_table("docs/two_halls/peers/evaluation.json"),
@@ -318,6 +346,7 @@ TABLES: dict[str, Callable[[], str]] = {
     "peers-pfoe-variants": lambda: evaluation_table("docs/peers/pfoe_variants/evaluation.json"),
     "peers-pfoe-variants-errand-legs": lambda: errand_legs_table("docs/peers/pfoe_variants/evaluation.json"),
     "salient": lambda: evaluation_table("docs/salient/evaluation.json"),
+    "selection": lambda: evaluation_table("docs/selection/evaluation.json"),
     "two-halls-errand-legs": lambda: errand_legs_table("docs/two_halls/evaluation.json"),
     "errands-speed": lambda: evaluation_table("docs/errands_speed/evaluation.json"),
     "errands-speed-legs": lambda: errand_legs_table("docs/errands_speed/evaluation.json", "errands-speed"),
@@ -351,6 +380,7 @@ TABLES: dict[str, Callable[[], str]] = {
     "tuning-window-perturbed": lambda: evaluation_table("docs/tuning/perturbed_seeds100-399_window/evaluation.json"),
     "replay": replay_table,
     "replay-wall-following": lambda: replay_table("docs/replay/wall_following/replay.json"),
+    "replay-wall-following-gaussian": lambda: replay_table("docs/replay/wall_following_gaussian/replay.json"),
     "performance": performance_table,
     "bench-peers": peers_benchmark_table,
 }
