@@ -58,7 +58,7 @@ def _door_hallway(m: OfficeMap, room: int) -> int:
 @pytest.mark.parametrize("topology", TOPOLOGIES)
 def test_every_building_is_valid_and_within_the_distribution(topology: str) -> None:
     for _, m in built(topology):
-        assert sorted(m.rooms) == list(range(1, len(m.rooms) + 1)) and len(m.rooms) >= 3
+        assert sorted(m.rooms) == list(range(1, len(m.rooms) + 1)) and len(m.rooms) >= 5
         assert sorted(_arms(m, c) for _, _, c in junctions(m)) == ARMS[topology], m.name
         lengths = sorted(max(h.xmax - h.xmin, h.ymax - h.ymin) for h in m.hallways)
         assert 14.0 - 1e-9 <= lengths[-1] <= 36.0 + 1e-9 and lengths[0] >= 8.0 - 1e-9
@@ -175,15 +175,16 @@ def test_bad_seed_and_topology_are_refused() -> None:
 
 def _t_table(room_x: float, door_x: float) -> dict[str, Any]:
     """A T: main x 0-20 (2 m wide), a branch x 9-11 north; Room 1 (4 x 4 m from ``room_x``) south of the main
-    hallway with its door at ``door_x``, Room 2 on the branch's east wall, Room 3 north of the main hallway."""
+    hallway with its door at ``door_x``, Room 2 on the branch's east wall, Rooms 3-5 north of the main hallway."""
     return {"name": "t", "hallways": [{"name": "main", "x": [0.0, 20.0], "y": [-1.0, 1.0]},
                                       {"name": "branch", "x": [9.0, 11.0], "y": [1.0, 11.0]}],
             "rooms": [{"number": 1, "x": [room_x, room_x + 4.0], "y": [-5.0, -1.0],
                        "door": {"center": [door_x, -1.0], "width": 1.0}},
                       {"number": 2, "x": [11.0, 15.0], "y": [5.0, 9.0],
                        "door": {"center": [11.0, 7.0], "width": 1.0}},
-                      {"number": 3, "x": [0.0, 4.0], "y": [1.0, 5.0],
-                       "door": {"center": [2.0, 1.0], "width": 1.0}}]}
+                      *({"number": n, "x": [x, x + 4.0], "y": [1.0, 5.0], "door": {"center": [x + 2.0, 1.0],
+                                                                                "width": 1.0}}
+                        for n, x in ((3, 0.0), (4, 12.0), (5, 16.0)))]}
 
 
 def test_building_problems_rejects_a_door_facing_a_mouth_and_facts_name_the_geometry() -> None:
@@ -192,12 +193,13 @@ def test_building_problems_rejects_a_door_facing_a_mouth_and_facts_name_the_geom
     assert any("turns back on itself" in p for p in building_problems(_t_table(8.0, 10.0), "T"))
     ok = _t_table(4.0, 5.0)
     assert any("do not make a L" in p for p in building_problems(ok, "L"))
+    few = {**ok, "rooms": ok["rooms"][:4]}
+    assert building_problems(few, "T") == ["4 rooms, fewer than 5"]
     assert building_problems(ok, "T") == []
     facts = building_facts(ok)
     assert facts["topology"] == "T" and facts["junctions"] == ["T"]
     assert facts["hallway_widths_m"] == [2.0, 2.0] and facts["hallway_lengths_m"] == [20.0, 10.0]
-    assert facts["door_widths_m"] == [1.0, 1.0, 1.0]
-    assert facts["room_sizes_m"] == [[4.0, 4.0], [4.0, 4.0], [4.0, 4.0]]
+    assert facts["door_widths_m"] == [1.0] * 5 and facts["room_sizes_m"] == [[4.0, 4.0]] * 5
     assert facts["by_room"]["1"]["door_offset_m"] == pytest.approx(-1.0)  # 5 against the wall's middle 6
     assert facts["by_room"]["2"]["door_offset_m"] == 0.0
     assert building_facts(load_map("office"))["topology"] == "T"

@@ -52,13 +52,16 @@ returned.
 
 from __future__ import annotations
 
+import argparse
+import json
 import math
+import time
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from episodic_air.planner import plan_route
+from episodic_air.planner import plan_route, straight_across
 from episodic_air.robot import BODY_WIDTH
 from episodic_air.routes import RouteError
 from episodic_air.world.maps import MapError, OfficeMap, map_from_dict
@@ -71,9 +74,12 @@ __all__ = [
     "TOPOLOGIES",
     "building_facts",
     "building_map",
+    "DISTRIBUTION",
     "building_problems",
+    "drawn_topology",
     "generate_building",
     "junction_kinds",
+    "summarise",
     "topology_of",
     "write_building",
 ]
@@ -83,7 +89,7 @@ TOPOLOGIES: tuple[str, ...] = ("straight", "L", "T", "plus", "U", "H")
 
 FIRST_REPORTED_SEED = 10000  # building seeds below are for tuning, from here up for reported figures
 MOUTH_CLEARANCE_M = 0.6  # m: a door's opening keeps this far (along the hallway) from another hallway's mouth
-MIN_ROOMS = 3
+MIN_ROOMS = 5  # an errand plan visits 4-5 rooms
 MAX_DRAWS = 200
 
 WALL_THICKNESS = 0.1
@@ -101,6 +107,27 @@ STUB_M = (1.0, 3.0)
 ROOM_GAP_M = (0.3, 2.0)
 BOX_SIZE_M = (0.4, 0.8)
 BOX_WALL_GAP_M = 0.1
+P_BOTH_SIDES = 0.6  # rooms on both long walls of a hallway; else on one, either with the same probability
+P_NO_STUB = 0.5  # a free end of a side without a dead-end stub
+P_SHARED_WALL = 0.5  # the next room shares the wall with the one before
+P_FACING = 0.3  # a door placed facing one on the opposite wall
+P_BOXES = 0.5  # a building with boxes
+P_BOX_IN_ROOM = 0.35  # then, each room holding one
+P_TURN = 0.5  # each of transposing, mirroring in x, mirroring in y
+
+DISTRIBUTION: dict[str, Any] = {
+    "topologies": list(TOPOLOGIES), "grid_m": GRID_M, "hallway_width_m": list(HALL_WIDTH_M),
+    "main_hallway_length_m": list(MAIN_LENGTH_M), "branch_length_m": list(BRANCH_LENGTH_M),
+    "cross_arm_m": list(CROSS_ARM_M), "connector_m": list(CONNECTOR_M), "arm_min_m": ARM_MIN_M,
+    "room_width_m": list(ROOM_WIDTH_M), "room_depth_m": list(ROOM_DEPTH_M), "door_width_m": list(DOOR_WIDTH_M),
+    "stub_m": list(STUB_M), "room_gap_m": list(ROOM_GAP_M), "box_size_m": list(BOX_SIZE_M),
+    "box_wall_gap_m": BOX_WALL_GAP_M, "mouth_clearance_m": MOUTH_CLEARANCE_M, "robot_width_m": BODY_WIDTH,
+    "wall_thickness_m": WALL_THICKNESS, "min_rooms": MIN_ROOMS, "max_draws": MAX_DRAWS,
+    "p_both_sides": P_BOTH_SIDES, "p_no_stub": P_NO_STUB, "p_shared_wall": P_SHARED_WALL, "p_facing": P_FACING,
+    "p_boxes": P_BOXES, "p_box_in_room": P_BOX_IN_ROOM, "p_turn": P_TURN,
+    "first_reported_seed": FIRST_REPORTED_SEED,
+}
+"""The distribution's parameters (the module docstring), as :func:`summarise` records them."""
 
 _EXPECTED_JUNCTIONS = {"straight": [], "L": ["corner"], "T": ["T"], "plus": ["crossing"],
                        "U": ["corner", "corner"], "H": ["T", "T"]}
@@ -204,10 +231,10 @@ def _place_rooms(halls: list[Rect], rng: np.random.Generator) -> list[dict[str, 
     out: list[dict[str, Any]] = []
     for k, rect in enumerate(halls):
         u = float(rng.random())
-        outs = [1, -1] if u < 0.6 else ([1] if u < 0.8 else [-1])
+        outs = [1, -1] if u < P_BOTH_SIDES else ([1] if u < (1 + P_BOTH_SIDES) / 2 else [-1])
         for o in outs:
             side = _Side(k, rect, o)
-            stubs = [0.0 if rng.random() < 0.5 else _grid(rng, *STUB_M) for _ in range(2)]
+            stubs = [0.0 if rng.random() < P_NO_STUB else _grid(rng, *STUB_M) for _ in range(2)]
             pos, end = _r(side.lo + stubs[0]), _r(side.hi - stubs[1])
             while pos + ROOM_WIDTH_M[0] <= end + _EPS:
                 width = min(_grid(rng, *ROOM_WIDTH_M), _r(end - pos))
@@ -220,7 +247,7 @@ def _place_rooms(halls: list[Rect], rng: np.random.Generator) -> list[dict[str, 
                 c_lo, c_hi = pos + t + wd / 2, pos + width - t - wd / 2
                 centre: float | None = None
                 opposite = [(oc, ow) for s, oc, ow in doors if s.hall == k and s.out != o]
-                if opposite and rng.random() < 0.3:
+                if opposite and rng.random() < P_FACING:
                     oc = float(opposite[int(rng.integers(len(opposite)))][0])
                     if c_lo - _EPS <= oc <= c_hi + _EPS and _door_ok(oc, wd, side, halls, doors):
                         centre = oc
@@ -237,17 +264,17 @@ def _place_rooms(halls: list[Rect], rng: np.random.Generator) -> list[dict[str, 
                     dc = [centre, side.wall] if side.axis == 0 else [side.wall, centre]
                     out.append({"number": len(out) + 1, "x": [box[0], box[1]], "y": [box[2], box[3]],
                                 "door": {"center": dc, "width": wd}, "_back": (side, depth)})
-                gap = 0.0 if rng.random() < 0.5 else _grid(rng, *ROOM_GAP_M)
+                gap = 0.0 if rng.random() < P_SHARED_WALL else _grid(rng, *ROOM_GAP_M)
                 pos = _r(pos + width + gap)
     return out
 
 
 def _boxes(rooms: list[dict[str, Any]], rng: np.random.Generator) -> list[dict[str, Any]]:
-    if rng.random() >= 0.5:
+    if rng.random() >= P_BOXES:
         return []
     boxes = []
     for room in rooms:
-        if rng.random() >= 0.35:
+        if rng.random() >= P_BOX_IN_ROOM:
             continue
         side, _ = room["_back"]
         sx, sy = _grid(rng, *BOX_SIZE_M), _grid(rng, *BOX_SIZE_M)
@@ -269,7 +296,7 @@ def _boxes(rooms: list[dict[str, Any]], rng: np.random.Generator) -> list[dict[s
 
 def _orient(table: dict[str, Any], rng: np.random.Generator) -> None:
     """Transpose and mirror the plan in place (each with probability 0.5); shift the hallways to start at 0."""
-    transpose, flip_x, flip_y = (bool(rng.random() < 0.5) for _ in range(3))
+    transpose, flip_x, flip_y = (bool(rng.random() < P_TURN) for _ in range(3))
 
     def pt(p: list[float]) -> list[float]:
         x, y = (p[1], p[0]) if transpose else (p[0], p[1])
@@ -338,14 +365,23 @@ def generate_building(seed: int, topology: str | None = None) -> dict[str, Any]:
     for a negative or non-integer seed or an unknown topology."""
     _check_seed(seed)
     _check_topology(topology)
-    seed = int(seed)
-    if topology is None:
-        topology = TOPOLOGIES[int(np.random.default_rng([seed, 0]).integers(len(TOPOLOGIES)))]
+    return _generate(int(seed), topology if topology is not None else drawn_topology(int(seed)))[0]
+
+
+def drawn_topology(seed: int) -> str:
+    """The topology building ``seed`` has when none is asked for: uniform over :data:`TOPOLOGIES` from
+    ``np.random.default_rng([seed, 0])``."""
+    _check_seed(seed)
+    return TOPOLOGIES[int(np.random.default_rng([int(seed), 0]).integers(len(TOPOLOGIES)))]
+
+
+def _generate(seed: int, topology: str) -> tuple[dict[str, Any], int]:
+    """The first valid plan of ``seed``'s stream and how many plans were drawn to find it."""
     rng = np.random.default_rng([seed, 1])
-    for _ in range(MAX_DRAWS):
+    for draws in range(1, MAX_DRAWS + 1):
         table = _draw(seed, topology, rng)
         if not building_problems(table, topology):
-            return table
+            return table, draws
     raise RuntimeError(f"building {seed}: no valid {topology} plan in {MAX_DRAWS} draws")  # pragma: no cover
 
 
@@ -461,3 +497,72 @@ def building_facts(office_map_or_table: OfficeMap | dict[str, Any]) -> dict[str,
         "by_room": rooms,
         "obstacles": len(m.obstacles),
     }
+
+
+# ------------------------------------------------------------------------------------------ summary
+
+
+def _hallway_of(m: OfficeMap, room: int) -> int:
+    probe = m.door_of(room).outside(0.05)
+    return next(k for k, h in enumerate(m.hallways) if h.contains(*probe))
+
+
+def _span(values: list[float]) -> dict[str, float]:
+    return {"min": _r(min(values)), "mean": _r(float(np.mean(values))), "max": _r(max(values))}
+
+
+def summarise(seeds: range) -> dict[str, Any]:
+    """The distribution as drawn over ``seeds`` (each with its drawn topology): topology counts, draws per
+    building, rooms per building, hallway and door widths, room sizes, straight-across pairs, boxes."""
+    facts, draws = [], []
+    straight = offset = 0
+    for seed in seeds:
+        table, n = _generate(seed, drawn_topology(seed))
+        m = map_from_dict(table, source=f"building {seed}")
+        facts.append(building_facts(m))
+        draws.append(n)
+        for a in m.rooms:
+            for b in m.rooms:
+                if a < b and m.door_of(a).orientation == m.door_of(b).orientation:
+                    if straight_across(m, a, b):
+                        straight += 1
+                    elif _hallway_of(m, a) == _hallway_of(m, b) and m.door_of(a).normal != m.door_of(b).normal:
+                        offset += 1
+    sizes = np.array([s for f in facts for s in f["room_sizes_m"]])
+    return {
+        "distribution": DISTRIBUTION,
+        "seeds": [seeds.start, seeds.stop - 1],
+        "buildings": len(facts),
+        "topologies": {t: sum(f["topology"] == t for f in facts) for t in TOPOLOGIES},
+        "draws_per_building": {**_span([float(d) for d in draws]), "redrawn": sum(d > 1 for d in draws)},
+        "rooms_per_building": _span([float(f["rooms"]) for f in facts]),
+        "hallway_width_m": _span([w for f in facts for w in f["hallway_widths_m"]]),
+        "hallway_length_m": _span([v for f in facts for v in f["hallway_lengths_m"]]),
+        "door_width_m": _span([w for f in facts for w in f["door_widths_m"]]),
+        "door_offset_abs_m": _span([abs(r["door_offset_m"]) for f in facts for r in f["by_room"].values()]),
+        "room_width_m": _span(sizes[:, 0].tolist()),
+        "room_depth_m": _span(sizes[:, 1].tolist()),
+        "door_pairs_across_a_hallway": {"straight_across": straight, "offset": offset},
+        "buildings_with_boxes": sum(f["obstacles"] > 0 for f in facts),
+        "boxes": sum(f["obstacles"] for f in facts),
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m episodic_air.world.buildings --out docs/buildings.json``: :func:`summarise` over seeds 0..N-1."""
+    p = argparse.ArgumentParser(description="Summarise the generated buildings of seeds 0..N-1 into a JSON file.")
+    p.add_argument("--out", required=True, help="JSON file to write (e.g. docs/buildings.json)")
+    p.add_argument("--buildings", type=int, default=600, help="how many seeds, from 0 (default 600)")
+    a = p.parse_args(argv)
+    t0 = time.process_time()
+    summary = summarise(range(a.buildings))
+    result = {"command": "python -m episodic_air.world.buildings --out " + a.out
+              + ("" if a.buildings == 600 else f" --buildings {a.buildings}"), **summary,
+              "cpu_s": round(time.process_time() - t0, 1)}
+    Path(a.out).write_text(json.dumps(result, indent=1) + "\n", encoding="utf-8")
+    print(json.dumps({k: result[k] for k in ("buildings", "topologies", "draws_per_building")}))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
