@@ -1,10 +1,10 @@
-"""The README's tables, written from the committed JSONs under ``docs/`` (every number backed).
+"""The tables of the README and of the site's pages, written from the committed JSONs under ``docs/``.
 
-A table in README.md sits between ``<!-- table: NAME -->`` and ``<!-- /table -->``; :data:`TABLES`
-maps each NAME to the function that renders it from its JSON. ``python -m episodic_air.readme_tables``
-rewrites every marked block in place (``--check`` only compares, exit status 1 on a difference);
-``tests/test_readme.py`` fails when the README and the JSONs disagree. A table's JSON is named in
-its first line, with the command that regenerates it.
+A table sits between ``<!-- table: NAME -->`` and ``<!-- /table -->``; :data:`TABLES` maps each NAME
+to the function that renders it from its JSON. ``python -m episodic_air.readme_tables [--readme PAGE]``
+rewrites every marked block of README.md (or of PAGE, e.g. ``docs/results.md``) in place (``--check``
+only compares, exit status 1 on a difference); ``tests/test_readme.py`` fails when a page and the JSONs
+disagree. ``docs/index.md`` names the command that regenerates each JSON.
 """
 
 from __future__ import annotations
@@ -396,7 +396,7 @@ def render(text: str) -> str:
     def sub(m: re.Match[str]) -> str:
         name = m.group(2)
         if name not in TABLES:
-            raise KeyError(f"README.md: unknown table '{name}' (known: {', '.join(TABLES)})")
+            raise KeyError(f"unknown table '{name}' (known: {', '.join(TABLES)})")
         return m.group(1) + TABLES[name]() + "\n" + m.group(4)
 
     return _BLOCK.sub(sub, text)
