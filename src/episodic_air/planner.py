@@ -30,10 +30,11 @@ same legs for any two rooms of any map:
    perpendicular to the hallway passes through both), the robot crosses straight over:
    ``exit_room`` until done, then ``enter_room``.
 
-The routes the legs cannot express are a U-turn (a stretch of hallway that reverses the one before:
-``RouteError``) and a door whose hallway point lies on a junction's centre line (the robot would
-leave its door straight into the side hallway). Neither arises from the shortest route between two
-doors that each open onto one hallway, clear of the other hallways' mouths, on maps whose hallways
+The routes the legs cannot express (``RouteError``) are a U-turn (a stretch of hallway that reverses
+the one before) and a first stretch along the door's own normal (a door whose hallway point lies on
+a junction's centre line, so that the robot would leave it straight into the side hallway, or a door
+in a hallway's end wall). Neither arises from the shortest route between two doors that each open
+onto one hallway, in its long walls and clear of the other hallways' mouths, on maps whose hallways
 meet at right angles; :mod:`episodic_air.world.buildings` generates only such maps.
 
 Only the existing conditions of :mod:`episodic_air.routes` are used; the behaviors are those
@@ -202,6 +203,8 @@ def _side(before: tuple[int, int], after: tuple[int, int], where: str) -> str:
     """``left`` or ``right``: the turn from travel direction ``before`` to ``after`` (unit axis vectors)."""
     cross = before[0] * after[1] - before[1] * after[0]
     if cross == 0:
+        if before == after:  # out of a door facing a hallway's mouth, or a door in a hallway's end wall
+            raise RouteError(f"{where}: the route goes straight on where it must turn (no behavior for it)")
         raise RouteError(f"{where}: the route turns back on itself (no behavior for a U-turn)")
     return "left" if cross > 0 else "right"
 

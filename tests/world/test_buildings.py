@@ -190,7 +190,7 @@ def _t_table(room_x: float, door_x: float) -> dict[str, Any]:
 def test_building_problems_rejects_a_door_facing_a_mouth_and_facts_name_the_geometry() -> None:
     # Room 1's door faces the branch's mouth across the main hallway: the route leaves the door straight
     # into the branch (no turn onto the hallway), which the legs cannot say.
-    assert any("turns back on itself" in p for p in building_problems(_t_table(8.0, 10.0), "T"))
+    assert any("goes straight on where it must turn" in p for p in building_problems(_t_table(8.0, 10.0), "T"))
     ok = _t_table(4.0, 5.0)
     assert any("do not make a L" in p for p in building_problems(ok, "L"))
     few = {**ok, "rooms": ok["rooms"][:4]}
