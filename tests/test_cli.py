@@ -50,11 +50,11 @@ def test_demo_office_writes_summary_and_grows_memory(tmp_path: Path) -> None:
 
 
 def test_air_reaches_goal_on_short_route_after_one_demonstration(tmp_path: Path) -> None:
-    code = main(["demo", "--out", str(tmp_path), "--demos", "1", "--seed", "3", *TINY])
+    code = main(["demo", "--out", str(tmp_path), "--demos", "1", "--seed", "3", "--gif", *TINY])
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert code == 0 and summary["success"]
     assert summary["path_ratio"] < 1.5
-    assert (tmp_path / "run.gif").stat().st_size > 1000
+    assert (tmp_path / "run.gif").stat().st_size > 1000  # --gif asks for it (the default writes none)
 
 
 def test_train_inspect_run_grow_memory(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

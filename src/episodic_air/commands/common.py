@@ -1,17 +1,24 @@
-"""What the commands share: option types, the common options, fresh seeds, the frame and the exit codes.
+"""What the commands share: option types, the common options, fresh seeds, the frame, the exit codes and the
+check of a drive's configuration.
 
-Light on purpose: the standard library only (see :mod:`episodic_air.commands`).
+Light on purpose: the standard library only at import (see :mod:`episodic_air.commands`).
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 from episodic_air.arg_types import nonneg_int, positive_int
 
-__all__ = ["EXIT_CODES", "FRAME", "PEER_NAMES", "PRESET_NAMES", "SHIPPED_MAPS", "add_config", "add_log_arguments",
-           "add_route_options", "add_seed", "fresh_seed", "nonneg_int", "positive_int", "room", "seed_of"]
+if TYPE_CHECKING:  # pragma: no cover
+    from episodic_air.config import AIRConfig
+
+__all__ = ["EXIT_CODES", "FRAME", "PEER_NAMES", "PRESET_NAMES", "SHIPPED_MAPS", "add_config", "add_gif",
+           "add_log_arguments", "add_route_options", "add_seed", "check_drive_config", "fresh_seed", "nonneg_int",
+           "positive_int", "room", "seed_of"]
 
 PRESET_NAMES = ("paper", "default", "salient")
 """The presets of :data:`episodic_air.config.PRESETS` (a test holds the two equal)."""
@@ -25,8 +32,9 @@ neither ``--help`` nor a refused name loads them (scikit-learn)."""
 FRAME = ("Poses are in the map's frame: x and y in metres, x to the east (right on the map's drawing), "
          "y to the north (up), yaw in degrees counter-clockwise from east; 'episodic-air map MAP' prints "
          "every room, door and hallway with its coordinates.")
-EXIT_CODES = ("Exit status: 0 done (every drive reached its goal), 1 done but a drive did not reach its goal, "
-              "2 refused (bad input: one line on stderr, no file or folder created or changed).")
+EXIT_CODES = ("Exit status: 0 done (every drive reached its goal), 1 done but a drive did not reach its goal, or "
+              "an internal error (a bug: one line on stderr; --traceback shows where), 2 refused (bad input: one "
+              "line on stderr, no file or folder created or changed).")
 
 
 def room(text: str) -> int:
@@ -50,6 +58,12 @@ def add_seed(p: argparse.ArgumentParser, what: str) -> None:
     p.add_argument("--seed", type=nonneg_int, default=None, metavar="S",
                    help=f"seed of {what} (default: a fresh one, printed and stored with the episode; "
                         "give it again to reproduce the run exactly)")
+
+
+def add_gif(p: argparse.ArgumentParser) -> None:
+    """``--gif`` / ``--no-gif``: the animated GIF of AIR's run (default: none; writing it takes seconds)."""
+    p.add_argument("--gif", action=argparse.BooleanOptionalAction, default=False,
+                   help="also write run.gif, the run animated (default: no GIF)")
 
 
 def fresh_seed() -> int:
@@ -86,3 +100,25 @@ def add_log_arguments(p: argparse.ArgumentParser) -> None:
     src.add_argument("--csv", help="a CSV log: a header, one row per tick")
     p.add_argument("--topics", default=None, help="TOML naming the log's topics, sensor ranges, labels")
     p.add_argument("--behavior-column", default="behavior", help="the CSV column of behavior labels")
+
+
+def check_drive_config(config: AIRConfig, specs: Sequence[str] = (), source: str | None = None) -> None:
+    """Refuse, before any file is touched, a configuration that AIR's agent on the Pioneer cannot be built with:
+    :func:`~episodic_air.agent_config.check_agent_config` (``sampling.sensor_max``,
+    ``selection.fallback_behavior`` for a memory of behaviors ``specs``), then the sizes the episodic
+    subsystem checks when it is built (``sampling.sensors`` and ``likelihood.sigma`` against the 32
+    readings). Every problem is a one-line :class:`~episodic_air.config.ConfigError` naming ``source``
+    (the ``--config`` file) when given. Loads numpy, not the episodic subsystem (numba)."""
+    from episodic_air.agent_config import air_config_for_pioneer, check_agent_config
+    from episodic_air.config import ConfigError
+    from episodic_air.episodic.likelihood import sigma_vector
+    from episodic_air.episodic.sampling import EventSampler
+    from episodic_air.robot import OBS_DIM
+
+    check_agent_config(config, specs, source)
+    pioneer = air_config_for_pioneer(config)
+    try:
+        EventSampler(pioneer.sampling, OBS_DIM)
+        sigma_vector(pioneer.likelihood.sigma, OBS_DIM)
+    except ValueError as exc:
+        raise ConfigError(f"{source}: {exc}" if source else str(exc)) from None

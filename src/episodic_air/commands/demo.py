@@ -4,7 +4,15 @@ from __future__ import annotations
 
 import argparse
 
-from episodic_air.commands.common import EXIT_CODES, add_route_options, add_seed, positive_int, seed_of
+from episodic_air.commands.common import (
+    EXIT_CODES,
+    add_gif,
+    add_route_options,
+    add_seed,
+    check_drive_config,
+    positive_int,
+    seed_of,
+)
 
 __all__ = ["add_parser", "run"]
 
@@ -14,12 +22,15 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     p = sub.add_parser("demo", help="demonstrate Room 8 -> Room 2, then let AIR drive it (the main job)",
                        description="Record --demos demonstrations of the route into a fresh DIR/memory.sqlite, "
                                    "then let AIR drive it on its own; write summary.json, trajectory.png, "
-                                   "belief.png, run.gif and run_bag/ into DIR. 'make demo' is this with --seed 0.",
+                                   "belief.png and run_bag/ into DIR (and run.gif with --gif). 'make demo' is "
+                                   "this with --seed 0. Demonstration k (0, 1, ...) draws its noise and start "
+                                   "from its own stream of the seed, Seeds(S).demonstration(k); 'inspect' shows "
+                                   "it as 'S/demo k'.",
                        epilog=EXIT_CODES)
     p.add_argument("--out", default="runs/demo", metavar="DIR", help="output folder (default runs/demo)")
     p.add_argument("--demos", type=positive_int, default=5, metavar="K", help="number of demonstrations (default 5)")
     add_seed(p, "AIR's run (demonstration k draws from Seeds(S).demonstration(k))")
-    p.add_argument("--no-gif", action="store_true", help="skip the animated GIF")
+    add_gif(p)
     add_route_options(p)
     p.set_defaults(run=run)
 
@@ -29,21 +40,23 @@ def run(args: argparse.Namespace) -> int:
     # Imported here, not at the top: --help and argument errors load no numpy.
     import json
 
-    from episodic_air.agent_config import check_agent_config
     from episodic_air.config import load_air_config
     from episodic_air.drive_plan import plan_drive
+    from episodic_air.errors import OptionError, PathError, bad_input
     from episodic_air.outputs import check_out_dir
 
-    plan = plan_drive(load_air_config(args.config), route=args.route, map_name=args.map, from_room=args.from_room,
-                      to_room=args.to_room)
-    check_agent_config(plan.config, source=args.config)
-    out = check_out_dir(args.out)
+    with bad_input(OptionError):
+        plan = plan_drive(load_air_config(args.config), route=args.route, map_name=args.map,
+                          from_room=args.from_room, to_room=args.to_room)
+    check_drive_config(plan.config, source=args.config)
+    with bad_input(PathError):
+        out = check_out_dir(args.out)
     # Imported only now: a refusal above loads no simulator, numba or matplotlib.
     from episodic_air.drives import record_demo
 
     seed = seed_of(args)
     print(f"seed {seed} (give --seed {seed} to drive this run again)", flush=True)
-    summary, files, rec = record_demo(plan, out, args.demos, seed, gif=not args.no_gif)
+    summary, files, rec = record_demo(plan, out, args.demos, seed, gif=args.gif)
     print(json.dumps(summary, indent=2))
     print("wrote " + ", ".join(str(f) for f in files))
     return 0 if rec.success else 1

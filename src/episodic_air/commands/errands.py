@@ -4,7 +4,14 @@ from __future__ import annotations
 
 import argparse
 
-from episodic_air.commands.common import EXIT_CODES, SHIPPED_MAPS, add_config, add_seed, positive_int
+from episodic_air.commands.common import (
+    EXIT_CODES,
+    SHIPPED_MAPS,
+    add_config,
+    add_seed,
+    check_drive_config,
+    positive_int,
+)
 
 __all__ = ["add_parser", "run"]
 
@@ -38,25 +45,31 @@ def run(args: argparse.Namespace) -> int:
     import json
     from pathlib import Path
 
-    from episodic_air.agent_config import check_agent_config
     from episodic_air.commands.common import fresh_seed
     from episodic_air.config import load_air_config
     from episodic_air.drive_plan import check_memory_file
     from episodic_air.errand_plan import check_plan, parse_plan, previous_errands, repeat_plan, seed_to_resume
+    from episodic_air.errors import PathError, PlanError, bad_input
     from episodic_air.outputs import check_out_dir
     from episodic_air.world.maps import load_map
 
     office = load_map(args.map)
-    plan = repeat_plan(parse_plan(args.plan), args.repeat)
+    with bad_input(PlanError):
+        plan = repeat_plan(parse_plan(args.plan), args.repeat)
     legs = check_plan(office, plan)
     config = load_air_config(args.config)
     memory = Path(args.memory)
-    check_agent_config(config, check_memory_file(memory, create=True), args.config)
-    out = check_out_dir(args.out)
+    with bad_input():  # the memory file and its route ledger
+        specs = check_memory_file(memory, create=True)
+    check_drive_config(config, specs, args.config)
+    with bad_input(PathError):
+        out = check_out_dir(args.out)
     command = {"map": office.name, "plan": list(plan), "demos": args.demos, "seed": args.seed,
                "memory": str(memory.resolve()), "config": args.config}
+    with bad_input(PathError):  # the summary an earlier run left in --out
+        previous = previous_errands(out)
     if args.seed is None:  # a rerun without --seed resumes the run it finds, with that run's seed
-        resumed = seed_to_resume(previous_errands(out), command)
+        resumed = seed_to_resume(previous, command)
         command["seed"] = fresh_seed() if resumed is None else resumed
     # Imported only now: a refusal above loads no simulator, numba or matplotlib.
     from episodic_air.errands import run_errands

@@ -25,11 +25,13 @@ def run(args: argparse.Namespace) -> int:
     # Imported here, not at the top: --help and argument errors load no numpy. The importer checks the log,
     # its labels and the memory before it loads the episodic subsystem (numba).
     from episodic_air.config import load_air_config
+    from episodic_air.errors import bad_input
     from episodic_air.logs.importer import import_log, read_log
     from episodic_air.logs.topics import load_spec
 
-    log = read_log(args.bag, args.csv, args.topics, args.behavior_column)
-    labels = load_spec(args.topics).labels
+    with bad_input():
+        log = read_log(args.bag, args.csv, args.topics, args.behavior_column)
+        labels = load_spec(args.topics).labels
     res = import_log(log, args.memory, load_air_config(args.config), labels=labels, end_reached=args.end == "reached")
     s = res.config.sampling
     sensors = ", ".join(str(i) for i in s.sensors) if s.sensors else f"all {log.m}"

@@ -38,25 +38,30 @@ def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from episodic_air.config import load_air_config
+    from episodic_air.errors import OptionError, PathError, bad_input
     from episodic_air.logs.importer import memory_in_ram, read_log
     from episodic_air.logs.topics import LogError, load_spec
     from episodic_air.outputs import check_out_dir
 
-    log = read_log(args.bag, args.csv, args.topics, args.behavior_column)
-    memory = memory_in_ram(args.memory)
+    with bad_input():
+        log = read_log(args.bag, args.csv, args.topics, args.behavior_column)
+        memory = memory_in_ram(args.memory)
     if memory.m != log.m:
         raise LogError(f"{log.source}: the log has {log.m} readings, the memory stores m = {memory.m}")
     config = load_air_config(args.config)
-    labels = load_spec(args.topics).labels
+    with bad_input():
+        labels = load_spec(args.topics).labels
     names = [n for n in (args.peers or "").split(",") if n]
     if names and not args.train:
-        raise ValueError("--peers: the peers learn from tick-by-tick logs: give them with --train LOG [LOG ...]")
+        raise OptionError("--peers: the peers learn from tick-by-tick logs: give them with --train LOG [LOG ...]")
     for n in names:  # an unknown name fails before any training (as PEERS[n] would)
         if n not in PEER_NAMES:
-            raise ValueError(f"unknown peer '{n}' (known: {', '.join(PEER_NAMES)})")
-    train = [read_log(t if Path(t).is_dir() else None, None if Path(t).is_dir() else t, args.topics,
-                      args.behavior_column) for t in args.train or []]
-    check_out_dir(args.out)
+            raise OptionError(f"--peers: unknown peer '{n}' (known: {', '.join(PEER_NAMES)})")
+    with bad_input():
+        train = [read_log(t if Path(t).is_dir() else None, None if Path(t).is_dir() else t, args.topics,
+                          args.behavior_column) for t in args.train or []]
+    with bad_input(PathError):
+        check_out_dir(args.out)
     # Imported only now: a refusal above loads no episodic subsystem (numba), peer (scikit-learn) or picture.
     from episodic_air.controller import Controller, Demonstration
     from episodic_air.logs.replay import log_demonstrations, replay_log, replay_png, sensors_for

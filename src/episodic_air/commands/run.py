@@ -4,7 +4,15 @@ from __future__ import annotations
 
 import argparse
 
-from episodic_air.commands.common import EXIT_CODES, FRAME, add_route_options, add_seed, seed_of
+from episodic_air.commands.common import (
+    EXIT_CODES,
+    FRAME,
+    add_gif,
+    add_route_options,
+    add_seed,
+    check_drive_config,
+    seed_of,
+)
 
 __all__ = ["REMEMBER_CHOICES", "add_parser", "run"]
 
@@ -25,7 +33,7 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     p.add_argument("--remember", choices=REMEMBER_CHOICES, default="reached",
                    help="which drives become an episode of the memory: all, reached (the default: a failed "
                         "drive in memory steers later drives into the same failure) or none")
-    p.add_argument("--gif", action="store_true", help="also write an animated GIF")
+    add_gif(p)
     add_route_options(p, start=True)
     p.set_defaults(run=run)
 
@@ -36,18 +44,20 @@ def run(args: argparse.Namespace) -> int:
     import json
     from pathlib import Path
 
-    from episodic_air.agent_config import check_agent_config
     from episodic_air.config import load_air_config
     from episodic_air.drive_plan import open_run_memory, plan_drive
+    from episodic_air.errors import OptionError, PathError, bad_input
     from episodic_air.outputs import check_out_dir
 
     memory_path = Path(args.memory)
     memory = open_run_memory(memory_path)
-    plan = plan_drive(load_air_config(args.config), route=args.route, map_name=args.map, from_room=args.from_room,
-                      to_room=args.to_room, start=args.start)
-    check_agent_config(plan.config, [memory.behavior_spec(i) for i in range(len(memory.behaviors_table()))],
+    with bad_input(OptionError):
+        plan = plan_drive(load_air_config(args.config), route=args.route, map_name=args.map,
+                          from_room=args.from_room, to_room=args.to_room, start=args.start)
+    check_drive_config(plan.config, [memory.behavior_spec(i) for i in range(len(memory.behaviors_table()))],
                        args.config)
-    check_out_dir(args.out)
+    with bad_input(PathError):
+        check_out_dir(args.out)
     # Imported only now: a refusal above loads no simulator, numba or matplotlib.
     from episodic_air.drives import run as drive
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from episodic_air.commands.common import EXIT_CODES, add_route_options, add_seed, seed_of
+from episodic_air.commands.common import EXIT_CODES, add_route_options, add_seed, check_drive_config, seed_of
 
 __all__ = ["add_parser", "run"]
 
@@ -27,14 +27,17 @@ def run(args: argparse.Namespace) -> int:
     # Imported here, not at the top: --help and argument errors load no numpy.
     from pathlib import Path
 
-    from episodic_air.agent_config import check_agent_config
     from episodic_air.config import load_air_config
     from episodic_air.drive_plan import check_memory_file, plan_drive
+    from episodic_air.errors import OptionError, bad_input
 
-    plan = plan_drive(load_air_config(args.config), route=args.route, map_name=args.map, from_room=args.from_room,
-                      to_room=args.to_room)
+    with bad_input(OptionError):
+        plan = plan_drive(load_air_config(args.config), route=args.route, map_name=args.map,
+                          from_room=args.from_room, to_room=args.to_room)
     memory = Path(args.memory)
-    check_agent_config(plan.config, check_memory_file(memory, create=True), args.config)
+    with bad_input():  # the memory file and its route ledger
+        specs = check_memory_file(memory, create=True)
+    check_drive_config(plan.config, specs, args.config)
     # Imported only now: a refusal above loads no simulator, numba or matplotlib.
     from episodic_air.drives import train
 
