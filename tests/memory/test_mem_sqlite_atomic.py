@@ -1,4 +1,4 @@
-"""Atomic appends (read-only, failures mid-write, stale writers) and snapshot-consistent concurrent readers."""
+"""Atomic appends (read-only, failures mid-write, writers that read late) and snapshot-consistent concurrent readers."""
 
 from __future__ import annotations
 
@@ -131,18 +131,17 @@ def test_readers_in_parallel_with_a_writer_never_see_partial_episodes(tmp_path: 
         assert list(ro) == expected
 
 
-def test_second_writer_must_refresh_before_appending(tmp_path: Path) -> None:
+def test_a_second_writer_reads_the_others_episodes_first_and_appends_after_them(tmp_path: Path) -> None:
     path = tmp_path / "m.air"
     a = EpisodicMemory(2, path)
     b = EpisodicMemory.open(path)
     a.append_episode(make_episode(2, seed=0))
-    before = snapshot(b)
-    with pytest.raises(MemoryFileError, match="refresh"):
-        b.append_episode(make_episode(2, seed=1))
-    assert_same(before, snapshot(b))
-    assert b.refresh() == 1
-    b.append_episode(make_episode(2, seed=1))
+    assert len(b) == 0  # b has not read the file since
+    assert b.append_episode(make_episode(2, seed=1)) == 2
+    assert list(b) == [make_episode(2, seed=0), make_episode(2, seed=1)]  # positions are the file's
+    assert list(b.episode_ids) == [1, 2] and b.refresh() == 0
+    assert a.append_episode(make_episode(2, seed=2)) == 3 and list(a.episode_ids) == [1, 2, 3]
     a.close()
     b.close()
     with EpisodicMemory.open(path, readonly=True) as ro:
-        assert list(ro) == [make_episode(2, seed=0), make_episode(2, seed=1)]
+        assert list(ro) == [make_episode(2, seed=0), make_episode(2, seed=1), make_episode(2, seed=2)]

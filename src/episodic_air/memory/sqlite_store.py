@@ -26,12 +26,20 @@ read as it is, its episodes' ticks unknown; opened read-write it is first upgrad
 transaction (:data:`~episodic_air.memory.file_format.UPGRADES`, then ``user_version``), its existing
 data unchanged. Each episode is written in one transaction (``BEGIN IMMEDIATE`` ...
 ``COMMIT``), rolled back on any error.
+
+Any number of processes may append to one file: SQLite's write lock serialises them. A writer takes
+the lock (``BEGIN IMMEDIATE``), reads inside that transaction the episodes appended by others since
+it last read the file, writes its own and commits, so no episode is refused and ids stay in file
+order. A lock held longer than :data:`LOCK_WAIT_S` (another process writing a large episode, a
+backup, a slow disk) is waited for again, with one line on stderr each time: the work is never
+dropped.
 """
 
 from __future__ import annotations
 
 import os
 import sqlite3
+import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -57,7 +65,12 @@ from episodic_air.memory.file_format import (
     writable,
 )
 
-__all__ = ["APPLICATION_ID", "SCHEMA_VERSION", "UNKNOWN_TICK", "EpisodeBlock", "SQLiteStore", "inspect_memory"]
+__all__ = ["APPLICATION_ID", "LOCK_WAIT_S", "SCHEMA_VERSION", "UNKNOWN_TICK", "EpisodeBlock", "SQLiteStore",
+           "inspect_memory"]
+
+LOCK_WAIT_S = 10.0
+"""How long one attempt to take a memory file's write lock waits (SQLite's busy timeout) before it says so on
+stderr and waits again."""
 
 
 @dataclass
@@ -93,10 +106,6 @@ def _i8(a: npt.NDArray[Any] | None) -> bytes | None:
 
 UNKNOWN_TICK = -1
 """The tick stored in the columns (:attr:`EpisodeBlock.ticks`) for events of an episode without times."""
-
-
-class _StaleWriter(Exception):
-    """Internal: the file has episodes this connection has not loaded."""
 
 
 class _ChangedVersion(Exception):
@@ -221,50 +230,58 @@ class SQLiteStore:
     def load(self, after_id: int = 0) -> EpisodeBlock:
         """All episodes with id > ``after_id`` (ascending) and the full behavior registry, read in
         one transaction, so the result is one consistent snapshot even while a writer appends."""
-        conn, m = self.conn, self.m
+        conn = self.conn
         try:
             conn.execute("BEGIN")
             try:
-                table = {int(i): str(s) for i, s in conn.execute("SELECT id, spec FROM behaviors ORDER BY id")}
-                k, total, obs_bytes = conn.execute(
-                    "SELECT COUNT(*), COALESCE(SUM(n_events), 0), COALESCE(SUM(length(observations)), 0) "
-                    "FROM episodes WHERE id > ?",
-                    (after_id,),
-                ).fetchone()
-                if obs_bytes != total * m * 8:
-                    raise MemoryFileError(
-                        f"{self.path}: corrupt memory file ({obs_bytes} observation bytes for {total} events, m = {m})"
-                    )
-                block = EpisodeBlock(
-                    m=m,
-                    ids=np.empty(k, np.int64),
-                    lengths=np.empty(k, np.int64),
-                    goals=np.empty((k, m), np.float64),
-                    goal_names=[],
-                    reached=np.empty(k, np.bool_),
-                    observations=np.empty((total, m), np.float64),
-                    behaviors=np.empty(total, np.int32),
-                    rewards=np.empty(total, np.float64),
-                    ticks=np.empty(total, np.int64),
-                    behaviors_table=table,
-                )
-                # A read-only open of a version-1 file has no ticks column (read in this snapshot:
-                # another connection may upgrade the file while this one has it open).
-                version = int(conn.execute("PRAGMA user_version").fetchone()[0])
-                columns = TABLES_BY_VERSION.get(version, TABLES)["episodes"]
-                timed = "ticks" in columns
-                told = "kind" in columns  # version 3: where each episode came from
-                rows = conn.execute(
-                    "SELECT id, goal, goal_name, reached, n_events, m, observations, behaviors, rewards, "
-                    f"{'ticks' if timed else 'NULL'}, {'kind, seed' if told else 'NULL, NULL'} "
-                    "FROM episodes WHERE id > ? ORDER BY id",
-                    (after_id,),
-                )
-                start = 0
-                for i, row in enumerate(rows):
-                    start = self._decode_row(row, block, i, start)
+                return self._read(conn, after_id)
             finally:
                 conn.execute("COMMIT")
+        except sqlite3.Error as exc:
+            raise MemoryFileError(f"{self.path}: corrupt memory file ({exc})") from None
+
+    def _read(self, conn: sqlite3.Connection, after_id: int) -> EpisodeBlock:
+        """:meth:`load` inside the caller's transaction."""
+        m = self.m
+        try:
+            table = {int(i): str(s) for i, s in conn.execute("SELECT id, spec FROM behaviors ORDER BY id")}
+            k, total, obs_bytes = conn.execute(
+                "SELECT COUNT(*), COALESCE(SUM(n_events), 0), COALESCE(SUM(length(observations)), 0) "
+                "FROM episodes WHERE id > ?",
+                (after_id,),
+            ).fetchone()
+            if obs_bytes != total * m * 8:
+                raise MemoryFileError(
+                    f"{self.path}: corrupt memory file ({obs_bytes} observation bytes for {total} events, m = {m})"
+                )
+            block = EpisodeBlock(
+                m=m,
+                ids=np.empty(k, np.int64),
+                lengths=np.empty(k, np.int64),
+                goals=np.empty((k, m), np.float64),
+                goal_names=[],
+                reached=np.empty(k, np.bool_),
+                observations=np.empty((total, m), np.float64),
+                behaviors=np.empty(total, np.int32),
+                rewards=np.empty(total, np.float64),
+                ticks=np.empty(total, np.int64),
+                behaviors_table=table,
+            )
+            # A read-only open of a version-1 file has no ticks column (read in this snapshot:
+            # another connection may upgrade the file while this one has it open).
+            version = int(conn.execute("PRAGMA user_version").fetchone()[0])
+            columns = TABLES_BY_VERSION.get(version, TABLES)["episodes"]
+            timed = "ticks" in columns
+            told = "kind" in columns  # version 3: where each episode came from
+            rows = conn.execute(
+                "SELECT id, goal, goal_name, reached, n_events, m, observations, behaviors, rewards, "
+                f"{'ticks' if timed else 'NULL'}, {'kind, seed' if told else 'NULL, NULL'} "
+                "FROM episodes WHERE id > ? ORDER BY id",
+                (after_id,),
+            )
+            start = 0
+            for i, row in enumerate(rows):
+                start = self._decode_row(row, block, i, start)
         except sqlite3.Error as exc:
             raise MemoryFileError(f"{self.path}: corrupt memory file ({exc})") from None
         if sorted(table) != list(range(len(table))):
@@ -315,14 +332,16 @@ class SQLiteStore:
             raise MemoryFileError(f"{self.path}: memory opened read-only; cannot write")
         return self.conn
 
-    def insert_episode(self, episode: Episode, last_id: int | None = None, kind: str | None = None,
-                       seed: int | None = None) -> int:
-        """Write one episode E (Eq 1) in one transaction and return its id; on any error roll back
-        and raise :class:`MemoryFileError` (the file is as before). ``kind`` and ``seed``: where it came
+    def insert_episode(self, episode: Episode, after_id: int | None = None, kind: str | None = None,
+                       seed: int | None = None) -> tuple[int, EpisodeBlock | None]:
+        """Write one episode E (Eq 1) in one transaction; return its id and, when ``after_id`` is given, the
+        episodes with ids above ``after_id`` that other connections appended before it (an
+        :class:`EpisodeBlock`, read in the same transaction; ``None`` without ``after_id``). On any error roll
+        back and raise :class:`MemoryFileError` (the file is as before). ``kind`` and ``seed``: where it came
         from (NULL: unknown).
 
-        ``last_id``, if given, is the newest episode id the caller holds (0 for none); if the file's
-        newest differs, another connection has appended and the write is refused.
+        ``after_id`` is the newest episode id the caller holds (0 for none): the caller absorbs the block
+        returned and then its own episode, and holds the file's episodes in file order.
         """
         conn = self._writable()
         row = (
@@ -339,27 +358,27 @@ class SQLiteStore:
             kind,
             None if seed is None else int(seed),
         )
+        others: EpisodeBlock | None = None
         try:
-            conn.execute("BEGIN IMMEDIATE")
+            _begin_write(conn, self.path)
             try:
-                if last_id is not None:
+                if after_id is not None:
                     newest = int(conn.execute("SELECT COALESCE(MAX(id), 0) FROM episodes").fetchone()[0])
-                    if newest != last_id:
-                        raise _StaleWriter(newest)
+                    if newest < after_id:
+                        raise MemoryFileError(
+                            f"{self.path}: the memory's newest episode is {newest}, but this connection read "
+                            f"episodes up to {after_id} (episodes were removed by another program)"
+                        )
+                    others = self._read(conn, after_id)
                 ep_id = self._insert_row(conn, row)
                 conn.execute("COMMIT")
             except BaseException:
                 if conn.in_transaction:
                     conn.execute("ROLLBACK")
                 raise
-        except _StaleWriter as exc:
-            raise MemoryFileError(
-                f"{self.path}: another connection appended episodes (newest id {exc.args[0]}, this memory holds "
-                f"up to {last_id}); call refresh() before appending"
-            ) from None
         except sqlite3.Error as exc:
             raise MemoryFileError(f"{self.path}: cannot append the episode ({exc})") from None
-        return ep_id
+        return ep_id, others
 
     @staticmethod
     def _insert_row(conn: sqlite3.Connection, row: tuple[Any, ...]) -> int:
@@ -371,26 +390,60 @@ class SQLiteStore:
         assert cur.lastrowid is not None
         return int(cur.lastrowid)
 
-    def insert_behavior(self, behavior_id: int, spec: str) -> None:
-        """Register ``spec`` under ``behavior_id`` in one transaction (raises if the id or spec is taken)."""
+    def register_behavior(self, spec: str) -> tuple[int, dict[int, str]]:
+        """The id of ``spec`` in the file's behavior registry, registered (as the next id) in one transaction if
+        it is not there yet; returned with the whole registry ``{id: spec}`` as read in that transaction, so a
+        caller learns the behaviors other connections registered and never takes an id twice."""
         conn = self._writable()
         try:
-            conn.execute("BEGIN IMMEDIATE")
+            _begin_write(conn, self.path)
             try:
-                conn.execute("INSERT INTO behaviors(id, spec) VALUES (?, ?)", (behavior_id, spec))
+                table = {int(i): str(s) for i, s in conn.execute("SELECT id, spec FROM behaviors ORDER BY id")}
+                if sorted(table) != list(range(len(table))):
+                    raise MemoryFileError(
+                        f"{self.path}: corrupt memory file (behavior ids {sorted(table)} not 0..n-1)")
+                known = {s: i for i, s in table.items()}
+                if spec in known:
+                    behavior_id = known[spec]
+                else:
+                    behavior_id = len(table)
+                    conn.execute("INSERT INTO behaviors(id, spec) VALUES (?, ?)", (behavior_id, spec))
+                    table[behavior_id] = spec
                 conn.execute("COMMIT")
             except BaseException:
                 if conn.in_transaction:
                     conn.execute("ROLLBACK")
                 raise
         except sqlite3.Error as exc:
-            raise MemoryFileError(f"{self.path}: cannot register behavior {behavior_id} ({exc})") from None
+            raise MemoryFileError(f"{self.path}: cannot register behavior {spec!r} ({exc})") from None
+        return behavior_id, table
 
     def close(self) -> None:
         """Close the connection (idempotent)."""
         if self._conn is not None:
             self._conn.close()
             self._conn = None
+
+
+def _begin_write(conn: sqlite3.Connection, path: Path) -> None:
+    """``BEGIN IMMEDIATE`` on ``conn`` (memory file ``path``): take the write lock, however long another writer
+    holds it.
+
+    Each attempt waits up to :data:`LOCK_WAIT_S` (SQLite's busy timeout); a lock still held then is reported
+    on stderr (one line per attempt: the file, how long it has waited, that nothing is lost) and waited for
+    again. Any other error is raised.
+    """
+    started = time.monotonic()
+    while True:
+        conn.execute(f"PRAGMA busy_timeout = {max(1, int(LOCK_WAIT_S * 1000))}")
+        try:
+            conn.execute("BEGIN IMMEDIATE")
+            return
+        except sqlite3.OperationalError as exc:
+            if "locked" not in str(exc) and "busy" not in str(exc):
+                raise
+        print(f"episodic-air: {path}: another process has held this memory's write lock for "
+              f"{time.monotonic() - started:.0f} s; still waiting (nothing is lost)", file=sys.stderr, flush=True)
 
 
 def _upgrade(path: Path, conn: sqlite3.Connection, version: int) -> None:
@@ -402,7 +455,7 @@ def _upgrade(path: Path, conn: sqlite3.Connection, version: int) -> None:
     since :func:`check_header` looked (then there is nothing to do).
     """
     try:
-        conn.execute("BEGIN IMMEDIATE")
+        _begin_write(conn, path)
         try:
             now = int(conn.execute("PRAGMA user_version").fetchone()[0])
             if now not in (version, SCHEMA_VERSION):

@@ -184,11 +184,15 @@ class EpisodicMemory:
         self._n, self._k = n + n_new, k + k_new
         self._version += 1
 
-    def _absorb(self, block: EpisodeBlock) -> None:
-        for i, spec in sorted(block.behaviors_table.items()):
+    def _absorb_behaviors(self, table: dict[int, str]) -> None:
+        """Add the file's behaviors (``{id: spec}``, ids 0..n-1) that this memory does not hold yet."""
+        for i, spec in sorted(table.items()):
             if i >= len(self._specs):
                 self._specs.append(spec)
                 self._spec_ids[spec] = i
+
+    def _absorb(self, block: EpisodeBlock) -> None:
+        self._absorb_behaviors(block.behaviors_table)
         if len(block.ids):
             self._reserve(int(block.lengths.sum()), len(block.ids))
             self._extend(
@@ -210,9 +214,11 @@ class EpisodicMemory:
         Atomic: the episode is validated (its m must equal the memory's), written to the file in
         one transaction, and only then added to the arrays. If the write fails,
         :class:`MemoryFileError` names the file and the arrays and the file are as before.
-        Behavior ids need not be registered (see the module docstring). If another connection
-        appended to the same file since this memory last read it, the append is refused
-        (:class:`MemoryFileError`); call :meth:`refresh` first, so positions and ids stay aligned.
+        Behavior ids need not be registered (see the module docstring). Episodes that other
+        connections appended to the same file since this memory last read it are read in the same
+        transaction and added first (as :meth:`refresh` would), so positions and ids stay those of
+        the file; the write waits for another writer's lock as long as it is held
+        (:mod:`~episodic_air.memory.sqlite_store`).
         """
         self._check_open()
         if not isinstance(episode, Episode):
@@ -227,7 +233,10 @@ class EpisodicMemory:
         if self._store is not None:
             last = int(self._ids[self._k - 1]) if self._k else 0
             kind, seed = self._provenance
-            ep_id = self._store.insert_episode(episode, last_id=last, kind=kind, seed=seed)
+            ep_id, others = self._store.insert_episode(episode, after_id=last, kind=kind, seed=seed)
+            if others is not None and len(others.ids):  # appended by other connections before this one
+                self._absorb(others)
+                self._reserve(len(episode), 1)
         else:
             ep_id = int(self._ids[self._k - 1]) + 1 if self._k else 1  # as SQLite's rowids
         self._extend(
@@ -276,11 +285,14 @@ class EpisodicMemory:
         if spec in self._spec_ids:
             return self._spec_ids[spec]
         self._check_open()
-        new_id = len(self._specs)
-        if self._store is not None:
-            self._store.insert_behavior(new_id, spec)
-        self._specs.append(spec)
-        self._spec_ids[spec] = new_id
+        if self._store is None:
+            new_id = len(self._specs)
+            self._specs.append(spec)
+            self._spec_ids[spec] = new_id
+            return new_id
+        # in the file's registry, which other connections may have grown since this memory read it
+        new_id, table = self._store.register_behavior(spec)
+        self._absorb_behaviors(table)
         return new_id
 
     def behavior_spec(self, behavior_id: int) -> str:
