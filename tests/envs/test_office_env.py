@@ -11,6 +11,10 @@ from gymnasium.utils.env_checker import check_env
 
 from episodic_air.envs import ENV_ID, register_envs  # importing it registers the id
 from episodic_air.envs.office_env import OfficeEnv
+from episodic_air.seeding import Seeds
+from episodic_air.world.maps import load_map
+from episodic_air.world.noisy import NOISE_DROPOUT, NOISE_SIGMA, noisy_simulation
+from episodic_air.world.simulation import OfficeSimulation
 
 
 def test_registered_once() -> None:
@@ -78,3 +82,27 @@ def test_render_rgb_array() -> None:
     assert frame is not None and frame.ndim == 3 and frame.shape[2] == 3 and frame.dtype == np.uint8
     with pytest.raises(ValueError, match="render_mode"):
         OfficeEnv(render_mode="human")
+
+
+def test_the_default_noise_is_the_librarys_and_noise_false_turns_it_off() -> None:
+    """Reset with a pose: the default env reads the library's noisy simulation of the run seed; ``noise=False``
+    reads the noise-free ray casts, the same for every seed."""
+    office = load_map("tiny")
+    pose = (2.0, 2.0, 0.3)
+    for seed in (1, 2):
+        noisy = OfficeEnv("tiny", start_room=1, goal_room=2).reset(seed=seed, options={"pose": pose})[0]
+        np.testing.assert_array_equal(noisy, noisy_simulation(office, Seeds(seed)).reset(pose))
+        clean = OfficeEnv("tiny", start_room=1, goal_room=2, noise=False).reset(seed=seed, options={"pose": pose})[0]
+        exact = OfficeSimulation(office, seed=None, sonar_noise_sigma=0.0, dropout_prob=0.0).reset(pose)
+        np.testing.assert_array_equal(clean, exact)
+        assert not np.array_equal(noisy, clean)
+    first, second = (OfficeEnv("tiny", start_room=1, goal_room=2).reset(seed=s, options={"pose": pose})[0]
+                     for s in (1, 2))
+    assert not np.array_equal(first, second)  # another seed, other noise
+    env = OfficeEnv("tiny", start_room=1, goal_room=2)
+    assert env._world_settings["sonar_noise_sigma"] == NOISE_SIGMA
+    assert env._world_settings["dropout_prob"] == NOISE_DROPOUT
+    with pytest.raises(ValueError, match="noise=False"):
+        OfficeEnv("tiny", start_room=1, goal_room=2, noise=False, sonar_noise_sigma=0.05)
+    with pytest.raises(ValueError, match="dropout_prob"):
+        OfficeEnv("tiny", start_room=1, goal_room=2, dropout_prob=1.5)

@@ -63,7 +63,7 @@ def test_the_env_of_a_run_seed_gives_the_readings_of_that_run(seed: int) -> None
     seeds = Seeds(seed)
     rec = _demonstrate(noisy_simulation(TINY, seeds), seeded_start(TINY, ROUTE.start_room, seeds))
     assert rec.success and len(rec.commands) > 50
-    _replay(_env(sonar_noise_sigma=NOISE_SIGMA, dropout_prob=NOISE_DROPOUT), rec, seed)
+    _replay(_env(), rec, seed)  # the env's default noise is the library's
 
 
 def test_another_run_seed_gives_other_readings() -> None:
@@ -88,10 +88,10 @@ def test_the_fault_wrapper_is_the_evaluations_faulty_world(fault: str) -> None:
 def test_the_noise_wrapper_is_the_simulators_noise() -> None:
     pose = seeded_start(TINY, ROUTE.start_room, 2)
     sim = OfficeSimulation(TINY, seed=None, sonar_noise_sigma=NOISE_SIGMA, dropout_prob=NOISE_DROPOUT)
-    env = SonarNoise(_env(), rng=np.random.default_rng(9))  # a noise-free env under the wrapper
+    env = SonarNoise(_env(noise=False), rng=np.random.default_rng(9))  # a noise-free env under the wrapper
     got, _ = env.reset(seed=0, options={"pose": pose})
     want = sim.reset(pose, seed=9)
     np.testing.assert_array_equal(got, want)
-    assert not np.array_equal(got, _env().reset(seed=0, options={"pose": pose})[0])  # there is noise
+    assert not np.array_equal(got, _env(noise=False).reset(seed=0, options={"pose": pose})[0])  # there is noise
     for v, w in np.random.default_rng(1).uniform((0.0, -1.0), (0.5, 1.0), size=(40, 2)):
         np.testing.assert_array_equal(env.step(np.array([v, w]))[0], sim.step(v, w))

@@ -14,10 +14,14 @@ which a controller must not read.
 ``reset(seed=s, options={"start_room": 8, "goal_room": 2})`` starts run ``s`` as the library's
 commands start it (:mod:`episodic_air.world.noisy`): the simulation's noise from the ``noise``
 stream of ``Seeds(s)``, the start pose's jitter from its ``start`` stream; ``options["pose"] =
-(x, y, yaw)`` overrides the start pose. With ``sonar_noise_sigma=NOISE_SIGMA`` and
-``dropout_prob=NOISE_DROPOUT`` (the runs' noise) the readings are those AIR gets in run ``s``. A
-reset without a seed starts a run seed drawn from the environment's generator. Sensor faults and
-sonar noise for any environment: :mod:`episodic_air.envs.wrappers`.
+(x, y, yaw)`` overrides the start pose. The sonar has the noise of every run of the library by
+default (:data:`~episodic_air.world.noisy.NOISE_SIGMA` m and a
+:data:`~episodic_air.world.noisy.NOISE_DROPOUT` chance of a dropout per reading), so the readings
+are those AIR gets in run ``s``; ``noise=False`` gives the noise-free ray casts, and
+``sonar_noise_sigma`` / ``dropout_prob`` other amounts. A reset without a seed starts a run seed
+drawn from the environment's generator. Sensor faults and sonar noise for any environment:
+:mod:`episodic_air.envs.wrappers`; AIR's behaviors as the actions:
+:mod:`episodic_air.envs.behavior_actions`.
 """
 
 from __future__ import annotations
@@ -35,7 +39,7 @@ from episodic_air.leg_world import LegWorld
 from episodic_air.seeding import Seeds
 from episodic_air.task import DEFAULT_GOAL_DEPTH_M, Task
 from episodic_air.world.maps import Obstacle, OfficeMap, load_map
-from episodic_air.world.noisy import noisy_simulation, seeded_start
+from episodic_air.world.noisy import NOISE_DROPOUT, NOISE_SIGMA, noisy_simulation, seeded_start
 from episodic_air.world.pioneer import MAX_OMEGA, MAX_V, N_BUMPERS, N_SONARS, SONAR_MAX_RANGE
 from episodic_air.world.render import render_rgb
 from episodic_air.world.simulation import GroundTruth
@@ -44,7 +48,12 @@ __all__ = ["OfficeEnv"]
 
 
 class OfficeEnv(gym.Env[np.ndarray, np.ndarray]):
-    """The office task: drive from ``start_room`` to ``goal_room`` on sonar and bumpers alone."""
+    """The office task: drive from ``start_room`` to ``goal_room`` on sonar and bumpers alone.
+
+    ``noise`` (default True): the sonar noise of the library's runs, ``sonar_noise_sigma`` m (default
+    :data:`~episodic_air.world.noisy.NOISE_SIGMA`) and a ``dropout_prob`` chance of a dropout (default
+    :data:`~episodic_air.world.noisy.NOISE_DROPOUT`); False: none (giving an amount with it is an error).
+    """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
 
@@ -55,8 +64,9 @@ class OfficeEnv(gym.Env[np.ndarray, np.ndarray]):
         start_room: int = 8,
         goal_room: int = 2,
         time_limit_s: float = 300.0,
-        sonar_noise_sigma: float = 0.0,
-        dropout_prob: float = 0.0,
+        noise: bool = True,
+        sonar_noise_sigma: float | None = None,
+        dropout_prob: float | None = None,
         speed_scale: float = 1.0,
         extra_obstacles: Iterable[Obstacle] = (),
         jitter_xy: float = 0.3,
@@ -77,8 +87,16 @@ class OfficeEnv(gym.Env[np.ndarray, np.ndarray]):
         self.jitter_yaw_deg = float(jitter_yaw_deg)
         self.arrival_margin = float(arrival_margin)
         self.render_mode = render_mode
+        if not noise and (sonar_noise_sigma or dropout_prob):
+            raise ValueError(f"noise=False: the readings have no noise, yet sonar_noise_sigma={sonar_noise_sigma} "
+                             f"and dropout_prob={dropout_prob} were given")
+        sigma = (NOISE_SIGMA if noise else 0.0) if sonar_noise_sigma is None else float(sonar_noise_sigma)
+        dropout = (NOISE_DROPOUT if noise else 0.0) if dropout_prob is None else float(dropout_prob)
+        if not (sigma >= 0.0 and 0.0 <= dropout <= 1.0):
+            raise ValueError(f"need sonar_noise_sigma >= 0 and 0 <= dropout_prob <= 1, got {sigma} and {dropout}")
+        self.noise = noise
         self._world_settings: dict[str, Any] = {
-            "sonar_noise_sigma": sonar_noise_sigma, "dropout_prob": dropout_prob, "speed_scale": speed_scale,
+            "sonar_noise_sigma": sigma, "dropout_prob": dropout, "speed_scale": speed_scale,
             "extra_obstacles": tuple(extra_obstacles)}
         self.sim = noisy_simulation(self.office_map, Seeds(0), **self._world_settings)  # replaced at each reset
         self.action_space = spaces.Box(
