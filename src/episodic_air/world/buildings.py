@@ -27,12 +27,12 @@ seeds from it up, never tuned on.
 * **Doors:** one per room, in its hallway wall, 0.8-1.5 m wide, its centre anywhere on the wall
   that keeps the opening one wall thickness from the room's corners (the map format's margin) and
   :data:`MOUTH_CLEARANCE_M` from every other hallway's mouth on either wall (a door opens onto one
-  hallway only, and never faces a mouth across the hallway). With probability 0.3 the door is
-  placed facing a door already on the opposite wall (same centre, when it fits); otherwise its centre
-  is drawn, and redrawn (up to 30 times, then the room is dropped) while its opening and one on the
-  opposite wall overlap by less than the robot's width yet are not :data:`MOUTH_CLEARANCE_M` apart:
-  two doors across a hallway are either straight across (the planner's
-  :func:`~episodic_air.planner.straight_across`) or clearly offset.
+  hallway only, and never faces a mouth across the hallway). When doors already on the opposite
+  wall have their centres within this door's reach, with probability 0.3 it faces one of them (same
+  centre); otherwise its centre is drawn, and redrawn (up to 30 times, then the room is dropped)
+  while its opening and one on the opposite wall overlap by less than the robot's width yet are not
+  :data:`MOUTH_CLEARANCE_M` apart: two doors across a hallway are either straight across (the
+  planner's :func:`~episodic_air.planner.straight_across`) or clearly offset.
 * **Boxes** (optional): with probability 0.5 a building has them; then each room, with probability
   0.35, holds a box 0.4-0.8 m a side in one of the two corners of its back wall (the wall opposite
   the door), 0.1 m from the walls: the way from the door to the room's centre stays clear.
@@ -246,10 +246,10 @@ def _place_rooms(halls: list[Rect], rng: np.random.Generator) -> list[dict[str, 
                 wd = _grid(rng, *DOOR_WIDTH_M)
                 c_lo, c_hi = pos + t + wd / 2, pos + width - t - wd / 2
                 centre: float | None = None
-                opposite = [(oc, ow) for s, oc, ow in doors if s.hall == k and s.out != o]
-                if opposite and rng.random() < P_FACING:
-                    oc = float(opposite[int(rng.integers(len(opposite)))][0])
-                    if c_lo - _EPS <= oc <= c_hi + _EPS and _door_ok(oc, wd, side, halls, doors):
+                facing = [oc for s, oc, _ in doors if s.hall == k and s.out != o and c_lo - _EPS <= oc <= c_hi + _EPS]
+                if facing and rng.random() < P_FACING:
+                    oc = facing[int(rng.integers(len(facing)))]
+                    if _door_ok(oc, wd, side, halls, doors):
                         centre = oc
                 tries = 0
                 while centre is None and tries < 30:
