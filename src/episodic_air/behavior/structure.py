@@ -1,0 +1,623 @@
+"""A perceptual schema that reads the local structure of the building from the sonar ring.
+
+From the 16 ranges of the Pioneer's ring (ARIA order, :data:`~episodic_air.robot.SONAR_POSES`) and,
+optionally, the last few rings moved into the current robot frame by the commanded motion
+(:class:`ScanMemory`, an efference copy: no odometry, no pose, no map), :func:`perceive` returns a
+:class:`Structure`: the walls as lines, the hallway's axis, width and the robot's offset from its
+centre line, the openings (doors, branches, corners) with bearing, width and depth, the distance to
+a wall across the hallway ahead (a dead end, the far wall of a T or an L) and the free range ahead.
+Robot frame throughout: origin at the drive axle, x ahead, y to the left, angles counter-clockwise.
+
+Method
+------
+*Beam model (Eq 1).* A sonar at ``s`` with heading ``theta`` and a cone of half-width
+``beta`` = 7.5 deg returns the nearest point of its cone. Against a line with unit normal ``n``
+(pointing from the robot to the line, angle ``psi``) at perpendicular distance ``d`` the nearest ray
+is the one closest to ``n``, off it by ``e = max(|wrap(psi - theta)| - beta, 0)``, so a reading ``r``
+puts the line at::
+
+    d = n . s + r cos(e)                                              (Eq 1)
+
+(the sonar's axis ray would give ``n . s + r cos(psi - theta)``, short by up to ~0.15 m at 40 deg:
+the width bias of a fit on axis points). Readings at the maximum range are no echo: not points.
+
+*Walls (Eq 2).* A Hough transform over (line angle ``phi``, signed offset ``rho``): for every
+candidate angle (4 deg steps over 180 deg) each return votes at its Eq 1 offset, the side taken
+from the sign of its axis point's projection on the normal, into 0.1 m bins with linear
+interpolation. The strongest cell gives a wall's angle and offset; a fine sweep of the angle
+(0.25 deg steps over +-3 deg) minimises the truncated squared spread of the Eq 1 offsets of its
+inliers::
+
+    phi* = argmin_phi sum_i min((d_i(phi) - median_j d_j(phi))^2, tau^2),  tau = 0.15 m      (Eq 2)
+
+and the wall is the mean offset of the returns within ``tau``. Its inliers leave the pool and the
+next strongest line is taken, up to :data:`MAX_WALLS` lines of at least :data:`MIN_SUPPORT` returns.
+
+*Hallway (Eq 3).* The best supported pair of walls parallel within :data:`PARALLEL_TOL` on opposite
+sides of the robot, :data:`MIN_WIDTH` to :data:`MAX_WIDTH` apart; their common angle is swept
+again (0.1 deg steps over +-2 deg) for the least within-side squared spread of both walls' Eq 1
+offsets, the two-parallel-lines fit::
+
+    phi* = argmin_phi sum_{side} sum_{i in side} (d_i(phi) - mean_side d(phi))^2              (Eq 3)
+
+``width = d_left + d_right`` and ``offset = (d_right - d_left) / 2`` (+ when the robot is left of
+the centre line, left taken facing along ``axis``).
+
+*Openings (Eq 4).* For each wall, every reading whose cone reaches the line (not grazing) is
+compared with the range Eq 1 predicts for it, ``r_hat = (d - n . s) / cos(e)``: within ``tau`` it
+confirms the wall at its nearest ray's foot; beyond ``r_hat + DEPTH_MIN`` (a max range reading
+included) it looks *through* the line. The rays of a through cone that would have met the line
+before its reading mark where the wall is not; the confirming feet bound the gap from outside.
+Each edge is the midpoint of its inner and outer bound; where no return bounds a side, the
+crossing with another wall (a corner's far wall) does; else the side is open::
+
+    edge = (inner + outer) / 2,   width = edge_hi - edge_lo,   bearing = atan2 of the midpoint     (Eq 4)
+
+A gap needs two through readings, or one finite echo beyond the line (a dropout reads the maximum
+range, never a finite echo), so that one dropout is not a door; a through point behind another
+wall's line is not counted.
+
+Accuracy (measured by ``python tests/behavior/test_structure.py``, which prints these figures; rings
+of the project's ray caster with 0.05 m noise and 2 % dropouts; the tests assert them with margins)
+--------------------------------------------------------------------------------------------------
+* Straight hallways 1.6-3.5 m wide, heading +-40 deg, offset up to 0.35 m from a wall, one ring
+  (300 poses): axis error median 0.2 deg, 95th percentile 0.8 deg; width error median 0.014 m,
+  95th percentile 0.045 m (Eq 1 leaves no cone bias to calibrate); offset error median 0.01 m; a
+  hallway found on every pose. No opening on a plain hallway: 0 of 300 single rings, 2 % of 200
+  poses with 4 rings driven at 0.3 m/s.
+* A door 0.8-1.5 m wide beside the robot (its centre within +-0.5 m of level, heading +-20 deg),
+  4 rings driven at 0.3 m/s: found on 85 % of poses, bearing error median 5 deg, width error
+  median 0.2 m. From a single ring about 65 %.
+* L and T ahead (the branch's near corner 1-2 m ahead): the branch on its side found on 67 % (L)
+  and 49 % (T, both branches) of poses, bearing error median 2 deg; other openings are often
+  reported on the hallway's walls near a junction. A dead end 1.5-3.5 m ahead: no opening on the
+  hallway's walls on 97 % of poses, the end wall found on 73 %, its distance within 0.03 m (median).
+* Rooms 3-7 m by 3-6 m, a door anywhere on one wall, turning in place at 60 deg/s (8 rings): the
+  door found on 79 % of poses, bearing error median 1 deg.
+
+Limits
+------
+Specular sonar (real walls at a glancing angle return nothing) is not modelled by the ray caster;
+the memory assumes the robot moved as commanded (wheel slip, a blocked robot or a lagging drive
+smear the older rings; keep ``K`` small). Lines need three returns: a wall seen by one or two sonars
+is not reported, and walls beyond about 4.5 m are rarely seen. Openings are found only in a
+reported wall; a door seen from far off at a glancing angle reads as a gap of unknown width. Boxes
+read as short walls. A room 4.5 m wide or less can read as a hallway.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from episodic_air.robot import (
+    CONTROL_DT,
+    MAX_OMEGA,
+    MAX_V,
+    N_SONARS,
+    SONAR_BEAM_WIDTH,
+    SONAR_MAX_RANGE,
+    SONAR_POSES,
+    SONAR_RAYS,
+)
+
+__all__ = [
+    "DEPTH_MIN",
+    "MAX_WALLS",
+    "MAX_WIDTH",
+    "MIN_SUPPORT",
+    "MIN_WIDTH",
+    "PARALLEL_TOL",
+    "Opening",
+    "ScanMemory",
+    "Structure",
+    "Wall",
+    "perceive",
+]
+
+FloatArray = NDArray[np.float64]
+
+MAX_WALLS = 6
+"""Lines extracted from one set of returns."""
+MIN_SUPPORT = 3
+"""Returns a line needs to be a wall."""
+MIN_EXTENT = 0.25
+"""The spread (m) of a wall's returns along it."""
+MAX_RMS = 0.075
+"""The largest spread (m) of a wall's returns about its line (the sonar noise is 0.05 m)."""
+TAU = 0.15
+"""Inlier band of a line (m): three times the sonar noise."""
+PARALLEL_TOL = math.radians(8.0)
+"""Two walls closer in angle than this are parallel (a hallway's pair)."""
+MIN_WIDTH = 0.8
+"""The narrowest hallway (m, wall to wall)."""
+MAX_WIDTH = 4.5
+"""The widest hallway (m): two parallel walls farther apart are a room."""
+DEPTH_MIN = 0.5
+"""A reading this far (m) beyond the range a wall predicts looks through it."""
+MIN_GAP_WEIGHT = 2
+"""Evidence a gap needs: a finite echo through a wall counts 2, a no-echo reading 1."""
+DOOR_MAX = 1.55
+"""A gap bounded on both sides and at most this wide (m) is a ``"door"``; wider, a ``"branch"`` (a width
+class only: a door and a narrow branch differ by what lies beyond, which one ring does not tell)."""
+
+_HALF_BEAM = SONAR_BEAM_WIDTH / 2.0
+_NO_ECHO = SONAR_MAX_RANGE - 0.15  # a no-echo reading plus noise, clipped at the maximum, reads above
+_COARSE = np.deg2rad(np.arange(0.0, 180.0, 4.0))
+_FINE = np.deg2rad(np.arange(-3.0, 3.0001, 0.25))
+_PAIR_FINE = np.deg2rad(np.arange(-2.0, 2.0001, 0.1))
+_BIN = 0.1
+_NBINS = int(round(2 * (SONAR_MAX_RANGE + 0.5) / _BIN)) + 2
+_RAY_OFFSETS = np.linspace(-_HALF_BEAM, _HALF_BEAM, SONAR_RAYS)
+_CELL = 0.1
+_SNAP = 0.15  # m: a crossing this far past the echoes beyond a gap still ends it
+_HALF_SPAN = SONAR_MAX_RANGE + 1.0
+_NCELLS = int(round(2 * _HALF_SPAN / _CELL))
+_GRAZING = math.radians(80.0)
+_COS_GRAZING = math.cos(_GRAZING)
+_COS_HALF, _SIN_HALF = math.cos(_HALF_BEAM), math.sin(_HALF_BEAM)
+
+
+@dataclass(frozen=True)
+class Wall:
+    """A wall seen as a line: its direction ``angle`` (rad, robot frame, in (-pi/2, pi/2]), its
+    perpendicular ``distance`` from the axle (m), ``normal`` the bearing (rad, (-pi, pi]) of the foot
+    of that perpendicular, ``side`` +1 when that foot is left of the heading (``sin(normal) >= 0``) and
+    -1 right, ``support`` the returns on it, ``extent`` the positions (m) of its first and last return
+    along ``angle``'s direction, measured from the foot, and ``rms`` their spread about the line (m)."""
+
+    angle: float
+    distance: float
+    normal: float
+    side: int
+    support: int
+    extent: tuple[float, float]
+    rms: float
+
+
+@dataclass(frozen=True)
+class Opening:
+    """A gap in a wall: the ``bearing`` (rad, robot frame, 0 ahead, + left) and ``distance`` (m) of its
+    centre, its ``width`` along the wall (m; None when a side is not bounded: the wall just ends),
+    ``depth`` how far beyond the wall's line the sonar saw through it (m; 5 m readings count as
+    their range), ``kind`` ``"door"`` (bounded, at most :data:`DOOR_MAX` wide), ``"branch"`` (bounded,
+    wider) or ``"open"`` (unbounded), and ``wall`` the index of the wall in :attr:`Structure.walls`."""
+
+    bearing: float
+    distance: float
+    width: float | None
+    depth: float
+    kind: str
+    wall: int
+
+
+@dataclass(frozen=True)
+class Structure:
+    """The local structure (see the module doc). ``axis`` (rad, (-pi/2, pi/2], 0 = the robot faces along
+    the hallway), ``width`` (m, wall to wall) and ``offset`` (m, + left of the centre line facing along
+    ``axis``) are None when no hallway pair is seen; ``end`` is the distance (m) along ``axis``'s
+    direction to a wall across the hallway (a dead end, the far wall of a T or L), None when none is
+    seen; ``ahead`` is the free range straight ahead of the axle (m, at most the sonar's range);
+    ``hallway`` the indices of the hallway's two walls (left, right) in ``walls``."""
+
+    walls: tuple[Wall, ...]
+    axis: float | None
+    width: float | None
+    offset: float | None
+    openings: tuple[Opening, ...]
+    ahead: float
+    end: float | None
+    hallway: tuple[int, int] | None
+
+
+class ScanMemory:
+    """The last ``k`` rings, each as its sonars' positions, headings and ranges moved into the current
+    robot frame by the commanded motion (an efference copy).
+
+    :meth:`push` takes the ring read now and the command ``(v, omega)`` that drove the robot since the
+    previous ring (clipped as the drive clips it), integrated as a constant-velocity arc over
+    :data:`~episodic_air.robot.CONTROL_DT` (Eq 5)::
+
+        dtheta = omega dt,  dx = v sin(dtheta) / omega,  dy = v (1 - cos(dtheta)) / omega       (Eq 5)
+    """
+
+    def __init__(self, k: int = 6, dt: float = CONTROL_DT) -> None:
+        if k < 1:
+            raise ValueError(f"ScanMemory: k must be >= 1, got {k}")
+        self.k = int(k)
+        self.dt = float(dt)
+        self._rings: deque[tuple[FloatArray, FloatArray, FloatArray]] = deque(maxlen=self.k)
+
+    def reset(self) -> None:
+        """Forget every ring."""
+        self._rings.clear()
+
+    def __len__(self) -> int:
+        return len(self._rings)
+
+    def push(self, sonar: FloatArray, v: float, omega: float) -> None:
+        """Move the kept rings by the command ``(v, omega)`` (Eq 5), then keep ``sonar`` (16 ranges)."""
+        r = _ring(sonar)
+        v = min(max(float(v), -MAX_V), MAX_V)
+        w = min(max(float(omega), -MAX_OMEGA), MAX_OMEGA)
+        dth = w * self.dt
+        if abs(w) < 1e-9:
+            dx, dy = v * self.dt, 0.0
+        else:
+            dx, dy = v * math.sin(dth) / w, v * (1.0 - math.cos(dth)) / w
+        if self._rings and (dx != 0.0 or dy != 0.0 or dth != 0.0):
+            c, s = math.cos(dth), math.sin(dth)
+            moved = []
+            for pos, head, rng in self._rings:
+                px, py = pos[:, 0] - dx, pos[:, 1] - dy
+                new = np.stack([c * px + s * py, -s * px + c * py], axis=1)
+                moved.append((new, head - dth, rng))
+            self._rings = deque(moved, maxlen=self.k)
+        self._rings.append((SONAR_POSES[:, :2].copy(), SONAR_POSES[:, 2].copy(), r))
+
+    def rings(self) -> list[tuple[FloatArray, FloatArray, FloatArray]]:
+        """The kept rings, oldest first: ``(positions (16, 2), headings (16,), ranges (16,))`` each."""
+        return list(self._rings)
+
+
+def _ring(sonar: FloatArray) -> FloatArray:
+    r = np.asarray(sonar, dtype=np.float64)
+    if r.ndim != 1 or r.shape[0] < N_SONARS:
+        raise ValueError(f"sonar: expected at least {N_SONARS} ranges, got shape {r.shape}")
+    return np.array(r[:N_SONARS], dtype=np.float64)
+
+
+def _wrap(a: FloatArray | float) -> FloatArray:
+    return np.asarray((np.asarray(a) + np.pi) % (2.0 * np.pi) - np.pi, dtype=np.float64)
+
+
+def _line_angle(phi: float) -> float:
+    """``phi`` as a line direction in (-pi/2, pi/2]."""
+    a = (phi + math.pi / 2.0) % math.pi - math.pi / 2.0
+    return math.pi / 2.0 if a <= -math.pi / 2.0 + 1e-12 else a
+
+
+def _offsets(phi: FloatArray, pos: FloatArray, head: FloatArray, rng: FloatArray) -> FloatArray:
+    """Signed Eq 1 offsets ``(A, N)`` of the returns for the line angles ``phi`` ``(A,)`` (NaN where the
+    cone cannot reach a line on the return's side)."""
+    nx, ny = -np.sin(phi)[:, None], np.cos(phi)[:, None]
+    ns = nx * pos[None, :, 0] + ny * pos[None, :, 1]
+    ux, uy = np.cos(head), np.sin(head)
+    nu = nx * ux[None, :] + ny * uy[None, :]
+    axis_proj = ns + rng[None, :] * nu
+    sign = np.where(axis_proj >= 0.0, 1.0, -1.0)
+    cos_dev = np.minimum(sign * nu, 1.0)  # cos of the angle between the heading and the normal on its side
+    sin_dev = np.sqrt(np.maximum(1.0 - cos_dev * cos_dev, 0.0))
+    # cos(e) of Eq 1: cos(dev - beta) outside the half-beam, 1 inside it
+    cos_e = np.where(cos_dev >= _COS_HALF, 1.0, cos_dev * _COS_HALF + sin_dev * _SIN_HALF)
+    d = sign * ns + rng[None, :] * cos_e
+    return np.where(cos_dev > _COS_GRAZING, sign * d, np.nan)
+
+
+def _fit_line(pos: FloatArray, head: FloatArray, rng: FloatArray, phi0: float,
+              rho0: float) -> tuple[float, float, NDArray[np.bool_], FloatArray]:
+    """Eq 2: the fine angle, the mean signed offset of the returns within ``TAU`` of the line, which
+    returns those are, and every return's Eq 1 offset at that angle."""
+    phis = phi0 + _FINE
+    off = _offsets(phis, pos, head, rng)
+    centre = np.full(phis.shape[0], rho0)
+    band = 2.0 * TAU
+    for _ in range(2):  # re-centre the band on its mean, then narrow it to the inlier band
+        near = np.abs(off - centre[:, None]) < band
+        cnt = near.sum(axis=1)
+        centre = np.where(cnt > 0, np.where(near, off, 0.0).sum(axis=1) / np.maximum(cnt, 1), centre)
+        band = TAU
+    res2 = np.where(near, (off - centre[:, None]) ** 2, TAU**2)
+    cost = np.minimum(res2, TAU**2).sum(axis=1)  # Eq 2: outside the band every return costs tau^2
+    k = int(np.argmin(np.where(cnt >= MIN_SUPPORT, cost, np.inf)))
+    return float(phis[k]), float(centre[k]), near[k], off[k]
+
+
+def _walls(pos: FloatArray, head: FloatArray, rng: FloatArray,
+           sonar: NDArray[np.int64]) -> list[tuple[float, float, NDArray[np.bool_], float, float, float]]:
+    """Sequential Hough extraction (Eq 2): ``(phi, signed offset, inlier mask, rms, first, last)`` per
+    line (``first``, ``last``: its returns' extreme positions along ``phi``). A line is a
+    wall when its returns come from at least two sonars (one sonar's returns over the rings of a
+    straight drive line up along the drive), spread :data:`MIN_EXTENT` along it and lie within
+    :data:`MAX_RMS` of it; the returns of a line that is not are set aside."""
+    n = rng.shape[0]
+    pool = np.ones(n, dtype=bool)
+    out: list[tuple[float, float, NDArray[np.bool_], float, float, float]] = []
+    off_all = _offsets(_COARSE, pos, head, rng)
+    na = _COARSE.shape[0]
+    for _ in range(2 * MAX_WALLS):
+        if pool.sum() < MIN_SUPPORT or len(out) == MAX_WALLS:
+            break
+        off = off_all[:, pool]
+        ok = np.isfinite(off)
+        x = (np.where(ok, off, 0.0) + SONAR_MAX_RANGE + 0.5) / _BIN
+        b0 = np.floor(x).astype(np.int64)
+        frac = x - b0
+        b0 = np.clip(b0, 0, _NBINS - 2)
+        rows = np.arange(na)[:, None] * _NBINS
+        w = ok.astype(float)
+        acc = np.bincount((rows + b0).ravel(), (w * (1.0 - frac)).ravel(), na * _NBINS)
+        acc += np.bincount((rows + b0 + 1).ravel(), (w * frac).ravel(), na * _NBINS)
+        acc = acc.reshape(na, _NBINS)
+        acc3 = acc.copy()
+        acc3[:, 1:] += acc[:, :-1]
+        acc3[:, :-1] += acc[:, 1:]
+        k, b = np.unravel_index(int(np.argmax(acc3)), acc3.shape)
+        if acc3[k, b] < MIN_SUPPORT - 0.5:
+            break
+        rho0 = b * _BIN - (SONAR_MAX_RANGE + 0.5)
+        idx = np.flatnonzero(pool)
+        phi, rho, inl, o = _fit_line(pos[idx], head[idx], rng[idx], float(_COARSE[k]), rho0)
+        if inl.sum() < MIN_SUPPORT:  # the strongest cell is no line: nor is any weaker one
+            break
+        mask = np.zeros(n, dtype=bool)
+        mask[idx[inl]] = True
+        pool &= ~mask
+        rms = float(np.sqrt(np.mean((o[inl] - rho) ** 2)))
+        along = math.cos(phi) * (pos[mask, 0] + rng[mask] * np.cos(head[mask])) \
+            + math.sin(phi) * (pos[mask, 1] + rng[mask] * np.sin(head[mask]))
+        ids = sonar[mask]
+        if np.any(ids != ids[0]) and float(np.ptp(along)) >= MIN_EXTENT and rms <= MAX_RMS:
+            out.append((phi, rho, mask, rms, float(along.min()), float(along.max())))
+    return out
+
+
+def _pair_fit(pos: FloatArray, head: FloatArray, rng: FloatArray, phi0: float,
+              left: NDArray[np.bool_], right: NDArray[np.bool_]) -> tuple[float, float, float]:
+    """Eq 3: the common angle of two parallel walls and their distances (left, right of ``phi``)."""
+    phis = phi0 + _PAIR_FINE
+    both = left | right
+    off = _offsets(phis, pos[both], head[both], rng[both])
+    ok = np.isfinite(off).all(axis=0)  # the returns in view at every angle of the sweep
+    lm, rm = ok & left[both], ok & right[both]
+    if not lm.any() or not rm.any():
+        lm, rm, ok = left[both], right[both], np.ones_like(ok)
+    off = np.where(np.isfinite(off), off, 0.0)
+    ml = (off * lm).sum(axis=1) / max(int(lm.sum()), 1)
+    mr = (off * rm).sum(axis=1) / max(int(rm.sum()), 1)
+    cost = (((off - ml[:, None]) * lm) ** 2).sum(axis=1) + (((off - mr[:, None]) * rm) ** 2).sum(axis=1)
+    k = int(np.argmin(cost))
+    return float(phis[k]), float(ml[k]), float(-mr[k])
+
+
+def _cone_hits(pos: FloatArray, head: FloatArray, nx: float, ny: float, d: float) -> tuple[FloatArray, FloatArray]:
+    """Range ``(N, R)`` along each of the cones' rays to the line ``n . p = d`` (inf where a ray does not
+    reach it or grazes it) and the rays' hit positions ``t`` along the line's direction ``(-ny, nx)``."""
+    ang = head[:, None] + _RAY_OFFSETS[None, :]
+    ca, sa = np.cos(ang), np.sin(ang)
+    c = nx * ca + ny * sa
+    gap = d - (nx * pos[:, 0] + ny * pos[:, 1])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        rr = np.where(c > _COS_GRAZING, gap[:, None] / np.where(c > _COS_GRAZING, c, 1.0), np.inf)
+    rr = np.where(rr > 0.0, rr, np.inf)
+    fin = np.isfinite(rr)
+    rz = np.where(fin, rr, 0.0)
+    t = -ny * (pos[:, 0:1] + rz * ca) + nx * (pos[:, 1:2] + rz * sa)
+    return rr, np.where(fin, t, np.nan)
+
+
+@dataclass(frozen=True)
+class _Evidence:
+    """Wall ``wi``'s line cut into cells of :data:`_CELL` m along ``(-ny, nx)``: the weight of readings
+    whose rays passed it (``free``: a finite echo 2, no echo 1), of echoes that met it (``occ``) and
+    the deepest reading through each cell (``depth``, m beyond the line)."""
+
+    free: FloatArray
+    occ: FloatArray
+    depth: FloatArray
+
+
+def _evidence(pos: FloatArray, head: FloatArray, rng: FloatArray, wi: int,
+              lines: list[tuple[float, float, float]], through: tuple[int, ...]) -> _Evidence:
+    """Eq 4's evidence along wall ``wi``'s line (see :class:`_Evidence`); ``through`` are the walls whose
+    lines it lies behind (it is seen through their openings)."""
+    nx, ny, d = lines[wi]
+    rr, t = _cone_hits(pos, head, nx, ny, d)
+    echo = rng < _NO_ECHO
+    reading = np.where(echo, rng, _NO_ECHO)[:, None]
+    in_view = np.isfinite(rr) & (rr < _NO_ECHO - TAU)
+    # a ray's foot behind another wall's line is not in view of this one
+    tz = np.nan_to_num(t)
+    hx, hy = d * nx - ny * tz, d * ny + nx * tz
+    for wj, (mx, my, dj) in enumerate(lines):
+        if wj in through:  # a wall seen through wall wj's opening: only its part behind wj is in view
+            in_view &= (mx * hx + my * hy) > dj - TAU
+        elif wj != wi:
+            in_view &= (mx * hx + my * hy) < dj + TAU
+    free = in_view & (rr < reading - TAU)  # the ray passed the line: nothing there (the nearest echo model)
+    hit = in_view & echo[:, None] & (np.abs(rr - reading) <= TAU)
+    cell = np.clip(((tz + _HALF_SPAN) / _CELL).astype(np.int64), 0, _NCELLS - 1)
+    # one vote per reading and cell for free rays; an echo's vote shared by the rays that could have made it
+    # (a cone's rays meet the line in order, so a reading's repeated cells are neighbours)
+    first = free.copy()
+    first[:, 1:] &= ~(free[:, :-1] & (cell[:, 1:] == cell[:, :-1]))
+    w_free = np.broadcast_to(np.where(echo, 2.0, 1.0)[:, None], free.shape)
+    free_w = np.bincount(cell[first], w_free[first], _NCELLS).astype(np.float64)
+    # an echo came from a ray whose foot no other reading saw through, where it has such rays
+    clear = hit & (free_w[cell] <= 0.0)
+    hit = np.where(clear.any(axis=1, keepdims=True), clear, hit)
+    nh = hit.sum(axis=1, keepdims=True)
+    occ = np.bincount(cell[hit], (np.ones_like(rr) / np.maximum(nh, 1))[hit], _NCELLS).astype(np.float64)
+    fin = np.isfinite(rr)
+    cos_n = np.where(fin, (d - (nx * pos[:, 0] + ny * pos[:, 1]))[:, None] / np.where(fin, rr, 1.0), 0.0)
+    dep = np.where(free, (reading - np.where(fin, rr, 0.0)) * cos_n, 0.0)
+    depth = np.zeros(_NCELLS)
+    np.maximum.at(depth, cell[free], dep[free])
+    return _Evidence(free_w, occ, depth)
+
+
+def _cells(ev: _Evidence) -> tuple[NDArray[np.bool_], NDArray[np.bool_]]:
+    """Cells where an echo met the line (``wall``: shared echo weight at least 0.3, a quarter of the free
+    weight) and cells only passed through (``free``)."""
+    wall = (ev.occ >= 0.5) & (4.0 * ev.occ >= ev.free)
+    return wall, (ev.free > 0.0) & ~wall
+
+
+def _gaps(ev: _Evidence) -> list[tuple[int, int]]:
+    """Runs of cells ``[a, b)`` between wall cells that readings saw through: free cells, bridging up to
+    three cells without evidence, with a cell of free weight at least :data:`MIN_GAP_WEIGHT` and a
+    reading at least :data:`DEPTH_MIN` beyond the line."""
+    wall, free = _cells(ev)
+    runs: list[tuple[int, int]] = []
+    i, n = 0, free.shape[0]
+    while i < n:
+        if not free[i]:
+            i += 1
+            continue
+        j, last = i + 1, i
+        while j < n and not wall[j] and j - last <= 3:
+            if free[j]:
+                last = j
+            j += 1
+        a, b = i, last + 1
+        if ev.free[a:b].max() >= MIN_GAP_WEIGHT and ev.depth[a:b].max() >= DEPTH_MIN:
+            runs.append((a, b))
+        i = last + 1
+    return runs
+
+
+def _openings(evidence: list[_Evidence], lines: list[tuple[float, float, float]],
+              behind: list[tuple[int, ...]]) -> list[Opening]:
+    """Eq 4 for every wall: each gap's edges, midway between its outermost free cell and the nearest
+    echo beyond it (or where another wall's line crosses), its width, bearing and depth."""
+    out: list[Opening] = []
+    for wi, ev in enumerate(evidence):
+        nx, ny, d = lines[wi]
+        wall_cells = np.flatnonzero(_cells(ev)[0])
+        for a, b in _gaps(ev):
+            a_in = a * _CELL - _HALF_SPAN
+            b_in = b * _CELL - _HALF_SPAN
+            below, above = wall_cells[wall_cells < a], wall_cells[wall_cells >= b]
+            out_lo = (below.max() + 1) * _CELL - _HALF_SPAN if below.size else None
+            out_hi = above.min() * _CELL - _HALF_SPAN if above.size else None
+            # a wall seen through this one (a room beyond a door) does not bound its gaps
+            x_lo, x_hi = _crossings(lines[wi], [ln for j, ln in enumerate(lines) if j != wi and wi not in behind[j]],
+                                    a_in, b_in)
+            # a corner: another wall's line crosses between the gap and the echoes beyond it
+            if x_lo is not None and (out_lo is None or x_lo >= out_lo - _SNAP):
+                lo: float | None = x_lo
+            else:
+                lo = None if out_lo is None else (a_in + out_lo) / 2.0
+            if x_hi is not None and (out_hi is None or x_hi <= out_hi + _SNAP):
+                hi: float | None = x_hi
+            else:
+                hi = None if out_hi is None else (b_in + out_hi) / 2.0
+            mid = ((lo if lo is not None else a_in) + (hi if hi is not None else b_in)) / 2.0
+            cx, cy = d * nx - ny * mid, d * ny + nx * mid
+            width = None if lo is None or hi is None else hi - lo
+            kind = "open" if width is None else ("door" if width <= DOOR_MAX else "branch")
+            out.append(Opening(math.atan2(cy, cx), math.hypot(cx, cy), width, float(ev.depth[a:b].max()), kind, wi))
+    return out
+
+
+def _crossings(line: tuple[float, float, float], others: list[tuple[float, float, float]], a: float,
+               b: float) -> tuple[float | None, float | None]:
+    """Where the ``others`` lines cross ``line`` (normal, distance) below ``a`` and above ``b`` along it
+    (the nearest each side; None where none does within the sonar's range)."""
+    nx, ny, d = line
+    lo: float | None = None
+    hi: float | None = None
+    for mx, my, dj in others:
+        den = -ny * mx + nx * my  # m . direction
+        if abs(den) < math.sin(math.radians(30.0)):
+            continue
+        t = (dj - d * (nx * mx + ny * my)) / den
+        if t < a and (lo is None or t > lo) and a - t < SONAR_MAX_RANGE:
+            lo = t
+        if t > b and (hi is None or t < hi) and t - b < SONAR_MAX_RANGE:
+            hi = t
+    return lo, hi
+
+
+def perceive(sonar: FloatArray, memory: ScanMemory | None = None) -> Structure:
+    """The :class:`Structure` read from the ring ``sonar`` (16 ranges, m) and the rings kept in
+    ``memory`` (push before perceiving: a newest kept ring equal to ``sonar`` is not counted twice)."""
+    r0 = _ring(sonar)
+    rings: list[tuple[FloatArray, FloatArray, FloatArray]] = memory.rings() if memory is not None else []
+    if rings and np.array_equal(rings[-1][2], r0):
+        rings = rings[:-1]
+    rings.append((SONAR_POSES[:, :2], SONAR_POSES[:, 2], r0))
+    pos_all = np.concatenate([p for p, _, _ in rings])
+    head_all = np.concatenate([h for _, h, _ in rings])
+    rng_all = np.concatenate([r for _, _, r in rings])
+    echo = rng_all < _NO_ECHO
+    pos, head, rng = pos_all[echo], head_all[echo], rng_all[echo]
+    ids = np.tile(np.arange(N_SONARS), len(rings))[echo]
+
+    found = _walls(pos, head, rng, ids) if rng.shape[0] >= MIN_SUPPORT else []
+    walls: list[Wall] = []
+    lines: list[tuple[float, float, float]] = []
+    centres: list[tuple[float, float]] = []
+    for phi, rho, mask, rms, first, last in found:
+        sgn = 1.0 if rho >= 0.0 else -1.0
+        nx, ny = -math.sin(phi) * sgn, math.cos(phi) * sgn
+        dist = abs(rho)
+        angle = _line_angle(phi)
+        flip = math.cos(angle - phi) < 0.0  # positions along angle's direction, not phi's
+        extent = (-last, -first) if flip else (first, last)
+        normal = math.atan2(ny, nx)
+        walls.append(Wall(angle, dist, normal, 1 if math.sin(normal) >= 0.0 else -1, int(mask.sum()), extent, rms))
+        px = pos[mask, 0] + rng[mask] * np.cos(head[mask])
+        py = pos[mask, 1] + rng[mask] * np.sin(head[mask])
+        lines.append((nx, ny, dist))
+        centres.append((float(px.mean()), float(py.mean())))
+
+    axis = width = offset = None
+    hallway: tuple[int, int] | None = None
+    best = 0
+    for i in range(len(walls)):
+        for j in range(i + 1, len(walls)):
+            a, b = walls[i], walls[j]
+            dang = abs(_line_angle(a.angle - b.angle))
+            opposite = math.cos(a.normal - b.normal) < -math.cos(PARALLEL_TOL)
+            if dang < PARALLEL_TOL and opposite and MIN_WIDTH <= a.distance + b.distance <= MAX_WIDTH:
+                if a.support + b.support > best:
+                    best = a.support + b.support
+                    hallway = (i, j)
+    if hallway is not None:
+        i, j = hallway
+        phi0 = found[i][0]
+        # left of the axis direction: the wall whose normal is +90 deg from the axis
+        ax0 = _line_angle(phi0)
+        left_i = i if math.sin(walls[i].normal - ax0) > 0.0 else j
+        right_i = j if left_i == i else i
+        phi, dl, dr = _pair_fit(pos, head, rng, ax0, found[left_i][2], found[right_i][2])
+        if dl > 0.0 and dr > 0.0:
+            axis, width, offset = _line_angle(phi), dl + dr, (dr - dl) / 2.0
+            hallway = (left_i, right_i)
+        else:
+            hallway = None
+
+    end: float | None = None
+    if axis is not None:
+        ux, uy = math.cos(axis), math.sin(axis)
+        for wi, (nx, ny, d) in enumerate(lines):
+            if hallway is not None and wi in hallway:
+                continue
+            c = nx * ux + ny * uy
+            if c > math.cos(math.radians(20.0)):
+                e = d / c
+                end = e if end is None or e < end else end
+
+    ahead = SONAR_MAX_RANGE
+    for w, (nx, _, d) in zip(walls, lines, strict=True):
+        if nx > 0.05:  # the heading ray meets the line at (d / nx, 0)
+            x = d / nx
+            if w.extent[0] - 0.5 <= math.cos(w.angle) * x <= w.extent[1] + 0.5:
+                ahead = min(ahead, x)
+    front = r0[[3, 4]]
+    front = front[front < _NO_ECHO]
+    if front.size:
+        ahead = min(ahead, float(np.min(front * math.cos(math.radians(10.0)) + 0.166)))
+
+    behind: list[tuple[int, ...]] = []
+    for wi, (cx, cy) in enumerate(centres):
+        behind.append(tuple(wj for wj, (mx, my, dj) in enumerate(lines) if wj != wi and mx * cx + my * cy > dj + TAU))
+    evidence = [_evidence(pos_all, head_all, rng_all, wi, lines, behind[wi]) for wi in range(len(lines))]
+    openings = _openings(evidence, lines, behind)
+    return Structure(tuple(walls), axis, width, offset, tuple(openings), ahead, end, hallway)
+
