@@ -10,7 +10,7 @@ import pytest
 from episodic_air.cli import build_parser
 from episodic_air.commands.evaluate import CONTROLLER_NAMES, FAULT_NAMES, spec_from_args
 from episodic_air.config import load_air_config
-from episodic_air.evaluation.spec import CONDITIONS, ERRANDS, ERRANDS_PLAN, EvaluationSpec
+from episodic_air.evaluation.spec import CONDITIONS, DEFAULT_CONTROLLERS, ERRANDS, ERRANDS_PLAN, EvaluationSpec
 from episodic_air.task import DEFAULT_TIME_LIMIT_S
 
 
@@ -20,7 +20,7 @@ def _spec(*argv: str) -> EvaluationSpec:
 
 def test_no_options_are_the_specs_defaults() -> None:
     spec = _spec()
-    assert spec == EvaluationSpec(CONTROLLER_NAMES)
+    assert spec == EvaluationSpec(DEFAULT_CONTROLLERS) and set(DEFAULT_CONTROLLERS) <= set(CONTROLLER_NAMES)
     assert (spec.trials, spec.first_seed, spec.demos, spec.route) == (20, 0, 5, "room8_to_room2")
     assert spec.conditions == CONDITIONS and spec.errands_plan == ERRANDS_PLAN and spec.seeds == range(0, 20)
     assert spec.time_limit_s == DEFAULT_TIME_LIMIT_S  # a leg's own limit

@@ -21,14 +21,13 @@ from typing import Any
 
 import numpy as np
 
+from episodic_air.evaluation.spec import REPORTED_FIRST_BUILDING
 from episodic_air.planner import hallway_route, junctions
 from episodic_air.world.office_map import OfficeMap
 
 __all__ = ["REPORTED_FIRST_BUILDING", "TUNING_NOTE", "building", "building_rng", "errand_plan", "junction_kind",
            "route_facts", "room_pairs", "room_pairs_with_hallway"]
 
-REPORTED_FIRST_BUILDING = 10000
-"""The first building seed of reported figures; the seeds below it are for tuning."""
 TUNING_NOTE = (f"building seeds below {REPORTED_FIRST_BUILDING} are for tuning; report on "
                f"{REPORTED_FIRST_BUILDING} and up, never tuned on")
 """The seed policy in one sentence, for the commands' ``--help``."""
@@ -82,20 +81,20 @@ def room_pairs_with_hallway(office: OfficeMap, rng: np.random.Generator, k: int,
     return [pairs[int(i)] for i in picked]
 
 
-def errand_plan(office: OfficeMap, rng: np.random.Generator, rooms: tuple[int, int] = (4, 5)) -> tuple[int, ...]:
-    """An errand of ``rooms[0]..rooms[1]`` rooms (uniform), each a different room when the map has
-    enough, else never the same room twice in a row."""
+def errand_plan(office: OfficeMap, rng: np.random.Generator, rooms: tuple[int, int] = (4, 5),
+                starts: tuple[int, ...] = ()) -> tuple[int, ...]:
+    """An errand of ``rooms[0]..rooms[1]`` rooms (uniform), beginning with ``starts`` (e.g. the trial's main
+    pair, whose demonstrations the first leg then shares), the others drawn uniformly: each a room not yet
+    in the plan when the map has enough, else never the same room twice in a row."""
     n = int(rng.integers(rooms[0], rooms[1] + 1))
     numbers = sorted(office.rooms)
     if len(numbers) < 2:
         raise ValueError(f"map '{office.name}': an errand needs two rooms, the map has {len(numbers)}")
-    if len(numbers) >= n:
-        return tuple(int(numbers[int(i)]) for i in rng.choice(len(numbers), size=n, replace=False))
-    plan = [int(numbers[int(rng.integers(len(numbers)))])]
+    plan = [int(r) for r in starts]
     while len(plan) < n:
-        nxt = int(numbers[int(rng.integers(len(numbers)))])
-        if nxt != plan[-1]:
-            plan.append(nxt)
+        fresh = [r for r in numbers if r not in plan]
+        pool = fresh if len(fresh) >= n - len(plan) else [r for r in numbers if not plan or r != plan[-1]]
+        plan.append(int(pool[int(rng.integers(len(pool)))]))
     return tuple(plan)
 
 

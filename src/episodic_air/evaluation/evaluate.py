@@ -26,6 +26,7 @@ from pathlib import Path
 from typing import Any
 
 from episodic_air.errand_plan import check_plan
+from episodic_air.evaluation.building_trials import TUNING_NOTE
 from episodic_air.evaluation.conditions import ALL_CONDITIONS
 from episodic_air.evaluation.controllers import CONTROLLERS, effective_config
 from episodic_air.evaluation.spec import EvaluationSpec
@@ -55,6 +56,7 @@ def summarise(trials: Sequence[dict[str, Any]]) -> dict[str, Any]:
             act = [t["act_us_median"] for t in rows if t.get("act_us_median") is not None]
             ctl[name] = {
                 "trials": len(rows),
+                "successes": len(ok),
                 "success_rate": len(ok) / len(rows),
                 "success_ci95": list(wilson_ci95(len(ok), len(rows))),
                 "path_ratio_mean": ratio_m,
@@ -64,7 +66,19 @@ def summarise(trials: Sequence[dict[str, Any]]) -> dict[str, Any]:
                 "matching_us_median": statistics.median(match) if match else None,
                 "act_us_median": statistics.median(act) if act else None,
             }
+            if any("topology" in t for t in rows):
+                ctl[name]["by_topology"] = _by_topology(rows)
         out[cond] = {"controllers": ctl}
+    return out
+
+
+def _by_topology(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
+    """Successes of ``rows`` (generated buildings) per hallway topology, with Wilson 95 % intervals."""
+    out = {}
+    for topo in sorted({str(t.get("topology")) for t in rows}):
+        sub = [t for t in rows if str(t.get("topology")) == topo]
+        ok = sum(bool(t["success"]) for t in sub)
+        out[topo] = {"trials": len(sub), "successes": ok, "success_ci95": list(wilson_ci95(ok, len(sub)))}
     return out
 
 
@@ -81,10 +95,18 @@ def evaluate(spec: EvaluationSpec, out: Path, *, workers: int = 2, ray_address: 
     for c in spec.conditions:
         if c not in ALL_CONDITIONS:
             raise ValueError(f"--conditions: unknown condition {c!r} (known: {', '.join(ALL_CONDITIONS)})")
-    office, route = spec.main_route()
-    if spec.drives_errands:
-        check_plan(office, spec.errands_plan, "--errands-plan")
-    floor = shortest_path(office, route.start_room, route.goal_room).length
+    if spec.first_building is None:
+        office, route = spec.main_route()
+        if spec.drives_errands:
+            check_plan(office, spec.errands_plan, "--errands-plan")
+        floor: float | None = shortest_path(office, route.start_room, route.goal_room).length
+        planned = spec.planned
+        where = route.name if planned is None else f"planned {planned[0]}: {planned[1]} -> {planned[2]}"
+    else:
+        floor, buildings = None, spec.buildings
+        assert buildings is not None
+        where = (f"generated buildings {buildings.start}..{buildings.stop - 1}: each trial its own building, room pair "
+                 "and errand plan")
     runner = make_runner(workers, ray_address)
     tasks = [(s, spec) for s in spec.seeds]
     # Trials in blocks of the runner's width, so that progress is seen; each trial is a pure function of
@@ -103,24 +125,35 @@ def evaluate(spec: EvaluationSpec, out: Path, *, workers: int = 2, ray_address: 
     configs = {c: (None if (cfg := effective_config(c, spec.config)) is None else asdict(cfg))
                for c in spec.controllers}
     configs.update({name: asdict(cfg) for name, cfg in spec.variants})
-    planned = spec.planned
-    result = {
-        "settings": {"trials": spec.trials, "first_seed": spec.first_seed, "demonstrations": spec.demos,
-                     "route": route.name if planned is None else f"planned {planned[0]}: {planned[1]} -> {planned[2]}",
-                     "shortest_path_m": floor, "sonar_noise_sigma_m": NOISE_SIGMA, "dropout_prob": NOISE_DROPOUT,
+    settings: dict[str, Any] = {"trials": spec.trials, "first_seed": spec.first_seed, "demonstrations": spec.demos,
+                     "route": where, "shortest_path_m": floor, "sonar_noise_sigma_m": NOISE_SIGMA,
+                     "dropout_prob": NOISE_DROPOUT,
                      "start_jitter": "+-0.3 m, +-15 deg", "perturbed": "0.4 m box in the hallway, speed x0.7-1.3",
                      "kidnapped": "a pose on the route's hallway centre line, facing along it",
-                     "errands_plan": list(spec.errands_plan) if spec.drives_errands else None,
+                     "errands_plan": (list(spec.errands_plan) if spec.drives_errands and spec.first_building is None
+                                      else "4-5 rooms drawn from each building's seed" if spec.drives_errands
+                                      else None),
                      "time_limit_s": spec.time_limit_s, "runner": runner.describe(),
                      "config": "default" if spec.config is None else "from --config",
-                     "controllers": configs, "peers": _peer_settings(rows)},
-        "conditions": summarise(rows),
-        "trials": rows,
-    }
+                     "controllers": configs, "peers": _peer_settings(rows)}
+    if spec.buildings is not None:
+        settings["buildings"] = {"first": spec.buildings.start, "count": len(spec.buildings),
+                                 "seed_policy": TUNING_NOTE}
+    result: dict[str, Any] = {"settings": settings, "conditions": summarise(rows), "trials": rows}
+    if spec.buildings is not None:
+        result["buildings"] = _building_facts(spec.buildings)
     out.mkdir(parents=True, exist_ok=True)
     (out / "evaluation.json").write_text(json.dumps(result, indent=2) + "\n")
     plot(result, out / "evaluation.png")
     return result
+
+
+def _building_facts(seeds: range) -> dict[str, Any]:
+    """Each trial's building by seed: its facts (:func:`episodic_air.world.buildings.building_facts`)."""
+    from episodic_air.evaluation.building_trials import building
+    from episodic_air.world.buildings import building_facts
+
+    return {str(s): building_facts(building(s)) for s in seeds}
 
 
 def _so_far(rows: Sequence[dict[str, Any]]) -> str:

@@ -16,8 +16,9 @@ if TYPE_CHECKING:
     from episodic_air.routes import Route
     from episodic_air.world.maps import OfficeMap
 
-__all__ = ["CONDITIONS", "DEFAULT_ROUTE", "ERRANDS", "ERRANDS_SPEED", "ERRANDS_PLAN", "ERRAND_CONDITIONS",
-           "KIDNAPPED", "SPEED_CONDITIONS", "EvaluationSpec"]
+__all__ = ["CONDITIONS", "DEFAULT_CONTROLLERS", "DEFAULT_ROUTE", "ERRANDS", "ERRANDS_SPEED", "ERRANDS_PLAN",
+           "ERRAND_CONDITIONS", "KIDNAPPED", "REPORTED_FIRST_BUILDING", "SECONDS_PER_LEG", "SPEED_CONDITIONS",
+           "EvaluationSpec", "TrialWorld", "estimate_minutes"]
 
 KIDNAPPED = "kidnapped"
 ERRANDS = "errands"
@@ -38,6 +39,39 @@ ERRANDS_PLAN = (8, 2, 9, 5, 8)
 into Room 9 and one back out of it."""
 DEFAULT_ROUTE = "room8_to_room2"
 """The main route of a trial unless another is named or planned."""
+DEFAULT_CONTROLLERS = ("air", "switching")
+"""The controllers ``evaluate`` runs unless others are named: AIR and the schemata alone (minutes, not hours)."""
+REPORTED_FIRST_BUILDING = 10000
+"""The first generated building of reported figures (``--first-building``'s default); seeds below are for
+tuning (:mod:`episodic_air.evaluation.building_trials`)."""
+
+
+SECONDS_PER_LEG = 1.0
+"""Approximate CPU seconds one driven leg costs on one core (a demonstration or a controller's leg, the
+recorded ones and the time-outs together): measured on generated buildings and the office with ``air`` and
+``switching`` at 0.7-1.0 s a leg; slower controllers (the peers that train a model) cost more."""
+
+
+def estimate_minutes(spec: EvaluationSpec, workers: int) -> float:
+    """About how many minutes ``spec`` runs on ``workers`` processes: :data:`SECONDS_PER_LEG` times the legs
+    driven -- per trial, ``demos`` demonstrations of the main route and of each further errand leg, and
+    every controller's legs under every condition (an errand: its plan's legs; on generated buildings 3.5,
+    the mean of 3 and 4)."""
+    errand_legs = 3.5 if spec.first_building is not None else float(len(spec.errands_plan) - 1)
+    legs = sum(errand_legs if c in ERRAND_CONDITIONS else 1.0 for c in spec.conditions)
+    demos = spec.demos * (1.0 + (errand_legs - 1.0 if spec.drives_errands else 0.0))
+    per_trial = SECONDS_PER_LEG * (demos + legs * (len(spec.controllers) + len(spec.variants)))
+    return spec.trials * per_trial / max(1, workers) / 60.0
+
+
+class TrialWorld(NamedTuple):
+    """Where one trial drives: the map, the main route and the errand plan (and, on a generated
+    building, its seed)."""
+
+    office: OfficeMap
+    route: Route
+    errands_plan: tuple[int, ...]
+    building: int | None = None
 
 
 class EvaluationSpec(NamedTuple):
@@ -67,6 +101,9 @@ class EvaluationSpec(NamedTuple):
     """A folder: every leg is also written there as a ROS 2 bag (``evaluate --record``)."""
     time_limit_s: float = 300.0
     """Simulated seconds each leg may take (the leg's default, :data:`~episodic_air.task.DEFAULT_TIME_LIMIT_S`)."""
+    first_building: int | None = None
+    """Set: trial ``first_seed + i`` drives generated building ``first_building + i``, its own room pair and
+    errand plan drawn from the building's seed (:meth:`trial_world`); ``None``: every trial on one map."""
 
     @property
     def drives_errands(self) -> bool:
@@ -78,9 +115,37 @@ class EvaluationSpec(NamedTuple):
         """The trial seeds, in order."""
         return range(self.first_seed, self.first_seed + self.trials)
 
+    def building_of(self, seed: int) -> int | None:
+        """The generated building trial ``seed`` drives (``None``: the spec's one map)."""
+        return None if self.first_building is None else self.first_building + seed - self.first_seed
+
+    @property
+    def buildings(self) -> range | None:
+        """The building seeds of the trials, in order (``None``: one map for every trial)."""
+        return None if self.first_building is None else range(self.first_building, self.first_building + self.trials)
+
+    def trial_world(self, seed: int) -> TrialWorld:
+        """Where trial ``seed`` drives: on a generated building, the building of :meth:`building_of`, a room
+        pair with at least 3 m of hallway between the doors and an errand plan that starts with that pair
+        and visits 4-5 rooms, each drawn from the building seed's own stream
+        (:mod:`episodic_air.evaluation.building_trials`); else :meth:`main_route` and ``errands_plan``."""
+        building = self.building_of(seed)
+        if building is None:
+            office, route = self.main_route()
+            return TrialWorld(office, route, self.errands_plan)
+        from episodic_air.evaluation.building_trials import building as building_map
+        from episodic_air.evaluation.building_trials import building_rng, errand_plan, room_pairs_with_hallway
+        from episodic_air.planner import plan_route
+
+        office = building_map(building)
+        a, b = room_pairs_with_hallway(office, building_rng(building, "pairs"), 1)[0]
+        plan = errand_plan(office, building_rng(building, "errands"), starts=(a, b))
+        return TrialWorld(office, plan_route(office, a, b), plan, building)
+
     def main_route(self) -> tuple[OfficeMap, Route]:
         """The map and the trial's main route (a route file, or planned from the map); a bad route or
-        map raises the loader's one-line error."""
+        map raises the loader's one-line error. (On generated buildings each trial has its own:
+        :meth:`trial_world`.)"""
         # Imported here: the command line imports this module before anything is loaded.
         from episodic_air.planner import plan_route
         from episodic_air.routes import load_route

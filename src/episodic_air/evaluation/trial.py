@@ -20,8 +20,8 @@ from episodic_air.agent_config import behavior_table
 from episodic_air.behavior.subsystem import default_library
 from episodic_air.episodes import RunRecord, drive_legs
 from episodic_air.evaluation.controllers import CONTROLLERS, TrialContext, air_builder
-from episodic_air.evaluation.plans import trial_plans
-from episodic_air.evaluation.spec import EvaluationSpec
+from episodic_air.evaluation.plans import TrialPlan, trial_plans
+from episodic_air.evaluation.spec import ERRAND_CONDITIONS, EvaluationSpec
 from episodic_air.logs.bag_writer import write_agent_bag, write_run_bag
 from episodic_air.memory import EpisodicMemory
 from episodic_air.seeding import Seeds
@@ -30,7 +30,10 @@ from episodic_air.world.pioneer import OBS_DIM
 from episodic_air.world.shortest_path import leg_floor
 from episodic_air.world.simulation import GroundTruth
 
-__all__ = ["TrialResult", "builders", "run_trial", "trial_rows", "truth_of"]
+__all__ = ["OPERATOR", "TrialResult", "builders", "run_trial", "trial_rows", "truth_of"]
+
+OPERATOR = "operator"
+"""The controller name of the ground-truth operator's demonstrations (on generated buildings): the ceiling."""
 
 
 @dataclass(frozen=True)
@@ -94,13 +97,33 @@ def truth_of(sim: Any) -> Callable[[], GroundTruth]:
     return lambda: sim.truth
 
 
+def _operator_rows(plan: TrialPlan, cond: str, seed: int, office: OfficeMap) -> list[dict[str, Any]]:
+    """The ground-truth operator's demonstrations behind ``plan``'s lessons, one row each (the ceiling):
+    controller ``operator``, the leg they teach, their demonstration's number."""
+    rows = []
+    for i, (leg, runs) in enumerate(zip(plan.legs, plan.taught_runs, strict=False)):
+        for k, rec in enumerate(runs):
+            row = _row(OPERATOR, cond, seed, i, leg.start_room, leg.goal_room, rec, office, None)
+            row["demonstration"] = k
+            rows.append(row)
+    return rows
+
+
 def run_trial(seed: int, spec: EvaluationSpec) -> list[dict[str, Any]]:
     """Every controller of ``spec`` under every condition of trial ``seed`` (see the module doc): each
-    condition a plan of legs (:mod:`~episodic_air.evaluation.plans`), driven by the one leg loop."""
-    office, route = spec.main_route()
+    condition a plan of legs (:mod:`~episodic_air.evaluation.plans`), driven by the one leg loop. On a
+    generated building (``spec.first_building``) the operator's demonstrations come first, as rows of
+    controller ``operator`` under ``nominal`` (the main route's) and the errand conditions (each leg's),
+    and every row names the building and the geometry of its leg's route."""
+    world = spec.trial_world(seed)
+    office, route = world.office, world.route
     seeds = Seeds(seed)
-    plans = trial_plans(office, route, seed, spec)
+    plans = trial_plans(office, route, seed, spec, world.errands_plan)
     rows: list[dict[str, Any]] = []
+    if world.building is not None:
+        for cond in spec.conditions:
+            if cond == "nominal" or cond in ERRAND_CONDITIONS:
+                rows += _operator_rows(plans[cond], cond, seed, office)
     behavior_ids = behavior_table(EpisodicMemory(OBS_DIM), default_library())[1]
     for name, build in builders(spec):
         for cond in spec.conditions:
@@ -112,7 +135,28 @@ def run_trial(seed: int, spec: EvaluationSpec) -> list[dict[str, Any]]:
             for i, (leg, rec) in enumerate(zip(plan.legs, recs, strict=True)):
                 rows.append(_row(name, cond, seed, i, plan.from_rooms[i], leg.goal_room, rec, office, controller))
                 _record(spec, controller, rec, behavior_ids, f"{name}/{cond}/{plan.record_names[i]}")
+    if world.building is not None:
+        _name_the_building(rows, world.building, office, plans)
     return rows
+
+
+def _name_the_building(rows: list[dict[str, Any]], building: int, office: OfficeMap,
+                       plans: dict[str, TrialPlan]) -> None:
+    """Each row gets its building seed (``building``: ``episodic-air map generate --seed S`` redraws the map),
+    the map's name and topology, the route its leg drives (``route_start_room``) and that route's geometry
+    (:func:`~episodic_air.evaluation.building_trials.route_facts`), so that a failure can be redrawn."""
+    from episodic_air.evaluation.building_trials import route_facts
+    from episodic_air.world.buildings import building_facts
+
+    topology = building_facts(office)["topology"]
+    facts: dict[tuple[int, int], dict[str, Any]] = {}
+    for row in rows:
+        leg = plans[row["condition"]].legs[row["leg"]]
+        key = (leg.start_room, leg.goal_room)
+        if key not in facts:
+            facts[key] = route_facts(office, *key)
+        row.update(building=building, map=office.name, topology=topology, route_start_room=leg.start_room,
+                   route_facts=facts[key])
 
 
 def trial_rows(args: tuple[int, EvaluationSpec]) -> list[dict[str, Any]]:
