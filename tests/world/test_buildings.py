@@ -14,12 +14,15 @@ import pytest
 from episodic_air.planner import junctions, plan_route, straight_across
 from episodic_air.robot import BODY_WIDTH
 from episodic_air.routes import Leg
+from episodic_air.world.building_facts import TOPOLOGY_JUNCTIONS
+from episodic_air.world.building_summary import summarise
 from episodic_air.world.buildings import (
     MOUTH_CLEARANCE_M,
     TOPOLOGIES,
     building_facts,
     building_map,
     building_problems,
+    drawn_topology,
     generate_building,
     write_building,
 )
@@ -204,3 +207,18 @@ def test_building_problems_rejects_a_door_facing_a_mouth_and_facts_name_the_geom
     assert facts["by_room"]["2"]["door_offset_m"] == 0.0
     assert building_facts(load_map("office"))["topology"] == "T"
     assert building_facts(load_map("tiny"))["topology"] == "straight"
+
+
+def test_topology_names_and_their_junctions_agree() -> None:
+    assert tuple(TOPOLOGY_JUNCTIONS) == TOPOLOGIES
+    assert {t: sorted(k) for t, (_, k) in TOPOLOGY_JUNCTIONS.items()} == {
+        t: sorted({2: "corner", 3: "T", 4: "crossing"}[a] for a in arms) for t, arms in ARMS.items()}
+
+
+def test_summary_counts_what_it_drew() -> None:
+    got = summarise(range(6))
+    assert got["buildings"] == 6 and sum(got["topologies"].values()) == 6
+    assert got["topologies"] == {t: sum(drawn_topology(s) == t for s in range(6)) for t in TOPOLOGIES}
+    rooms = [len(generate_building(s)["rooms"]) for s in range(6)]
+    assert got["rooms_per_building"] == {"min": min(rooms), "mean": round(float(np.mean(rooms)), 4), "max": max(rooms)}
+    assert got["draws_per_building"]["min"] >= 1 and got["distribution"]["hallway_width_m"] == [1.6, 3.5]

@@ -52,21 +52,20 @@ returned.
 
 from __future__ import annotations
 
-import argparse
-import json
 import math
-import time
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from episodic_air.planner import plan_route, straight_across
+from episodic_air.planner import plan_route
 from episodic_air.robot import BODY_WIDTH
 from episodic_air.routes import RouteError
+from episodic_air.world.building_facts import building_facts, junction_kinds, topology_of
 from episodic_air.world.maps import MapError, OfficeMap, map_from_dict
 
 __all__ = [
+    "DISTRIBUTION",
     "FIRST_REPORTED_SEED",
     "MAX_DRAWS",
     "MIN_ROOMS",
@@ -74,15 +73,14 @@ __all__ = [
     "TOPOLOGIES",
     "building_facts",
     "building_map",
-    "DISTRIBUTION",
     "building_problems",
     "drawn_topology",
     "generate_building",
+    "generate_with_draws",
     "junction_kinds",
-    "summarise",
     "topology_of",
     "write_building",
-]
+]  # building_facts, junction_kinds, topology_of: re-exported from episodic_air.world.building_facts
 
 TOPOLOGIES: tuple[str, ...] = ("straight", "L", "T", "plus", "U", "H")
 """Hallway layouts: one hallway, a corner, a T, a crossing, two corners, two parallel hallways joined (two T's)."""
@@ -127,10 +125,8 @@ DISTRIBUTION: dict[str, Any] = {
     "p_boxes": P_BOXES, "p_box_in_room": P_BOX_IN_ROOM, "p_turn": P_TURN,
     "first_reported_seed": FIRST_REPORTED_SEED,
 }
-"""The distribution's parameters (the module docstring), as :func:`summarise` records them."""
+"""The distribution's parameters (the module docstring), as :mod:`~episodic_air.world.building_summary` records them."""
 
-_EXPECTED_JUNCTIONS = {"straight": [], "L": ["corner"], "T": ["T"], "plus": ["crossing"],
-                       "U": ["corner", "corner"], "H": ["T", "T"]}
 _EPS = 1e-6
 
 Rect = tuple[float, float, float, float]  # xmin, xmax, ymin, ymax
@@ -363,9 +359,7 @@ def generate_building(seed: int, topology: str | None = None) -> dict[str, Any]:
 
     ``topology`` one of :data:`TOPOLOGIES`, or ``None``: drawn from the seed. Raises ``ValueError``
     for a negative or non-integer seed or an unknown topology."""
-    _check_seed(seed)
-    _check_topology(topology)
-    return _generate(int(seed), topology if topology is not None else drawn_topology(int(seed)))[0]
+    return generate_with_draws(seed, topology)[0]
 
 
 def drawn_topology(seed: int) -> str:
@@ -375,8 +369,12 @@ def drawn_topology(seed: int) -> str:
     return TOPOLOGIES[int(np.random.default_rng([int(seed), 0]).integers(len(TOPOLOGIES)))]
 
 
-def _generate(seed: int, topology: str) -> tuple[dict[str, Any], int]:
-    """The first valid plan of ``seed``'s stream and how many plans were drawn to find it."""
+def generate_with_draws(seed: int, topology: str | None = None) -> tuple[dict[str, Any], int]:
+    """:func:`generate_building` and how many plans of the seed's stream were drawn to find it."""
+    _check_seed(seed)
+    _check_topology(topology)
+    seed = int(seed)
+    topology = topology if topology is not None else drawn_topology(seed)
     rng = np.random.default_rng([seed, 1])
     for draws in range(1, MAX_DRAWS + 1):
         table = _draw(seed, topology, rng)
@@ -401,44 +399,6 @@ def write_building(seed: int, path: str | Path, topology: str | None = None) -> 
         header += f" --topology {topology}"
     out.write_text(header + "\n" + tomli_w.dumps(table), encoding="utf-8")
     return out
-
-
-# ------------------------------------------------------------------------------------------ checks and facts
-
-
-def _horizontal(r: Any) -> bool:
-    return bool(r.xmax - r.xmin >= r.ymax - r.ymin)
-
-
-def junction_kinds(office_map: OfficeMap) -> list[tuple[str, tuple[float, float]]]:
-    """Each junction of perpendicular hallways that touch or overlap: ``("corner" | "T" | "crossing", centre)``,
-    by how many arms (2, 3, 4) of the two hallways leave the square where they meet."""
-    out = []
-    hs = office_map.hallways
-    for i in range(len(hs)):
-        for j in range(i + 1, len(hs)):
-            a, b = hs[i], hs[j]
-            if _horizontal(a) == _horizontal(b):
-                continue
-            hor, ver = (a, b) if _horizontal(a) else (b, a)
-            if not (hor.xmin <= ver.xmax + _EPS and ver.xmin <= hor.xmax + _EPS
-                    and hor.ymin <= ver.ymax + _EPS and ver.ymin <= hor.ymax + _EPS):
-                continue
-            arms = ((hor.xmin < ver.xmin - _EPS) + (hor.xmax > ver.xmax + _EPS)
-                    + (ver.ymin < hor.ymin - _EPS) + (ver.ymax > hor.ymax + _EPS))
-            kind = {2: "corner", 3: "T", 4: "crossing"}.get(arms, f"{arms} arms")
-            out.append((kind, ((ver.xmin + ver.xmax) / 2.0, (hor.ymin + hor.ymax) / 2.0)))
-    return out
-
-
-def topology_of(office_map: OfficeMap) -> str | None:
-    """The :data:`TOPOLOGIES` name that the map's hallways and junction kinds make, or ``None``."""
-    kinds = sorted(k for k, _ in junction_kinds(office_map))
-    n = len(office_map.hallways)
-    for name, want in _EXPECTED_JUNCTIONS.items():
-        if sorted(want) == kinds and n == {"straight": 1, "U": 3, "H": 3}.get(name, 2):
-            return name
-    return None
 
 
 def building_problems(table: dict[str, Any], topology: str | None = None) -> list[str]:
@@ -468,101 +428,3 @@ def building_problems(table: dict[str, Any], topology: str | None = None) -> lis
                 except RouteError as exc:
                     return [str(exc)]
     return []
-
-
-def building_facts(office_map_or_table: OfficeMap | dict[str, Any]) -> dict[str, Any]:
-    """What a trial row needs to name a building's geometry (JSON-ready): its topology, junctions,
-    hallway widths and lengths, each room's door width and offset, and room sizes (width along its
-    door wall, depth across), by room number."""
-    m = office_map_or_table
-    if isinstance(m, dict):
-        m = map_from_dict(m, source=str(m.get("name", "<table>")))
-    rooms = {}
-    for n, r in m.rooms.items():
-        d = r.door
-        along_x = d.orientation == "horizontal"
-        width, depth = (r.xmax - r.xmin, r.ymax - r.ymin) if along_x else (r.ymax - r.ymin, r.xmax - r.xmin)
-        mid = (r.xmin + r.xmax) / 2.0 if along_x else (r.ymin + r.ymax) / 2.0
-        rooms[str(n)] = {"width_m": _r(width), "depth_m": _r(depth), "door_width_m": _r(d.width),
-                         "door_offset_m": _r(d.center[0 if along_x else 1] - mid)}
-    return {
-        "name": m.name,
-        "topology": topology_of(m),
-        "junctions": [k for k, _ in junction_kinds(m)],
-        "hallway_widths_m": [_r(h.width) for h in m.hallways],
-        "hallway_lengths_m": [_r(max(h.xmax - h.xmin, h.ymax - h.ymin)) for h in m.hallways],
-        "rooms": len(m.rooms),
-        "door_widths_m": [rooms[str(n)]["door_width_m"] for n in m.rooms],
-        "room_sizes_m": [[rooms[str(n)]["width_m"], rooms[str(n)]["depth_m"]] for n in m.rooms],
-        "by_room": rooms,
-        "obstacles": len(m.obstacles),
-    }
-
-
-# ------------------------------------------------------------------------------------------ summary
-
-
-def _hallway_of(m: OfficeMap, room: int) -> int:
-    probe = m.door_of(room).outside(0.05)
-    return next(k for k, h in enumerate(m.hallways) if h.contains(*probe))
-
-
-def _span(values: list[float]) -> dict[str, float]:
-    return {"min": _r(min(values)), "mean": _r(float(np.mean(values))), "max": _r(max(values))}
-
-
-def summarise(seeds: range) -> dict[str, Any]:
-    """The distribution as drawn over ``seeds`` (each with its drawn topology): topology counts, draws per
-    building, rooms per building, hallway and door widths, room sizes, straight-across pairs, boxes."""
-    facts, draws = [], []
-    straight = offset = 0
-    for seed in seeds:
-        table, n = _generate(seed, drawn_topology(seed))
-        m = map_from_dict(table, source=f"building {seed}")
-        facts.append(building_facts(m))
-        draws.append(n)
-        for a in m.rooms:
-            for b in m.rooms:
-                if a < b and m.door_of(a).orientation == m.door_of(b).orientation:
-                    if straight_across(m, a, b):
-                        straight += 1
-                    elif _hallway_of(m, a) == _hallway_of(m, b) and m.door_of(a).normal != m.door_of(b).normal:
-                        offset += 1
-    sizes = np.array([s for f in facts for s in f["room_sizes_m"]])
-    return {
-        "distribution": DISTRIBUTION,
-        "seeds": [seeds.start, seeds.stop - 1],
-        "buildings": len(facts),
-        "topologies": {t: sum(f["topology"] == t for f in facts) for t in TOPOLOGIES},
-        "draws_per_building": {**_span([float(d) for d in draws]), "redrawn": sum(d > 1 for d in draws)},
-        "rooms_per_building": _span([float(f["rooms"]) for f in facts]),
-        "hallway_width_m": _span([w for f in facts for w in f["hallway_widths_m"]]),
-        "hallway_length_m": _span([v for f in facts for v in f["hallway_lengths_m"]]),
-        "door_width_m": _span([w for f in facts for w in f["door_widths_m"]]),
-        "door_offset_abs_m": _span([abs(r["door_offset_m"]) for f in facts for r in f["by_room"].values()]),
-        "room_width_m": _span(sizes[:, 0].tolist()),
-        "room_depth_m": _span(sizes[:, 1].tolist()),
-        "door_pairs_across_a_hallway": {"straight_across": straight, "offset": offset},
-        "buildings_with_boxes": sum(f["obstacles"] > 0 for f in facts),
-        "boxes": sum(f["obstacles"] for f in facts),
-    }
-
-
-def main(argv: list[str] | None = None) -> int:
-    """``python -m episodic_air.world.buildings --out docs/buildings.json``: :func:`summarise` over seeds 0..N-1."""
-    p = argparse.ArgumentParser(description="Summarise the generated buildings of seeds 0..N-1 into a JSON file.")
-    p.add_argument("--out", required=True, help="JSON file to write (e.g. docs/buildings.json)")
-    p.add_argument("--buildings", type=int, default=600, help="how many seeds, from 0 (default 600)")
-    a = p.parse_args(argv)
-    t0 = time.process_time()
-    summary = summarise(range(a.buildings))
-    result = {"command": "python -m episodic_air.world.buildings --out " + a.out
-              + ("" if a.buildings == 600 else f" --buildings {a.buildings}"), **summary,
-              "cpu_s": round(time.process_time() - t0, 1)}
-    Path(a.out).write_text(json.dumps(result, indent=1) + "\n", encoding="utf-8")
-    print(json.dumps({k: result[k] for k in ("buildings", "topologies", "draws_per_building")}))
-    return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())
