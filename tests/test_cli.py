@@ -55,6 +55,10 @@ def test_air_reaches_goal_on_short_route_after_one_demonstration(tmp_path: Path)
     assert code == 0 and summary["success"]
     assert summary["path_ratio"] < 1.5
     assert (tmp_path / "run.gif").stat().st_size > 1000  # --gif asks for it (the default writes none)
+    # each episode names the command that records it again, and its place among the episodes of its kind
+    origins = [(e["kind"], e["seed"], e["origin"]) for e in inspect_memory(tmp_path / "memory.sqlite")["episodes"]]
+    line = "demo --seed 3 --demos 1 --route tiny_room1_to_room2"
+    assert origins == [("demonstration", 3, f"{line}, demonstration 1"), ("own-run", 3, f"{line}, own-run 1")]
 
 
 def test_train_inspect_run_grow_memory(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -74,13 +78,20 @@ def test_train_inspect_run_grow_memory(tmp_path: Path, capsys: pytest.CaptureFix
     assert len(episodes) == 3  # the run became an episode
     # each episode says where it came from and the seed that reproduces it
     assert [(e["kind"], e["seed"]) for e in episodes] == [("demonstration", 1), ("demonstration", 2), ("own-run", 5)]
+    assert [e["origin"] for e in episodes] == ["train --seed 1 --route tiny_room1_to_room2",
+                                               "train --seed 2 --route tiny_room1_to_room2",
+                                               "run --seed 5 --route tiny_room1_to_room2"]
     capsys.readouterr()
     assert main(["inspect", str(mem)]) == 0
-    rows = [line.split() for line in capsys.readouterr().out.splitlines()[2:]]
+    lines = capsys.readouterr().out.splitlines()
+    rows = [line.split() for line in lines[2:]]
     assert [(r[0], r[1], r[4], r[5]) for r in rows] == [("1", "demonstration", "yes", "1"),
                                                         ("2", "demonstration", "yes", "2"),
                                                         ("3", "own-run", "yes" if episodes[2]["reached"] else "no",
                                                          "5")]
+    assert lines[1].split() == ["id", "kind", "goal", "events", "reached", "seed", "reward", "last", "tick",
+                                "reproduced", "by"]
+    assert [line.split("  ")[-1] for line in lines[2:]] == [e["origin"] for e in episodes]
 
 
 RANDOM = bytes(np.random.default_rng(0).integers(0, 256, 4096, dtype=np.uint8))
@@ -388,3 +399,23 @@ def test_imported_episodes_say_so_and_replay_leaves_the_memory_folder_as_it_was(
                  "--out", str(tmp_path / "o")]) == 0
     assert main(["inspect", str(mem)]) == 0
     assert {p.name: sha(p) for p in tmp_path.iterdir() if p.name != "o"} == before  # no -wal, no -shm
+
+
+def test_a_gif_only_with_gif_in_demo_and_run() -> None:
+    parser = build_parser()
+    for command in (["demo"], ["run", "--memory", "m.sqlite"]):
+        assert parser.parse_args(command).gif is False
+        assert parser.parse_args([*command, "--gif"]).gif is True
+        assert parser.parse_args([*command, "--no-gif"]).gif is False
+
+
+def test_inspect_help_explains_every_column(capsys: pytest.CaptureFixture[str]) -> None:
+    from episodic_air.commands.inspect import COLUMNS
+
+    assert main(["inspect", "--help"]) == 0
+    text = capsys.readouterr().out
+    assert [name for name, _ in COLUMNS] == ["id", "kind", "goal", "events", "reached", "seed", "reward", "last tick",
+                                             "reproduced by"]
+    for name, explanation in COLUMNS:
+        assert f"  {name} " in text and explanation.split()[0] in text
+    assert "Seeds(0).demonstration(3)" in text.replace("\n", " ").replace(" " * 17, "")

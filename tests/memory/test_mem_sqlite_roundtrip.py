@@ -15,6 +15,7 @@ from hypothesis.extra import numpy as hnp
 from memhelpers import assert_same, make_episode, snapshot
 
 from episodic_air.memory import Episode, EpisodicMemory, MemoryFormatError, inspect_memory
+from episodic_air.memory.origin import recorded_by
 from episodic_air.memory.sqlite_store import APPLICATION_ID, SCHEMA_VERSION
 
 # ---------------------------------------------------------------- round trip
@@ -107,7 +108,7 @@ def test_inspect_memory(tmp_path: Path) -> None:
             reached=True,
             ticks=[0, 4, 9],
         )
-        with mem.provenance("demonstration", 7):
+        with recorded_by("demo --seed 7"), mem.provenance("demonstration", 7):
             ep_id = mem.append_episode(ep)
         untimed = mem.append_episode(Episode(observations=[[1.0, 1.0]], behaviors=[b0], rewards=[0.0],
                                              goal=[9.0, 8.0]))
@@ -120,6 +121,7 @@ def test_inspect_memory(tmp_path: Path) -> None:
                 "id": ep_id,
                 "kind": "demonstration",
                 "seed": 7,
+                "origin": "demo --seed 7, demonstration 1",
                 "goal_name": "room 3",
                 "goal": [9.0, 8.0],
                 "events": 3,
@@ -132,6 +134,7 @@ def test_inspect_memory(tmp_path: Path) -> None:
                 "id": untimed,
                 "kind": None,  # appended outside a provenance block: unknown
                 "seed": None,
+                "origin": None,
                 "goal_name": "",
                 "goal": [9.0, 8.0],
                 "events": 1,

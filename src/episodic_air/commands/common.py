@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import shlex
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
@@ -16,9 +17,13 @@ from episodic_air.arg_types import nonneg_int, positive_int
 if TYPE_CHECKING:  # pragma: no cover
     from episodic_air.config import AIRConfig
 
-__all__ = ["EXIT_CODES", "FRAME", "PEER_NAMES", "PRESET_NAMES", "SHIPPED_MAPS", "add_config", "add_gif",
-           "add_log_arguments", "add_route_options", "add_seed", "check_drive_config", "fresh_seed", "nonneg_int",
-           "positive_int", "room", "seed_of"]
+__all__ = ["EXIT_CODES", "FRAME", "PEER_NAMES", "PRESET_NAMES", "ROUTE_OPTIONS", "SHIPPED_MAPS", "add_config",
+           "add_gif", "add_log_arguments", "add_route_options", "add_seed", "check_drive_config", "command_line",
+           "fresh_seed", "nonneg_int", "positive_int", "room", "seed_of"]
+
+ROUTE_OPTIONS = (("--route", "route"), ("--map", "map"), ("--from", "from_room"), ("--to", "to_room"),
+                 ("--start", "start"), ("--config", "config"))
+"""The options of :func:`add_route_options` (flag, attribute), as :func:`command_line` writes them."""
 
 PRESET_NAMES = ("paper", "default", "salient")
 """The presets of :data:`episodic_air.config.PRESETS` (a test holds the two equal)."""
@@ -69,6 +74,17 @@ def add_gif(p: argparse.ArgumentParser) -> None:
 def fresh_seed() -> int:
     """A new run seed from the operating system's entropy (0 .. 999999, short enough to type)."""
     return int.from_bytes(os.urandom(4), "big") % 1_000_000
+
+
+def command_line(command: str, seed: int, args: argparse.Namespace, options: Sequence[tuple[str, str]]) -> str:
+    """``COMMAND --seed SEED`` and each of ``options`` (flag, attribute of ``args``) that is set, quoted for a
+    shell: the command line that drives the run again (stored with its episodes, shown by ``inspect``)."""
+    parts = [command, "--seed", str(seed)]
+    for flag, attr in options:
+        value = getattr(args, attr, None)
+        if value is not None:
+            parts += [flag, shlex.quote(str(value))]
+    return " ".join(parts)
 
 
 def seed_of(args: argparse.Namespace) -> int:

@@ -10,6 +10,7 @@ from episodic_air.commands.common import (
     add_config,
     add_seed,
     check_drive_config,
+    command_line,
     positive_int,
 )
 
@@ -73,10 +74,14 @@ def run(args: argparse.Namespace) -> int:
         command["seed"] = fresh_seed() if resumed is None else resumed
     # Imported only now: a refusal above loads no simulator, numba or matplotlib.
     from episodic_air.errands import run_errands
+    from episodic_air.memory.origin import recorded_by
 
     seed = int(command["seed"])
     print(f"seed {seed} (give --seed {seed} to drive these errands again)", flush=True)
-    summary = run_errands(office, plan, legs, memory, out, config, command, demos=args.demos, seed=seed)
+    line = command_line("errands", seed, args, (("--map", "map"), ("--plan", "plan"), ("--repeat", "repeat"),
+                                                  ("--demos", "demos"), ("--config", "config")))
+    with recorded_by(line):
+        summary = run_errands(office, plan, legs, memory, out, config, command, demos=args.demos, seed=seed)
     print(json.dumps({k: v for k, v in summary.items() if k != "command"}, indent=2))
     print(f"wrote {out / 'summary.json'}, {out / 'errands.png'}, {memory}")
     return 0 if summary["success_rate"] == 1.0 else 1

@@ -24,15 +24,23 @@ def run(args: argparse.Namespace) -> int:
     """Read the log and the config (every check first), then :func:`episodic_air.logs.importer.import_log`."""
     # Imported here, not at the top: --help and argument errors load no numpy. The importer checks the log,
     # its labels and the memory before it loads the episodic subsystem (numba).
+    import shlex
+
     from episodic_air.config import load_air_config
     from episodic_air.errors import bad_input
     from episodic_air.logs.importer import import_log, read_log
     from episodic_air.logs.topics import load_spec
+    from episodic_air.memory.origin import recorded_by
 
     with bad_input():
         log = read_log(args.bag, args.csv, args.topics, args.behavior_column)
         labels = load_spec(args.topics).labels
-    res = import_log(log, args.memory, load_air_config(args.config), labels=labels, end_reached=args.end == "reached")
+    given = (("--bag", args.bag), ("--csv", args.csv), ("--topics", args.topics),
+             ("--behavior-column", args.behavior_column), ("--end", args.end), ("--config", args.config))
+    line = " ".join(["import", *(f"{flag} {shlex.quote(str(v))}" for flag, v in given if v is not None)])
+    with recorded_by(line):  # what inspect names each imported episode by
+        res = import_log(log, args.memory, load_air_config(args.config), labels=labels,
+                         end_reached=args.end == "reached")
     s = res.config.sampling
     sensors = ", ".join(str(i) for i in s.sensors) if s.sensors else f"all {log.m}"
     print(f"imported {len(res.episode_ids)} episode(s) from {log.source} into {args.memory}: "

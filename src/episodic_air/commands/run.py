@@ -7,10 +7,12 @@ import argparse
 from episodic_air.commands.common import (
     EXIT_CODES,
     FRAME,
+    ROUTE_OPTIONS,
     add_gif,
     add_route_options,
     add_seed,
     check_drive_config,
+    command_line,
     seed_of,
 )
 
@@ -60,11 +62,13 @@ def run(args: argparse.Namespace) -> int:
         check_out_dir(args.out)
     # Imported only now: a refusal above loads no simulator, numba or matplotlib.
     from episodic_air.drives import run as drive
+    from episodic_air.memory.origin import recorded_by
 
     seed = seed_of(args)
     print(f"seed {seed} (give --seed {seed} to drive this run again)", flush=True)
-    summary, files, rec, kept = drive(plan, memory_path, memory, args.out, seed, remember=args.remember,
-                                      gif=args.gif)
+    with recorded_by(command_line("run", seed, args, ROUTE_OPTIONS), numbered=False):
+        summary, files, rec, kept = drive(plan, memory_path, memory, args.out, seed, remember=args.remember,
+                                          gif=args.gif)
     print(json.dumps(summary, indent=2))
     kept_text = (f"remembered as episode {summary['episode_id']}" if kept
                  else f"not remembered (--remember {args.remember})")

@@ -4,7 +4,15 @@ from __future__ import annotations
 
 import argparse
 
-from episodic_air.commands.common import EXIT_CODES, add_route_options, add_seed, check_drive_config, seed_of
+from episodic_air.commands.common import (
+    EXIT_CODES,
+    ROUTE_OPTIONS,
+    add_route_options,
+    add_seed,
+    check_drive_config,
+    command_line,
+    seed_of,
+)
 
 __all__ = ["add_parser", "run"]
 
@@ -40,10 +48,12 @@ def run(args: argparse.Namespace) -> int:
     check_drive_config(plan.config, specs, args.config)
     # Imported only now: a refusal above loads no simulator, numba or matplotlib.
     from episodic_air.drives import train
+    from episodic_air.memory.origin import recorded_by
 
     seed = seed_of(args)
     print(f"seed {seed} (give --seed {seed} to record this demonstration again)", flush=True)
-    rec, episodes = train(plan, memory, seed)
+    with recorded_by(command_line("train", seed, args, ROUTE_OPTIONS), numbered=False):
+        rec, episodes = train(plan, memory, seed)
     verdict = "reached" if rec.success else "not reached"
     print(f"recorded episode {rec.log.episode_id} (demonstration, seed {seed}): {rec.log.events} events, "
           f"goal {verdict} in {rec.time_s:.1f} s; {episodes} episodes in {memory}")

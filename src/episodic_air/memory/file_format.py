@@ -4,8 +4,10 @@ Everything here reads only: a file is checked by plain reads of its 100-byte SQL
 if that passes, through a ``mode=ro`` connection, so a refused file is never modified.
 
 Versions: 1 (no event times), 2 (``episodes.ticks``, the tick of each event from the start of
-its episode, NULL = unknown) and 3 (``episodes.kind`` and ``episodes.seed``: where the episode came
-from, :data:`EPISODE_KINDS`, and the run seed that reproduces it; NULL = unknown) are read;
+its episode, NULL = unknown), 3 (``episodes.kind`` and ``episodes.seed``: where the episode came
+from, :data:`EPISODE_KINDS`, and the run seed of the command that recorded it; NULL = unknown) and 4
+(``episodes.origin``: that command's line and the episode's number among the episodes of its kind it
+recorded, e.g. ``"demo --seed 0, demonstration 4"``; NULL = unknown) are read;
 :data:`UPGRADES` holds the statements that take a file of version v to v + 1, which
 :mod:`episodic_air.memory.sqlite_store` applies, in one transaction, when it opens an old file
 read-write. A read-only open reads an old file as it is.
@@ -40,9 +42,9 @@ __all__ = [
 
 APPLICATION_ID = 0x41495231
 """``PRAGMA application_id`` of an episodic-air memory file (the bytes ``b"AIR1"``)."""
-SCHEMA_VERSION = 3
+SCHEMA_VERSION = 4
 """``PRAGMA user_version`` of the current schema (the one new files get and old ones are upgraded to)."""
-READABLE_VERSIONS = (1, 2, 3)
+READABLE_VERSIONS = (1, 2, 3, 4)
 """The schema versions this code opens; files of any other version are refused."""
 FORMAT_NAME = "episodic-air memory"
 EPISODE_KINDS = ("demonstration", "own-run", "imported")
@@ -67,12 +69,15 @@ TABLES_BY_VERSION: dict[int, dict[str, tuple[str, ...]]] = {
     2: {"meta": ("key", "value"), "episodes": (*_EPISODE_COLUMNS_V1, "ticks"), "behaviors": ("id", "spec")},
     3: {"meta": ("key", "value"), "episodes": (*_EPISODE_COLUMNS_V1, "ticks", "kind", "seed"),
         "behaviors": ("id", "spec")},
+    4: {"meta": ("key", "value"), "episodes": (*_EPISODE_COLUMNS_V1, "ticks", "kind", "seed", "origin"),
+        "behaviors": ("id", "spec")},
 }
 """The columns of each table, in order, for every readable schema version."""
 TABLES = TABLES_BY_VERSION[SCHEMA_VERSION]
 UPGRADES: dict[int, tuple[str, ...]] = {
     1: ("ALTER TABLE episodes ADD COLUMN ticks BLOB",),  # existing episodes: ticks NULL (unknown)
     2: ("ALTER TABLE episodes ADD COLUMN kind TEXT", "ALTER TABLE episodes ADD COLUMN seed INTEGER"),  # NULL: unknown
+    3: ("ALTER TABLE episodes ADD COLUMN origin TEXT",),  # existing episodes: origin NULL (unknown)
 }
 """The statements that take a file of schema version v to v + 1 (without ``PRAGMA user_version``)."""
 SCHEMA_V1 = """
@@ -107,7 +112,8 @@ CREATE TABLE episodes(
     created REAL NOT NULL,
     ticks BLOB,
     kind TEXT,
-    seed INTEGER
+    seed INTEGER,
+    origin TEXT
 );
 CREATE TABLE behaviors(id INTEGER PRIMARY KEY, spec TEXT NOT NULL UNIQUE);
 """

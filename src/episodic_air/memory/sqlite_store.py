@@ -9,12 +9,13 @@ File format (schema version :data:`SCHEMA_VERSION`):
   ``schema_version`` (for people; the header's user_version is what is checked).
 - ``episodes(id INTEGER PRIMARY KEY, goal BLOB, goal_name TEXT, reached INT, n_events INT, m INT,
   observations BLOB, behaviors BLOB, rewards BLOB, created REAL, ticks BLOB,
-  kind TEXT, seed INTEGER)``: one row per episode
+  kind TEXT, seed INTEGER, origin TEXT)``: one row per episode
   E = {(e_1..e_n), g}; blobs are little-endian float64 (goal, observations in C order, rewards),
   int32 (behaviors) and int64 (ticks, the tick of each event from the episode's start; NULL when
   unknown), so restoring is bit-exact. ``id`` is the episode's stable id. ``kind`` (one of
-  :data:`~episodic_air.memory.file_format.EPISODE_KINDS`) and ``seed`` (the run seed that reproduces
-  it) say where it came from; NULL when unknown.
+  :data:`~episodic_air.memory.file_format.EPISODE_KINDS`), ``seed`` (the run seed of the command that
+  recorded it) and ``origin`` (that command's line and the episode's number among those of its kind
+  it recorded: what reproduces it) say where it came from; NULL when unknown.
 - ``behaviors(id INTEGER PRIMARY KEY, spec TEXT UNIQUE)``: the registry of behaviors b (Eq 4), a
   canonical description per id 0, 1, 2, ...
 
@@ -90,6 +91,7 @@ class EpisodeBlock:
     behaviors_table: dict[int, str] = field(default_factory=dict)
     kinds: list[str | None] = field(default_factory=list)  # (k,) where each episode came from; None: unknown
     seeds: list[int | None] = field(default_factory=list)  # (k,) the run seed of each episode; None: unknown
+    origins: list[str | None] = field(default_factory=list)  # (k,) what recorded each episode; None: unknown
 
 
 def _f8(a: npt.NDArray[Any]) -> bytes:
@@ -273,10 +275,11 @@ class SQLiteStore:
             columns = TABLES_BY_VERSION.get(version, TABLES)["episodes"]
             timed = "ticks" in columns
             told = "kind" in columns  # version 3: where each episode came from
+            traced = "origin" in columns  # version 4: the command that recorded it
             rows = conn.execute(
                 "SELECT id, goal, goal_name, reached, n_events, m, observations, behaviors, rewards, "
-                f"{'ticks' if timed else 'NULL'}, {'kind, seed' if told else 'NULL, NULL'} "
-                "FROM episodes WHERE id > ? ORDER BY id",
+                f"{'ticks' if timed else 'NULL'}, {'kind, seed' if told else 'NULL, NULL'}, "
+                f"{'origin' if traced else 'NULL'} FROM episodes WHERE id > ? ORDER BY id",
                 (after_id,),
             )
             start = 0
@@ -293,7 +296,7 @@ class SQLiteStore:
         return block
 
     def _decode_row(self, row: tuple[Any, ...], block: EpisodeBlock, i: int, start: int) -> int:
-        ep_id, goal, goal_name, reached, n, m, obs, beh, rew, ticks, kind, seed = row
+        ep_id, goal, goal_name, reached, n, m, obs, beh, rew, ticks, kind, seed, origin = row
         expect = {
             "goal": (goal, m * 8),
             "observations": (obs, n * m * 8),
@@ -314,6 +317,7 @@ class SQLiteStore:
         block.reached[i] = bool(reached)
         block.kinds.append(None if kind is None else str(kind))
         block.seeds.append(None if seed is None else int(seed))
+        block.origins.append(None if origin is None else str(origin))
         block.observations[start:stop] = np.frombuffer(obs, "<f8").reshape(n, m)
         block.behaviors[start:stop] = np.frombuffer(beh, "<i4")
         block.rewards[start:stop] = np.frombuffer(rew, "<f8")
@@ -333,12 +337,12 @@ class SQLiteStore:
         return self.conn
 
     def insert_episode(self, episode: Episode, after_id: int | None = None, kind: str | None = None,
-                       seed: int | None = None) -> tuple[int, EpisodeBlock | None]:
+                       seed: int | None = None, origin: str | None = None) -> tuple[int, EpisodeBlock | None]:
         """Write one episode E (Eq 1) in one transaction; return its id and, when ``after_id`` is given, the
         episodes with ids above ``after_id`` that other connections appended before it (an
         :class:`EpisodeBlock`, read in the same transaction; ``None`` without ``after_id``). On any error roll
-        back and raise :class:`MemoryFileError` (the file is as before). ``kind`` and ``seed``: where it came
-        from (NULL: unknown).
+        back and raise :class:`MemoryFileError` (the file is as before). ``kind``, ``seed`` and ``origin``: where
+        it came from (NULL: unknown).
 
         ``after_id`` is the newest episode id the caller holds (0 for none): the caller absorbs the block
         returned and then its own episode, and holds the file's episodes in file order.
@@ -357,6 +361,7 @@ class SQLiteStore:
             _i8(episode.ticks),
             kind,
             None if seed is None else int(seed),
+            origin,
         )
         others: EpisodeBlock | None = None
         try:
@@ -384,7 +389,7 @@ class SQLiteStore:
     def _insert_row(conn: sqlite3.Connection, row: tuple[Any, ...]) -> int:
         cur = conn.execute(
             "INSERT INTO episodes(goal, goal_name, reached, n_events, m, observations, behaviors, rewards, created, "
-            "ticks, kind, seed) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+            "ticks, kind, seed, origin) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
             row,
         )
         assert cur.lastrowid is not None
@@ -488,10 +493,11 @@ def inspect_memory(path: str | Path) -> dict[str, Any]:
     """A JSON-ready summary of a memory file, opened read-only as a snapshot (for ``inspect --json``): the
     file and its folder are left as they were.
 
-    Returns ``{"path", "m", "episodes": [{"id", "kind", "seed", "goal_name", "goal", "events", "reached",
-    "behaviors_used", "total_reward", "last_tick"}], "behaviors": {id: spec}}``; ``last_tick`` is the
-    tick of the episode's last event from its start, None if the episode has no times; ``kind`` (one of
-    :data:`~episodic_air.memory.file_format.EPISODE_KINDS`) and ``seed`` are None when unknown.
+    Returns ``{"path", "m", "episodes": [{"id", "kind", "seed", "origin", "goal_name", "goal", "events",
+    "reached", "behaviors_used", "total_reward", "last_tick"}], "behaviors": {id: spec}}``; ``last_tick``
+    is the tick of the episode's last event from its start, None if the episode has no times; ``kind``
+    (one of :data:`~episodic_air.memory.file_format.EPISODE_KINDS`), ``seed`` and ``origin`` (the command
+    that recorded it, e.g. ``"demo --seed 0, demonstration 4"``) are None when unknown.
     """
     store = SQLiteStore.open(path, readonly=True, snapshot=True)
     try:
@@ -507,6 +513,7 @@ def inspect_memory(path: str | Path) -> dict[str, Any]:
                 "id": int(block.ids[i]),
                 "kind": block.kinds[i],
                 "seed": block.seeds[i],
+                "origin": block.origins[i],
                 "goal_name": block.goal_names[i],
                 "goal": [float(v) for v in block.goals[i]],
                 "events": int(block.lengths[i]),

@@ -17,8 +17,10 @@ or not: the registry is a naming service, not a gate, so a caller with its own n
 ``SelectionConfig.fallback_behavior``) needs no registration; unregistered ids simply have no spec.
 
 **Provenance.** Inside ``with memory.provenance(kind, seed):`` every episode appended to a memory
-file is stored with where it came from (``demonstration``, ``own-run``, ``imported``) and the run
-seed that reproduces it; ``inspect`` shows both.
+file is stored with where it came from (``demonstration``, ``own-run``, ``imported``), the run seed
+of the command that recorded it and, inside :func:`~episodic_air.memory.origin.recorded_by`, that
+command's line and the episode's number among those of its kind (what reproduces it); ``inspect``
+shows them.
 """
 
 from __future__ import annotations
@@ -35,6 +37,7 @@ import numpy.typing as npt
 from episodic_air.memory.episode import Episode
 from episodic_air.memory.errors import MemoryFileError, MemoryFormatError
 from episodic_air.memory.file_format import EPISODE_KINDS
+from episodic_air.memory.origin import next_origin
 from episodic_air.memory.sqlite_store import UNKNOWN_TICK, EpisodeBlock, SQLiteStore
 
 __all__ = ["EpisodicMemory"]
@@ -233,7 +236,8 @@ class EpisodicMemory:
         if self._store is not None:
             last = int(self._ids[self._k - 1]) if self._k else 0
             kind, seed = self._provenance
-            ep_id, others = self._store.insert_episode(episode, after_id=last, kind=kind, seed=seed)
+            origin = None if kind is None else next_origin(kind)
+            ep_id, others = self._store.insert_episode(episode, after_id=last, kind=kind, seed=seed, origin=origin)
             if others is not None and len(others.ids):  # appended by other connections before this one
                 self._absorb(others)
                 self._reserve(len(episode), 1)
