@@ -29,6 +29,9 @@ validation:
 hooks:
   - docs/hooks/generated.py
 
+extra_css:
+  - stylesheets/extra.css
+
 markdown_extensions:
   - tables
   - admonition

@@ -126,7 +126,7 @@ def _expand(pattern: str) -> list[str]:
 
 def _artifacts() -> list[str]:
     """Every committed file under docs/ that is not a page of the site (its JSON and PNG artifacts)."""
-    skip = ("hooks/", "errands/bags/")
+    skip = ("hooks/", "stylesheets/", "errands/bags/")
     return sorted(p.relative_to(DOCS).as_posix() for p in DOCS.rglob("*")
                   if p.is_file() and p.suffix != ".md" and not p.relative_to(DOCS).as_posix().startswith(skip)
                   and "__pycache__" not in p.parts)

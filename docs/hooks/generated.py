@@ -79,7 +79,7 @@ def config_fields() -> str:
             cells = [f"**{_value(v)}**" if v != values[0] else _value(v) for v in values]
             tp = str(f.type).replace("|", "\\|")
             doc = _one_line(docs.get(cls.__name__, {}).get(f.name, ""))
-            lines.append(f"| `{section.name}.{f.name}` | `{tp}` | " + " | ".join(cells) + f" | {doc} |")
+            lines.append(f"| `{f.name}` | `{tp}` | " + " | ".join(cells) + f" | {doc} |")
         lines.append("")
     return "\n".join(lines)
 
