@@ -129,6 +129,6 @@ docs: install
 	$(BIN)/episodic-air replay --memory runs/wall_following.sqlite --csv $(LOGS)/wall_following_lap4.csv \
 	    --topics $(LOGS)/wall_following.toml --config configs/9_done_weight.toml --out docs/replay/wall_following_gaussian
 	$(BIN)/episodic-air reproduce all --out docs/results
-	$(BIN)/python -m episodic_air.world.buildings --out docs/buildings.json --buildings 30
+	$(BIN)/python -m episodic_air.world.building_summary --out docs/buildings.json
 	$(BIN)/python -m episodic_air.readme_tables
 	for page in $$(grep -rl --include='*.md' '<!-- table: ' docs); do $(BIN)/python -m episodic_air.readme_tables --readme $$page; done
