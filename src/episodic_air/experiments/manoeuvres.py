@@ -9,10 +9,10 @@ shipped map (sonar noise and dropouts as in ``evaluate``):
   robot in the hallway, heading within 25 deg of the hallway's axis;
 * ``exit-from-arrival`` -- the same from where a robot that just arrived stands (1.1-1.4 m inside
   the door, facing into the room, as an errand's next leg starts);
-* ``exit+turn-box`` -- ``exit+turn`` from a room's centre with a 0.4 m box 0.6 m off the hallway's
-  centre line (either side, as ``perturbed`` places one), 1.5-2.5 m from the door along the way the
-  turn goes (not from a door with another across the hallway): one forward sonar reads the box when
-  the robot faces along the hallway;
+* ``exit+turn-box`` -- ``exit+turn`` from a room's centre with a 0.4 m box 0.3 hallway widths (0.6 m in a
+  2 m hallway) off the hallway's centre line (either side, as ``perturbed`` places one), 1.5-2.5 m from
+  the door along the way the turn goes (not from a door with another across the hallway): one forward
+  sonar reads the box when the robot faces along the hallway;
 * ``exit-from-anywhere`` -- ``exit_room`` alone from anywhere in a room at least 0.6 m from its
   walls, facing anywhere (a robot that took a wrong door, or was put down in a room); success:
   done with the robot in the hallway (the heading error is against the door's outward normal);
@@ -24,14 +24,22 @@ shipped map (sonar noise and dropouts as in ``evaluate``):
   heading along the hallway +-10 deg), every junction turn of every planned route of the map;
   success: done, then 4 s of ``follow_hallway`` carry the robot at least 0.8 m along the new
   hallway, heading within 25 deg of its axis (the error reported is at done);
-* ``pass_box`` -- ``follow_hallway`` (a plain behavior) past a 0.4 m box standing 0.6 m off the
-  hallway's centre line between two neighbouring doors, within a quarter of the way from
+* ``pass_box`` -- ``follow_hallway`` (a plain behavior) past a 0.4 m box standing 0.3 hallway widths off
+  the hallway's centre line between two neighbouring doors, within a quarter of the way from
   half-way (as ``evaluate``'s ``perturbed`` places it), from 2.5-3.5 m before it (+-0.3 m
   across, heading along the hallway +-15 deg), the drive's speed scaled by 0.7-1.3; success:
   within 60 s the robot is 1.5 m past the box, in the hallway, heading within 45 deg of the way
   it was going (the error reported).
 
 Every start is drawn from the trial's own stream; rows carry Wilson 95 % intervals.
+
+``--buildings N --first-building B`` runs the same scenarios on generated buildings ``B .. B + N - 1``
+(:func:`episodic_air.evaluation.building_trials.building`; ``--trials`` starts per scenario and building,
+from the stream ``[seed, building]``, so ``--buildings 1 --first-building S`` with the same ``--trials``
+and ``--seed`` replays building S's starts). Every start is recorded with the geometry it met
+(:func:`door_geometry`, a junction's kind and hallway widths), and the ``classes`` rows count each
+scenario's starts and successes per geometry class (:data:`GEOMETRY_BANDS`: hallway width, door width,
+room width, door offset; the junction kind, L / T / plus), each with its Wilson 95 % interval.
 """
 
 from __future__ import annotations
@@ -109,7 +117,7 @@ def junction_approaches(office: OfficeMap) -> list[tuple[tuple[float, float], tu
 
 
 def _take_hallway(office: OfficeMap, sim: OfficeSimulation, rng: np.random.Generator,
-                  approaches: list[Any]) -> tuple[bool, float]:
+                  approaches: list[Any]) -> tuple[bool, float, tuple[Any, Any, Any, Any]]:
     centre, before, after, lead = approaches[int(rng.integers(len(approaches)))]
     axis = 0 if before[0] else 1
     along = lead - before[axis] * float(rng.uniform(-0.3, 1.0))
@@ -127,7 +135,8 @@ def _take_hallway(office: OfficeMap, sim: OfficeSimulation, rng: np.random.Gener
         obs = sim.step(*bs.drive(lib["follow_hallway"], bs.sense(obs)))
     t = sim.truth
     moved = (t.x - x0) * after[0] + (t.y - y0) * after[1]
-    return status is Status.DONE and err < 25.0 and moved >= 0.8 and office.in_hallway(t.x, t.y), err
+    good = status is Status.DONE and err < 25.0 and moved >= 0.8 and office.in_hallway(t.x, t.y)
+    return good, err, (centre, before, after, (x, y))
 
 
 def box_stretches(office: OfficeMap) -> list[tuple[tuple[float, float], tuple[float, float]]]:
@@ -148,7 +157,8 @@ def box_stretches(office: OfficeMap) -> list[tuple[tuple[float, float], tuple[fl
 
 
 def _pass_box(office: OfficeMap, seed: int, rng: np.random.Generator,
-              stretches: list[tuple[tuple[float, float], tuple[float, float]]]) -> tuple[bool, float] | None:
+              stretches: list[tuple[tuple[float, float], tuple[float, float]]]
+              ) -> tuple[tuple[bool, float] | None, float | None]:
     a, b = stretches[int(rng.integers(len(stretches)))]
     if rng.random() < 0.5:
         a, b = b, a
@@ -158,11 +168,13 @@ def _pass_box(office: OfficeMap, seed: int, rng: np.random.Generator,
     side = float(rng.choice([-1.0, 1.0]))
     shift = float(rng.uniform(-0.25, 0.25)) * length / 2.0  # as perturbed: within a quarter of mid-way
     cx, cy = (a[0] + b[0]) / 2.0 + shift * ux, (a[1] + b[1]) / 2.0 + shift * uy  # the box, on the centre line
-    bx, by = cx + side * 0.6 * nx, cy + side * 0.6 * ny
+    width = _hallway_width(office, cx, cy, (ux, uy)) or 2.0
+    off = 0.3 * width  # as perturbed: 0.3 hallway widths off the centre line (0.6 m in a 2 m hallway)
+    bx, by = cx + side * off * nx, cy + side * off * ny
     back, across = float(rng.uniform(2.5, 3.5)), float(rng.uniform(-0.3, 0.3))
     x, y = cx - back * ux + across * nx, cy - back * uy + across * ny
     if not (office.in_hallway(x, y) and office.in_hallway(cx + 1.5 * ux, cy + 1.5 * uy)):
-        return None  # the hallway does not run on 3 m before and 1.5 m past the box here
+        return None, width  # the hallway does not run on 3 m before and 1.5 m past the box here
     box = Obstacle(center=(bx, by), size=(0.4, 0.4), yaw=float(rng.uniform(0, math.pi / 2)))
     sim = simulation_with_noise(office, seed, speed_scale=float(rng.uniform(0.7, 1.3)), extra_obstacles=(box,))
     travel = math.atan2(uy, ux)
@@ -176,7 +188,7 @@ def _pass_box(office: OfficeMap, seed: int, rng: np.random.Generator,
     t = sim.truth
     err = abs(math.degrees(_wrap(t.yaw - travel)))
     past = (t.x - cx) * ux + (t.y - cy) * uy >= 1.5
-    return past and office.in_hallway(t.x, t.y) and err < 45.0, err
+    return (past and office.in_hallway(t.x, t.y) and err < 45.0, err), width
 
 
 def _turn_sides(office: OfficeMap, room: int) -> dict[str, tuple[float, float]]:
@@ -196,7 +208,8 @@ def _exit_turn_box(office: OfficeMap, seed: int, rng: np.random.Generator, room:
     if not sides or facing:
         return None  # a dead end both ways, or a door across the hallway (no room for a box off its line)
     side, (dx, dy) = sides[int(rng.integers(len(sides)))]
-    along, off = float(rng.uniform(1.5, 2.5)), float(rng.choice([-1.0, 1.0])) * 0.6
+    width = _hallway_width(office, hx, hy, (dx, dy)) or 2.0  # 0.3 hallway widths off its centre line, as perturbed
+    along, off = float(rng.uniform(1.5, 2.5)), float(rng.choice([-1.0, 1.0])) * 0.3 * width
     box = Obstacle(center=(hx + along * dx - off * nx, hy + along * dy - off * ny), size=(0.4, 0.4),
                    yaw=float(rng.uniform(0, math.pi / 2)))
     sim = simulation_with_noise(office, seed, extra_obstacles=(box,))
@@ -207,49 +220,78 @@ def _exit_turn_box(office: OfficeMap, seed: int, rng: np.random.Generator, room:
     return first is Status.DONE and second is Status.DONE and office.in_hallway(t.x, t.y) and err < 25.0, err
 
 
-def measure_map(map_name: str, trials: int, seed: int) -> list[dict[str, Any]]:
-    """The rows of one map: each scenario of the module docstring, ``trials`` starts each."""
-    office = load_map(map_name)
-    rng = np.random.default_rng(seed)
+def _hallway_width(office: OfficeMap, x: float, y: float, along: tuple[float, float] | None = None) -> float | None:
+    """The width of the hallway under ``(x, y)`` (the one whose long axis runs ``along``, when given)."""
+    widths = [h.width for h in office.hallways if h.contains(x, y)
+              and (along is None or ((h.xmax - h.xmin >= h.ymax - h.ymin) == (abs(along[0]) > abs(along[1]))))]
+    return round(min(widths), 3) if widths else None
+
+
+def door_geometry(office: OfficeMap, room: int) -> dict[str, Any]:
+    """The geometry a manoeuvre at ``room``'s door meets: the door's width and its offset from the middle of
+    its wall, the room's width along that wall (m), and the width of the hallway it opens onto."""
+    r = office.rooms[room]
+    d = r.door
+    along_x = d.orientation == "horizontal"
+    mid = (r.xmin + r.xmax) / 2.0 if along_x else (r.ymin + r.ymax) / 2.0
+    px, py = d.outside(0.05)
+    return {"door_width_m": round(d.width, 3), "door_offset_m": round(abs(d.center[0 if along_x else 1] - mid), 3),
+            "room_width_m": round((r.xmax - r.xmin) if along_x else (r.ymax - r.ymin), 3),
+            "hallway_width_m": _hallway_width(office, px, py)}
+
+
+def _record(out: list[dict[str, Any]], scenario: str, result: tuple[bool, float] | None,
+            geometry: dict[str, Any]) -> None:
+    if result is not None:
+        out.append({"scenario": scenario, "ok": bool(result[0]), "heading_error_deg": round(float(result[1]), 1),
+                    **geometry})
+
+
+def measure_trials(office: OfficeMap, trials: int, rng: np.random.Generator) -> list[dict[str, Any]]:
+    """Every start of every scenario of the module docstring on ``office`` (``trials`` each, drawn from
+    ``rng``): one record per start that the map allows, with its success, heading error and the geometry
+    it met (:func:`door_geometry`; a junction's kind and hallway widths for ``take_hallway``)."""
+    from episodic_air.evaluation.building_trials import junction_kind
+
     rooms = sorted(office.rooms)
-    rows = []
+    out: list[dict[str, Any]] = []
     approaches = junction_approaches(office)
     stretches = box_stretches(office)
-    for scenario in ("exit+turn", "exit+turn-box", "exit-from-arrival", "exit-from-anywhere", "take_door",
-                     "take_hallway", "pass_box"):
-        ok: list[bool] = []
-        errors: list[float] = []
+    for scenario in SCENARIOS:
         if (scenario == "take_hallway" and not approaches) or (scenario == "pass_box" and not stretches):
             continue  # no junction (no two doors on one hallway) on this map
         for _ in range(trials):
             if scenario == "pass_box":
-                result = _pass_box(office, int(rng.integers(2**31)), rng, stretches)
-                if result is not None:
-                    ok.append(result[0])
-                    errors.append(result[1])
+                result, where = _pass_box(office, int(rng.integers(2**31)), rng, stretches)
+                _record(out, scenario, result, {"hallway_width_m": where})
                 continue
             if scenario == "exit+turn-box":
-                result = _exit_turn_box(office, int(rng.integers(2**31)), rng, int(rng.choice(rooms)))
-                if result is not None:
-                    ok.append(result[0])
-                    errors.append(result[1])
+                noise_seed = int(rng.integers(2**31))
+                room = int(rng.choice(rooms))
+                _record(out, scenario, _exit_turn_box(office, noise_seed, rng, room), door_geometry(office, room))
                 continue
             sim = simulation_with_noise(office, int(rng.integers(2**31)))
             if scenario == "take_hallway":
-                good, err = _take_hallway(office, sim, rng, approaches)
-                ok.append(good)
-                errors.append(err)
+                good, err, (centre, before, after, start) = _take_hallway(office, sim, rng, approaches)
+                reach = max(h.width for h in office.hallways) / 2.0 + 0.3  # just into the side hallway
+                _record(out, scenario, (good, err), {
+                    "junction": junction_kind(office, centre),
+                    "hallway_width_m": _hallway_width(office, start[0], start[1], before),
+                    "side_hallway_width_m": _hallway_width(office, centre[0] + reach * after[0],
+                                                           centre[1] + reach * after[1], after)})
                 continue
             room = int(rng.choice(rooms))
             door = office.door_of(room)
+            geometry = door_geometry(office, room)
             if scenario == "exit-from-anywhere":
                 r = office.rooms[room]
                 pose = (float(rng.uniform(r.xmin + 0.6, r.xmax - 0.6)), float(rng.uniform(r.ymin + 0.6, r.ymax - 0.6)),
                         float(rng.uniform(-math.pi, math.pi)))
                 status = drive_manoeuvre(sim, "exit_room", pose)
                 t = sim.truth
-                ok.append(status is Status.DONE and office.in_hallway(t.x, t.y))
-                errors.append(abs(math.degrees(_wrap(t.yaw - math.atan2(door.normal[1], door.normal[0])))))
+                _record(out, scenario, (status is Status.DONE and office.in_hallway(t.x, t.y),
+                                        abs(math.degrees(_wrap(t.yaw - math.atan2(door.normal[1], door.normal[0]))))),
+                        geometry)
                 continue
             if scenario == "take_door":
                 ax, ay = _travel_axis(office, room)
@@ -267,8 +309,9 @@ def measure_map(map_name: str, trials: int, seed: int) -> list[dict[str, Any]]:
                 status = drive_manoeuvre(sim, f"take_door_{side}", (x, y, yaw))
                 t = sim.truth
                 inside = office.rooms[room].contains(t.x, t.y, margin=0.5)
-                ok.append(inside and status is not Status.FAILED)
-                errors.append(abs(math.degrees(_wrap(t.yaw - math.atan2(-door.normal[1], -door.normal[0])))))
+                _record(out, scenario, (inside and status is not Status.FAILED,
+                                        abs(math.degrees(_wrap(t.yaw - math.atan2(-door.normal[1], -door.normal[0]))))),
+                        geometry)
                 continue
             pose = (start_pose(office, room, rng) if scenario == "exit+turn"
                     else arrival_pose(office, room, rng))
@@ -281,21 +324,134 @@ def measure_map(map_name: str, trials: int, seed: int) -> list[dict[str, Any]]:
             t = sim.truth
             dx, dy = sides[side]
             err = abs(math.degrees(_wrap(t.yaw - math.atan2(dy, dx))))
-            errors.append(err)
-            ok.append(first is Status.DONE and second is Status.DONE and office.in_hallway(t.x, t.y) and err < 25.0)
-        rows.append({"map": map_name, "scenario": scenario, **_rate(ok, errors)})
+            _record(out, scenario, (first is Status.DONE and second is Status.DONE and office.in_hallway(t.x, t.y)
+                                    and err < 25.0, err), geometry)
+    return out
+
+
+SCENARIOS = ("exit+turn", "exit+turn-box", "exit-from-arrival", "exit-from-anywhere", "take_door", "take_hallway",
+             "pass_box")
+"""The scenarios of the module docstring, in the order their starts are drawn."""
+
+
+def _scenario_rows(where: str, records: list[dict[str, Any]], scenarios: tuple[str, ...] = SCENARIOS,
+                   skip_empty: bool = True) -> list[dict[str, Any]]:
+    rows = []
+    for scenario in scenarios:
+        mine = [r for r in records if r["scenario"] == scenario]
+        if not mine and skip_empty:
+            continue
+        rows.append({"map": where, "scenario": scenario, **_rate([r["ok"] for r in mine],
+                                                                  [r["heading_error_deg"] for r in mine])})
     return rows
 
 
+def measure_map(map_name: str | OfficeMap, trials: int, seed: int) -> list[dict[str, Any]]:
+    """The rows of one map: each scenario of the module docstring, ``trials`` starts each."""
+    office = load_map(map_name) if isinstance(map_name, str) else map_name
+    records = measure_trials(office, trials, np.random.default_rng(seed))
+    skipped = {"take_hallway"} if not junction_approaches(office) else set()
+    skipped |= {"pass_box"} if not box_stretches(office) else set()
+    present = tuple(s for s in SCENARIOS if s not in skipped)
+    return _scenario_rows(office.name, records, present, skip_empty=False)
+
+
+GEOMETRY_BANDS: dict[str, tuple[tuple[str, float, float], ...]] = {
+    "hallway_width_m": (("1.6-2.2 m", 1.6, 2.2), ("2.2-2.8 m", 2.2, 2.8), ("2.8-3.5 m", 2.8, 3.5)),
+    "door_width_m": (("0.8-1.0 m", 0.8, 1.0), ("1.0-1.2 m", 1.0, 1.2), ("1.2-1.5 m", 1.2, 1.5)),
+    "room_width_m": (("3-4 m", 3.0, 4.0), ("4-5.5 m", 4.0, 5.5), ("5.5-7 m", 5.5, 7.0)),
+    "door_offset_m": (("centred", 0.0, 0.25), ("off-centre", 0.25, math.inf)),
+}
+"""The geometry classes: each measured quantity's bands, ``(label, low, high)`` (m; low inclusive, the
+last band's high too). A value outside every band is its own class, ``"< low"`` or ``"> high"``."""
+
+
+def geometry_class(quantity: str, value: float) -> str:
+    """The band of :data:`GEOMETRY_BANDS` that ``value`` of ``quantity`` falls in."""
+    bands = GEOMETRY_BANDS[quantity]
+    for i, (label, lo, hi) in enumerate(bands):
+        if lo - 1e-9 <= value < hi or (i == len(bands) - 1 and lo - 1e-9 <= value <= hi + 1e-9):
+            return label
+    return f"< {bands[0][1]:g} m" if value < bands[0][1] else f"> {bands[-1][2]:g} m"
+
+
+def class_rows(records: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Per scenario and geometry class (each band of :data:`GEOMETRY_BANDS` a scenario's starts met, and the
+    junction kind of ``take_hallway``): the starts, successes and their Wilson 95 % interval."""
+    rows = []
+    for scenario in SCENARIOS:
+        mine = [r for r in records if r["scenario"] == scenario]
+        for quantity in (*GEOMETRY_BANDS, "side_hallway_width_m", "junction"):
+            groups: dict[str, list[dict[str, Any]]] = {}
+            for r in mine:
+                v = r.get(quantity)
+                if v is None:
+                    continue
+                band = str(v) if quantity == "junction" else geometry_class(
+                    "hallway_width_m" if quantity == "side_hallway_width_m" else quantity, float(v))
+                groups.setdefault(band, []).append(r)
+            for band in sorted(groups):
+                g = groups[band]
+                rows.append({"scenario": scenario, "class": quantity, "band": band,
+                             **_rate([r["ok"] for r in g], [r["heading_error_deg"] for r in g])})
+    return rows
+
+
+def _building_task(task: tuple[int, int, int]) -> list[dict[str, Any]]:
+    """Every scenario's starts on generated building ``seed`` (``(seed, trials, stream seed)``), each record
+    naming its building."""
+    from episodic_air.evaluation.building_trials import building
+
+    seed, trials, stream = task
+    office = building(seed)
+    return [{"building": seed, **r} for r in measure_trials(office, trials, np.random.default_rng([stream, seed]))]
+
+
+def measure_buildings(first: int, count: int, trials: int, seed: int, workers: int = 1) -> dict[str, Any]:
+    """The scenarios on generated buildings ``first .. first + count - 1`` (``trials`` starts per scenario and
+    building, from the stream ``[seed, building]``): rows per scenario over all buildings, rows per geometry
+    class (:func:`class_rows`) and every start's record."""
+    from episodic_air.experiments.runner import make_runner
+
+    tasks = [(b, trials, seed) for b in range(first, first + count)]
+    records = [r for block in make_runner(workers).map(_building_task, tasks) for r in block]
+    where = f"buildings {first}-{first + count - 1}"
+    return {"rows": _scenario_rows(where, records), "classes": class_rows(records), "trials": records}
+
+
 def main(argv: list[str] | None = None) -> int:
+    from episodic_air.evaluation.building_trials import TUNING_NOTE
+
     p = argparse.ArgumentParser(prog="python -m episodic_air.experiments.manoeuvres",
-                                description="Each manoeuvre on its own, from a spread of poses.")
-    p.add_argument("--trials", type=positive_int, default=30, help="starts per map and scenario (default 30)")
+                                description="Each manoeuvre on its own, from a spread of poses, on the shipped maps "
+                                            "or (--buildings) on generated buildings, by geometry class. "
+                                            f"{TUNING_NOTE}.")
+    p.add_argument("--trials", type=positive_int, default=30,
+                   help="starts per map (or building) and scenario (default 30)")
     p.add_argument("--seed", type=nonneg_int, default=0, help="the starts' stream (default 0)")
+    p.add_argument("--buildings", type=positive_int, default=None, metavar="N",
+                   help="run on N generated buildings instead of the shipped maps")
+    p.add_argument("--first-building", type=nonneg_int, default=None, metavar="B",
+                   help="the first building seed (default 0, with --buildings only)")
+    p.add_argument("--workers", type=positive_int, default=1, metavar="W",
+                   help="worker processes for --buildings (default 1)")
     p.add_argument("--out", default="docs/manoeuvres.json", help="the JSON written (default docs/manoeuvres.json)")
     args = p.parse_args(argv)
-    if args.trials < 1:
-        p.error(f"--trials: expected an integer >= 1, got {args.trials}")
+    if args.first_building is not None and args.buildings is None:
+        p.error("--first-building: only with --buildings N")
+    if args.buildings is not None:
+        first = args.first_building or 0
+        result = measure_buildings(first, args.buildings, args.trials, args.seed, args.workers)
+        for r in result["rows"]:
+            print(f"{r['map']:16} {r['scenario']:18} {r['success']}/{r['trials']}  ci95 {r['ci95']}")
+        for r in result["classes"]:
+            print(f"  {r['scenario']:18} {r['class']:20} {r['band']:10} {r['success']}/{r['trials']}  ci95 {r['ci95']}")
+        command = (f"python -m episodic_air.experiments.manoeuvres --buildings {args.buildings} --first-building "
+                   f"{first} --trials {args.trials} --seed {args.seed} --out {args.out}")
+        write_with_rows(Path(args.out), {"command": command, "bands": {k: [b[0] for b in v]
+                                                                        for k, v in GEOMETRY_BANDS.items()},
+                                         **result}, "rows")
+        return 0
     rows = [r for name in MAPS.names() for r in measure_map(name, args.trials, args.seed)]
     for r in rows:
         print(f"{r['map']:10} {r['scenario']:18} {r['success']}/{r['trials']}  ci95 {r['ci95']}  "
