@@ -199,3 +199,23 @@ def test_hand_derived_legs_through_both_corners_of_a_u() -> None:
     assert plan_route(u, 2, 1).legs == (
         EXIT, turn("right"), follow("y_below", 2.0), hallway("right"), follow("x_below", 3.0), hallway("right"),
         follow("y_above", 6.0), door("right", 1))
+
+
+def test_hand_derived_legs_across_an_h() -> None:
+    # south x 0-20 (y -1..1), a connector x 9-11 up to y = 9, north x 4-24 (y 9..11); Room 1 south of the south
+    # hallway (door (4, -1)), Room 2 north of the north one (door (20, 11)).
+    h = map_from_dict({
+        "name": "h", "hallways": [{"name": "south", "x": [0.0, 20.0], "y": [-1.0, 1.0]},
+                                  {"name": "connector", "x": [9.0, 11.0], "y": [1.0, 9.0]},
+                                  {"name": "north", "x": [4.0, 24.0], "y": [9.0, 11.0]}],
+        "rooms": [{"number": 1, "x": [2.0, 6.0], "y": [-5.0, -1.0], "door": {"center": [4.0, -1.0], "width": 1.0}},
+                  {"number": 2, "x": [18.0, 22.0], "y": [11.0, 15.0], "door": {"center": [20.0, 11.0], "width": 1.0}}]})
+    assert [(i, j) for i, j, _ in junctions(h)] == [(0, 1), (1, 2)]  # the parallel hallways are not joined
+    np.testing.assert_array_equal(hallway_route(h, 1, 2), [[4.0, 0.0], [10.0, 0.0], [10.0, 10.0], [20.0, 10.0]])
+    # out facing north, right to east; the connector's mouth (x 9-11) is the first opening on the left:
+    # halfway from the start (x = 4) is 6.5, at most 2 m before its centre: x = 8; left to north; the north
+    # hallway's mouth after the south one's (up to y = 1): halfway 5, at most 2 m before: y = 8; right to
+    # east; Room 2's door (x 19.5-20.5) the first opening on the left: at most 2 m before, x = 18.
+    assert plan_route(h, 1, 2).legs == (
+        EXIT, turn("right"), follow("x_above", 8.0), hallway("left"), follow("y_above", 8.0), hallway("right"),
+        follow("x_above", 18.0), door("left", 2))
