@@ -55,6 +55,17 @@ def test_world_example_runs(path: Path) -> None:
     assert getattr(obs, "shape", None) == (32,) and isinstance(info, dict)
 
 
+def test_behavior_actions_example_leaves_the_room() -> None:
+    code = example(DOCS / "guides" / "gymnasium.md", "behavior-actions")
+    namespace: dict[str, object] = {}
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        exec(compile(code, "gymnasium.md:behavior-actions", "exec"), namespace)  # noqa: S102 - our own page
+    printed = out.getvalue().strip()
+    assert printed == "exit_room done" and f"# {printed}" in code
+    assert 0 < int(namespace["tick"]) < 399  # the manoeuvre ended on its own trigger, before the loop ran out
+
+
 def _tabled() -> list[Path]:
     return [p for p in [README, *pages()] if _TABLE.search(p.read_text(encoding="utf-8"))]
 
