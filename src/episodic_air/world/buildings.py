@@ -39,6 +39,10 @@ seeds from it up, never tuned on.
 * **Orientation:** the plan is transposed (x and y swapped) with probability 0.5, then mirrored in x
   and in y, each with probability 0.5, and shifted so that the hallways start at x = 0 and y = 0.
 
+The rules keep out what the planner's legs cannot express: a door in a hallway's end wall or facing
+another hallway's mouth (the route would go straight on out of the door where it must turn onto the
+hallway) and doors across a hallway that half face each other.
+
 **Resampling.** ``np.random.default_rng([seed, 0])`` draws the topology (so the same seed with
 ``topology=None`` and with the topology it drew gives the same building) and
 ``np.random.default_rng([seed, 1])`` everything else. A drawn plan is checked
