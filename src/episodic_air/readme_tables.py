@@ -104,7 +104,7 @@ def baselines_table(rel: str = "docs/peers/cloning/evaluation.json", names: tupl
     return "\n".join(lines)
 
 
-def speeds_table(rel: str = "docs/speeds.json") -> str:
+def speeds_table(rel: str = "docs/speeds/evaluation.json") -> str:
     """Success [Wilson 95 % CI] (trials) per fixed speed factor and controller."""
     data = _load(rel)
     conds = [c for c in data["conditions"] if c.startswith("speed-")]
@@ -351,7 +351,7 @@ TABLES: dict[str, Callable[[], str]] = {
     "errands-speed": lambda: evaluation_table("docs/errands_speed/evaluation.json"),
     "errands-speed-legs": lambda: errand_legs_table("docs/errands_speed/evaluation.json", "errands-speed"),
     "errands-summary": errands_table,
-    "speeds": lambda: speeds_table("docs/speeds/evaluation.json"),
+    "speeds": speeds_table,
     "events": lambda: evaluation_table("docs/events/evaluation.json"),
     "events-timed": lambda: evaluation_table("docs/events/timed/evaluation.json"),
     "events-seeds4000": lambda: evaluation_table("docs/events/seeds4000/evaluation.json"),
