@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 import sys
+import time
 import timeit
 from collections.abc import Callable
 
@@ -28,30 +29,31 @@ SIGMA, DROPOUT = 0.05, 0.02
 LONG = 30.0  # half-length of the generated hallways (m)
 
 BOUNDS = {
-    # straight hallways 1.6-3.5 m, heading +-40 deg, one ring
-    "hall_axis_median_deg": 1.0,
-    "hall_axis_p95_deg": 3.0,
-    "hall_width_median_m": 0.05,
-    "hall_width_p95_m": 0.15,
-    "hall_offset_median_m": 0.05,
+    # straight hallways 1.6-3.5 m, heading +-40 deg, one ring (measured 0.25, 0.83 deg; 0.014, 0.042 m)
+    "hall_axis_median_deg": 0.5,
+    "hall_axis_p95_deg": 1.5,
+    "hall_width_median_m": 0.03,
+    "hall_width_p95_m": 0.08,
+    "hall_offset_median_m": 0.02,
     "hall_found_min": 0.97,
-    # plain hallway: openings invented
-    "plain_fp_ring_max": 0.02,
-    "plain_fp_memory_max": 0.05,
-    # a door beside the robot, 4 rings driven at 0.3 m/s
+    # plain hallway: openings invented (measured 0 of 300 rings; 3 % of 200 four-ring drives)
+    "plain_fp_ring_max": 0.01,
+    "plain_fp_memory_max": 0.06,
+    # a door beside the robot, 4 rings driven at 0.3 m/s (measured 85 %, 4.7 deg, 0.18 m)
     "door_found_min": 0.75,
-    "door_bearing_median_deg": 7.0,
+    "door_bearing_median_deg": 6.5,
     "door_width_median_m": 0.3,
-    # L / T: the branch on its side; dead end: no opening on the hallway's walls and the end found
-    "L_found_min": 0.6,
-    "T_found_min": 0.4,
+    # L / T: the branch on its side (measured 74 %, 59 %, 1.6-2.1 deg); dead end: no opening on the
+    # hallway's walls and the end found (measured 98 %, 71 %, 0.026 m)
+    "L_found_min": 0.65,
+    "T_found_min": 0.5,
     "branch_bearing_median_deg": 4.0,
     "dead_end_clean_min": 0.95,
-    "dead_end_found_min": 0.65,
+    "dead_end_found_min": 0.6,
     "dead_end_error_median_m": 0.1,
-    # rooms 3-7 m, turning in place (8 rings)
-    "room_door_found_min": 0.6,
-    "room_door_bearing_median_deg": 10.0,
+    # rooms 3-7 m, turning in place (8 rings) (measured 81 %, 1.0 deg)
+    "room_door_found_min": 0.7,
+    "room_door_bearing_median_deg": 3.0,
 }
 
 Estimator = Callable[[np.ndarray, ScanMemory | None], Structure]
@@ -413,14 +415,16 @@ def test_bad_sonar_input_is_refused() -> None:
 
 
 def time_perceive(repeats: int = 5, number: int = 200) -> dict[str, float]:
-    """Best time per :func:`perceive` call (microseconds): one ring, and with 4 and 8 kept rings."""
+    """Best processor time per :func:`perceive` call (microseconds; the process's own CPU time, so that
+    other work on a shared machine does not count): one ring, and with 4 and 8 kept rings."""
     rng = np.random.default_rng(0)
     segs = door_hallway(2.0, 0.0, 1.0, 1, 4.0, 4.0)
     out = {}
     for k in (1, 4, 8):
         sonar, memory = driven(segs, (0.0, 0.1, 0.2), k, 0.3, 0.0, rng)
         mem = memory if k > 1 else None
-        best = min(timeit.repeat(lambda: perceive(sonar, mem), number=number, repeat=repeats))  # noqa: B023
+        timer = timeit.Timer(lambda: perceive(sonar, mem), timer=time.process_time)  # noqa: B023
+        best = min(timer.repeat(number=number, repeat=repeats))
         out[f"rings_{k}_us"] = best / number * 1e6
     return out
 

@@ -22,15 +22,16 @@ puts the line at::
 the width bias of a fit on axis points). Readings at the maximum range are no echo: not points.
 
 *Walls (Eq 2).* A Hough transform over (line angle ``phi``, signed offset ``rho``): for every
-candidate angle (4 deg steps over 180 deg) each return votes at its Eq 1 offset, the side taken
+candidate angle (5 deg steps over 180 deg) each return votes at its Eq 1 offset, the side taken
 from the sign of its axis point's projection on the normal, into 0.1 m bins with linear
 interpolation. The strongest cell gives a wall's angle and offset; a fine sweep of the angle
 (0.25 deg steps over +-3 deg) minimises the truncated squared spread of the Eq 1 offsets of its
 inliers::
 
-    phi* = argmin_phi sum_i min((d_i(phi) - median_j d_j(phi))^2, tau^2),  tau = 0.15 m      (Eq 2)
+    phi* = argmin_phi sum_i min((d_i(phi) - m(phi))^2, tau^2),  tau = 0.15 m                 (Eq 2)
 
-and the wall is the mean offset of the returns within ``tau``. Its inliers leave the pool and the
+where ``m(phi)`` is the mean offset of the returns within ``2 tau`` of the cell, re-centred once on
+those within ``tau``; the wall is ``m(phi*)``. Its inliers leave the pool and the
 next strongest line is taken, up to :data:`MAX_WALLS` lines of at least :data:`MIN_SUPPORT` returns.
 
 *Hallway (Eq 3).* The best supported pair of walls parallel within :data:`PARALLEL_TOL` on opposite
@@ -61,19 +62,22 @@ Accuracy (measured by ``python tests/behavior/test_structure.py``, which prints 
 of the project's ray caster with 0.05 m noise and 2 % dropouts; the tests assert them with margins)
 --------------------------------------------------------------------------------------------------
 * Straight hallways 1.6-3.5 m wide, heading +-40 deg, offset up to 0.35 m from a wall, one ring
-  (300 poses): axis error median 0.2 deg, 95th percentile 0.8 deg; width error median 0.014 m,
-  95th percentile 0.045 m (Eq 1 leaves no cone bias to calibrate); offset error median 0.01 m; a
-  hallway found on every pose. No opening on a plain hallway: 0 of 300 single rings, 2 % of 200
-  poses with 4 rings driven at 0.3 m/s.
+  (300 poses): axis error median 0.25 deg, 95th percentile 0.83 deg; width error median 0.014 m,
+  95th percentile 0.042 m (Eq 1 leaves no cone bias to calibrate); offset error median 0.008 m; a
+  hallway found on 98.7 % of poses. No opening on a plain hallway: 0 of 300 single rings, 3 % of
+  200 poses with 4 rings driven at 0.3 m/s.
 * A door 0.8-1.5 m wide beside the robot (its centre within +-0.5 m of level, heading +-20 deg),
-  4 rings driven at 0.3 m/s: found on 85 % of poses, bearing error median 5 deg, width error
-  median 0.2 m. From a single ring about 65 %.
-* L and T ahead (the branch's near corner 1-2 m ahead): the branch on its side found on 67 % (L)
-  and 49 % (T, both branches) of poses, bearing error median 2 deg; other openings are often
-  reported on the hallway's walls near a junction. A dead end 1.5-3.5 m ahead: no opening on the
-  hallway's walls on 97 % of poses, the end wall found on 73 %, its distance within 0.03 m (median).
+  4 rings driven at 0.3 m/s: found on 85 % of poses, bearing error median 4.7 deg, width error
+  median 0.18 m. From a single ring about 65 %.
+* L and T ahead (the branch's near corner 1-2 m ahead), 4 rings: the branch on its side found on
+  74 % (L) and 59 % (T, both branches) of poses, bearing error median 2 deg; other openings are
+  often reported on the hallway's walls near a junction (only 24 % of L poses show none but the
+  branch). A dead end 1.5-3.5 m ahead: no opening on the hallway's walls on 98 % of poses, the end
+  wall found on 71 %, its distance within 0.03 m (median).
 * Rooms 3-7 m by 3-6 m, a door anywhere on one wall, turning in place at 60 deg/s (8 rings): the
-  door found on 79 % of poses, bearing error median 1 deg.
+  door found on 81 % of poses, bearing error median 1 deg.
+* Time per call (processor time, numpy, on the shared 2-core development machine): about 1.3 ms
+  for one ring, 1.8 ms with 4 kept rings, 2.1 ms with 8.
 
 Limits
 ------
@@ -138,7 +142,7 @@ MIN_WIDTH = 0.8
 MAX_WIDTH = 4.5
 """The widest hallway (m): two parallel walls farther apart are a room."""
 DEPTH_MIN = 0.5
-"""A reading this far (m) beyond the range a wall predicts looks through it."""
+"""A reading this far (m, along its ray) beyond where its ray meets a wall's line looks through it."""
 MIN_GAP_WEIGHT = 2
 """Evidence a gap needs: a finite echo through a wall counts 2, a no-echo reading 1."""
 DOOR_MAX = 1.55
@@ -147,8 +151,9 @@ class only: a door and a narrow branch differ by what lies beyond, which one rin
 
 _HALF_BEAM = SONAR_BEAM_WIDTH / 2.0
 _NO_ECHO = SONAR_MAX_RANGE - 0.15  # a no-echo reading plus noise, clipped at the maximum, reads above
-_COARSE = np.deg2rad(np.arange(0.0, 180.0, 4.0))
+_COARSE = np.deg2rad(np.arange(0.0, 180.0, 5.0))
 _FINE = np.deg2rad(np.arange(-3.0, 3.0001, 0.25))
+_CANDIDATE_BAND = 0.6  # m about a Hough cell: the returns a fine sweep of +-3 deg can bring onto its line
 _PAIR_FINE = np.deg2rad(np.arange(-2.0, 2.0001, 0.1))
 _BIN = 0.1
 _NBINS = int(round(2 * (SONAR_MAX_RANGE + 0.5) / _BIN)) + 2
@@ -157,8 +162,9 @@ _CELL = 0.1
 _SNAP = 0.15  # m: a crossing this far past the echoes beyond a gap still ends it
 _HALF_SPAN = SONAR_MAX_RANGE + 1.0
 _NCELLS = int(round(2 * _HALF_SPAN / _CELL))
-_GRAZING = math.radians(80.0)
+_GRAZING = math.radians(80.0)  # a ray this far off a line's normal still tells it passed the line
 _COS_GRAZING = math.cos(_GRAZING)
+_COS_FIT = math.cos(math.radians(80.0))  # a return this far off a line's normal does not place it (Eq 1)
 _COS_HALF, _SIN_HALF = math.cos(_HALF_BEAM), math.sin(_HALF_BEAM)
 
 
@@ -295,7 +301,7 @@ def _offsets(phi: FloatArray, pos: FloatArray, head: FloatArray, rng: FloatArray
     # cos(e) of Eq 1: cos(dev - beta) outside the half-beam, 1 inside it
     cos_e = np.where(cos_dev >= _COS_HALF, 1.0, cos_dev * _COS_HALF + sin_dev * _SIN_HALF)
     d = sign * ns + rng[None, :] * cos_e
-    return np.where(cos_dev > _COS_GRAZING, sign * d, np.nan)
+    return np.where(cos_dev > _COS_FIT, sign * d, np.nan)
 
 
 def _fit_line(pos: FloatArray, head: FloatArray, rng: FloatArray, phi0: float,
@@ -329,40 +335,44 @@ def _walls(pos: FloatArray, head: FloatArray, rng: FloatArray,
     out: list[tuple[float, float, NDArray[np.bool_], float, float, float]] = []
     off_all = _offsets(_COARSE, pos, head, rng)
     na = _COARSE.shape[0]
+    ok = np.isfinite(off_all)
+    x = (np.where(ok, off_all, 0.0) + SONAR_MAX_RANGE + 0.5) / _BIN
+    b0 = np.clip(np.floor(x).astype(np.int64), 0, _NBINS - 2)
+    frac = np.clip(x - b0, 0.0, 1.0)
+    cell_lo = np.arange(na)[:, None] * _NBINS + b0
+    w_hi = ok * frac
+    w_lo = ok - w_hi
+    size = na * _NBINS
+    acc = np.bincount(cell_lo.ravel(), w_lo.ravel(), size) + np.bincount(cell_lo.ravel() + 1, w_hi.ravel(), size)
     for _ in range(2 * MAX_WALLS):
         if pool.sum() < MIN_SUPPORT or len(out) == MAX_WALLS:
             break
-        off = off_all[:, pool]
-        ok = np.isfinite(off)
-        x = (np.where(ok, off, 0.0) + SONAR_MAX_RANGE + 0.5) / _BIN
-        b0 = np.floor(x).astype(np.int64)
-        frac = x - b0
-        b0 = np.clip(b0, 0, _NBINS - 2)
-        rows = np.arange(na)[:, None] * _NBINS
-        w = ok.astype(float)
-        acc = np.bincount((rows + b0).ravel(), (w * (1.0 - frac)).ravel(), na * _NBINS)
-        acc += np.bincount((rows + b0 + 1).ravel(), (w * frac).ravel(), na * _NBINS)
-        acc = acc.reshape(na, _NBINS)
-        acc3 = acc.copy()
-        acc3[:, 1:] += acc[:, :-1]
-        acc3[:, :-1] += acc[:, 1:]
+        votes = acc.reshape(na, _NBINS)
+        acc3 = votes.copy()
+        acc3[:, 1:] += votes[:, :-1]
+        acc3[:, :-1] += votes[:, 1:]
         k, b = np.unravel_index(int(np.argmax(acc3)), acc3.shape)
         if acc3[k, b] < MIN_SUPPORT - 0.5:
             break
         rho0 = b * _BIN - (SONAR_MAX_RANGE + 0.5)
-        idx = np.flatnonzero(pool)
+        with np.errstate(invalid="ignore"):
+            idx = np.flatnonzero(pool & (np.abs(off_all[k] - rho0) < _CANDIDATE_BAND))
         phi, rho, inl, o = _fit_line(pos[idx], head[idx], rng[idx], float(_COARSE[k]), rho0)
         if inl.sum() < MIN_SUPPORT:  # the strongest cell is no line: nor is any weaker one
             break
         mask = np.zeros(n, dtype=bool)
         mask[idx[inl]] = True
         pool &= ~mask
-        rms = float(np.sqrt(np.mean((o[inl] - rho) ** 2)))
+        gone_lo, gone_hi = cell_lo[:, mask].ravel(), w_hi[:, mask].ravel()
+        acc -= np.bincount(gone_lo, w_lo[:, mask].ravel(), size) + np.bincount(gone_lo + 1, gone_hi, size)
+        res = o[inl] - rho
+        rms = math.sqrt(float(res @ res) / res.shape[0])
         along = math.cos(phi) * (pos[mask, 0] + rng[mask] * np.cos(head[mask])) \
             + math.sin(phi) * (pos[mask, 1] + rng[mask] * np.sin(head[mask]))
         ids = sonar[mask]
-        if np.any(ids != ids[0]) and float(np.ptp(along)) >= MIN_EXTENT and rms <= MAX_RMS:
-            out.append((phi, rho, mask, rms, float(along.min()), float(along.max())))
+        first, last = float(along.min()), float(along.max())
+        if rms <= MAX_RMS and last - first >= MIN_EXTENT and bool((ids != ids[0]).any()):
+            out.append((phi, rho, mask, rms, first, last))
     return out
 
 
@@ -384,118 +394,122 @@ def _pair_fit(pos: FloatArray, head: FloatArray, rng: FloatArray, phi0: float,
     return float(phis[k]), float(ml[k]), float(-mr[k])
 
 
-def _cone_hits(pos: FloatArray, head: FloatArray, nx: float, ny: float, d: float) -> tuple[FloatArray, FloatArray]:
-    """Range ``(N, R)`` along each of the cones' rays to the line ``n . p = d`` (inf where a ray does not
-    reach it or grazes it) and the rays' hit positions ``t`` along the line's direction ``(-ny, nx)``."""
-    ang = head[:, None] + _RAY_OFFSETS[None, :]
-    ca, sa = np.cos(ang), np.sin(ang)
-    c = nx * ca + ny * sa
-    gap = d - (nx * pos[:, 0] + ny * pos[:, 1])
-    with np.errstate(divide="ignore", invalid="ignore"):
-        rr = np.where(c > _COS_GRAZING, gap[:, None] / np.where(c > _COS_GRAZING, c, 1.0), np.inf)
-    rr = np.where(rr > 0.0, rr, np.inf)
-    fin = np.isfinite(rr)
-    rz = np.where(fin, rr, 0.0)
-    t = -ny * (pos[:, 0:1] + rz * ca) + nx * (pos[:, 1:2] + rz * sa)
-    return rr, np.where(fin, t, np.nan)
-
-
 @dataclass(frozen=True)
 class _Evidence:
-    """Wall ``wi``'s line cut into cells of :data:`_CELL` m along ``(-ny, nx)``: the weight of readings
-    whose rays passed it (``free``: a finite echo 2, no echo 1), of echoes that met it (``occ``) and
-    the deepest reading through each cell (``depth``, m beyond the line)."""
+    """Each wall's line cut into cells of :data:`_CELL` m along ``(-ny, nx)``, ``(W, cells)``: the weight
+    of readings whose rays passed it (``free``: a finite echo 2, no echo 1), of echoes that met it
+    (``occ``) and the deepest reading through each cell (``depth``, m beyond the line; ``excess``, m
+    along the ray beyond where it met the line)."""
 
     free: FloatArray
     occ: FloatArray
     depth: FloatArray
+    excess: FloatArray
 
 
-def _evidence(pos: FloatArray, head: FloatArray, rng: FloatArray, wi: int,
-              lines: list[tuple[float, float, float]], through: tuple[int, ...]) -> _Evidence:
-    """Eq 4's evidence along wall ``wi``'s line (see :class:`_Evidence`); ``through`` are the walls whose
-    lines it lies behind (it is seen through their openings)."""
-    nx, ny, d = lines[wi]
-    rr, t = _cone_hits(pos, head, nx, ny, d)
+def _evidence(pos: FloatArray, head: FloatArray, rng: FloatArray, lines: FloatArray,
+              behind: NDArray[np.bool_]) -> _Evidence:
+    """Eq 4's evidence along every wall's line at once. ``lines`` is ``(W, 3)``: unit normal and distance;
+    ``behind[i, j]``: wall ``i`` lies behind wall ``j``'s line (it is seen through ``j``'s openings, so
+    only its part behind ``j`` is in view); otherwise a ray's foot behind another wall's line is not in
+    view. The nearest echo model: a ray that meets the line before the reading passed it (free); an
+    echo came from one of the rays that meet the line at its range (shared among them, preferring
+    rays whose foot no other reading saw through)."""
+    nw = lines.shape[0]
+    nx, ny, d = lines[:, 0, None, None], lines[:, 1, None, None], lines[:, 2, None, None]
+    ang = head[:, None] + _RAY_OFFSETS[None, :]
+    ca, sa = np.cos(ang)[None], np.sin(ang)[None]
+    c = nx * ca + ny * sa  # (W, N, R)
+    ns = nx * pos[None, :, 0, None] + ny * pos[None, :, 1, None]
+    reach = c > _COS_GRAZING
+    rr = (d - ns) / np.where(reach, c, 1.0)
+    in_view = reach & (rr > 0.0) & (rr < _NO_ECHO - TAU)
+    rz = np.where(in_view, rr, 0.0)
+    hx = pos[None, :, 0, None] + rz * ca
+    hy = pos[None, :, 1, None] + rz * sa
+    t = -ny * hx + nx * hy
+    if nw > 1:
+        proj = lines[None, :, 0, None, None] * hx[:, None] + lines[None, :, 1, None, None] * hy[:, None]
+        dj = lines[None, :, 2, None, None]
+        beh = behind[:, :, None, None]
+        ok = np.where(beh, proj > dj - TAU, proj < dj + TAU) | np.eye(nw, dtype=bool)[:, :, None, None]
+        in_view &= ok.all(axis=1)
     echo = rng < _NO_ECHO
-    reading = np.where(echo, rng, _NO_ECHO)[:, None]
-    in_view = np.isfinite(rr) & (rr < _NO_ECHO - TAU)
-    # a ray's foot behind another wall's line is not in view of this one
-    tz = np.nan_to_num(t)
-    hx, hy = d * nx - ny * tz, d * ny + nx * tz
-    for wj, (mx, my, dj) in enumerate(lines):
-        if wj in through:  # a wall seen through wall wj's opening: only its part behind wj is in view
-            in_view &= (mx * hx + my * hy) > dj - TAU
-        elif wj != wi:
-            in_view &= (mx * hx + my * hy) < dj + TAU
-    free = in_view & (rr < reading - TAU)  # the ray passed the line: nothing there (the nearest echo model)
-    hit = in_view & echo[:, None] & (np.abs(rr - reading) <= TAU)
-    cell = np.clip(((tz + _HALF_SPAN) / _CELL).astype(np.int64), 0, _NCELLS - 1)
-    # one vote per reading and cell for free rays; an echo's vote shared by the rays that could have made it
-    # (a cone's rays meet the line in order, so a reading's repeated cells are neighbours)
+    reading = np.where(echo, rng, _NO_ECHO)[None, :, None]
+    free = in_view & (rz < reading - TAU)
+    hit = in_view & echo[None, :, None] & (np.abs(rz - reading) <= TAU)
+    cell = np.minimum(np.maximum(((t + _HALF_SPAN) / _CELL).astype(np.int64), 0), _NCELLS - 1)
+    key = cell + (np.arange(nw) * _NCELLS)[:, None, None]
+    size = nw * _NCELLS
+    # one free vote per reading and cell (a cone's rays meet the line in order: repeats are neighbours)
     first = free.copy()
-    first[:, 1:] &= ~(free[:, :-1] & (cell[:, 1:] == cell[:, :-1]))
-    w_free = np.broadcast_to(np.where(echo, 2.0, 1.0)[:, None], free.shape)
-    free_w = np.bincount(cell[first], w_free[first], _NCELLS).astype(np.float64)
-    # an echo came from a ray whose foot no other reading saw through, where it has such rays
-    clear = hit & (free_w[cell] <= 0.0)
-    hit = np.where(clear.any(axis=1, keepdims=True), clear, hit)
-    nh = hit.sum(axis=1, keepdims=True)
-    occ = np.bincount(cell[hit], (np.ones_like(rr) / np.maximum(nh, 1))[hit], _NCELLS).astype(np.float64)
-    fin = np.isfinite(rr)
-    cos_n = np.where(fin, (d - (nx * pos[:, 0] + ny * pos[:, 1]))[:, None] / np.where(fin, rr, 1.0), 0.0)
-    dep = np.where(free, (reading - np.where(fin, rr, 0.0)) * cos_n, 0.0)
-    depth = np.zeros(_NCELLS)
-    np.maximum.at(depth, cell[free], dep[free])
-    return _Evidence(free_w, occ, depth)
+    first[:, :, 1:] &= ~(free[:, :, :-1] & (cell[:, :, 1:] == cell[:, :, :-1]))
+    w_free = np.broadcast_to(np.where(echo, 2.0, 1.0)[None, :, None], free.shape)
+    free_w = np.bincount(key[first], w_free[first], size).astype(np.float64)
+    clear = hit & (free_w[key] <= 0.0)
+    hit = np.where(clear.any(axis=2, keepdims=True), clear, hit)
+    share = 1.0 / np.maximum(hit.sum(axis=2, keepdims=True), 1)
+    occ = np.bincount(key[hit], np.broadcast_to(share, hit.shape)[hit], size).astype(np.float64)
+    depth, excess = np.zeros(size), np.zeros(size)
+    beyond = np.broadcast_to(reading - rz, free.shape)
+    cos_n = (d - ns) / np.where(in_view, rz, 1.0)
+    np.maximum.at(depth, key[free], (beyond * cos_n)[free])
+    np.maximum.at(excess, key[free], beyond[free])
+    return _Evidence(free_w.reshape(nw, _NCELLS), occ.reshape(nw, _NCELLS), depth.reshape(nw, _NCELLS),
+                     excess.reshape(nw, _NCELLS))
 
 
-def _cells(ev: _Evidence) -> tuple[NDArray[np.bool_], NDArray[np.bool_]]:
-    """Cells where an echo met the line (``wall``: shared echo weight at least 0.3, a quarter of the free
+def _cells(free: FloatArray, occ: FloatArray) -> tuple[NDArray[np.bool_], NDArray[np.bool_]]:
+    """Cells where an echo met the line (``wall``: shared echo weight at least 0.5, a quarter of the free
     weight) and cells only passed through (``free``)."""
-    wall = (ev.occ >= 0.5) & (4.0 * ev.occ >= ev.free)
-    return wall, (ev.free > 0.0) & ~wall
+    wall = (occ >= 0.5) & (4.0 * occ >= free)
+    return wall, (free > 0.0) & ~wall
 
 
-def _gaps(ev: _Evidence) -> list[tuple[int, int]]:
+def _gaps(free_w: FloatArray, depth: FloatArray, excess: FloatArray, wall: NDArray[np.bool_],
+          free: NDArray[np.bool_]) -> list[tuple[int, int]]:
     """Runs of cells ``[a, b)`` between wall cells that readings saw through: free cells, bridging up to
     three cells without evidence, with a cell of free weight at least :data:`MIN_GAP_WEIGHT` and a
-    reading at least :data:`DEPTH_MIN` beyond the line."""
-    wall, free = _cells(ev)
+    reading at least :data:`DEPTH_MIN` beyond the line; or, seen at a glancing angle, twice that
+    weight and a reading twice that far along its ray beyond the line."""
+    cells = np.flatnonzero(free)
+    if cells.size == 0:
+        return []
+    walls_before = np.cumsum(wall)
     runs: list[tuple[int, int]] = []
-    i, n = 0, free.shape[0]
-    while i < n:
-        if not free[i]:
-            i += 1
+    start = last = int(cells[0])
+    for c in [int(x) for x in cells[1:]] + [-1]:
+        if c >= 0 and c - last <= 4 and walls_before[c] == walls_before[last]:
+            last = c
             continue
-        j, last = i + 1, i
-        while j < n and not wall[j] and j - last <= 3:
-            if free[j]:
-                last = j
-            j += 1
-        a, b = i, last + 1
-        if ev.free[a:b].max() >= MIN_GAP_WEIGHT and ev.depth[a:b].max() >= DEPTH_MIN:
-            runs.append((a, b))
-        i = last + 1
+        weight = free_w[start:last + 1].max()
+        deep = depth[start:last + 1].max() >= DEPTH_MIN
+        # seen at a glancing angle (a branch ahead): far along the rays, and by more readings
+        glancing = excess[start:last + 1].max() >= 2.0 * DEPTH_MIN and weight >= 2 * MIN_GAP_WEIGHT
+        if weight >= MIN_GAP_WEIGHT and (deep or glancing):
+            runs.append((start, last + 1))
+        start = last = c
     return runs
 
 
-def _openings(evidence: list[_Evidence], lines: list[tuple[float, float, float]],
-              behind: list[tuple[int, ...]]) -> list[Opening]:
+def _openings(ev: _Evidence, lines: list[tuple[float, float, float]],
+              behind: NDArray[np.bool_]) -> list[Opening]:
     """Eq 4 for every wall: each gap's edges, midway between its outermost free cell and the nearest
     echo beyond it (or where another wall's line crosses), its width, bearing and depth."""
     out: list[Opening] = []
-    for wi, ev in enumerate(evidence):
+    wall_all, free_all = _cells(ev.free, ev.occ)
+    for wi in range(len(lines)):
         nx, ny, d = lines[wi]
-        wall_cells = np.flatnonzero(_cells(ev)[0])
-        for a, b in _gaps(ev):
+        wall_cells = np.flatnonzero(wall_all[wi])
+        gaps: list[tuple[float | None, float | None, float, float, float]] = []
+        for a, b in _gaps(ev.free[wi], ev.depth[wi], ev.excess[wi], wall_all[wi], free_all[wi]):
             a_in = a * _CELL - _HALF_SPAN
             b_in = b * _CELL - _HALF_SPAN
             below, above = wall_cells[wall_cells < a], wall_cells[wall_cells >= b]
             out_lo = (below.max() + 1) * _CELL - _HALF_SPAN if below.size else None
             out_hi = above.min() * _CELL - _HALF_SPAN if above.size else None
             # a wall seen through this one (a room beyond a door) does not bound its gaps
-            x_lo, x_hi = _crossings(lines[wi], [ln for j, ln in enumerate(lines) if j != wi and wi not in behind[j]],
+            x_lo, x_hi = _crossings(lines[wi], [ln for j, ln in enumerate(lines) if j != wi and not behind[j, wi]],
                                     a_in, b_in)
             # a corner: another wall's line crosses between the gap and the echoes beyond it
             if x_lo is not None and (out_lo is None or x_lo >= out_lo - _SNAP):
@@ -506,12 +520,28 @@ def _openings(evidence: list[_Evidence], lines: list[tuple[float, float, float]]
                 hi: float | None = x_hi
             else:
                 hi = None if out_hi is None else (b_in + out_hi) / 2.0
+            depth = float(ev.depth[wi, a:b].max())
+            if gaps and _overlap(gaps[-1], lo, hi, a_in, b_in):  # one gap cut by a stray echo: merge
+                p_lo, p_hi, p_a, _, p_depth = gaps[-1]
+                lo = None if p_lo is None or lo is None else min(p_lo, lo)
+                gaps[-1] = (lo, hi, p_a, b_in, max(p_depth, depth))
+            else:
+                gaps.append((lo, hi, a_in, b_in, depth))
+        for lo, hi, a_in, b_in, depth in gaps:
             mid = ((lo if lo is not None else a_in) + (hi if hi is not None else b_in)) / 2.0
             cx, cy = d * nx - ny * mid, d * ny + nx * mid
-            width = None if lo is None or hi is None else hi - lo
+            width = None if lo is None or hi is None else float(hi - lo)
             kind = "open" if width is None else ("door" if width <= DOOR_MAX else "branch")
-            out.append(Opening(math.atan2(cy, cx), math.hypot(cx, cy), width, float(ev.depth[a:b].max()), kind, wi))
+            out.append(Opening(math.atan2(cy, cx), math.hypot(cx, cy), width, depth, kind, wi))
     return out
+
+
+def _overlap(prev: tuple[float | None, float | None, float, float, float], lo: float | None, hi: float | None,
+             a_in: float, b_in: float) -> bool:
+    """Whether a gap ``[lo, hi]`` (inner ``[a_in, b_in]``) overlaps the previous gap on the same wall."""
+    p_hi = prev[1] if prev[1] is not None else prev[3]
+    this_lo = lo if lo is not None else a_in
+    return this_lo < p_hi - 1e-9 or (prev[1] is None and lo is None)
 
 
 def _crossings(line: tuple[float, float, float], others: list[tuple[float, float, float]], a: float,
@@ -533,6 +563,17 @@ def _crossings(line: tuple[float, float, float], others: list[tuple[float, float
     return lo, hi
 
 
+def _all_evidence(pos: FloatArray, head: FloatArray, rng: FloatArray, lines: list[tuple[float, float, float]],
+                  centres: list[tuple[float, float]]) -> tuple[_Evidence | None, NDArray[np.bool_]]:
+    """:func:`_evidence` for ``lines``, each wall taken to lie behind the lines its returns' centre is
+    beyond (seen through their openings)."""
+    if not lines:
+        return None, np.zeros((0, 0), dtype=bool)
+    la, ca = np.array(lines), np.array(centres)
+    behind = (ca @ la[:, :2].T > la[None, :, 2] + TAU) & ~np.eye(len(lines), dtype=bool)
+    return _evidence(pos, head, rng, la, behind), behind
+
+
 def perceive(sonar: FloatArray, memory: ScanMemory | None = None) -> Structure:
     """The :class:`Structure` read from the ring ``sonar`` (16 ranges, m) and the rings kept in
     ``memory`` (push before perceiving: a newest kept ring equal to ``sonar`` is not counted twice)."""
@@ -552,6 +593,7 @@ def perceive(sonar: FloatArray, memory: ScanMemory | None = None) -> Structure:
     walls: list[Wall] = []
     lines: list[tuple[float, float, float]] = []
     centres: list[tuple[float, float]] = []
+    spans: list[tuple[float, float]] = []
     for phi, rho, mask, rms, first, last in found:
         sgn = 1.0 if rho >= 0.0 else -1.0
         nx, ny = -math.sin(phi) * sgn, math.cos(phi) * sgn
@@ -565,6 +607,22 @@ def perceive(sonar: FloatArray, memory: ScanMemory | None = None) -> Structure:
         py = pos[mask, 1] + rng[mask] * np.sin(head[mask])
         lines.append((nx, ny, dist))
         centres.append((float(px.mean()), float(py.mean())))
+        tp = -ny * px + nx * py
+        spans.append((float(tp.min()), float(tp.max())))
+
+    evidence, behind = _all_evidence(pos_all, head_all, rng_all, lines, centres)
+    if evidence is not None:
+        # a line that readings pass through over more of its own extent than they meet it is no wall
+        wall_c, free_c = _cells(evidence.free, evidence.occ)
+        centre_t = np.arange(_NCELLS) * _CELL - _HALF_SPAN + _CELL / 2.0
+        inside = [(centre_t >= lo) & (centre_t <= hi) for lo, hi in spans]
+        keep = [int(free_c[i][m].sum()) <= 2 * int(wall_c[i][m].sum()) for i, m in enumerate(inside)]
+        if not all(keep):
+            found = [f for f, k in zip(found, keep, strict=True) if k]
+            walls = [f for f, k in zip(walls, keep, strict=True) if k]
+            lines = [f for f, k in zip(lines, keep, strict=True) if k]
+            centres = [f for f, k in zip(centres, keep, strict=True) if k]
+            evidence, behind = _all_evidence(pos_all, head_all, rng_all, lines, centres)
 
     axis = width = offset = None
     hallway: tuple[int, int] | None = None
@@ -614,10 +672,6 @@ def perceive(sonar: FloatArray, memory: ScanMemory | None = None) -> Structure:
     if front.size:
         ahead = min(ahead, float(np.min(front * math.cos(math.radians(10.0)) + 0.166)))
 
-    behind: list[tuple[int, ...]] = []
-    for wi, (cx, cy) in enumerate(centres):
-        behind.append(tuple(wj for wj, (mx, my, dj) in enumerate(lines) if wj != wi and mx * cx + my * cy > dj + TAU))
-    evidence = [_evidence(pos_all, head_all, rng_all, wi, lines, behind[wi]) for wi in range(len(lines))]
-    openings = _openings(evidence, lines, behind)
+    openings = _openings(evidence, lines, behind) if evidence is not None else []
     return Structure(tuple(walls), axis, width, offset, tuple(openings), ahead, end, hallway)
 
