@@ -2,7 +2,9 @@
 
 Importing this module registers the id (importing :mod:`episodic_air` alone does not, so the library
 runs without Gymnasium); registering twice is a no-op. ``gym.make("episodic_air.envs:episodic_air/Office-v0")``
-imports it for you.
+imports it for you. One concern per wrapper: :mod:`episodic_air.envs.wrappers` (sensor faults, sonar
+noise on any environment) and :mod:`episodic_air.envs.behavior_actions` (AIR's behaviors as a
+``Discrete`` action).
 """
 
 from __future__ import annotations
