@@ -116,3 +116,21 @@ def test_bad_options_exit_2_and_write_nothing(tmp_path: Path, argv: list[str]) -
     with pytest.raises(SystemExit) as exc:
         main([*argv, "--out", str(out)])
     assert exc.value.code == 2 and not out.exists()
+
+
+def test_quick_runs_stop_at_the_same_first_wrong_leg_as_full_runs() -> None:
+    full = CheckSettings(pairs=3, time_limit_s=40.0, start_kinds=("centre",))
+    quick = full._replace(stop_at_wrong=True)
+    stopped = 0
+    for seed in (3, 4):
+        for f, q in zip(check_building((seed, full)), check_building((seed, quick)), strict=True):
+            stopped += bool(q["stopped_at_first_wrong"])
+            assert (f["start_room"], f["goal_room"]) == (q["start_room"], q["goal_room"])
+            assert f["first_wrong"] == q["first_wrong"]  # the same streams drive the same ticks up to it
+            if q["first_wrong"] is None or q["first_wrong"]["kind"] == "timed out":  # nothing to stop at
+                assert not q["stopped_at_first_wrong"]
+                assert {k: v for k, v in f.items() if k != "stopped_at_first_wrong"} == {
+                    k: v for k, v in q.items() if k != "stopped_at_first_wrong"}
+            else:
+                assert q["stopped_at_first_wrong"] and not q["reached"] and q["time_s"] <= f["time_s"]
+    assert stopped > 0  # the check above saw a stopped run (the generated buildings still break the manoeuvres)

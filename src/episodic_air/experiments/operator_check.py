@@ -29,7 +29,8 @@ wrong, judged on ground truth as each leg ends --
 with the leg's index and behavior, its start pose and the pose at the failure (m, m, deg). The summary
 gives the reach rate and the share of runs that reached within 1.5x the floor, each with its Wilson
 95 % interval, overall, by topology and by start kind, and the first wrong manoeuvres counted.
-Buildings run on a process pool (``--workers``); ``--trace`` prints each failure on one line.
+Buildings run on a process pool (``--workers``); ``--trace`` prints each failure on one line;
+``--quick`` ends each run at its first wrong leg (not reached), for a fast look while tuning.
 """
 
 from __future__ import annotations
@@ -54,8 +55,8 @@ from episodic_air.routes import Route
 from episodic_air.world.office_map import OfficeMap
 from episodic_air.world.simulation import GroundTruth, Pose
 
-__all__ = ["EXIT_TOL_DEG", "FOLLOW_TOL_DEG", "START_KINDS", "TURN_TOL_DEG", "CheckSettings", "TracingDemonstrator",
-           "check_building", "first_wrong", "main", "route_key", "summarise"]
+__all__ = ["EXIT_TOL_DEG", "FOLLOW_TOL_DEG", "START_KINDS", "TURN_TOL_DEG", "CheckSettings", "LegJudge", "StopRun",
+           "TracingDemonstrator", "check_building", "first_wrong", "main", "route_key", "summarise", "trace_line"]
 
 START_KINDS = ("centre", "arrival")
 """The two starts of every pair: the room's centre facing its door, and where an arriving robot stands."""
@@ -79,6 +80,8 @@ class CheckSettings(NamedTuple):
     only_pair: tuple[int, int] | None = None
     """Drive this pair only (a failure replayed), instead of drawing pairs."""
     start_kinds: tuple[str, ...] = START_KINDS
+    stop_at_wrong: bool = False
+    """End each run at its first wrong leg (counted not reached): a quick look while tuning."""
 
 
 def route_key(start_room: int, goal_room: int) -> int:
@@ -94,22 +97,34 @@ def _pose(p: Sequence[float]) -> list[float]:
     return [round(float(p[0]), 3), round(float(p[1]), 3), round(math.degrees(float(p[2])), 1)]
 
 
+class StopRun(Exception):
+    """Raised by a :class:`TracingDemonstrator` told to stop a run at its first wrong leg."""
+
+
 class TracingDemonstrator(Demonstrator):
     """The demonstrator, keeping at every tick the leg before and after its switch, the pose and the
-    reactive layer's report (``trace``), so that the run can be judged leg by leg afterwards."""
+    reactive layer's report (``trace``), judged leg by leg as it goes (``judge``: a :class:`LegJudge`);
+    ``stop_at_wrong``: raise :class:`StopRun` at the first wrong leg instead of driving on."""
 
-    def __init__(self, route: Route, office_map: OfficeMap) -> None:
+    def __init__(self, route: Route, office_map: OfficeMap, stop_at_wrong: bool = False) -> None:
         super().__init__(route, office_map)
+        self.stop_at_wrong = stop_at_wrong
         self.trace: list[tuple[int, int, Pose, Status]] = []
+        self.judge: LegJudge | None = None
 
     def reset(self) -> None:
         super().reset()
-        self.trace = []
+        self.trace, self.judge = [], None
 
     def behavior(self, truth: GroundTruth, status: Status = Status.RUNNING) -> tuple[str, bool]:
         before = self.leg
         name, switched = super().behavior(truth, status)
-        self.trace.append((before, self.leg, (truth.x, truth.y, truth.yaw), status))
+        pose = (truth.x, truth.y, truth.yaw)
+        self.trace.append((before, self.leg, pose, status))
+        if self.judge is None:
+            self.judge = LegJudge(self.map, self.route, pose)
+        if self.judge.see(before, self.leg, pose, status) is not None and self.stop_at_wrong:
+            raise StopRun
         return name, switched
 
 
@@ -164,38 +179,66 @@ def _leg_end_problem(office: OfficeMap, route: Route, leg: int, pose: Pose,
     return None
 
 
+class LegJudge:
+    """Judges a run tick by tick (see the module doc): :meth:`see` each tick's ``(leg before, leg after,
+    pose, report)``, :meth:`end` when the run ends; ``wrong`` is the first wrong leg, once found."""
+
+    def __init__(self, office: OfficeMap, route: Route, start: Pose) -> None:
+        self.office, self.route, self.start = office, route, start
+        self.directions = _directions(office, route)
+        self.leg_start: dict[int, Pose] = {0: start}
+        self.known = {route.start_room, route.goal_room}
+        self.tick = -1
+        self.last: tuple[int, int, Pose, Status] = (0, 0, start, Status.RUNNING)
+        self.wrong: dict[str, Any] | None = None
+
+    def _found(self, leg: int, kind: str, reason: str, pose: Pose, err: float | None = None) -> dict[str, Any]:
+        self.wrong = {"leg": leg, "behavior": self.route.legs[leg].behavior, "kind": kind, "reason": reason,
+                      "tick": self.tick, "leg_start_pose": _pose(self.leg_start.get(leg, self.start)),
+                      "pose": _pose(pose), "heading_error_deg": None if err is None else round(err, 1)}
+        return self.wrong
+
+    def see(self, before: int, after: int, pose: Pose, status: Status) -> dict[str, Any] | None:
+        """One tick; the first wrong leg (this tick's or an earlier one), ``None`` while none is."""
+        if self.wrong is not None:
+            return self.wrong
+        self.tick += 1
+        self.last = (before, after, pose, status)
+        if status is Status.FAILED:
+            return self._found(before, "failed", "the manoeuvre reported failed", pose)
+        for leg in range(before, after):
+            problem = _leg_end_problem(self.office, self.route, leg, pose, self.directions[leg])
+            if problem is not None:
+                return self._found(leg, problem[0], problem[1], pose, problem[2])
+            self.leg_start[leg + 1] = pose
+        room = self.office.room_at(pose[0], pose[1], ROOM_MARGIN_M)
+        if room is not None and room not in self.known:
+            return self._found(before, "wrong room", f"entered room {room}", pose)
+        return None
+
+    def end(self, reached: bool) -> dict[str, Any] | None:
+        """The run ended (``reached`` or not): the first wrong leg, a time-out in the last leg if none was."""
+        if self.wrong is None and not reached:
+            self.tick = max(self.tick, 0)
+            return self._found(self.last[1], "timed out", "the time limit passed in this leg", self.last[2])
+        return self.wrong
+
+
 def first_wrong(office: OfficeMap, route: Route, trace: Sequence[tuple[int, int, Pose, Status]], start: Pose,
                 reached: bool) -> dict[str, Any] | None:
     """The first leg of a run that went wrong (see the module doc), from the demonstrator's ``trace``;
     ``None`` when every leg ended as the route wants and the run reached the goal."""
-    directions = _directions(office, route)
-    leg_start: dict[int, Pose] = {0: start}
-    known = {route.start_room, route.goal_room}
-
-    def wrong(leg: int, kind: str, reason: str, pose: Pose, tick: int, err: float | None = None) -> dict[str, Any]:
-        return {"leg": leg, "behavior": route.legs[leg].behavior, "kind": kind, "reason": reason, "tick": tick,
-                "leg_start_pose": _pose(leg_start.get(leg, start)), "pose": _pose(pose),
-                "heading_error_deg": None if err is None else round(err, 1)}
-
-    for tick, (before, after, pose, status) in enumerate(trace):
-        if status is Status.FAILED:
-            return wrong(before, "failed", "the manoeuvre reported failed", pose, tick)
-        for leg in range(before, after):
-            problem = _leg_end_problem(office, route, leg, pose, directions[leg])
-            if problem is not None:
-                return wrong(leg, problem[0], problem[1], pose, tick, problem[2])
-            leg_start[leg + 1] = pose
-        room = office.room_at(pose[0], pose[1], ROOM_MARGIN_M)
-        if room is not None and room not in known:
-            return wrong(before, "wrong room", f"entered room {room}", pose, tick)
-    if not reached:
-        last = trace[-1] if trace else (0, 0, start, Status.RUNNING)
-        return wrong(last[1], "timed out", "the time limit passed in this leg", last[2], len(trace) - 1)
-    return None
+    judge = LegJudge(office, route, start)
+    for entry in trace:
+        if judge.see(*entry) is not None:
+            return judge.wrong
+    return judge.end(reached)
 
 
-def _drive(office: OfficeMap, route: Route, seed: int, kind: str, time_limit_s: float) -> dict[str, Any]:
-    """One planned demonstration of ``route`` from start ``kind``: the row's measured part."""
+def _drive(office: OfficeMap, route: Route, seed: int, kind: str, time_limit_s: float,
+           stop_at_wrong: bool = False) -> dict[str, Any]:
+    """One planned demonstration of ``route`` from start ``kind``: the row's measured part (``stop_at_wrong``:
+    the run ends at its first wrong leg, not reached)."""
     from episodic_air.agent_config import behavior_table
     from episodic_air.behavior.subsystem import default_library
     from episodic_air.demonstration import demonstrate_leg
@@ -211,15 +254,22 @@ def _drive(office: OfficeMap, route: Route, seed: int, kind: str, time_limit_s: 
     s = Seeds(seed).demonstration(START_KINDS.index(kind), route_key(route.start_room, route.goal_room))
     where = arrival_pose if kind == "arrival" else start_pose
     start = where(office, route.start_room, s.rng("start"))
-    dem = TracingDemonstrator(route, office)
-    rec = demonstrate_leg(noisy_simulation(office, s), route, office, start, ids, by_id, time_limit_s, dem)
-    floor = leg_floor(office, rec.start_pose, route.goal_room)
-    ratio = rec.path_length_m / floor if floor > 0 else None
-    return {"reached": bool(rec.success), "time_s": round(rec.time_s, 2), "path_length_m": round(rec.path_length_m, 3),
+    dem = TracingDemonstrator(route, office, stop_at_wrong)
+    sim = noisy_simulation(office, s)
+    try:
+        rec = demonstrate_leg(sim, route, office, start, ids, by_id, time_limit_s, dem)
+        reached, time_s, length, collisions = bool(rec.success), rec.time_s, rec.path_length_m, rec.collisions
+    except StopRun:
+        t = sim.truth
+        reached, time_s, length, collisions = False, t.time, t.distance, t.collisions
+    floor = leg_floor(office, start, route.goal_room)
+    ratio = length / floor if floor > 0 else None
+    assert dem.judge is not None
+    return {"reached": reached, "time_s": round(time_s, 2), "path_length_m": round(length, 3),
             "shortest_path_m": round(floor, 3), "ratio": None if ratio is None else round(ratio, 3),
-            "within_1p5": bool(rec.success and ratio is not None and ratio <= 1.5), "collisions": rec.collisions,
-            "start_pose": _pose(rec.start_pose), "last_leg": dem.leg,
-            "first_wrong": first_wrong(office, route, dem.trace, rec.start_pose, bool(rec.success))}
+            "within_1p5": bool(reached and ratio is not None and ratio <= 1.5), "collisions": collisions,
+            "start_pose": _pose(start), "last_leg": dem.leg, "stopped_at_first_wrong": dem.judge.wrong is not None
+            and stop_at_wrong, "first_wrong": dem.judge.end(reached)}
 
 
 def _topology(office: OfficeMap, asked: str | None) -> str | None:
@@ -254,7 +304,7 @@ def check_building(task: tuple[int, CheckSettings]) -> list[dict[str, Any]]:
                                                              "reason": str(exc)}})
             continue
         for kind in settings.start_kinds:
-            run = _drive(office, route, seed, kind, settings.time_limit_s)
+            run = _drive(office, route, seed, kind, settings.time_limit_s, settings.stop_at_wrong)
             rows.append({**base, "start_kind": kind, **run, "legs": [leg.behavior for leg in route.legs],
                          "facts": facts})
     return rows
@@ -333,6 +383,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--time-limit", type=positive_int, default=300, metavar="S", help="simulated s per run (300)")
     p.add_argument("--workers", type=positive_int, default=2, metavar="W", help="worker processes (default 2)")
     p.add_argument("--trace", action="store_true", help="print each run that went wrong, with its replay command")
+    p.add_argument("--quick", action="store_true",
+                   help="end each run at its first wrong leg (counted not reached; a run that would have "
+                        "recovered is missed): several times faster while most runs fail")
     p.add_argument("--out", required=True, metavar="F.json", help="the JSON written")
     args = p.parse_args(argv)
     if args.topology is not None:
@@ -346,7 +399,7 @@ def main(argv: list[str] | None = None) -> int:
     from episodic_air.experiments.runner import make_runner
 
     settings = CheckSettings(None if args.all_pairs else args.pairs, args.topology, float(args.time_limit), args.pair,
-                             START_KINDS if args.start == "both" else (args.start,))
+                             START_KINDS if args.start == "both" else (args.start,), args.quick)
     seeds = range(args.first_building, args.first_building + args.buildings)
     t0 = time.perf_counter()
     rows = [r for block in make_runner(args.workers).map(check_building, [(s, settings) for s in seeds])
