@@ -11,6 +11,7 @@ figures and the time per :func:`perceive` call.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import sys
 import time
@@ -198,7 +199,7 @@ def measure_plain_memory(seed: int, n: int = 200) -> float:
     return bad / n
 
 
-def measure_doors(seed: int, n: int = 200, k: int = 4) -> dict[str, np.ndarray]:
+def measure_doors(seed: int, n: int = 200, k: int = 4, estimator: Estimator = perceive) -> dict[str, np.ndarray]:
     """A door 0.8-1.5 m wide in the wall beside the robot (its centre within +-0.5 m of level), ``k``
     rings driven at 0.3 m/s: found (an opening within 20 deg of its bearing), bearing and width errors."""
     rng = np.random.default_rng(seed)
@@ -211,7 +212,7 @@ def measure_doors(seed: int, n: int = 200, k: int = 4) -> dict[str, np.ndarray]:
         segs = door_hallway(w, u, dw, side, rng.uniform(3.0, 6.0), rng.uniform(3.0, 5.0))
         pose = (0.0, y, yaw)
         sonar, memory = driven(segs, pose, k, 0.3, 0.0, rng)
-        st = perceive(sonar, memory)
+        st = estimator(sonar, memory)
         tx, ty = to_robot((u, side * w / 2.0), pose)
         truth = math.atan2(ty, tx)
         near = [o for o in st.openings if angle_error_deg(o.bearing, truth) < 20.0]
@@ -331,6 +332,24 @@ def test_door_beside_the_robot_is_found() -> None:
     assert float(m["found"]) >= BOUNDS["door_found_min"], float(m["found"])
     assert np.median(m["bearing"]) <= BOUNDS["door_bearing_median_deg"], np.median(m["bearing"])
     assert np.median(m["width"]) <= BOUNDS["door_width_median_m"], np.median(m["width"])
+
+
+def doors_pass(m: dict[str, np.ndarray]) -> bool:
+    return bool(
+        float(m["found"]) >= BOUNDS["door_found_min"]
+        and np.median(m["bearing"]) <= BOUNDS["door_bearing_median_deg"]
+        and np.median(m["width"]) <= BOUNDS["door_width_median_m"]
+    )
+
+
+def test_door_bearings_turned_by_ten_degrees_fail_the_door_bounds() -> None:
+    def turned(sonar: np.ndarray, memory: ScanMemory | None) -> Structure:
+        st = perceive(sonar, memory)
+        ops = tuple(dataclasses.replace(o, bearing=o.bearing + math.radians(10.0)) for o in st.openings)
+        return dataclasses.replace(st, openings=ops)
+
+    assert doors_pass(measure_doors(seed=5, n=60))
+    assert not doors_pass(measure_doors(seed=5, n=60, estimator=turned))
 
 
 @pytest.mark.parametrize("kind", ["L", "T"])

@@ -44,19 +44,28 @@ offsets, the two-parallel-lines fit::
 ``width = d_left + d_right`` and ``offset = (d_right - d_left) / 2`` (+ when the robot is left of
 the centre line, left taken facing along ``axis``).
 
-*Openings (Eq 4).* For each wall, every reading whose cone reaches the line (not grazing) is
-compared with the range Eq 1 predicts for it, ``r_hat = (d - n . s) / cos(e)``: within ``tau`` it
-confirms the wall at its nearest ray's foot; beyond ``r_hat + DEPTH_MIN`` (a max range reading
-included) it looks *through* the line. The rays of a through cone that would have met the line
-before its reading mark where the wall is not; the confirming feet bound the gap from outside.
-Each edge is the midpoint of its inner and outer bound; where no return bounds a side, the
-crossing with another wall (a corner's far wall) does; else the side is open::
+*Openings (Eq 4).* Each wall's line is cut into 0.1 m cells and every ray of every cone (the
+simulator's :data:`~episodic_air.robot.SONAR_RAYS` rays) that meets the line in view (not grazing,
+its foot not behind another wall's line) is judged by the nearest-echo model: a ray that meets the
+line more than ``tau`` before the reading passed it, so its cell is *free* (weight 2 for a finite
+echo, 1 for no echo: a dropout reads the maximum range, never a finite echo beyond a wall); a ray
+that meets it at the reading's range (within ``tau``) may have made the echo, whose weight 1 is
+shared among such rays (those whose cell no reading saw through first). A cell is *wall* where its
+echo weight is at least 0.5 and a quarter of its free weight. A gap is a run of free cells between
+wall cells (bridging up to three cells without evidence) with a free weight of at least
+:data:`MIN_GAP_WEIGHT` (one dropout is no door) and a reading :data:`DEPTH_MIN` beyond the line (or,
+seen at a glancing angle, twice that weight and twice that far along its ray). Each edge lies
+midway between the gap's outermost free cell (inner bound) and the nearest wall cell beyond it
+(outer bound), or at another wall's crossing when that lies between them (a corner); a side with
+neither is open::
 
-    edge = (inner + outer) / 2,   width = edge_hi - edge_lo,   bearing = atan2 of the midpoint     (Eq 4)
+    edge = (inner + outer) / 2  or  the crossing,   width = edge_hi - edge_lo,
+    bearing = atan2 of the point midway between the edges on the line                       (Eq 4)
 
-A gap needs two through readings, or one finite echo beyond the line (a dropout reads the maximum
-range, never a finite echo), so that one dropout is not a door; a through point behind another
-wall's line is not counted.
+The same evidence vets the lines: a line that readings pass through over more than twice as much of
+its own extent as they meet it is no wall. A wall whose returns lie behind another wall's line is
+seen through that wall's openings: only its part behind that line is in view, and it does not
+bound that wall's gaps.
 
 Accuracy (measured by ``python tests/behavior/test_structure.py``, which prints these figures; rings
 of the project's ray caster with 0.05 m noise and 2 % dropouts; the tests assert them with margins)
@@ -83,10 +92,13 @@ Limits
 ------
 Specular sonar (real walls at a glancing angle return nothing) is not modelled by the ray caster;
 the memory assumes the robot moved as commanded (wheel slip, a blocked robot or a lagging drive
-smear the older rings; keep ``K`` small). Lines need three returns: a wall seen by one or two sonars
-is not reported, and walls beyond about 4.5 m are rarely seen. Openings are found only in a
-reported wall; a door seen from far off at a glancing angle reads as a gap of unknown width. Boxes
-read as short walls. A room 4.5 m wide or less can read as a hallway.
+smear the older rings; keep ``k`` small). Lines need three returns from two sonars spread 0.25 m:
+a wall seen by one sonar is not reported, and walls beyond about 4.5 m are rarely seen. Openings are
+found only in a reported wall; a door seen from far off at a glancing angle reads as a gap of
+unknown width, and near a junction the hallway's walls often show openings that are the junction
+seen at a glancing angle. Boxes read as short walls. A room 4.5 m wide or less can read as a
+hallway. ``kind`` is a width class only. At 1.3-2 ms per call on the development machine it is
+above the 1 ms per call aimed at.
 """
 
 from __future__ import annotations
