@@ -9,6 +9,7 @@ import pytest
 
 from episodic_air.behavior.status import Status
 from episodic_air.evaluation.building_trials import building, building_rng, room_pairs
+from episodic_air.experiments import operator_check
 from episodic_air.experiments.operator_check import CheckSettings, check_building, first_wrong, main, summarise
 from episodic_air.planner import plan_route
 from episodic_air.world.maps import load_map
@@ -118,7 +119,12 @@ def test_bad_options_exit_2_and_write_nothing(tmp_path: Path, argv: list[str]) -
     assert exc.value.code == 2 and not out.exists()
 
 
-def test_quick_runs_stop_at_the_same_first_wrong_leg_as_full_runs() -> None:
+@pytest.mark.parametrize("strict", [False, True])
+def test_quick_runs_stop_at_the_same_first_wrong_leg_as_full_runs(monkeypatch: pytest.MonkeyPatch,
+                                                                  strict: bool) -> None:
+    if strict:  # every turn and exit ends "off heading": a stop is certain, whatever the manoeuvres do
+        for name in ("TURN_TOL_DEG", "EXIT_TOL_DEG", "FOLLOW_TOL_DEG"):
+            monkeypatch.setattr(operator_check, name, 0.0)
     full = CheckSettings(pairs=3, time_limit_s=40.0, start_kinds=("centre",))
     quick = full._replace(stop_at_wrong=True)
     stopped = 0
@@ -133,4 +139,4 @@ def test_quick_runs_stop_at_the_same_first_wrong_leg_as_full_runs() -> None:
                     k: v for k, v in q.items() if k != "stopped_at_first_wrong"}
             else:
                 assert q["stopped_at_first_wrong"] and not q["reached"] and q["time_s"] <= f["time_s"]
-    assert stopped > 0  # the check above saw a stopped run (the generated buildings still break the manoeuvres)
+    assert stopped > 0 or not strict
