@@ -155,3 +155,20 @@ def test_the_evaluation_json_names_the_buildings_with_counts_and_intervals(tmp_p
     for r in block.values():
         assert r["trials"] == 1 and r["successes"] in (0, 1) and len(r["success_ci95"]) == 2
         assert set(r["by_topology"]) == {str(rows[0]["topology"])}
+
+
+def test_a_building_trial_is_driven_again_from_its_map_file(tmp_path: Path) -> None:
+    """What a row's ``redraw`` says: the building's map file and ``--map/--from/--to`` drive the same trial."""
+    from episodic_air.world.buildings import write_building
+
+    spec = SMALL._replace(conditions=("nominal", "errands"))
+    rows = [r for r in run_trial(0, spec) if r["controller"] == "switching"]
+    world = spec.trial_world(0)
+    path = write_building(5, tmp_path / "building-5.toml")
+    assert f"--map building-5.toml --from {world.route.start_room} --to {world.route.goal_room} --first-seed 0" \
+           in rows[0]["redraw"]
+    again = run_trial(0, spec._replace(first_building=None, planned=(str(path), world.route.start_room,
+                                                                     world.route.goal_room),
+                                       errands_plan=world.errands_plan))
+    keep = ("condition", "leg", "start_room", "goal_room", "success", "path_length_m", "time_s", "start_pose")
+    assert [{k: r[k] for k in keep} for r in again] == [{k: r[k] for k in keep} for r in rows]

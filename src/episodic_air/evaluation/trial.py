@@ -136,12 +136,28 @@ def run_trial(seed: int, spec: EvaluationSpec) -> list[dict[str, Any]]:
                 rows.append(_row(name, cond, seed, i, plan.from_rooms[i], leg.goal_room, rec, office, controller))
                 _record(spec, controller, rec, behavior_ids, f"{name}/{cond}/{plan.record_names[i]}")
     if world.building is not None:
-        _name_the_building(rows, world.building, office, plans)
+        _name_the_building(rows, world.building, office, plans, spec, (route.start_room, route.goal_room))
     return rows
 
 
+def _redraw(building: int, row: dict[str, Any], plans: dict[str, TrialPlan], spec: EvaluationSpec,
+            pair: tuple[int, int]) -> str:
+    """The commands that drive ``row``'s trial again on the building's map file: ``map generate`` and
+    ``evaluate --map`` with the trial's seed, main pair and, for an errand, its drawn plan (the
+    ``operator``'s rows come back as that trial's demonstrations, taught to ``switching``)."""
+    errands = ""
+    if row["condition"] in ERRAND_CONDITIONS:
+        legs = plans[row["condition"]].legs
+        errands = " --errands-plan " + ",".join(str(r) for r in [legs[0].start_room, *(x.goal_room for x in legs)])
+    controller = "switching" if row["controller"] == OPERATOR else row["controller"]
+    f = f"building-{building}.toml"
+    return (f"episodic-air map generate --seed {building} --out {f} && episodic-air evaluate --map {f} "
+            f"--from {pair[0]} --to {pair[1]} --first-seed {row['seed']} --trials 1 --demos {spec.demos} "
+            f"--controllers {controller} --conditions {row['condition']}{errands}")
+
+
 def _name_the_building(rows: list[dict[str, Any]], building: int, office: OfficeMap,
-                       plans: dict[str, TrialPlan]) -> None:
+                       plans: dict[str, TrialPlan], spec: EvaluationSpec, pair: tuple[int, int]) -> None:
     """Each row gets its building seed (``building``: ``episodic-air map generate --seed S`` redraws the map),
     the map's name and topology, the route its leg drives (``route_start_room``) and that route's geometry
     (:func:`~episodic_air.evaluation.building_trials.route_facts`), so that a failure can be redrawn."""
@@ -156,7 +172,7 @@ def _name_the_building(rows: list[dict[str, Any]], building: int, office: Office
         if key not in facts:
             facts[key] = route_facts(office, *key)
         row.update(building=building, map=office.name, topology=topology, route_start_room=leg.start_room,
-                   route_facts=facts[key])
+                   route_facts=facts[key], redraw=_redraw(building, row, plans, spec, pair))
 
 
 def trial_rows(args: tuple[int, EvaluationSpec]) -> list[dict[str, Any]]:
