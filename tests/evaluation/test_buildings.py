@@ -172,3 +172,14 @@ def test_a_building_trial_is_driven_again_from_its_map_file(tmp_path: Path) -> N
                                        errands_plan=world.errands_plan))
     keep = ("condition", "leg", "start_room", "goal_room", "success", "path_length_m", "time_s", "start_pose")
     assert [{k: r[k] for k in keep} for r in again] == [{k: r[k] for k in keep} for r in rows]
+
+
+def test_route_facts_of_an_office_route_by_hand() -> None:
+    from episodic_air.evaluation.building_trials import route_facts
+
+    office = load_map("office")
+    # Room 1's door (x = 2) to the branch at x = 17 along the main hallway, then north to Room 9's door (y = 7)
+    facts = route_facts(office, 1, 9)
+    assert facts["hallway_m"] == pytest.approx(15.0 + 7.0) and facts["junctions"] == ["T"]
+    assert facts["hallway_widths_m"] == [2.0, 2.0] and not facts["across"]
+    assert facts["start"] == {"door_width_m": 1.0, "door_offset_m": 0.0, "room_width_m": 4.0, "room_depth_m": 4.0}

@@ -16,13 +16,12 @@ junction kinds), so that a failure can be grouped by geometry and redrawn.
 from __future__ import annotations
 
 import itertools
-import math
 from typing import Any
 
 import numpy as np
 
 from episodic_air.evaluation.spec import REPORTED_FIRST_BUILDING
-from episodic_air.planner import hallway_route, junctions
+from episodic_air.planner import hallway_route, junctions, plan_route
 from episodic_air.world.office_map import OfficeMap
 
 __all__ = ["REPORTED_FIRST_BUILDING", "TUNING_NOTE", "building", "building_rng", "errand_plan", "junction_kind",
@@ -131,8 +130,8 @@ def _hallways_on(office: OfficeMap, poly: np.ndarray) -> list[float]:
 def route_facts(office: OfficeMap, start_room: int, goal_room: int) -> dict[str, Any]:
     """The geometry a route between two rooms meets: the start and goal doors' widths and offsets
     from their walls' centres (m), the rooms' sizes (width along the door's wall, depth across; m), the
-    width of each hallway stretch, the kind of each junction it turns at (:func:`junction_kind`), and its
-    hallway length (m)."""
+    width of each hallway stretch, the kind of each junction it turns at (:func:`junction_kind`), its
+    hallway length (m), and whether the planned route crosses straight over to a door across the hallway."""
     poly = hallway_route(office, start_room, goal_room)
     centres = {(round(c[0], 6), round(c[1], 6)) for _, _, c in junctions(office)}
     kinds = [junction_kind(office, (float(p[0]), float(p[1]))) for p in poly[1:-1]
@@ -149,4 +148,4 @@ def route_facts(office: OfficeMap, start_room: int, goal_room: int) -> dict[str,
 
     return {"start": door(start_room), "goal": door(goal_room), "hallway_widths_m": _hallways_on(office, poly),
             "junctions": kinds, "hallway_m": round(_hallway_length(office, start_room, goal_room), 3),
-            "across": bool(len(poly) <= 2 and math.dist(poly[0], poly[-1]) < 1.0)}
+            "across": plan_route(office, start_room, goal_room).legs[-1].behavior == "enter_room"}
