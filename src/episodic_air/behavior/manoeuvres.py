@@ -45,6 +45,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from episodic_air.behavior.behavior import Behavior
+from episodic_air.behavior.door_scan import DoorScan
+from episodic_air.behavior.heading import HeadingTracker, wrap
 from episodic_air.behavior.perception import (
     FRONT,
     FRONT_SECTOR,
@@ -115,6 +117,21 @@ THROUGH_FRONT_M = 2.0
 CLEAR_TICKS = 8
 """Both side pairs read clear of a doorway's jambs this many ticks in a row (some 0.35 m of travel):
 out of the doorway (:class:`ThroughDoor`)."""
+SCAN_EXTRA_RAD = math.radians(20.0)
+"""A room's scan turns a whole turn and this much more (the first rings' neighbours seen twice)."""
+PAST_DOOR_M = 0.5
+"""Driven this far beyond the scan's door (the commands' account), the robot is through it."""
+SCAN_MIN_READINGS = 4
+"""Readings through a wall that make the scan's door (fewer: the deepest opening on the ring is taken)."""
+ALIGN_TURN_RAD = math.radians(4.0)
+"""A right-angle turn (:class:`_FrameTurn`) is done this close to its target heading."""
+SLOW_TURN_RAD = math.radians(20.0)
+"""...and turns at the full rate until this close to it."""
+TURN_GAIN = 6.0
+"""Within :data:`SLOW_TURN_RAD`, the blend's angle per radian of heading error (with the blend's
+k_omega = 0.8 it turns some half the error in a tick of 0.1 s)."""
+FINE_TURN_MAG = 0.05
+"""The length of that slow vector: a crawl (at most 0.025 m/s) while the heading settles."""
 SMOOTHING_TICKS = 3
 """The triggers see the per-sonar median of this many readings (those before the manoeuvre began
 included: :meth:`Manoeuvre.start`)."""
@@ -221,6 +238,8 @@ class ManoeuvreRun:
         self.status = Status.RUNNING
         self._limits = limits
         self._recent: list[FloatArray] = []  # the last SMOOTHING_TICKS sonar readings
+        self._own_heading = HeadingTracker()  # when the caller keeps none (a run driven on its own)
+        self.heading = self._own_heading
 
     def prime(self, recent: Sequence[FloatArray]) -> None:
         """Start the triggers' window with the readings of the ticks just before this run (oldest
@@ -239,10 +258,16 @@ class ManoeuvreRun:
     def _go(self, phase: str) -> None:
         self.phase, self.ticks = phase, 0
 
-    def step(self, sonar: FloatArray, bumpers: FloatArray) -> tuple[FloatArray, Status]:
-        """The motion vector for this tick's readings and the manoeuvre's status after it."""
+    def step(self, sonar: FloatArray, bumpers: FloatArray,
+             heading: HeadingTracker | None = None) -> tuple[FloatArray, Status]:
+        """The motion vector for this tick's readings and the manoeuvre's status after it; ``heading``:
+        the robot's heading in the building's frame, advanced to this tick (a fresh tracker if None)."""
         if self.status is not Status.RUNNING:
             return self.hold(sonar, bumpers), self.status
+        if heading is None:
+            heading = self._own_heading
+            heading.advance(sonar)
+        self.heading = heading
         self.ticks += 1
         vec = self.advance(sonar, self._smoothed(sonar), bumpers)
         if self.status is Status.RUNNING and self.ticks > self._limits[self.phase]:
@@ -256,6 +281,36 @@ class ManoeuvreRun:
     def hold(self, sonar: FloatArray, bumpers: FloatArray) -> FloatArray:
         """What the manoeuvre does once done or failed, until the controller picks another behavior."""
         return _sum(_PASS, sonar, bumpers)
+
+
+class _FrameTurn:
+    """Turn in place by a right angle toward ``direction`` (+1 left, -1 right) from the frame direction
+    nearest the heading at the turn's start (:class:`~episodic_air.behavior.heading.HeadingTracker`):
+    from facing out of a door onto the hallway's axis, or from the axis to face a side opening.
+    Full rate until within :data:`SLOW_TURN_RAD` of the target, then a proportional turn; done
+    once the heading is within :data:`ALIGN_TURN_RAD` of it."""
+
+    def __init__(self, direction: float, target: float | None = None) -> None:
+        self.direction = direction
+        self.target = target  # a heading given, or the right angle from the first heading measured
+
+    def base_on(self, psi: float) -> None:
+        """Turn from the frame direction nearest ``psi`` (the hallway's axis while the robot followed
+        it), not from the heading the turn starts at (a follow may curve into an opening first)."""
+        self.target = HeadingTracker.snapped(psi) + self.direction * math.pi / 2
+
+    def __call__(self, heading: HeadingTracker, sonar: FloatArray, bumpers: FloatArray) -> tuple[FloatArray, bool]:
+        psi = heading.measure()
+        if self.target is None:
+            self.target = HeadingTracker.snapped(psi) + self.direction * math.pi / 2
+        err = wrap(self.target - psi)
+        if abs(err) <= ALIGN_TURN_RAD:
+            return np.zeros(2), True
+        if abs(err) > SLOW_TURN_RAD:
+            return _rotate(math.copysign(1.0, err), sonar, bumpers), False
+        # a slow vector at the angle that makes the blend turn by about half the error this tick
+        angle = max(-math.pi / 2, min(math.pi / 2, TURN_GAIN * err))
+        return FINE_TURN_MAG * np.array([math.cos(angle), math.sin(angle)]) + _sum(_AVOID_ONLY, sonar, bumpers), False
 
 
 class _Pass:
@@ -272,6 +327,8 @@ class _Pass:
         self.in_doorway = False  # the sides have closed in to a doorway's width since it was seen through
         self.clear_ticks = 0  # ticks in a row, since, that both side pairs read clear of the jambs
         self.out_to_hallway = out_to_hallway  # passing out of a room: a hallway seen along its axis ends it too
+        self.door_at: float | None = None  # the commanded travel at which the robot is past the door, if known
+        self.travelled: Callable[[], float] = lambda: 0.0  # the commanded travel so far (m)
 
     def __call__(self, sonar: FloatArray, seen: FloatArray, bumpers: FloatArray) -> tuple[FloatArray, bool]:
         ahead = front_range(seen)
@@ -289,9 +346,13 @@ class _Pass:
             across = min(float(seen[i]) for i in ACROSS_SONARS) < ACROSS_WALL_M  # one of them: a door may be in it
             along = any(min(float(seen[a]), float(seen[b])) >= ALONG_HALLWAY_M for a, b in (LEFT_PAIR, RIGHT_PAIR))
             clear = all(min(float(seen[a]), float(seen[b])) >= DOORWAY_WIDTH_M for a, b in (LEFT_PAIR, RIGHT_PAIR))
-            self.clear_ticks = self.clear_ticks + 1 if self.in_doorway and clear else 0
-            out = along or self.clear_ticks >= CLEAR_TICKS
-            done = self.seen_through and width >= DOORWAY_WIDTH_M and across and out
+            # through the doorway: its sides closed in, or (a door wider than DOORWAY_WIDTH_M) the robot has
+            # driven past where the room's scan put the door
+            through = self.in_doorway or (self.door_at is not None and self.travelled() >= self.door_at)
+            self.clear_ticks = self.clear_ticks + 1 if through and clear else 0
+            out = through and (along or self.clear_ticks >= CLEAR_TICKS)
+            done = (self.seen_through and width >= DOORWAY_WIDTH_M and out
+                    and (across or self.clear_ticks >= CLEAR_TICKS))
         else:
             # into a room: the forward sonars all read its far wall near
             done = self.seen_through and float(np.max(seen[list(FRONT_SECTOR)])) < BEYOND_WALL_M
@@ -299,13 +360,22 @@ class _Pass:
 
 
 class ThroughDoor(ManoeuvreRun):
-    """Face the doorway (``target``: the deepest opening on the ring, or the one nearest ahead), pass it."""
+    """Face the doorway, pass it. ``target = "deepest"`` (out of a room): a whole turn in place
+    scans the room (:class:`~episodic_air.behavior.door_scan.DoorScan`), then the robot turns to
+    the door it found (:class:`_FrameTurn` to that heading) and passes it; with no door found it
+    turns toward the deepest opening on the ring until it is centred ahead. ``"ahead"`` (across a
+    hallway into the facing room): toward the opening nearest ahead until it is centred."""
 
     def __init__(self, target: str = "deepest") -> None:
-        super().__init__({"align": SEARCH_TICKS + 2 * SEARCH_TICKS + 20, "pass": 120})
+        first = "scan" if target == "deepest" else "align"
+        super().__init__({first: SEARCH_TICKS + 2 * SEARCH_TICKS + 20, "face": 60, "align": 3 * SEARCH_TICKS + 20,
+                          "pass": 120})
         self.target = target
         self.direction = 0.0  # the rotation chosen (+1 left, -1 right), kept once chosen
         self._pass = _Pass(out_to_hallway=target == "deepest")
+        self._scan = DoorScan()
+        self._scan_start: float | None = None
+        self._face: _FrameTurn | None = None
 
     def _opening(self, sonar: FloatArray) -> float | None:
         ops = openings(sonar, OPENING_DEPTH_M)
@@ -315,6 +385,30 @@ class ThroughDoor(ManoeuvreRun):
         return ops[0].heading if ops else None
 
     def advance(self, sonar: FloatArray, seen: FloatArray, bumpers: FloatArray) -> FloatArray:
+        if self.phase == "scan":
+            psi = self.heading.measure()
+            if self._scan_start is None:
+                self._scan_start = psi
+            self._scan.add(sonar, psi)
+            if psi - self._scan_start < 2 * math.pi + SCAN_EXTRA_RAD:
+                return _rotate(1.0, sonar, bumpers)
+            door = self._scan.door()
+            if door is None or door.readings < SCAN_MIN_READINGS:
+                self._go("align")
+            else:
+                self._face = _FrameTurn(0.0, target=door.bearing)
+                self._go("face")
+        if self.phase == "face":
+            assert self._face is not None
+            vec, done = self._face(self.heading, sonar, bumpers)
+            if not done:
+                return vec
+            door = self._scan.door()
+            assert door is not None
+            tracker = self.heading
+            self._pass.travelled = lambda: tracker.travelled
+            self._pass.door_at = tracker.travelled + door.distance + PAST_DOOR_M
+            self._go("pass")
         if self.phase == "align":
             heading = self._opening(seen)
             if heading is not None and abs(heading) <= ALIGN_TOL_RAD:
@@ -336,31 +430,22 @@ class ThroughDoor(ManoeuvreRun):
 
 
 class TurnOntoHallway(ManoeuvreRun):
-    """Rotate toward ``side`` until the forward sonars, having seen a near wall, see far: along a
-    hallway. Far ahead with the +-30 deg sonars both reading a wall across (nearer than
-    :data:`ACROSS_WALL_M`) is the view through a door in the hallway's far side, not along it: the
-    turn goes on. With ``SLOW_NEAR_AXIS`` it pauses every other tick near the axis
-    (:func:`_nearly_along`), so that the smoothed readings catch the few degrees where both forward
-    sonars read far."""
+    """Turn by a right angle toward ``side`` from the frame direction nearest the robot's heading
+    (:class:`_FrameTurn`): out of a door, onto the hallway's axis; holds by following the hallway."""
 
     LIMITS = {"turn": 80}  # ticks per phase
-    BOX_AHEAD = True  # a box down the hallway may stand on one forward sonar (:func:`_along_hallway`)
-    SLOW_NEAR_AXIS = False  # (slowing this turn too cost kidnapped trials on tuning seeds: README, Manoeuvres)
 
     def __init__(self, side: str = "left") -> None:
         super().__init__(dict(self.LIMITS))
         self.direction = 1.0 if side == "left" else -1.0
-        self.seen_near = False
+        self._turn = _FrameTurn(self.direction)
 
     def advance(self, sonar: FloatArray, seen: FloatArray, bumpers: FloatArray) -> FloatArray:
-        if self.seen_near and _along_hallway(seen, self.BOX_AHEAD):  # (a box ahead may read nearer than NEAR_FRONT_M)
+        vec, done = self._turn(self.heading, sonar, bumpers)
+        if done:
             self.status = Status.DONE
             return self.hold(sonar, bumpers)
-        if front_range(seen) < NEAR_FRONT_M:
-            self.seen_near = True
-        if self.SLOW_NEAR_AXIS and self.seen_near and _nearly_along(seen, self.direction) and self.ticks % 2:
-            return np.zeros(2)  # near the axis, half rate: a tick's pause every other tick
-        return _rotate(self.direction, sonar, bumpers)
+        return vec
 
     def hold(self, sonar: FloatArray, bumpers: FloatArray) -> FloatArray:
         return _sum(_FOLLOW, sonar, bumpers)
@@ -396,31 +481,29 @@ class _LevelWith:
 
 
 class TakeSideDoor(ManoeuvreRun):
-    """Follow the hallway until an opening on ``side`` is level, turn into it, pass it."""
+    """Follow the hallway until an opening on ``side`` is level, turn by a right angle to face it
+    (:class:`_FrameTurn`), pass it."""
 
     def __init__(self, side: str = "right") -> None:
         super().__init__({"follow": 400, "turn": 60, "pass": 120})
         self.side = side
         self.direction = 1.0 if side == "left" else -1.0
         self._level = _LevelWith(side)
-        self.seen_near = False
-        self.near_ticks = self.through_ticks = 0  # ticks in a row the turn's triggers have held
+        self._turn = _FrameTurn(self.direction)
         self._pass = _Pass(out_to_hallway=False)
 
     def advance(self, sonar: FloatArray, seen: FloatArray, bumpers: FloatArray) -> FloatArray:
         if self.phase == "follow":
+            psi = self.heading.measure()  # keep the heading on the hallway's axis while following
+            if self.ticks == 1:
+                self._turn.base_on(psi)
             if not self._level(seen):
                 return _sum(_FOLLOW, sonar, bumpers)
             self._go("turn")
         if self.phase == "turn":
-            # the wall beside the door, then the view through it, each two ticks in a row: a glance
-            # along the hallway past a near reading is not the door
-            ahead = front_range(seen)
-            self.near_ticks = self.near_ticks + 1 if ahead < NEAR_FRONT_M else 0
-            self.seen_near = self.seen_near or self.near_ticks >= 2
-            self.through_ticks = self.through_ticks + 1 if self.seen_near and ahead >= THROUGH_FRONT_M else 0
-            if self.through_ticks < 2:
-                return _rotate(self.direction, sonar, bumpers)
+            vec, done = self._turn(self.heading, sonar, bumpers)
+            if not done:
+                return vec
             self._go("pass")
         vec, done = self._pass(sonar, seen, bumpers)
         if done:
@@ -429,25 +512,29 @@ class TakeSideDoor(ManoeuvreRun):
 
 
 class TakeSideHallway(TurnOntoHallway):
-    """Follow the hallway until an opening on ``side`` is level with the hallway going on ahead, or
-    until the far wall of a hallway crossing the end of this one is near with ``side`` open, then
-    turn onto it as :class:`TurnOntoHallway` does."""
+    """Follow the hallway until an opening on ``side`` is level with no wall across the axis within
+    :data:`END_AHEAD_M` + :data:`OPENING_DEPTH_M` ahead (:meth:`HeadingTracker.wall_across`), or
+    until the far wall of a hallway crossing the end of this one is near with ``side`` open; then
+    turn by a right angle from the axis followed (:class:`_FrameTurn`: not from the heading the turn
+    starts at, as a follow may curve into an opening first)."""
 
     LIMITS = {"follow": 400, "turn": 80}
-    BOX_AHEAD = False  # at a junction's corner one forward sonar reads near, the hallway behind far
-    SLOW_NEAR_AXIS = True  # turned at full rate from a T's middle, it went on round to face the way it came
 
     def __init__(self, side: str = "left") -> None:
         super().__init__(side)
         self.side = side
         self._level = _LevelWith(side)
+        self._axis = 0.0
 
     def advance(self, sonar: FloatArray, seen: FloatArray, bumpers: FloatArray) -> FloatArray:
         if self.phase == "follow":
-            # a side hallway off one that goes on: turn when it is level; where the hallway ends
-            # ahead in a T, go on to the middle of the crossing hallway first (its far wall near)
+            psi = self.heading.measure()
+            if self.ticks == 1:
+                self._turn.base_on(psi)
+                self._axis = HeadingTracker.snapped(psi)
             ahead = front_range(seen)
-            level = self._level(seen) and ahead >= END_AHEAD_M + OPENING_DEPTH_M
+            across = self.heading.wall_across(self._axis)
+            level = self._level(seen) and (across is None or across >= END_AHEAD_M + OPENING_DEPTH_M)
             end = ahead < END_AHEAD_M and side_range(seen, self.side) >= ahead + OPENING_DEPTH_M / 2
             if not (level or end):
                 return _sum(_FOLLOW, sonar, bumpers)

@@ -25,6 +25,7 @@ from numpy.typing import NDArray
 
 from episodic_air.behavior.behavior import Behavior
 from episodic_air.behavior.course import CourseKeeper
+from episodic_air.behavior.heading import HeadingTracker
 from episodic_air.behavior.manoeuvres import SMOOTHING_TICKS, Manoeuvre, ManoeuvreRun, make_manoeuvre
 from episodic_air.behavior.schemata import SchemaError
 from episodic_air.behavior.sensor_check import SensorCheck
@@ -111,11 +112,15 @@ class BehaviorSubsystem:
         self._recent_sonar: deque[FloatArray] = deque(maxlen=SMOOTHING_TICKS - 1)  # for a new run's triggers
         self._plain: Behavior | None = None  # the plain behavior under way
         self.course = CourseKeeper(max_omega)  # of the plain behavior under way
+        self.heading = HeadingTracker()  # the heading in the building's frame, for the manoeuvres' turns
+        self._command = (0.0, 0.0)  # the (v, omega) sent last: the efference copy the heading advances by
 
     def reset(self) -> None:
         """A new run: forget the sensor history, and any manoeuvre (:meth:`begin_leg`)."""
         self.check.reset()
         self._recent_sonar.clear()
+        self.heading.reset()
+        self._command = (0.0, 0.0)
         self.begin_leg()
 
     def begin_leg(self) -> None:
@@ -132,6 +137,7 @@ class BehaviorSubsystem:
     def drive(self, behavior: Behavior, observation: FloatArray) -> tuple[float, float]:
         """(v, omega) for ``behavior`` on already-checked readings; :attr:`status` reports on it."""
         sonar, bumpers = observation[:N_SONARS], observation[N_SONARS : 2 * N_SONARS]
+        self.heading.advance(sonar, *self._command)
         if isinstance(behavior, Manoeuvre):
             command = self._drive_manoeuvre(behavior, sonar, bumpers)
         else:
@@ -142,6 +148,7 @@ class BehaviorSubsystem:
             v, omega = self.blend(behavior.vector(sonar, bumpers))
             command = self.course.steer(v, omega) if behavior.keeps_course else (v, omega)
         self._recent_sonar.append(np.array(sonar, dtype=np.float64))  # every reading driven, whatever ran
+        self._command = command
         return command
 
     def _drive_manoeuvre(self, behavior: Manoeuvre, sonar: FloatArray, bumpers: FloatArray) -> tuple[float, float]:
@@ -150,7 +157,7 @@ class BehaviorSubsystem:
             # a new manoeuvre, or one that failed tried again; its triggers' window starts with the
             # readings just before it
             self._running = (behavior.spec, behavior.start(tuple(self._recent_sonar)))
-        vec, self.status = self._running[1].step(sonar, bumpers)
+        vec, self.status = self._running[1].step(sonar, bumpers, self.heading)
         return self.blend(vec)
 
     def command(self, behavior: Behavior, observation: FloatArray) -> tuple[float, float]:

@@ -1,0 +1,149 @@
+"""Finding a room's door from a turn in place: the readings of a whole turn, in the building's frame.
+
+A 15 deg sonar cone reads *through* a doorway only while the whole cone fits in the gap: a 0.8 m
+door closer than some 3 m, a 1.5 m one closer than some 5.7 m, for a few degrees of turn per
+sonar. One ring rarely shows it; a whole turn in place sweeps each of the 16 cones over it once.
+:class:`DoorScan` keeps every reading of the turn as a beam in the building's frame (the heading
+of :class:`~episodic_air.behavior.heading.HeadingTracker`, the sonar's place on the hull) and then:
+
+1. **The room's walls** (Eq 1): for each of the frame's four directions ``n_k`` the walls of a
+   rectangular room lie across it at a distance ``d_k``. Each beam within :data:`WALL_CONE_RAD`
+   of ``n_k`` puts the wall at ``o . n_k + r cos(e)``, ``e`` the angle from ``n_k`` to the cone's
+   nearest ray (the cone returns its nearest point), and ``d_k`` is where most of them agree
+   (:func:`_mode`): beams that meet another wall first, or look through a door, spread.
+2. **The readings through the walls** (Eq 2): the range a beam would read if the room were closed,
+   ``r_hat = min_k (d_k - o . n_k) / cos(e_k)``, against what it read; ``r > r_hat +``
+   :data:`THROUGH_M` looks through the wall it would have hit.
+3. **The door**: those readings grouped by the wall they pass and where along it they cross
+   (gaps over :data:`CLUSTER_GAP_M` split groups); the door is the group of most readings (ties:
+   deepest). Its bearing from the robot (frame) is that of the group's median crossing point.
+
+Sensors and commands only: the frame comes from the sonar ring, the turn from the commands.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from episodic_air.robot import N_SONARS, SONAR_BEAM_WIDTH, SONAR_MAX_RANGE, SONAR_POSES
+
+__all__ = ["Door", "DoorScan"]
+
+FloatArray = NDArray[np.float64]
+
+WALL_CONE_RAD = math.radians(40.0)
+"""Beams within this of a wall direction measure that wall's distance..."""
+WALL_TOL_M = 0.08
+"""...where most of them agree within this (sonar noise is 0.05 m)."""
+THROUGH_M = 0.6
+"""A reading this much beyond the closed room's range looks through a wall."""
+CLUSTER_GAP_M = 0.35
+"""Crossing points of through-readings farther apart than this along a wall are two openings."""
+MIN_READINGS = 2
+"""Through-readings a door needs (one alone may be a spurious echo)."""
+_HALF_BEAM = SONAR_BEAM_WIDTH / 2.0
+_FAR = SONAR_MAX_RANGE - 0.05
+
+
+@dataclass(frozen=True)
+class Door:
+    """A door found by a scan: its bearing (rad, frame), the frame direction of its wall (a multiple
+    of 90 deg), its distance (m) to the crossing point, and how many readings looked through it."""
+
+    bearing: float
+    wall_direction: float
+    distance: float
+    readings: int
+
+
+def _mode(values: FloatArray) -> float:
+    """The value with the most others within :data:`WALL_TOL_M` of it: where most beams put the wall
+    (beams that meet another wall first, or look through a door, spread; the wall's pile up)."""
+    v = np.sort(values)
+    count = np.searchsorted(v, v + WALL_TOL_M, side="right") - np.searchsorted(v, v - WALL_TOL_M, side="left")
+    best = count == count.max()
+    return float(np.median(v[best]))
+
+
+class DoorScan:
+    """The readings of a turn in place (see the module doc); :meth:`add` each tick, :meth:`door` at the end."""
+
+    def __init__(self) -> None:
+        self._origins: list[FloatArray] = []
+        self._axes: list[FloatArray] = []
+        self._ranges: list[FloatArray] = []
+
+    def add(self, sonar: FloatArray, psi: float) -> None:
+        """The ring read at heading ``psi`` (rad, frame), the robot standing where it started."""
+        c, s = math.cos(psi), math.sin(psi)
+        xy = SONAR_POSES[:, :2]
+        self._origins.append(np.stack([c * xy[:, 0] - s * xy[:, 1], s * xy[:, 0] + c * xy[:, 1]], axis=1))
+        self._axes.append(SONAR_POSES[:, 2] + psi)
+        self._ranges.append(np.asarray(sonar, dtype=np.float64)[:N_SONARS].copy())
+
+    @property
+    def turned(self) -> int:
+        """Rings added."""
+        return len(self._ranges)
+
+    def door(self) -> Door | None:
+        """The door (see the module doc), or None when no group of readings looks through a wall."""
+        if not self._ranges:
+            return None
+        o = np.concatenate(self._origins)
+        ax = np.concatenate(self._axes)
+        r = np.concatenate(self._ranges)
+        normals = np.arange(4) * (math.pi / 2)
+        off = (ax[None, :] - normals[:, None] + math.pi) % (2 * math.pi) - math.pi  # (4, n) axis from each normal
+        e = np.maximum(np.abs(off) - _HALF_BEAM, 0.0)  # to the cone's nearest ray
+        proj = o[None, :, 0] * np.cos(normals)[:, None] + o[None, :, 1] * np.sin(normals)[:, None]
+        echo = r < _FAR
+        d = np.full(4, np.inf)
+        for k in range(4):
+            near = (np.abs(off[k]) <= WALL_CONE_RAD) & echo
+            if near.sum() >= 3:
+                d[k] = _mode(proj[k, near] + r[near] * np.cos(e[k, near]))  # Eq 1
+        if not np.isfinite(d).sum() >= 2:
+            return None
+        cos_e = np.cos(e)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            r_k = np.where((cos_e > 0.05) & (np.abs(off) < math.pi / 2 - 0.05), (d[:, None] - proj) / cos_e, np.inf)
+        r_k = np.where(r_k > 0, r_k, np.inf)
+        k_hit = np.argmin(r_k, axis=0)
+        r_hat = r_k[k_hit, np.arange(r.shape[0])]  # Eq 2
+        through = np.isfinite(r_hat) & (r > r_hat + THROUGH_M) & echo  # (no echo: more often a dropout than a view)
+        if through.sum() < MIN_READINGS:
+            through = np.isfinite(r_hat) & (r > r_hat + THROUGH_M)
+        if through.sum() < MIN_READINGS:
+            return None
+        # where each through-reading crosses the wall it passes, along that wall
+        idx = np.flatnonzero(through)
+        groups: list[tuple[int, float, list[int]]] = []
+        for k in range(4):
+            sel = idx[k_hit[idx] == k]
+            if sel.size == 0:
+                continue
+            px = o[sel, 0] + r_hat[sel] * np.cos(ax[sel])
+            py = o[sel, 1] + r_hat[sel] * np.sin(ax[sel])
+            along = -px * math.sin(normals[k]) + py * math.cos(normals[k])
+            order = np.argsort(along)
+            current = [int(order[0])]
+            for a, b in zip(order[:-1], order[1:], strict=True):
+                if along[b] - along[a] > CLUSTER_GAP_M:
+                    groups.append((k, float(np.median(along[current])), [int(sel[i]) for i in current]))
+                    current = []
+                current.append(int(b))
+            groups.append((k, float(np.median(along[current])), [int(sel[i]) for i in current]))
+        groups = [g for g in groups if len(g[2]) >= MIN_READINGS]
+        if not groups:
+            return None
+        depth = r - r_hat
+        k, along_c, members = max(groups, key=lambda g: (len(g[2]), float(np.max(depth[g[2]]))))
+        n = normals[k]
+        x = d[k] * math.cos(n) - along_c * math.sin(n)
+        y = d[k] * math.sin(n) + along_c * math.cos(n)
+        return Door(math.atan2(y, x), float(n), math.hypot(x, y), len(members))

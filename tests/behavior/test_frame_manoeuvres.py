@@ -1,0 +1,153 @@
+"""The heading in the building's frame, the room scan and the right-angle turns, on ray-cast geometry.
+
+A point robot moved by its own commands (scaled, as a perturbed drive is) through hallways and rooms
+of many widths; its sonars are the project's ray caster with the simulator's noise and dropouts. The
+references are the true poses the test itself integrates.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from episodic_air.behavior.door_scan import DoorScan
+from episodic_air.behavior.heading import HeadingTracker, Ring, frame_angle, wrap
+from episodic_air.behavior.manoeuvres import TurnOntoHallway
+from episodic_air.behavior.status import Status
+from episodic_air.behavior.subsystem import BehaviorSubsystem, default_library
+from episodic_air.robot import CONTROL_DT
+from episodic_air.world.raycast import sonar_scan
+
+
+def _hallway(width: float, length: float = 30.0) -> np.ndarray:
+    return np.array([[[-length, -width / 2], [length, -width / 2]], [[-length, width / 2], [length, width / 2]]])
+
+
+def _room(a: float, b: float, door: tuple[float, float] | None = None) -> np.ndarray:
+    """A room ``a`` x ``b`` m from the origin; ``door``: (centre x, width) of a gap in its south wall."""
+    south = [[[0.0, 0.0], [a, 0.0]]]
+    if door is not None:
+        c, w = door
+        south = [[[0.0, 0.0], [c - w / 2, 0.0]], [[c + w / 2, 0.0], [a, 0.0]]]
+    return np.array(south + [[[a, 0.0], [a, b]], [[a, b], [0.0, b]], [[0.0, b], [0.0, 0.0]]], dtype=float)
+
+
+def _read(segs: np.ndarray, pose: tuple[float, float, float], rng: np.random.Generator) -> np.ndarray:
+    r = sonar_scan(segs, pose) + rng.normal(0.0, 0.05, 16)
+    r[rng.random(16) < 0.02] = 5.0
+    return np.clip(r, 0.05, 5.0)
+
+
+def _move(pose: tuple[float, float, float], v: float, omega: float, scale: float) -> tuple[float, float, float]:
+    x, y, yaw = pose
+    yaw2 = yaw + omega * scale * CONTROL_DT
+    mid = (yaw + yaw2) / 2
+    return x + v * scale * CONTROL_DT * math.cos(mid), y + v * scale * CONTROL_DT * math.sin(mid), yaw2
+
+
+def test_frame_angle_of_one_ring_in_hallways_and_rooms() -> None:
+    rng = np.random.default_rng(5)
+    errors = []
+    missing = 0
+    for k in range(400):
+        if k % 2:
+            w = rng.uniform(1.6, 3.5)
+            segs, pose = _hallway(w), (0.0, rng.uniform(-w / 2 + 0.35, w / 2 - 0.35), rng.uniform(-math.pi, math.pi))
+        else:
+            a, b = rng.uniform(3, 7), rng.uniform(3, 6)
+            segs = _room(a, b)
+            pose = (rng.uniform(0.5, a - 0.5), rng.uniform(0.5, b - 0.5), rng.uniform(-math.pi, math.pi))
+        found = frame_angle(Ring.of(_read(segs, pose, rng)))
+        if found is None:  # too few echoes on walls in one ring (the tracker then keeps to its commands)
+            missing += 1
+            continue
+        errors.append(abs(math.degrees(((found[0] + pose[2]) + math.pi / 4) % (math.pi / 2) - math.pi / 4)))
+    assert missing <= 8
+    assert np.median(errors) < 3.0 and np.percentile(errors, 95) < 9.0, (np.median(errors), np.percentile(errors, 95))
+
+
+@pytest.mark.parametrize("scale", [0.7, 1.3])
+def test_tracked_heading_through_turns_never_slips_a_right_angle(scale: float) -> None:
+    rng = np.random.default_rng(int(scale * 10))
+    worst = 0.0
+    commands_only = 0.0
+    for _ in range(30):
+        w = rng.uniform(1.6, 3.5)
+        segs = _hallway(w)
+        pose = (0.0, rng.uniform(-w / 2 + 0.4, w / 2 - 0.4), rng.uniform(-0.3, 0.3))
+        tracker = HeadingTracker()
+        tracker.advance(_read(segs, pose, rng))
+        start = tracker.measure() - pose[2]  # the frame's offset from the true heading
+        omega = math.radians(80.0) * rng.choice([-1.0, 1.0])
+        for _ in range(45):  # a whole turn in place and some
+            pose = _move(pose, 0.0, omega, scale)
+            tracker.advance(_read(segs, pose, rng), 0.0, omega)
+            worst = max(worst, abs(math.degrees(wrap(tracker.measure() - pose[2] - start))))
+        commands_only = max(commands_only, abs(math.degrees(wrap(45 * omega * CONTROL_DT - (pose[2] - start)))))
+    assert worst < 20.0  # never a right angle off (a slip reads ~90)
+    assert commands_only > 45.0  # the commands alone drift by a right angle over such a turn: the fit is needed
+
+
+@pytest.mark.parametrize("side", ["left", "right"])
+@pytest.mark.parametrize("width", [1.6, 2.5, 3.5])
+def test_turn_onto_the_hallway_ends_along_its_axis_on_the_asked_side(side: str, width: float) -> None:
+    rng = np.random.default_rng(int(width * 10) + len(side))
+    bs = BehaviorSubsystem()
+    lib = default_library()
+    for _ in range(5):
+        bs.reset()
+        # just out of a door in the hallway's south wall, facing across (north) +-12 deg
+        pose = (0.0, rng.uniform(-width / 2 + 0.5, 0.0), math.pi / 2 + math.radians(rng.uniform(-12, 12)))
+        scale = rng.uniform(0.7, 1.3)
+        for _ in range(80):
+            obs = np.concatenate([_read(_hallway(width), pose, rng), np.zeros(16)])
+            v, omega = bs.drive(lib[f"turn_{side}"], obs)
+            if bs.status is not Status.RUNNING:
+                break
+            pose = _move(pose, v, omega, scale)
+        assert bs.status is Status.DONE
+        want = math.pi if side == "left" else 0.0
+        assert abs(math.degrees(wrap(pose[2] - want))) < 10.0, (side, width, math.degrees(pose[2]))
+
+
+def test_manoeuvre_kinds_turn_the_requested_way_and_a_plain_behavior_is_always_running() -> None:
+    lib = default_library()
+    run = TurnOntoHallway("left")
+    rng = np.random.default_rng(3)
+    r = _read(_hallway(2.0), (0.0, -0.5, math.pi / 2), rng)
+    vec, status = run.step(r, np.zeros(16))
+    assert status is Status.RUNNING and vec[1] > 0  # turning left
+    bs = BehaviorSubsystem()
+    bs.drive(lib["follow_hallway"], np.concatenate([r, np.zeros(16)]))
+    assert bs.status is Status.RUNNING
+
+
+def test_room_scan_finds_the_door_from_the_centre_and_from_inside_it() -> None:
+    rng = np.random.default_rng(8)
+    hits = n = 0
+    for _ in range(60):
+        a, b = rng.uniform(3, 7), rng.uniform(3, 6)
+        w = rng.uniform(0.8, 1.5)
+        c = rng.uniform(w / 2 + 0.2, a - w / 2 - 0.2)
+        segs = np.concatenate([_room(a, b, (c, w)), _hallway(3.0)[:1] - np.array([0.0, 1.5])])  # a hallway's far wall
+        for start in ((a / 2, b / 2), (c, 1.25)):  # the room's centre; where an arrival stands
+            pose = (start[0] + rng.uniform(-0.3, 0.3), start[1], rng.uniform(-math.pi, math.pi))
+            scan = DoorScan()
+            for t in range(40):
+                yaw = pose[2] + t * math.radians(9.0)
+                scan.add(_read(segs, (pose[0], pose[1], yaw), rng), yaw + math.radians(rng.normal(0.0, 2.0)))
+            door = scan.door()
+            true = math.atan2(-pose[1], c - pose[0])
+            n += 1
+            hits += door is not None and abs(math.degrees(wrap(door.bearing - true))) < 15.0
+    # measured 97 of 120 (81 %) within 15 deg: a door farther than its cone can see through is the gap
+    assert hits >= 0.75 * n, (hits, n)
+    # a room without a door: nothing found, or nothing with the readings a door gives
+    scan = DoorScan()
+    for t in range(40):
+        yaw = t * math.radians(9.0)
+        scan.add(_read(_room(5.0, 4.0), (2.5, 2.0, yaw), rng), yaw)
+    closed = scan.door()
+    assert closed is None or closed.readings < 4
