@@ -14,7 +14,12 @@ from episodic_air.commands.evaluate import estimate_line, spec_from_args
 from episodic_air.evaluation.building_trials import building, building_rng, errand_plan, room_pairs_with_hallway
 from episodic_air.evaluation.conditions import box_stretches, make_trial
 from episodic_air.evaluation.evaluate import evaluate
-from episodic_air.evaluation.spec import REPORTED_FIRST_BUILDING, SECONDS_PER_LEG, EvaluationSpec
+from episodic_air.evaluation.spec import (
+    REPORTED_FIRST_BUILDING,
+    SECONDS_PER_BUILDING_LEG,
+    SECONDS_PER_LEG,
+    EvaluationSpec,
+)
 from episodic_air.evaluation.trial import run_trial
 from episodic_air.planner import hallway_route
 from episodic_air.world.maps import load_map
@@ -62,6 +67,11 @@ def test_the_estimate_counts_every_leg() -> None:
     spec = _spec("--trials", "6", "--controllers", "air", "--conditions", "nominal", "--errands")
     minutes = 6 * (5 * 4 + (1 + 4) * 1) * SECONDS_PER_LEG / 60
     assert f"about {minutes:.1f} min on 1 worker" in estimate_line(spec, 1)
+    # 200 buildings, errands of 3.5 legs on average: 5 x 3.5 demonstrations, (3 + 3.5) legs x 2 controllers
+    spec = _spec("--buildings", "200", "--errands")
+    minutes = 200 * (5 * 3.5 + 6.5 * 2) * SECONDS_PER_BUILDING_LEG / 2 / 60
+    assert estimate_line(spec, 2) == (f"evaluate: 200 trials x 2 controllers x 4 conditions, about {minutes:.0f} min "
+                                      "on 2 workers")
 
 
 def test_two_building_seeds_give_two_maps_pairs_and_plans_and_one_seed_the_same() -> None:

@@ -17,8 +17,8 @@ if TYPE_CHECKING:
     from episodic_air.world.maps import OfficeMap
 
 __all__ = ["CONDITIONS", "DEFAULT_CONTROLLERS", "DEFAULT_ROUTE", "ERRANDS", "ERRANDS_SPEED", "ERRANDS_PLAN",
-           "ERRAND_CONDITIONS", "KIDNAPPED", "REPORTED_FIRST_BUILDING", "SECONDS_PER_LEG", "SPEED_CONDITIONS",
-           "EvaluationSpec", "TrialWorld", "estimate_minutes"]
+           "ERRAND_CONDITIONS", "KIDNAPPED", "REPORTED_FIRST_BUILDING", "SECONDS_PER_BUILDING_LEG", "SECONDS_PER_LEG",
+           "SPEED_CONDITIONS", "EvaluationSpec", "TrialWorld", "estimate_minutes"]
 
 KIDNAPPED = "kidnapped"
 ERRANDS = "errands"
@@ -46,21 +46,25 @@ REPORTED_FIRST_BUILDING = 10000
 tuning (:mod:`episodic_air.evaluation.building_trials`)."""
 
 
-SECONDS_PER_LEG = 1.0
-"""Approximate CPU seconds one driven leg costs on one core (a demonstration or a controller's leg, the
-recorded ones and the time-outs together): measured on generated buildings and the office with ``air`` and
-``switching`` at 0.7-1.0 s a leg; slower controllers (the peers that train a model) cost more."""
+SECONDS_PER_LEG = 0.5
+"""Approximate CPU seconds one driven leg costs on one core on a shipped map (a demonstration or a controller's
+leg, time-outs included): measured at 0.4 s with ``air`` and ``switching`` on the office (68 legs, 28 s);
+the peers that train a model cost more."""
+SECONDS_PER_BUILDING_LEG = 1.5
+"""The same on generated buildings, where more legs fail and run to the time limit: measured at 1.5 s
+(``evaluate --buildings 3 --first-building 0 --demos 2 --errands``: 68 legs, 104 s)."""
 
 
 def estimate_minutes(spec: EvaluationSpec, workers: int) -> float:
-    """About how many minutes ``spec`` runs on ``workers`` processes: :data:`SECONDS_PER_LEG` times the legs
-    driven -- per trial, ``demos`` demonstrations of the main route and of each further errand leg, and
-    every controller's legs under every condition (an errand: its plan's legs; on generated buildings 3.5,
-    the mean of 3 and 4)."""
+    """About how many minutes ``spec`` runs on ``workers`` processes: :data:`SECONDS_PER_LEG` (on generated
+    buildings :data:`SECONDS_PER_BUILDING_LEG`) times the legs driven -- per trial, ``demos``
+    demonstrations of the main route and of each further errand leg, and every controller's legs under
+    every condition (an errand: its plan's legs; on generated buildings 3.5, the mean of 3 and 4)."""
     errand_legs = 3.5 if spec.first_building is not None else float(len(spec.errands_plan) - 1)
     legs = sum(errand_legs if c in ERRAND_CONDITIONS else 1.0 for c in spec.conditions)
     demos = spec.demos * (1.0 + (errand_legs - 1.0 if spec.drives_errands else 0.0))
-    per_trial = SECONDS_PER_LEG * (demos + legs * (len(spec.controllers) + len(spec.variants)))
+    cost = SECONDS_PER_LEG if spec.first_building is None else SECONDS_PER_BUILDING_LEG
+    per_trial = cost * (demos + legs * (len(spec.controllers) + len(spec.variants)))
     return spec.trials * per_trial / max(1, workers) / 60.0
 
 
