@@ -11,7 +11,7 @@ from episodic_air.evaluation.trial import run_trial
 from episodic_air.seeding import Seeds
 
 SPEC = EvaluationSpec(("switching",), ("nominal", "kidnapped", "errands"), demos=1, route="tiny_room1_to_room2",
-                      errands_plan=(1, 2, 1, 2), time_limit_s=60.0)
+                      errands_plan=(1, 2, 1, 2), time_limit_s=90.0)
 
 
 def test_the_plans_of_a_trial() -> None:

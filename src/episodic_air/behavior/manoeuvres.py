@@ -62,6 +62,7 @@ from episodic_air.behavior.perception import (
 )
 from episodic_air.behavior.schemata import Schema, SchemaError, make_schema
 from episodic_air.behavior.status import Status
+from episodic_air.behavior.structure import perceive
 from episodic_air.registry import Registry
 
 __all__ = [
@@ -119,6 +120,9 @@ CLEAR_TICKS = 8
 out of the doorway (:class:`ThroughDoor`)."""
 SCAN_EXTRA_RAD = math.radians(20.0)
 """A room's scan turns a whole turn and this much more (the first rings' neighbours seen twice)."""
+HALLWAY_MAX_M = 3.6
+"""Parallel walls on either side at most this far apart (:func:`~episodic_air.behavior.structure.perceive`):
+the robot stands in a hallway, and ``exit_room`` takes the deepest opening rather than scanning a room."""
 PAST_DOOR_M = 0.5
 """Driven this far beyond the scan's door (the commands' account), the robot is through it."""
 SCAN_MIN_READINGS = 4
@@ -388,6 +392,12 @@ class ThroughDoor(ManoeuvreRun):
         if self.phase == "scan":
             psi = self.heading.measure()
             if self._scan_start is None:
+                seen_now = perceive(seen)
+                if seen_now.width is not None and seen_now.width <= HALLWAY_MAX_M:
+                    # two parallel walls close on either side: a hallway (or a room as narrow as one), where
+                    # a scan would take a door of the rooms along it for the way out: the deepest opening instead
+                    self._go("align")
+                    return self.advance(sonar, seen, bumpers)
                 self._scan_start = psi
             self._scan.add(sonar, psi)
             if psi - self._scan_start < 2 * math.pi + SCAN_EXTRA_RAD:
