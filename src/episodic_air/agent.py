@@ -12,24 +12,21 @@ own, becomes an episode in memory.
 
 from __future__ import annotations
 
-from dataclasses import replace
-
 import numpy as np
 from numpy.typing import NDArray
 
 from episodic_air.agent_config import air_config_for_pioneer, behavior_table, with_fallback_behavior
-from episodic_air.behavior.manoeuvres import Manoeuvre
-from episodic_air.behavior.status import EndWatch, Status
+from episodic_air.behavior.status import Status
 from episodic_air.behavior.subsystem import BehaviorLibrary, BehaviorSubsystem, default_library
 from episodic_air.config import AIRConfig
 from episodic_air.controller import Demonstration
 from episodic_air.demonstration import demonstrate_leg
 from episodic_air.episodes import LegLog, RunRecord, run_leg
 from episodic_air.episodic.goals import Goal, GoalRegistry
-from episodic_air.episodic.selection import Selection
 from episodic_air.episodic.subsystem import Decision, EpisodicSubsystem
 from episodic_air.leg_world import Simulation
 from episodic_air.memory import EpisodicMemory
+from episodic_air.policy import AIRPolicy, NextChoice, choose_next
 from episodic_air.robot import OBS_DIM
 from episodic_air.routes import Route
 from episodic_air.task import DEFAULT_TIME_LIMIT_S, Task, room_goal_name
@@ -52,39 +49,6 @@ def room_goals(office_map: OfficeMap, rooms: list[int] | None = None) -> list[Go
 def goal_for_room(office_map: OfficeMap, room: int) -> Goal:
     """The perceptual goal state of one room (Eq 5)."""
     return room_goals(office_map, [room])[0]
-
-
-def choose_next(selection: Selection, current: int, is_manoeuvre: bool, status: Status, ended: bool,
-                surprised: bool = False, done_last: int | None = None) -> int:
-    """The behavior to run after a matching cycle: Eq 19-20's choice (``selection``), but a running
-    manoeuvre goes on (unless the cycle found no backing at all, or ``surprised``: the beliefs were
-    spread this cycle, so the manoeuvre was chosen where the robot is not), and one that has just
-    ended gives way to the best-scored other behavior (if any is backed). ``current`` ran up to this
-    reading. ``done_last``, the manoeuvre that reported done at the last matching cycle, gives way
-    the same way at this one (a departure: a belief left on its run's last-but-one event still sees
-    it ahead; traced: ``errands --seed 0``, leg 9 -> 5, take_hallway_left run twice at the junction)."""
-    if is_manoeuvre and status is Status.RUNNING and not selection.fallback and not surprised:
-        return current  # the manoeuvre ends on its own trigger, not at an ordinary event
-    again = selection.behavior == current if ended else selection.behavior == done_last
-    if again:
-        others = {b: v for b, v in selection.scores.items() if b != selection.behavior}
-        if others:
-            return max(others, key=lambda b: (others[b], len(selection.support.get(b, ())), -b))
-    return selection.behavior
-
-
-class NextChoice:
-    """:func:`choose_next` with what it remembers between matching cycles (the manoeuvre that reported
-    done at the last one): one object per leg, for the live agent and the offline replay alike."""
-
-    def __init__(self) -> None:
-        self.done_last: int | None = None
-
-    def __call__(self, selection: Selection, current: int, is_manoeuvre: bool, status: Status, ended: bool,
-                 surprised: bool) -> int:
-        chosen = choose_next(selection, current, is_manoeuvre, status, ended, surprised, self.done_last)
-        self.done_last = current if ended and status is Status.DONE else None
-        return chosen
 
 
 class AIRAgent:
@@ -113,15 +77,13 @@ class AIRAgent:
         self.goals = GoalRegistry(OBS_DIM, room_goals(office_map))
         first = room_goal_name(goal_room if goal_room is not None else min(office_map.rooms))
         self.episodic = EpisodicSubsystem(cfg, memory, self.goals, mu={first: 1.0})
+        self.policy = AIRPolicy(self.episodic, self.by_id, self.fallback_id)
         self.behavior = BehaviorSubsystem()
         self.map = office_map
         self.goal_room = goal_room
         self.log = LegLog(relocalisations=0)
-        self._executed = self.fallback_id
-        self._ends = EndWatch()
         self._tick = 0
         self._spreads_at_begin = 0
-        self._next_choice = NextChoice()
 
     @property
     def goal(self) -> Goal:
@@ -134,17 +96,14 @@ class AIRAgent:
         """A leg toward ``goal``: its drive becomes the strongest in mu (Eq 21); the others are satisfied."""
         if goal not in self.goals:
             raise ValueError(f"goal '{goal}' is not one of the map's rooms ({', '.join(self.goals.names())})")
-        self.episodic.mu = {goal: 1.0}
+        self.policy.begin(goal)  # the last leg's choice does not carry into this one
         self.log = LegLog(relocalisations=0)
-        self._spreads_at_begin = self.episodic.recovery.spreads
-        self._executed = self.fallback_id
-        self.episodic.behavior = self.fallback_id  # the last leg's choice does not carry into this one
-        self._ends = EndWatch()
+        self._spreads_at_begin = self.episodic.spreads
         self._tick = 0
-        self._next_choice = NextChoice()
 
     def act(self, observation: FloatArray, status: Status = Status.RUNNING) -> int:
-        """One cycle of Figure 1 on this tick's readings; the behavior to run until the next.
+        """One cycle of Figure 1 on this tick's readings (:meth:`AIRPolicy.step <episodic_air.policy.AIRPolicy.step>`);
+        the behavior to run until the next.
 
         ``status`` is the reactive layer's report on the behavior that ran up to this reading. A
         manoeuvre that is still running is not cut short at an ordinary event: the beliefs are
@@ -154,44 +113,26 @@ class AIRAgent:
         same trigger forced one in the demonstrations, and the next behavior is chosen; a manoeuvre
         just done is not chosen again, there nor at the next matching cycle.
         """
-        self.log.executed.append(self._executed)
-        ended = self._ends.ended(status)
-        done = ended and status is Status.DONE  # only a manoeuvre reports an end
-        d = self.episodic.step(observation, self._executed, force_event=ended,
-                               done_behavior=self._executed if done else None)
-        if d.selection is not None:
-            self.episodic.behavior = self._choose(d.selection, status, ended, d.relocalised)
-            d = replace(d, behavior=self.episodic.behavior)
-        if self.episodic.behavior != self._executed:
-            self._ends.switched()  # a new behavior: its report starts afresh
-        self._executed = self.episodic.behavior
+        self.log.executed.append(self.policy.behavior)
+        d = self.policy.step(observation, status)
         if d.matches:
-            m = self.episodic.matcher
-            self.log.matching_s.append(m.last_sensor_s + m.last_motion_s)
+            self.log.matching_s.append(self.episodic.matching_s)
         self._note(d)
-        return self._executed
-
-    def _choose(self, selection: Selection, status: Status, ended: bool, surprised: bool) -> int:
-        return self._next_choice(selection, self._executed, isinstance(self.by_id.get(self._executed), Manoeuvre),
-                                 status, ended, surprised)
+        return d.behavior
 
     def end(self, reached: bool, observation: FloatArray | None = None) -> None:
         """Close the leg's episode; on arrival ``observation`` is its last, rewarded event."""
         if reached and observation is not None:
-            self.log.executed.append(self._executed)
-            d = self.episodic.step(observation, self._executed, goal_reached=True)
-            self._note(d)
-            self.episodic.recovery.know_start()  # the next leg sets out from this room, as its lessons did
+            self.log.executed.append(self.policy.behavior)
+            self._note(self.policy.arrive(observation))
         else:
-            self.log.episode_id = self.episodic.close_episode(reached=False)
-            self.episodic.recovery.forget_start()  # the next leg starts wherever this one gave up
+            self.log.episode_id = self.policy.give_up()
 
     def _note(self, d: Decision) -> None:
-        self.log.relocalisations = self.episodic.recovery.spreads - self._spreads_at_begin
+        self.log.relocalisations = self.episodic.spreads - self._spreads_at_begin
         if d.event is not None or d.closed_episode is not None:
-            m = self.episodic.matcher
             self.log.decisions.append((self._tick, d))
-            self.log.beliefs.append({eid: m.belief(i) for i, eid in enumerate(m.episode_ids)} if d.matches else {})
+            self.log.beliefs.append(self.episodic.beliefs() if d.matches else {})
         if d.event is not None:
             self.log.events += 1
             self.log.event_ticks.append(self._tick)

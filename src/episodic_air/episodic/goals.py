@@ -100,6 +100,12 @@ class RewardFunction:
         self.sigma = sigma
         self.innate = [np.asarray(w, dtype=np.float64) for w in innate]
 
+    @property
+    def weighted(self) -> bool:
+        """Does any term of Eq 22 have a weight? If not, every reward is exactly 0."""
+        c = self.config
+        return bool(c.kappa_g or c.kappa_o or any(c.kappa_omega))
+
     def __call__(self, goal: Goal, observation: FloatArray, predicted: Sequence[FloatArray] = ()) -> float:
         """Eq 22; ``predicted`` holds o''_[E] (Eq 23) for E in Gamma+(b') (empty: that term is 0)."""
         c = self.config

@@ -33,10 +33,15 @@ beliefs as the two steps, to rounding).
 
 Backends: ``backend="numba"`` (the default) runs the limited update as one compiled kernel per
 group of episodes sharing a readings buffer (:func:`episodic_air.episodic.kernels.limited_update`:
-sensor model, band, posterior and entropy, reading the readings once); ``backend="numpy"`` is the
-vectorised reference above, kept for the tests. The full mode is numpy in both (the O(n^2) baseline).
-The kernel keeps each belief unnormalised (its max is 1) with its sum beside it; :meth:`EventMatcher.belief`
-returns it normalised.
+sensor model, band, posterior and entropy, reading the readings once); ``backend="numpy"`` and the
+full mode run the references of :mod:`~episodic_air.episodic.reference_filter` (the vectorised band,
+and the O(n^2) matrix of a naive implementation). The kernel keeps each belief unnormalised (its max
+is 1) with its sum beside it; :meth:`EventMatcher.belief` returns it normalised.
+
+Beside the filter, not in it: the recovery rules that spread the beliefs
+(:mod:`~episodic_air.episodic.recovery`) and a manoeuvre's end as an observation
+(:mod:`~episodic_air.episodic.conditioning`) work through :meth:`EventMatcher.belief`,
+:meth:`EventMatcher.set_belief` and :meth:`EventMatcher.relocalise`.
 
 Numerics: the update is computed in log space and normalised with a per-episode log-sum-exp, so a
 belief is never NaN, negative or all-zero. If the prediction of an episode is all zero (epsilon_m = 0
@@ -67,8 +72,9 @@ from episodic_air.episodic.kernels import (
     scratch_for,
 )
 from episodic_air.episodic.layout import FilterLayout
-from episodic_air.episodic.likelihood import SensorModel, robust_cap, sensor_scale
+from episodic_air.episodic.likelihood import robust_cap, sensor_scale
 from episodic_air.episodic.motion import MotionArrays, MotionModel
+from episodic_air.episodic.reference_filter import ReferenceFilter, Step
 
 __all__ = ["Backend", "Chain", "EventMatcher", "Match", "normalised_entropy"]
 
@@ -114,11 +120,12 @@ class EventMatcher:
         self.config = config
         self.sensor = LikelihoodConfig() if sensor is None else sensor
         self.backend: Backend = backend
-        # Episodes at least this long are updated on all numba threads (a knob: see kernels).
-        self.parallel_min_events = PARALLEL_MIN_EVENTS
         self.sigma = np.asarray(sigma, dtype=np.float64)
         self.window = config.window
         self.motion = MotionModel(config)
+        # The numba kernel runs the limited mode; the numpy references everything else.
+        self._reference = None if backend == "numba" and config.transitions == "limited" else \
+            ReferenceFilter(self.motion, self.sigma, self.sensor, config.transitions)
         # The kernel's band is zero-padded to BAND_UNROLL so that its loop has a fixed length
         # (vectorised), and as many zero pads stand before each episode's virtual event.
         self._pads = max(self.window, BAND_UNROLL)
@@ -131,7 +138,7 @@ class EventMatcher:
             robust_cap(self.sensor.outlier),
         )
         self._chains: list[Chain] = []
-        self._models: list[SensorModel] = []
+        self._parallel_min_events = PARALLEL_MIN_EVENTS
         self.relocalisations = 0
         self.last_sensor_s = 0.0
         self.last_motion_s = 0.0
@@ -143,36 +150,46 @@ class EventMatcher:
         (``likelihood``, all of Eq 12)."""
         return cls(config.matching, sigma, backend, sensor=config.likelihood)
 
-    # ------------------------------------------------------------ layout
+    # ------------------------------------------------------------ the tracked episodes
 
     @property
-    def _kernel(self) -> bool:
-        """Does the numba kernel run the update (the limited mode), or the numpy code?"""
-        return self.backend == "numba" and self.config.transitions == "limited"
+    def parallel_min_events(self) -> int:
+        """Episodes at least this long are updated on all numba threads (a knob, off by default: see kernels)."""
+        return self._parallel_min_events
+
+    @parallel_min_events.setter
+    def parallel_min_events(self, events: int) -> None:
+        self._parallel_min_events = int(events)
+        self._split_by_length()
 
     def _layout(self, chains: Sequence[Chain], carried: dict[int, FloatArray] | None = None) -> None:
-        kernel = self._kernel
+        kernel = self._reference is None
         self.layout = FilterLayout.build(chains, self._pads, self.sigma.shape[0], masks=self.backend == "numpy",
                                          weights=self._sensor_arrays.weights if kernel else None, carried=carried)
         lay = self.layout
-        self._loglik = np.zeros(0 if kernel else lay.belief.shape[0])  # the log-likelihoods of the numpy paths
+        if self._reference is not None:
+            self._reference.laid_out(lay)
         k = len(chains)
         # The outputs: (event, argmax) and (entropy, peak, mass): the kernel's beliefs are unnormalised.
         self._out = Outputs(np.zeros((2, k), dtype=np.int64), np.zeros((3, k)))
         self._out.values[2] = 1.0
-        self._split: list[tuple[FloatArray, IntArray, IntArray]] = []  # (readings, one-thread, prange) episodes
-        self._split_for: int | None = None  # the parallel_min_events the split was made for
         # The kernel's scratch, one episode at a time, sized by the longest.
         longest = int(lay.sizes.max()) if lay.sizes.size else 0
         self._scratch = scratch_for(longest if kernel else 0)
         args = KernelArgs(lay.kernel_arrays(), self._sensor_arrays, self._motion_arrays, self.config.theta_h,
                           self._scratch, self._out)
-        self._args = args.packed()  # the update: predict and correct fused
         # The predict step alone: p(o | e) = 1 everywhere (the Gaussian's path times 0: no truncated pass
         # to zero out); the correct step alone: the identity motion.
         no_sensing = self._sensor_arrays._replace(factor=0.0, cap=math.inf)
-        self._args_predict = args._replace(sensor=no_sensing).packed()
-        self._args_correct = args._replace(motion=self._identity_motion).packed()
+        self._args = {"update": args.packed(), "predict": args._replace(sensor=no_sensing).packed(),
+                      "correct": args._replace(motion=self._identity_motion).packed()}
+        self._split_by_length()
+
+    def _split_by_length(self) -> None:
+        """Each readings buffer's episodes: those the one-thread kernel updates, and those long enough
+        for the ``prange`` path (made when the layout or the knob changes, not per update)."""
+        cut, sizes = self._parallel_min_events, self.layout.sizes
+        self._split = [(obs, eps[sizes[eps] < cut], eps[sizes[eps] >= cut].tolist()) for obs, eps in self.layout.groups]
 
     def track(self, chains: Sequence[Chain]) -> None:
         """Set the recalled episodes; beliefs of episodes tracked before are carried over."""
@@ -184,18 +201,38 @@ class EventMatcher:
             return
         carried = {c.episode_id: self.belief(i) for i, c in enumerate(self._chains)}
         self._chains = list(chains)
-        self._models = []
-        if not self._kernel:
-            self._models = [
-                SensorModel(c.observations, self.sigma, self.sensor.aggregation, self.sensor.temperature,
-                            self.sensor.outlier)
-                for c in self._chains
-            ]
+        if self._reference is not None:
+            self._reference.track(self._chains)
         self._layout(self._chains, carried)
+
+    @property
+    def chains(self) -> tuple[Chain, ...]:
+        """The tracked episodes, in tracking order (belief ``i`` is ``chains[i]``'s)."""
+        return tuple(self._chains)
+
+    @property
+    def episode_ids(self) -> list[int]:
+        return [c.episode_id for c in self._chains]
+
+    # ------------------------------------------------------------ the beliefs
 
     def reset(self) -> None:
         """Forget every belief (a new run): all mass back on each virtual event 0."""
         self._layout(self._chains)
+
+    def belief(self, i: int) -> FloatArray:
+        """Belief of the i-th tracked episode over (virtual event 0, e_1..e_n): a copy."""
+        # The kernel leaves its beliefs unnormalised with their sum in the outputs' mass (1 elsewhere).
+        return self.layout.belief[self.layout.span(i)] / self._out.values[2, i]
+
+    def set_belief(self, i: int, belief: FloatArray) -> None:
+        """Replace the belief of the i-th tracked episode over (virtual event 0, e_1..e_n), normalised."""
+        b = np.asarray(belief, dtype=np.float64)
+        n = int(self.layout.sizes[i])
+        if b.shape != (n + 1,) or not np.isfinite(b).all() or (b < 0).any() or not b.sum() > 0.0:
+            raise ValueError(f"EventMatcher.set_belief: expected {n + 1} finite values >= 0, not all 0")
+        self.layout.belief[self.layout.span(i)] = b / b.sum()
+        self._out.values[2, i] = 1.0  # the kernel's belief mass: this belief is normalised
 
     def relocalise(self, weight: float = 1.0, episodes: Sequence[int] | None = None) -> None:
         """Spread belief over the whole episode: ``bel <- (1 - weight) bel + weight U(e_1..e_n)``.
@@ -212,59 +249,7 @@ class EventMatcher:
             mixed[1:] += weight / int(self.layout.sizes[i])
             self.set_belief(i, mixed)
 
-    def set_belief(self, i: int, belief: FloatArray) -> None:
-        """Replace the belief of the i-th tracked episode over (virtual event 0, e_1..e_n), normalised."""
-        b = np.asarray(belief, dtype=np.float64)
-        n = int(self.layout.sizes[i])
-        if b.shape != (n + 1,) or not np.isfinite(b).all() or (b < 0).any() or not b.sum() > 0.0:
-            raise ValueError(f"EventMatcher.set_belief: expected {n + 1} finite values >= 0, not all 0")
-        self.layout.belief[self.layout.span(i)] = b / b.sum()
-        self._out.values[2, i] = 1.0  # the kernel's belief mass: this belief is normalised
-
-    def condition_on_end(self, behavior: int, weight: float) -> list[Match]:
-        """A manoeuvre ``behavior`` has just reported done: multiply the belief of every event that
-        is not where one of its runs ends in the episode (the run's last event, +-1) by ``weight``,
-        renormalise, and give Eq 15-17 on the result. The likelihood of "its trigger fired here"
-        (a departure: a done manoeuvre is an observation too). An episode where ``behavior`` never
-        ends keeps its belief; a belief with no mass left on the ends keeps it too (as if weighed by
-        ``weight`` everywhere)."""
-        if not 0.0 < weight <= 1.0:
-            raise ValueError(f"EventMatcher.condition_on_end: weight: expected a number in (0, 1], got {weight!r}")
-        for i, c in enumerate(self._chains):
-            b = c.behaviors
-            ends = (b == behavior) & np.append(b[1:] != behavior, True)
-            near = ends | np.append(ends[1:], False) | np.insert(ends[:-1], 0, False)
-            if not near.any():
-                continue
-            weighed = self.belief(i)  # a copy
-            weighed[1:] *= np.where(near, 1.0, weight)
-            if weighed[1:].sum() > 0.0:
-                self.set_belief(i, weighed)
-        return self.matches()
-
-    @property
-    def episode_ids(self) -> list[int]:
-        return [c.episode_id for c in self._chains]
-
-    def belief(self, i: int) -> FloatArray:
-        """Belief of the i-th tracked episode over (virtual event 0, e_1..e_n): a copy."""
-        # The kernel leaves its beliefs unnormalised with their sum in the outputs' mass (1 elsewhere).
-        return self.layout.belief[self.layout.span(i)] / self._out.values[2, i]
-
     # ------------------------------------------------------------ the filter
-
-    def _predict_limited(self, executed: int) -> FloatArray:
-        """sum_j p(e_q | b_tau, e_j) bel(e_j) with d = 1..window (Eq 13, limited), all episodes."""
-        lay = self.layout
-        return self.motion.predict_banded(lay.belief, lay.behaviors, executed, lay.starts, lay.episode_of,
-                                          lay.is_event)
-
-    def _predict_full(self, executed: int) -> FloatArray:
-        pred = np.zeros_like(self.layout.belief)
-        for i, c in enumerate(self._chains):
-            span = self.layout.span(i)
-            pred[span] = self.layout.belief[span] @ self.motion.matrix(c.behaviors, executed)
-        return pred
 
     def update(self, observation: FloatArray | None, executed_behavior: int) -> list[Match]:
         """One event-matching cycle over every tracked episode (Eq 11-17): :meth:`predict` with the
@@ -295,49 +280,24 @@ class EventMatcher:
             raise ValueError(f"EventMatcher.update: observation: expected shape {self.sigma.shape}, got {o.shape}")
         return o
 
-    def _step(self, o: FloatArray, executed: int, step: Literal["update", "predict", "correct"]) -> list[Match]:
-        """One of the three steps over every tracked episode, by the kernel or by numpy."""
+    def _step(self, o: FloatArray, executed: int, step: Step) -> list[Match]:
+        """One of the three steps over every tracked episode, by the kernel or by the numpy reference."""
         if not self._chains:
             return []
-        if self._kernel:
-            args = {"update": self._args, "predict": self._args_predict, "correct": self._args_correct}[step]
-            return self._update_kernel(o, executed, args)
-        if not np.isfinite(o).all():
-            raise ValueError("EventMatcher.update: observation: expected finite readings, got NaN or inf")
-        t0 = time.perf_counter()
-        for i, model in enumerate(self._models):  # sensor model, Eq 12
-            ll = self._loglik[self.layout.events(i)]
-            if step == "predict":
-                ll.fill(0.0)
-            else:
-                model.log_likelihood(o, out=ll)
-        t1 = time.perf_counter()
-        if step == "correct":
-            pred = np.zeros_like(self.layout.belief)  # the identity motion: the belief over the events
-            for i in range(len(self._chains)):
-                pred[self.layout.events(i)] = self.layout.belief[self.layout.events(i)]
-        elif self.config.transitions == "limited":
-            pred = self._predict_limited(executed)
-        else:
-            pred = self._predict_full(executed)
-        t2 = time.perf_counter()
-        self._posterior(pred)
-        self.last_sensor_s = t1 - t0
-        self.last_motion_s = t2 - t1
+        ref = self._reference
+        if ref is None:
+            return self._update_kernel(o, executed, self._args[step])
+        self.relocalisations += ref.step(self.layout, o, executed, step)
+        self.last_sensor_s, self.last_motion_s = ref.last_sensor_s, ref.last_motion_s
         return self.matches()
 
     def _update_kernel(self, o: FloatArray, executed: int, args: tuple) -> list[Match]:  # type: ignore[type-arg]
         """The numba path: one kernel call per readings buffer (one for a memory's episodes)."""
         t0 = time.perf_counter()
-        if self._split_for != self.parallel_min_events:
-            cut = self.parallel_min_events
-            sizes = self.layout.sizes
-            self._split = [(obs, eps[sizes[eps] < cut], eps[sizes[eps] >= cut]) for obs, eps in self.layout.groups]
-            self._split_for = cut
         for obs, serial, parallel in self._split:
             if serial.size:
                 self._count_relocalisations(limited_update(obs, serial, o, executed, args))
-            for e in parallel.tolist():  # long episodes on every numba threads (off by default)
+            for e in parallel:  # long episodes on every numba threads (off by default)
                 self._count_relocalisations(parallel_episode_update(obs, e, o, executed, args))
         self.last_sensor_s = time.perf_counter() - t0  # sensor model and motion model are fused
         self.last_motion_s = 0.0
@@ -349,27 +309,6 @@ class EventMatcher:
         if relocs < 0:  # the kernels check before writing anything, so no belief has changed
             raise ValueError("EventMatcher.update: observation: expected finite readings, got NaN or inf")
         self.relocalisations += relocs
-
-    def _posterior(self, pred: FloatArray) -> None:
-        """eta p(o|e_q) pred(e_q), normalised per episode in log space (Eq 11)."""
-        for i in range(len(self._chains)):
-            n = int(self.layout.sizes[i])
-            events = self.layout.events(i)
-            p = pred[events]
-            ll = self._loglik[events]
-            if not np.any(p > 0.0):
-                # Nothing can move forward (epsilon_m = 0, mass at the end): relocalise on the sensor model.
-                p = np.ones(n)
-                self.relocalisations += 1
-            with np.errstate(divide="ignore"):
-                logpost = np.log(p) + ll
-            y = logpost - logpost.max()
-            # Terms under exp(-700) (< 1e-304 of the peak) are 0, as in the numba kernel: no belief
-            # goes subnormal, and both backends agree on which events keep any mass at all.
-            post = np.where(y > -700.0, np.exp(np.maximum(y, -700.0)), 0.0)
-            post /= post.sum()
-            self.layout.belief[self.layout.virtual[i]] = 0.0
-            self.layout.belief[events] = post
 
     def matches(self) -> list[Match]:
         """Eq 15-17 on the current beliefs: the matched event of each episode, or -1 if novel."""

@@ -21,19 +21,34 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from episodic_air.config import AIRConfig
+from episodic_air.episodic.conditioning import condition_on_end
 from episodic_air.episodic.goals import Goal, GoalRegistry, Motivation, RewardFunction, choose_goal, drive_motivation
 from episodic_air.episodic.likelihood import sigma_vector, similarity
 from episodic_air.episodic.matching import Chain, EventMatcher, Match
 from episodic_air.episodic.recollection import Recollector
 from episodic_air.episodic.recovery import Recovery
-from episodic_air.episodic.sampling import EventSampler, SampledObservation
+from episodic_air.episodic.sampling import EventSampler, EventTest, SampledObservation
 from episodic_air.episodic.selection import Selection, UtilityCache, select_behavior, select_by_belief
-from episodic_air.experimental import event_test
 from episodic_air.memory import Episode, EpisodicMemory
 
-__all__ = ["Decision", "EpisodicSubsystem", "ObservationError"]
+__all__ = ["Choice", "Decision", "EpisodicSubsystem", "ObservationError"]
 
 FloatArray = NDArray[np.float64]
+
+Choice = Callable[[Selection, bool], int]
+"""A caller's rule for the behavior to run after a matching cycle: (Eq 19-20's selection, were the
+beliefs spread this cycle) -> the behavior id (:class:`~episodic_air.policy.AIRPolicy` has one)."""
+
+
+def event_test_for(config: AIRConfig) -> EventTest | None:
+    """The event test the configuration names: None for Eq 8's own (``experimental.event_test = "eq8"``);
+    an experimental plug-in otherwise, imported only then (:mod:`episodic_air.experimental` stays off the
+    core's imports)."""
+    if config.experimental.event_test == "eq8":
+        return None
+    from episodic_air.experimental import event_test
+
+    return event_test(config.experimental)
 
 
 class ObservationError(ValueError):
@@ -96,11 +111,15 @@ class EpisodicSubsystem:
         self.sigma = sigma_vector(config.likelihood.sigma, self.m)
         self._inv_sigma = 1.0 / self.sigma
         # The event test is Eq 8's unless an experimental plug-in replaces it (experimental.event_test).
-        self.sampler = EventSampler(config.sampling, self.m, event_test(config.experimental))
+        self.sampler = EventSampler(config.sampling, self.m, event_test_for(config))
         self.matcher = EventMatcher.from_config(config, self.sigma)
         self.recovery = Recovery(config.recovery, config.likelihood, self.sigma)  # off in the paper
         self.utilities = UtilityCache(config.matching, config.selection.utility_window)
         self.reward_fn = RewardFunction(config.reward, self.sigma, innate)
+        # Eq 22's terms with a weight of 0 add exactly 0: with every weight 0, neither the reward nor
+        # Eq 23's predictions are computed.
+        self._rewarded = self.reward_fn.weighted
+        self._predicts = bool(config.reward.kappa_o)
         self.behavior = config.selection.fallback  # the behavior currently selected
         self._open: _OpenEpisode | None = None
         self._prev_behavior: int | None = None  # b_{t-1}, stored with the sampled o_{t-1}
@@ -123,13 +142,16 @@ class EpisodicSubsystem:
         force_event: bool = False,
         done_behavior: int | None = None,
         select: bool = True,
+        choose: Choice | None = None,
     ) -> Decision:
         """One control cycle. ``executed_behavior`` is the behavior that ran during this tick.
 
         ``select=False`` records without matching (a demonstration: the operator decides).
         ``force_event`` samples the previous observation whatever Eq 8 says (e.g. at an
         operator's switch). ``done_behavior``: the manoeuvre that has just reported done (its
-        trigger fired), evidence of where the robot is (``matching.done_weight``). ``goal_reached``
+        trigger fired), evidence of where the robot is (``matching.done_weight``,
+        :func:`~episodic_air.episodic.conditioning.condition_on_end`). ``choose``: the caller's rule
+        from the selection to the behavior run from here (default: Eq 20's argmax). ``goal_reached``
         closes the episode with this observation as its last, rewarded event.
         """
         o = self._validated(observation)
@@ -148,11 +170,11 @@ class EpisodicSubsystem:
 
         reward = 0.0
         if sampled is not None:
-            reward = self.reward_fn(goal, sampled.observation, self._predicted)  # Eq 22-23
+            reward = self._reward(goal, sampled.observation)  # Eq 22-23
             self._append(sampled.observation, event_behavior, reward, sampled.tick)
         if reached:
             # The arrival is the last event, rewarded (the paper's reward "upon arriving").
-            reward = self.reward_fn(goal, o, self._predicted) + self.config.goals.goal_reward
+            reward = self._reward(goal, o) + self.config.goals.goal_reward
             self._append(o, b_exec, reward, self.sampler.tick)
             closed = self.close_episode(reached=True)
             return Decision(self.behavior, goal.name, sampled, reward, closed_episode=closed)
@@ -169,9 +191,9 @@ class EpisodicSubsystem:
             spread = True
         weight = self.config.matching.done_weight
         if done_behavior is not None and weight < 1.0:  # departure: where the manoeuvre's trigger fired
-            matches = self.matcher.condition_on_end(done_behavior, weight)
+            matches = condition_on_end(self.matcher, done_behavior, weight)
         selection = self._select(matches)  # Eq 18-20
-        self.behavior = selection.behavior
+        self.behavior = selection.behavior if choose is None else choose(selection, spread)
         return Decision(self.behavior, goal.name, sampled, reward, recalled, matches, selection, relocalised=spread)
 
     def record(
@@ -208,7 +230,50 @@ class EpisodicSubsystem:
             closed = self.close_episode(reached=False)
         return closed
 
+    # ------------------------------------------------------------ legs
+
+    def begin_leg(self, goal: str, behavior: int | None = None) -> None:
+        """A leg toward ``goal``: its drive becomes the only one in mu (Eq 21; the others are satisfied),
+        and ``behavior`` (default: the fallback) the one held until the first choice."""
+        if goal not in self.goals:
+            raise ValueError(f"goal '{goal}' is not one of the goals ({', '.join(self.goals.names())})")
+        self.mu = {goal: 1.0}
+        self.behavior = self.config.selection.fallback if behavior is None else self._validated_behavior(behavior)
+
+    def arrive(self, observation: ArrayLike, executed_behavior: int) -> Decision:
+        """The goal is reached at ``observation``: the episode's last, rewarded event closes it; the next
+        leg sets out from here, where its episodes set out from (recovery: its start is known)."""
+        d = self.step(observation, executed_behavior, goal_reached=True)
+        self.recovery.know_start()
+        return d
+
+    def give_up(self) -> int | None:
+        """The leg ends short of its goal: the episode is closed unreached (its id, if stored), and the
+        next leg starts wherever this one stopped (recovery: its start is unknown)."""
+        closed = self.close_episode(reached=False)
+        self.recovery.forget_start()
+        return closed
+
+    @property
+    def spreads(self) -> int:
+        """How often the beliefs were spread (recovery: lost, or an unknown start) since construction."""
+        return self.recovery.spreads
+
+    @property
+    def matching_s(self) -> float:
+        """Seconds the last matching cycle took (sensor and motion model)."""
+        return self.matcher.last_sensor_s + self.matcher.last_motion_s
+
+    def beliefs(self) -> dict[int, FloatArray]:
+        """Each recalled episode's belief over (virtual event 0, e_1..e_n), by episode id (copies)."""
+        m = self.matcher
+        return {eid: m.belief(i) for i, eid in enumerate(m.episode_ids)}
+
     # ------------------------------------------------------------ steps
+
+    def _reward(self, goal: Goal, observation: FloatArray) -> float:
+        """r of Eq 22 at ``observation`` (0 without computing anything when every weight is 0)."""
+        return self.reward_fn(goal, observation, self._predicted) if self._rewarded else 0.0
 
     def _goal(self, o: FloatArray) -> Goal:
         goal = choose_goal(self.goals, o, self.mu, self.motivation)
@@ -241,11 +306,11 @@ class EpisodicSubsystem:
     def _select(self, matches: list[Match]) -> Selection:
         episodes = self.recalled_episodes
         if self.config.selection.rule == "belief":  # departure: one vote per matched episode, spread by belief
-            ids = self.matcher.episode_ids
-            beliefs = {eid: self.matcher.belief(i) for i, eid in enumerate(ids)}
-            selection = select_by_belief(matches, beliefs, episodes, self.utilities, self.config.selection)
+            selection = select_by_belief(matches, self.beliefs(), episodes, self.utilities, self.config.selection)
         else:
             selection = select_behavior(matches, episodes, self.utilities, self.config.selection)  # Eq 18-20
+        if not self._predicts:  # kappa_o = 0: Eq 23's predictions weigh nothing
+            return selection
         # Eq 23: remember o''_[E] for the episodes that back the chosen behavior.
         event = {m.episode_id: m.event for m in matches}
         support = selection.support.get(selection.behavior, [])

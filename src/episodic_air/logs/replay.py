@@ -28,15 +28,11 @@ Output (``replay.json``)::
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from episodic_air.agent import NextChoice
-from episodic_air.behavior.manoeuvres import Manoeuvre
-from episodic_air.behavior.status import EndWatch, Status
 from episodic_air.behavior.subsystem import BehaviorLibrary, BehaviorSubsystem, default_library
 from episodic_air.config import AIRConfig
 from episodic_air.controller import Controller, Demonstration
@@ -54,6 +50,7 @@ from episodic_air.logs.replay_score import SWITCH_K, persistence, score_all, swi
 from episodic_air.logs.robot_log import RobotLog
 from episodic_air.logs.topics import LogError
 from episodic_air.memory import EpisodicMemory
+from episodic_air.policy import AIRPolicy
 
 __all__ = ["AIR", "BASELINES", "log_demonstrations", "replay_log", "replay_png", "sensors_for"]
 
@@ -162,31 +159,21 @@ def replay_log(log: RobotLog, memory: EpisodicMemory, config: AIRConfig | None =
         starts.append(seg.start)
         goal = _goal(log, memory, seg.stop)
         air = EpisodicSubsystem(cfg, memory, GoalRegistry(log.m, [goal]), mu={goal.name: 1.0})
+        policy = AIRPolicy(air, runnable, fallback)  # AIR's decision, as it drives
+        policy.begin(goal.name)
         for peer in peers.values():
             peer.begin(goal.name)
         reactive = BehaviorSubsystem()  # AIR's choices run on the logged readings: its manoeuvres' reports
-        ends = EndWatch()
-        choose = NextChoice()
         for t in range(seg.start, seg.stop + 1):
             o = log.readings[t]
             for name, peer in peers.items():
                 chosen[name].append(int(peer.act(o)))
             if seg.reached and t == seg.stop:  # the arrival: live, the leg ends here without a choice
-                chosen[AIR].append(int(air.behavior))
+                chosen[AIR].append(int(policy.behavior))
                 continue
-            current, status = air.behavior, reactive.status
-            ended = ends.ended(status)
-            done = ended and status is Status.DONE
-            # b_tau: AIR's own previous choice (no label given); a manoeuvre just done weighs the
-            # belief toward its runs' ends, as AIRAgent.act does (matching.done_weight)
-            d = air.step(o, current, force_event=ended, done_behavior=current if done else None)
-            if d.selection is not None:  # as AIRAgent.act: a running manoeuvre is not cut short
-                air.behavior = choose(d.selection, current, isinstance(runnable.get(current), Manoeuvre), status,
-                                      ended, d.relocalised)
-                d = replace(d, behavior=air.behavior)
-            if air.behavior != current:
-                ends.switched()
-            b = runnable.get(air.behavior)
+            # b_tau: AIR's own previous choice (no label given); the report on it from the reactive layer
+            d = policy.step(o, reactive.status)
+            b = runnable.get(d.behavior)
             if b is None:
                 reactive.begin_leg()
             else:
