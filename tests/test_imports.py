@@ -65,3 +65,15 @@ def test_naming_the_peers_loads_no_scikit_learn() -> None:
     build = ("from episodic_air.peers import make_peer; from tests.peers.conftest import ramp_demonstration; "
              "make_peer('bc-knn-memoryless', [ramp_demonstration()], 0)")
     assert _run(f"import sys; {build}; {probe}") == "True"
+
+
+def test_the_core_loads_the_experimental_plugins_only_when_a_config_asks() -> None:
+    probe = "print('episodic_air.experimental' in sys.modules)"
+    build = ("from episodic_air.config import {cfg}; from episodic_air.episodic.goals import Goal, GoalRegistry; "
+             "from episodic_air.episodic.subsystem import EpisodicSubsystem; from episodic_air.memory import "
+             "EpisodicMemory; import numpy as np; "
+             "s = EpisodicSubsystem({cfg}().with_(sampling__sensor_max=(5.0,)), EpisodicMemory(32), "
+             "GoalRegistry(32, [Goal('g', np.zeros(32))])); print(type(s.sampler.test).__name__)")
+    assert _run(f"import sys, episodic_air.agent, episodic_air.logs.replay; {probe}") == "False"
+    assert _run(f"import sys; {build.format(cfg='default_config')}; {probe}") == "NoneType\nFalse"
+    assert _run(f"import sys; {build.format(cfg='salient_events_config')}; {probe}") == "RobustPeak\nTrue"

@@ -272,3 +272,33 @@ def test_predict_then_correct_is_the_update(rng: np.random.Generator, backend: s
         if tau:
             assert not np.allclose(prior, before)  # the prediction moved the belief
     assert split.relocalisations == fused.relocalisations
+
+
+def test_the_parallel_knob_routes_long_episodes_when_set(rng: np.random.Generator,
+                                                         monkeypatch: pytest.MonkeyPatch) -> None:
+    """Setting ``parallel_min_events`` (before or after tracking) sends exactly the episodes that long to
+    the prange path; the default sends none."""
+    import episodic_air.episodic.matching as matching
+
+    calls: list[int] = []
+    real = matching.parallel_episode_update
+
+    def counting(obs: np.ndarray, e: int, *args: object) -> int:
+        calls.append(int(e))
+        return int(real(obs, e, *args))  # type: ignore[arg-type]
+
+    monkeypatch.setattr(matching, "parallel_episode_update", counting)
+    chains = [Chain(i, corridor_readings(n, 4, rng), rng.integers(0, 3, n).astype(np.int32))
+              for i, n in enumerate([30, 80, 200])]
+    fast = EventMatcher(MatchingConfig(), np.full(4, 0.5))
+    fast.track(chains)
+    o = chains[0].observations[3]
+    fast.update(o, 1)
+    assert calls == []
+    fast.parallel_min_events = 80
+    fast.update(o, 1)
+    assert sorted(calls) == [1, 2]  # the episodes of 80 and 200 events
+    calls.clear()
+    fast.track(chains[:2])
+    fast.update(o, 1)
+    assert calls == [1]

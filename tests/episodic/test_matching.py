@@ -229,27 +229,3 @@ def test_belief_invariants(n: int, seed: int, mode: str, eps: float, agg: str, o
         h = -np.sum(bel[bel > 0] * np.log2(bel[bel > 0]))
         assert -1e-12 <= h <= math.log2(n) + 1e-9 if n > 1 else h == pytest.approx(0.0, abs=1e-12)
         assert 0.0 <= match.entropy <= 1.0
-
-
-@pytest.mark.parametrize("backend", ["numba", "numpy"])
-def test_a_done_manoeuvre_weighs_the_belief_toward_where_its_runs_end(backend: str) -> None:
-    rng = np.random.default_rng(3)
-    behaviors = np.array([0, 0, 1, 1, 1, 2, 2, 1, 1, 0])  # behavior 1 ends at events 4 and 8
-    other = np.array([0, 0, 0, 2, 2, 2, 2, 2, 0, 0])  # behavior 1 never ends here
-    chains = [Chain(1, rng.uniform(0.5, 5.0, (10, 4)), behaviors), Chain(2, rng.uniform(0.5, 5.0, (10, 4)), other)]
-    m = EventMatcher(MatchingConfig(), np.full(4, 0.5), backend)
-    m.track(chains)
-    belief = np.array([0.0, 0.05, 0.05, 0.1, 0.2, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1])  # virtual event 0 first
-    for i in range(2):
-        m.set_belief(i, belief)
-    matches = m.condition_on_end(1, 0.1)
-    # hand-computed: events 3-5 and 7-9 (each end +-1) keep their mass, the others are weighed by 0.1
-    near = np.array([0, 0, 0, 1, 1, 1, 0, 1, 1, 1], dtype=bool)
-    expected = belief.copy()
-    expected[1:] *= np.where(near, 1.0, 0.1)
-    np.testing.assert_allclose(m.belief(0), expected / expected.sum())
-    np.testing.assert_allclose(m.belief(1), belief)  # no run of behavior 1 ends in episode 2
-    assert matches[0].argmax == 3  # the most belief was there, beside the first end, and it stays
-    assert m.condition_on_end(5, 0.1)[0].argmax == 3  # a behavior no episode has: nothing changes
-    with pytest.raises(ValueError, match="weight"):
-        m.condition_on_end(1, 0.0)

@@ -95,3 +95,29 @@ def test_running_median_equals_numpy_median() -> None:
             lo = max(0, t - window + 1)
             want = np.median(stream[lo : t + 1] * s._inv_scale, axis=0)
             np.testing.assert_array_equal(got, want)
+
+
+def test_the_event_clock_by_hand() -> None:
+    from episodic_air.episodic.sampling import EventClock
+
+    clock = EventClock(min_gap_ticks=3, heartbeat_ticks=5)
+    assert not clock.is_clock and EventClock(5, 5).is_clock and not EventClock(0, 0).is_clock
+    assert clock.gate(0, True) == (True, "peak")  # no event yet: no gap
+    clock.last_event_tick = 10
+    assert clock.gate(12, True) == (False, "peak")  # 2 ticks after an event: inside the gap
+    assert clock.gate(13, True) == (True, "peak")
+    assert clock.gate(14, False) == (False, "peak")
+    assert clock.gate(15, False) == (True, "heartbeat")  # 5 ticks without an event
+    clock.reset()
+    assert clock.gate(3, False) == (False, "peak") and clock.gate(4, False) == (True, "heartbeat")
+
+
+def test_with_gap_equal_to_heartbeat_the_events_are_a_clock() -> None:
+    rng = np.random.default_rng(2)
+    stream = np.clip(rng.normal(1.0, 0.3, (200, 4)), 0.0, 5.0)
+    s = EventSampler(SamplingConfig(sensor_max=(5.0,), min_gap_ticks=5, heartbeat_ticks=5), 4)
+    ticks = [ev.tick for o in stream if (ev := s.update(o)) is not None]
+    # the first event (a peak, or the heartbeat at tick 4) sets the phase; then one every 5 ticks
+    assert s.clock.is_clock and ticks[0] <= 4 and np.all(np.diff(ticks) == 5) and len(ticks) >= 39
+    free = EventSampler(SamplingConfig(sensor_max=(5.0,)), 4)
+    assert [ev.tick for o in stream if (ev := free.update(o)) is not None] != ticks  # Eq 8 alone: no clock

@@ -195,3 +195,56 @@ def test_a_decision_says_when_its_beliefs_were_spread() -> None:
     sub.recovery.reset()
     flags = [d.relocalised for o in world_stream(rng) if (d := sub.step(o, 0)).selection is not None]
     assert flags and not any(flags)
+
+
+def _drive_rewards(cfg_changes: dict[str, object], calls: list[int], computed: bool = False) -> np.ndarray:
+    """Demonstrate then drive on a subsystem with ``cfg_changes``; the stored rewards. The reward
+    function's calls are counted in ``calls``; ``computed`` makes the subsystem compute Eq 22-23 even
+    when every weight is 0 (the reference of skipping them)."""
+    mem = EpisodicMemory(M)
+    sub = make(mem)
+    sub = EpisodicSubsystem(sub.config.with_(**cfg_changes), mem, sub.goals, mu={"end": 1.0})
+    inner = sub.reward_fn.__call__
+
+    class Counting:
+        def __call__(self, *args: object) -> float:
+            calls.append(1)
+            return inner(*args)  # type: ignore[arg-type]
+
+    sub.reward_fn = Counting()  # type: ignore[assignment]
+    if computed:
+        sub._rewarded = sub._predicts = True
+    rng = np.random.default_rng(5)
+    demonstrate(sub, rng)
+    executed = 0
+    for t, o in enumerate(world_stream(rng)):
+        executed = sub.step(o, executed, goal_reached=t == 12 * TICKS_PER_PLACE - 1).behavior
+    assert len(mem) == 2
+    return np.asarray(mem.rewards)
+
+
+def test_rewards_with_every_weight_zero_are_not_computed_and_stored_the_same() -> None:
+    calls: list[int] = []
+    rewards = _drive_rewards({}, calls)
+    assert calls == []  # the default's weights are all 0: Eq 22-23 never run
+    reference: list[int] = []
+    np.testing.assert_array_equal(rewards, _drive_rewards({}, reference, computed=True))
+    assert len(reference) >= rewards.shape[0] and rewards.shape[0] > 20
+    assert np.count_nonzero(rewards) == 2 and set(rewards[rewards != 0.0]) == {1.0}  # the two arrivals
+    # With a weight, the reward is computed, and differs.
+    weighted: list[int] = []
+    got = _drive_rewards({"reward__kappa_g": 0.5, "reward__kappa_o": 0.25}, weighted)
+    assert len(weighted) >= rewards.shape[0] and np.count_nonzero(got) > 2
+
+
+def test_begin_leg_sets_the_drive_and_the_held_behavior() -> None:
+    sub = make(EpisodicMemory(M))
+    sub.goals.register(Goal("other", np.zeros(M)))
+    sub.begin_leg("other", 2)
+    assert sub.mu == {"other": 1.0} and sub.step(PLACES[0], 0).behavior == 2  # no event yet: held
+    sub.begin_leg("end")
+    assert sub.behavior == sub.config.selection.fallback
+    with pytest.raises(ValueError, match="goal 'x'"):
+        sub.begin_leg("x")
+    with pytest.raises(ObservationError, match="behavior id"):
+        sub.begin_leg("end", -3)

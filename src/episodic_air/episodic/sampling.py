@@ -11,8 +11,10 @@ tick t reports a peak at t - 1 and returns the observation *of t - 1*; the calle
 ``(o_{t-1}, b_{t-1}, r_{t-1})``.
 
 The peak test is one extension point: an :class:`EventTest` handed to the sampler replaces Eq 8's
-(the experimental ``robust_peak``, :mod:`episodic_air.experimental`); the refractory gap and the
-heartbeat apply to any test.
+(the experimental ``robust_peak``, :mod:`episodic_air.experimental`). The two departures that count
+ticks, not errors -- a refractory gap after each event and a heartbeat event after a stretch without
+one -- are the :class:`EventClock`, applied to any test. With the gap equal to the heartbeat (the
+default: 5 ticks) the clock alone decides: an event every n ticks, Eq 6-8 labelling its reason.
 
 Choices where the paper is silent: the weights start at 1 (predict "no change"), the trace at 0,
 and the first tick has zero error (nothing to predict from).
@@ -30,7 +32,7 @@ from numpy.typing import NDArray
 
 from episodic_air.config import SamplingConfig
 
-__all__ = ["EventSampler", "EventTest", "SampledObservation", "eq8_peak"]
+__all__ = ["EventClock", "EventSampler", "EventTest", "SampledObservation", "eq8_peak"]
 
 FloatArray = NDArray[np.float64]
 
@@ -60,10 +62,40 @@ class SampledObservation:
     reason: str  # "peak" (Eq 8), "heartbeat" or "forced" (departures)
 
 
+class EventClock:
+    """The tick-counting rules of event sampling (departures): no event within ``min_gap_ticks`` of the
+    last one (a refractory gap), and a heartbeat event once ``heartbeat_ticks`` have passed without one
+    (no stretch of route goes unsampled); 0 turns either off."""
+
+    def __init__(self, min_gap_ticks: int, heartbeat_ticks: int) -> None:
+        self.min_gap_ticks = min_gap_ticks
+        self.heartbeat_ticks = heartbeat_ticks
+        self.last_event_tick = -1
+
+    @property
+    def is_clock(self) -> bool:
+        """Do the two rules alone place every event (the gap equals the heartbeat): one every n ticks?"""
+        return self.heartbeat_ticks > 0 and self.min_gap_ticks == self.heartbeat_ticks
+
+    def reset(self) -> None:
+        """A new run: no event yet."""
+        self.last_event_tick = -1
+
+    def gate(self, tick: int, peak: bool) -> tuple[bool, str]:
+        """Is ``tick`` an event, given the peak test's verdict on it; and why ("peak" or "heartbeat")."""
+        since = tick - self.last_event_tick
+        if peak and self.last_event_tick >= 0 and since < self.min_gap_ticks:
+            peak = False  # the refractory gap
+        if not peak and self.heartbeat_ticks and since >= self.heartbeat_ticks:
+            return True, "heartbeat"
+        return peak, "peak"
+
+
 class EventSampler:
     """Streaming TD(lambda) over m sensors; :meth:`update` once per control tick (Eq 6-8).
 
-    ``test`` replaces the peak test of Eq 8 (:class:`EventTest`; None: Eq 8 itself).
+    ``test`` replaces the peak test of Eq 8 (:class:`EventTest`; None: Eq 8 itself); ``clock`` is the
+    gap and heartbeat of ``config`` (:class:`EventClock`).
     """
 
     def __init__(self, config: SamplingConfig, m: int, test: EventTest | None = None) -> None:
@@ -78,6 +110,7 @@ class EventSampler:
         if sensors.size and (sensors.max() >= m):
             raise ValueError(f"sampling.sensors: index {int(sensors.max())} out of range for m={m}")
         self._sensors = sensors if sensors.size else np.arange(m)
+        self.clock = EventClock(config.min_gap_ticks, config.heartbeat_ticks)
         self.reset()
 
     def reset(self) -> None:
@@ -90,7 +123,7 @@ class EventSampler:
         self._rms_prev = 0.0  # f_rms at t-1
         self._window: deque[FloatArray] = deque(maxlen=self.config.median_window)
         self.tick = -1
-        self._last_event_tick = -1
+        self.clock.reset()
         self.last_rms = 0.0
         if self.test is not None:
             self.test.reset()
@@ -132,18 +165,13 @@ class EventSampler:
             peak = eq8_peak(self.tick, self._rms_prev2, self._rms_prev, rms)
         else:
             peak = self.test(self.tick, self._rms_prev2, self._rms_prev, rms)
-        if peak and self._last_event_tick >= 0 and self.tick - 1 - self._last_event_tick < self.config.min_gap_ticks:
-            peak = False  # departure: a refractory gap after each event
-        reason = "peak"
-        hb = self.config.heartbeat_ticks
-        if not peak and hb and self.tick - 1 - self._last_event_tick >= hb:
-            peak, reason = True, "heartbeat"  # departure: no stretch of route goes unsampled
+        peak, reason = self.clock.gate(self.tick - 1, peak)  # departures: the gap and the heartbeat
         if force and self._prev_raw is not None:
             peak, reason = True, "forced"
         result = None
         if peak and self._prev_raw is not None:
             result = SampledObservation(self.tick - 1, self._prev_raw, self._rms_prev, reason)
-            self._last_event_tick = self.tick - 1
+            self.clock.last_event_tick = self.tick - 1
         self._rms_prev2, self._rms_prev = self._rms_prev, rms
         self.last_rms = rms
         self._prev_z = z
