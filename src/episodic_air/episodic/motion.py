@@ -11,11 +11,11 @@ Departures, each a :class:`~episodic_air.config.MatchingConfig` field: ``stay_we
 than one event per cycle; the ``limited`` mode sums d = 1..``window`` only (the paper's band of 5,
 O(n)) and adds the epsilon_m floor as ``epsilon_m * sum(belief)``.
 
-Who uses it: :class:`~episodic_air.episodic.matching.EventMatcher` (the numpy reference of the band,
-:meth:`MotionModel.predict_banded`; the full O(n^2) matrix, :meth:`MotionModel.matrix`; the numba
-kernel, through :meth:`MotionModel.arrays`) and :mod:`~episodic_air.episodic.selection` (Eq 18 and 20
-use the same transition with epsilon_m = 0, footnote of Eq 19: :meth:`MotionModel.weight`,
-:meth:`MotionModel.pmf_table`, :meth:`MotionModel.horizon`). The compiled twin of the kappa_m weight is
+Who uses it: :class:`~episodic_air.episodic.matching.EventMatcher` (the numba kernel, through
+:meth:`MotionModel.arrays`), its references in :mod:`~episodic_air.episodic.reference_filter` (the
+numpy band, :meth:`MotionModel.predict_banded`; the full O(n^2) matrix, :meth:`MotionModel.matrix`)
+and :mod:`~episodic_air.episodic.selection` (Eq 18 and 20 use the same transition with epsilon_m = 0,
+footnote of Eq 19: :meth:`MotionModel.weight`, :meth:`MotionModel.pmf_table`, :meth:`MotionModel.horizon`). The compiled twin of the kappa_m weight is
 ``kernels._behavior_weight``; the tests hold the kernels to this module's numpy forms.
 """
 

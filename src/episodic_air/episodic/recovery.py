@@ -18,8 +18,8 @@ two situations never resolve by filtering alone:
   the start of the next one (in look-alike rooms, often better than the demonstrations' own starts).
   A run whose caller knows where it starts (:meth:`Recovery.know_start`: the last leg arrived, so
   the robot stands in the room this leg's demonstrations set out from) skips the test: entering
-  any room looks like standing in one, so the test can spread a start that was known (traced:
-  errands seed 12011, leg 9 -> 5, believed at Room 5's door and driven into Room 10);
+  any room looks like standing in one, so the test can spread a start that was known (and a belief
+  spread at a look-alike door drives into the wrong room);
 * **a lost belief** -- once every recalled belief sits on its episode's last events, no next
   behavior is backed (Eq 19) and the fallback runs until the time limit. :meth:`Recovery.lost`
   says when to spread every belief again and match the same event once more: on
@@ -61,7 +61,12 @@ def start_misfit(log_likelihood: FloatArray, start_events: int) -> float:
 
 
 class Recovery:
-    """The ``recovery`` rules around one :class:`~episodic_air.episodic.matching.EventMatcher` (see the module doc)."""
+    """The ``recovery`` rules around one :class:`~episodic_air.episodic.matching.EventMatcher` (see the module doc).
+
+    Its owner, :class:`~episodic_air.episodic.subsystem.EpisodicSubsystem`, is its only caller:
+    :meth:`~episodic_air.episodic.subsystem.EpisodicSubsystem.arrive` and
+    :meth:`~episodic_air.episodic.subsystem.EpisodicSubsystem.give_up` say what the next run knows of its start.
+    """
 
     def __init__(self, config: RecoveryConfig, likelihood: LikelihoodConfig, sigma: FloatArray) -> None:
         self.config = config
