@@ -16,7 +16,8 @@ Who uses it: :class:`~episodic_air.episodic.matching.EventMatcher` (the numba ke
 numpy band, :meth:`MotionModel.predict_banded`; the full O(n^2) matrix, :meth:`MotionModel.matrix`)
 and :mod:`~episodic_air.episodic.selection` (Eq 18 and 20 use the same transition with epsilon_m = 0,
 footnote of Eq 19: :meth:`MotionModel.weight`, :meth:`MotionModel.pmf_table`, :meth:`MotionModel.horizon`).
-The compiled twin of the kappa_m weight is ``kernels._behavior_weight``; the tests hold the kernels to this module's numpy forms.
+The compiled twin of the kappa_m weight is ``kernels._behavior_weight``; the tests hold the kernels to
+this module's numpy forms.
 """
 
 from __future__ import annotations
