@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from episodic_air.config import AIRConfig, SelectionConfig, default_config
+from episodic_air.config import AIRConfig, MatchingConfig, SelectionConfig, default_config
 from episodic_air.episodic.likelihood import sigma_vector
 from episodic_air.episodic.matching import Chain, EventMatcher, Match
-from episodic_air.episodic.recovery import Recovery, start_misfit
+from episodic_air.episodic.recovery import Recovery, spread_beliefs, start_misfit
 from episodic_air.episodic.selection import UtilityCache, select_behavior, select_by_belief
 
 
@@ -109,3 +109,21 @@ def test_a_belief_at_every_episodes_end_is_spread_after_lost_events() -> None:
     assert fired.index(True) >= cfg.recovery.lost_events - 1  # not before lost_events events in a row
     assert fired.count(True) >= 1
     assert fired[fired.index(True) + 1] is False  # and not again on the next event
+
+
+def test_spread_beliefs_by_hand() -> None:
+    rng = np.random.default_rng(4)
+    chains = [Chain(1, rng.uniform(0.5, 5.0, (4, 3)), np.zeros(4, np.int32)),
+              Chain(2, rng.uniform(0.5, 5.0, (2, 3)), np.zeros(2, np.int32))]
+    m = EventMatcher(MatchingConfig(), np.full(3, 0.5))
+    m.track(chains)
+    m.set_belief(0, np.array([0.0, 0.5, 0.5, 0.0, 0.0]))
+    m.set_belief(1, np.array([0.0, 1.0, 0.0]))
+    spread_beliefs(m, 0.4, episodes=[0])  # 0.6 of the old belief + 0.4 / 4 on each event
+    np.testing.assert_allclose(m.belief(0), [0.0, 0.4, 0.4, 0.1, 0.1])
+    np.testing.assert_allclose(m.belief(1), [0.0, 1.0, 0.0])  # not among the episodes: kept
+    spread_beliefs(m)
+    np.testing.assert_allclose(m.belief(0), [0.0, 0.25, 0.25, 0.25, 0.25])
+    np.testing.assert_allclose(m.belief(1), [0.0, 0.5, 0.5])
+    with pytest.raises(ValueError, match="weight"):
+        spread_beliefs(m, 1.5)

@@ -41,7 +41,7 @@ is 1) with its sum beside it; :meth:`EventMatcher.belief` returns it normalised.
 Beside the filter, not in it: the recovery rules that spread the beliefs
 (:mod:`~episodic_air.episodic.recovery`) and a manoeuvre's end as an observation
 (:mod:`~episodic_air.episodic.conditioning`) work through :meth:`EventMatcher.belief`,
-:meth:`EventMatcher.set_belief` and :meth:`EventMatcher.relocalise`.
+:meth:`EventMatcher.set_belief`.
 
 Numerics: the update is computed in log space and normalised with a per-episode log-sum-exp, so a
 belief is never NaN, negative or all-zero. If the prediction of an episode is all zero (epsilon_m = 0
@@ -233,21 +233,6 @@ class EventMatcher:
             raise ValueError(f"EventMatcher.set_belief: expected {n + 1} finite values >= 0, not all 0")
         self.layout.belief[self.layout.span(i)] = b / b.sum()
         self._out.values[2, i] = 1.0  # the kernel's belief mass: this belief is normalised
-
-    def relocalise(self, weight: float = 1.0, episodes: Sequence[int] | None = None) -> None:
-        """Spread belief over the whole episode: ``bel <- (1 - weight) bel + weight U(e_1..e_n)``.
-
-        Global re-localisation (``weight = 1``: where the robot was is forgotten; the next update
-        weighs every event by the sensor model alone, through the motion model of a uniform belief).
-        ``episodes`` are tracked indices (default: all). The belief stays normalised and >= 0; the
-        policy of when to call it is the caller's.
-        """
-        if not 0.0 <= weight <= 1.0:
-            raise ValueError(f"EventMatcher.relocalise: weight: expected a number in [0, 1], got {weight!r}")
-        for i in range(len(self._chains)) if episodes is None else episodes:
-            mixed = (1.0 - weight) * self.belief(i)
-            mixed[1:] += weight / int(self.layout.sizes[i])
-            self.set_belief(i, mixed)
 
     # ------------------------------------------------------------ the filter
 

@@ -41,7 +41,7 @@ from episodic_air.config import LikelihoodConfig, RecoveryConfig
 from episodic_air.episodic.likelihood import SensorModel
 from episodic_air.episodic.matching import Chain, EventMatcher, Match
 
-__all__ = ["END_EVENTS", "Recovery", "start_misfit"]
+__all__ = ["END_EVENTS", "Recovery", "spread_beliefs", "start_misfit"]
 
 FloatArray = NDArray[np.float64]
 StartKnowledge = Literal["test", "unknown", "known"]
@@ -50,6 +50,21 @@ StartKnowledge = Literal["test", "unknown", "known"]
 
 END_EVENTS = 2
 """A belief with half its mass on its episode's last this-many events is at the episode's end."""
+
+
+def spread_beliefs(matcher: EventMatcher, weight: float = 1.0, episodes: Sequence[int] | None = None) -> None:
+    """Spread each belief over its whole episode: ``bel <- (1 - weight) bel + weight U(e_1..e_n)``.
+
+    Global re-localisation (``weight = 1``: where the robot was is forgotten; the next update weighs
+    every event by the sensor model alone, through the motion model of a uniform belief).
+    ``episodes`` are the matcher's tracked indices (default: all). Each belief stays normalised and >= 0.
+    """
+    if not 0.0 <= weight <= 1.0:
+        raise ValueError(f"spread_beliefs: weight: expected a number in [0, 1], got {weight!r}")
+    for i in range(len(matcher.chains)) if episodes is None else episodes:
+        mixed = (1.0 - weight) * matcher.belief(i)
+        mixed[1:] += weight / (mixed.shape[0] - 1)
+        matcher.set_belief(i, mixed)
 
 
 def start_misfit(log_likelihood: FloatArray, start_events: int) -> float:
@@ -117,7 +132,7 @@ class Recovery:
             misfits = [start_misfit(self._model(chains[eid]).log_likelihood(observation), k) for eid in ids]
             unknown = sum(g > self.config.start_misfit_nats for g in misfits) * 2 > len(misfits)
         if unknown:
-            matcher.relocalise(1.0)
+            spread_beliefs(matcher)
             self.spreads += 1
         return unknown
 
@@ -132,7 +147,7 @@ class Recovery:
         self._streak = self._streak + 1 if at_end else 0
         if self._streak < self.config.lost_events or self._since < self.config.lost_events:
             return False
-        matcher.relocalise(1.0)
+        spread_beliefs(matcher)
         self.spreads += 1
         self._streak, self._since = 0, 0
         return True
