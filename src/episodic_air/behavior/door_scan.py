@@ -9,8 +9,8 @@ of :class:`~episodic_air.behavior.heading.HeadingTracker`, the sonar's place on 
 1. **The room's walls** (Eq 1): for each of the frame's four directions ``n_k`` the walls of a
    rectangular room lie across it at a distance ``d_k``. Each beam within :data:`WALL_CONE_RAD`
    of ``n_k`` puts the wall at ``o . n_k + r cos(e)``, ``e`` the angle from ``n_k`` to the cone's
-   nearest ray (the cone returns its nearest point), and ``d_k`` is where most of them agree
-   (:func:`_mode`): beams that meet another wall first, or look through a door, spread.
+   nearest ray (the cone returns its nearest point), and ``d_k`` is the nearest distance many of
+   them agree on (:func:`_mode`).
 2. **The readings through the walls** (Eq 2): the range a beam would read if the room were closed,
    ``r_hat = min_k (d_k - o . n_k) / cos(e_k)``, against what it read; ``r > r_hat +``
    :data:`THROUGH_M` looks through the wall it would have hit.
@@ -38,7 +38,9 @@ FloatArray = NDArray[np.float64]
 WALL_CONE_RAD = math.radians(40.0)
 """Beams within this of a wall direction measure that wall's distance..."""
 WALL_TOL_M = 0.08
-"""...where most of them agree within this (sonar noise is 0.05 m)."""
+"""...where many of them agree within this (sonar noise is 0.05 m)..."""
+NEAR_PILE_SHARE = 0.4
+"""...the nearest such pile with at least this share of the best pile's beams (:func:`_mode`)."""
 THROUGH_M = 0.6
 """A reading this much beyond the closed room's range looks through a wall."""
 CLUSTER_GAP_M = 0.35
@@ -61,12 +63,15 @@ class Door:
 
 
 def _mode(values: FloatArray) -> float:
-    """The value with the most others within :data:`WALL_TOL_M` of it: where most beams put the wall
-    (beams that meet another wall first, or look through a door, spread; the wall's pile up)."""
+    """The nearest distance that many beams agree on (within :data:`WALL_TOL_M`, at least
+    :data:`NEAR_PILE_SHARE` as many as the best-agreed one): the wall. Beams that meet another wall
+    first spread; beams through a door near the robot (a wide one, or one just behind it) may agree
+    on the space beyond more than on the door's own wall, which the jambs' beams still show nearer."""
     v = np.sort(values)
     count = np.searchsorted(v, v + WALL_TOL_M, side="right") - np.searchsorted(v, v - WALL_TOL_M, side="left")
-    best = count == count.max()
-    return float(np.median(v[best]))
+    i = int(np.flatnonzero(count >= NEAR_PILE_SHARE * count.max())[0])
+    near = np.abs(v - v[i]) <= WALL_TOL_M
+    return float(np.median(v[near]))
 
 
 class DoorScan:

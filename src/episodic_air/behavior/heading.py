@@ -25,7 +25,9 @@ sweeps the beams over the walls.
 **Tracking** (:class:`HeadingTracker`). The heading ``psi`` (rad, counter-clockwise, 0 = the
 robot's heading when the tracker was reset, snapped to the frame) advances by each commanded turn
 and is then set to the multiple of 90 deg plus the measured frame offset nearest to it, when the
-ring supports a measurement (:data:`MIN_SUPPORT` echoes on walls).
+ring supports a measurement (:data:`MIN_SUPPORT` echoes on walls) and the fit lies within
+:data:`MAX_JUMP_RAD` (plus the drift since the last fit taken) of the commands' account: a fit
+farther off is a mis-fit, not a slip of the commands.
 """
 
 from __future__ import annotations
@@ -55,6 +57,11 @@ ACROSS_CONE_RAD = math.radians(35.0)
 """Beams within this of a direction measure the distance to a wall across it (:meth:`HeadingTracker.wall_across`)..."""
 ACROSS_MIN_ECHOES = 3
 """...when at least this many agree on it."""
+MAX_JUMP_RAD = math.radians(12.0)
+"""A fit may move the heading by this much from the commands' account (the fit's own scatter)..."""
+DRIFT_PER_TICK_RAD = math.radians(3.0)
+"""...plus this per measurement since the last fit taken (a turn at the full 10 deg a tick on a drive
+off by a third)."""
 MEMORY_TICKS = 6
 """Rings of this many past ticks, moved by the commands, join the present one."""
 _HALF_BEAM = SONAR_BEAM_WIDTH / 2.0
@@ -150,6 +157,7 @@ class HeadingTracker:
         self.psi = 0.0
         self.measured = False  # whether a ring has yet supported a fit of the frame
         self.travelled = 0.0  # the forward travel commanded since the reset (m)
+        self._unfitted = 0  # measurements since the last fit was taken
         self._rings: deque[Ring] = deque(maxlen=MEMORY_TICKS)
 
     def advance(self, sonar: FloatArray, v: float = 0.0, omega: float = 0.0) -> None:
@@ -171,8 +179,15 @@ class HeadingTracker:
             # the robot's heading in the frame is minus the frame's angle in the robot's, up to 90 deg
             base = -found[0]
             k = round((self.psi - base) / (math.pi / 2))
-            self.psi = base + k * math.pi / 2
-            self.measured = True
+            fitted = base + k * math.pi / 2
+            # a fit that moves the heading by more than the commands can have drifted since the last one
+            # is a mis-fit (a doorway's jambs, a ring of few walls): the commands are kept
+            if not self.measured or abs(fitted - self.psi) <= MAX_JUMP_RAD + DRIFT_PER_TICK_RAD * self._unfitted:
+                self.psi = fitted
+                self.measured = True
+                self._unfitted = 0
+                return self.psi
+        self._unfitted += 1
         return self.psi
 
     @staticmethod

@@ -45,7 +45,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from episodic_air.behavior.behavior import Behavior
-from episodic_air.behavior.door_scan import DoorScan
+from episodic_air.behavior.door_scan import Door, DoorScan
 from episodic_air.behavior.heading import HeadingTracker, wrap
 from episodic_air.behavior.perception import (
     FRONT,
@@ -64,6 +64,7 @@ from episodic_air.behavior.schemata import Schema, SchemaError, make_schema
 from episodic_air.behavior.status import Status
 from episodic_air.behavior.structure import perceive
 from episodic_air.registry import Registry
+from episodic_air.robot import ROBOT_RADIUS
 
 __all__ = [
     "MANOEUVRES",
@@ -123,8 +124,12 @@ SCAN_EXTRA_RAD = math.radians(20.0)
 HALLWAY_MAX_M = 3.6
 """Parallel walls on either side at most this far apart (:func:`~episodic_air.behavior.structure.perceive`):
 the robot stands in a hallway, and ``exit_room`` takes the deepest opening rather than scanning a room."""
-PAST_DOOR_M = 0.5
-"""Driven this far beyond the scan's door (the commands' account), the robot is through it."""
+HOLD_BEFORE_DOOR_M = 0.4
+"""From this far before the scan's door, the pass holds the door's normal instead of pulling toward
+openings ahead."""
+HALF_HALLWAY_MAX_M = 1.9
+"""Driven this far past the door's line, the robot is at or past the middle of any hallway (3.5 m wide
+at most) (:class:`_PassOut`)."""
 SCAN_MIN_READINGS = 4
 """Readings through a wall that make the scan's door (fewer: the deepest opening on the ring is taken)."""
 ALIGN_TURN_RAD = math.radians(4.0)
@@ -331,8 +336,6 @@ class _Pass:
         self.in_doorway = False  # the sides have closed in to a doorway's width since it was seen through
         self.clear_ticks = 0  # ticks in a row, since, that both side pairs read clear of the jambs
         self.out_to_hallway = out_to_hallway  # passing out of a room: a hallway seen along its axis ends it too
-        self.door_at: float | None = None  # the commanded travel at which the robot is past the door, if known
-        self.travelled: Callable[[], float] = lambda: 0.0  # the commanded travel so far (m)
 
     def __call__(self, sonar: FloatArray, seen: FloatArray, bumpers: FloatArray) -> tuple[FloatArray, bool]:
         ahead = front_range(seen)
@@ -350,17 +353,42 @@ class _Pass:
             across = min(float(seen[i]) for i in ACROSS_SONARS) < ACROSS_WALL_M  # one of them: a door may be in it
             along = any(min(float(seen[a]), float(seen[b])) >= ALONG_HALLWAY_M for a, b in (LEFT_PAIR, RIGHT_PAIR))
             clear = all(min(float(seen[a]), float(seen[b])) >= DOORWAY_WIDTH_M for a, b in (LEFT_PAIR, RIGHT_PAIR))
-            # through the doorway: its sides closed in, or (a door wider than DOORWAY_WIDTH_M) the robot has
-            # driven past where the room's scan put the door
-            through = self.in_doorway or (self.door_at is not None and self.travelled() >= self.door_at)
-            self.clear_ticks = self.clear_ticks + 1 if through and clear else 0
-            out = through and (along or self.clear_ticks >= CLEAR_TICKS)
+            self.clear_ticks = self.clear_ticks + 1 if self.in_doorway and clear else 0
+            out = self.in_doorway and (along or self.clear_ticks >= CLEAR_TICKS)
             done = (self.seen_through and width >= DOORWAY_WIDTH_M and out
                     and (across or self.clear_ticks >= CLEAR_TICKS))
         else:
             # into a room: the forward sonars all read its far wall near
             done = self.seen_through and float(np.max(seen[list(FRONT_SECTOR)])) < BEYOND_WALL_M
         return _sum(_PASS, sonar, bumpers), done
+
+
+class _PassOut:
+    """Out of a room through the door its scan found (:class:`~episodic_air.behavior.door_scan.Door`):
+    drive at it (pulled toward the opening ahead), and from :data:`HOLD_BEFORE_DOOR_M` before it
+    straight on along the door's normal (the pull toward openings would turn the robot along the
+    hallway it comes out into); done at the hallway's middle, once the wall across ahead
+    (:meth:`HeadingTracker.wall_across`) is no farther than the robot has come past the door's
+    line, or :data:`HALF_HALLWAY_MAX_M` past it. Distances along the way are the commands' account."""
+
+    def __init__(self, heading: HeadingTracker, door: Door) -> None:
+        self.heading = heading
+        self.normal = door.wall_direction
+        self.door_line = heading.travelled + door.distance
+        self.hold_from = self.door_line - HOLD_BEFORE_DOOR_M
+
+    def __call__(self, sonar: FloatArray, seen: FloatArray, bumpers: FloatArray) -> tuple[FloatArray, bool]:
+        travelled = self.heading.travelled
+        beyond = travelled - self.door_line
+        if beyond >= ROBOT_RADIUS:
+            ahead = self.heading.wall_across(self.normal)
+            if beyond >= HALF_HALLWAY_MAX_M or (ahead is not None and ahead <= beyond):
+                return np.zeros(2), True
+        if travelled < self.hold_from:
+            return _sum(_PASS, sonar, bumpers), False
+        psi = self.heading.measure()
+        angle = max(-math.pi / 4, min(math.pi / 4, TURN_GAIN * wrap(self.normal - psi)))
+        return np.array([math.cos(angle), math.sin(angle)]) + _sum(_AVOID_ONLY, sonar, bumpers), False
 
 
 class ThroughDoor(ManoeuvreRun):
@@ -376,7 +404,7 @@ class ThroughDoor(ManoeuvreRun):
                           "pass": 120})
         self.target = target
         self.direction = 0.0  # the rotation chosen (+1 left, -1 right), kept once chosen
-        self._pass = _Pass(out_to_hallway=target == "deepest")
+        self._pass: _Pass | _PassOut = _Pass(out_to_hallway=target == "deepest")
         self._scan = DoorScan()
         self._scan_start: float | None = None
         self._face: _FrameTurn | None = None
@@ -415,9 +443,7 @@ class ThroughDoor(ManoeuvreRun):
                 return vec
             door = self._scan.door()
             assert door is not None
-            tracker = self.heading
-            self._pass.travelled = lambda: tracker.travelled
-            self._pass.door_at = tracker.travelled + door.distance + PAST_DOOR_M
+            self._pass = _PassOut(self.heading, door)
             self._go("pass")
         if self.phase == "align":
             heading = self._opening(seen)
