@@ -122,11 +122,9 @@ out of the doorway (:class:`ThroughDoor`)."""
 SCAN_EXTRA_RAD = math.radians(20.0)
 """A room's scan turns a whole turn and this much more (the first rings' neighbours seen twice)."""
 HALLWAY_MAX_M = 3.6
-"""Parallel walls on either side at most this far apart (:func:`~episodic_air.behavior.structure.perceive`):
-the robot stands in a hallway, and ``exit_room`` takes the deepest opening rather than scanning a room."""
-HOLD_BEFORE_DOOR_M = 0.4
-"""From this far before the scan's door, the pass holds the door's normal instead of pulling toward
-openings ahead."""
+"""Parallel walls on either side at most this far apart and no wall across their axis within the
+sonar's range (:func:`~episodic_air.behavior.structure.perceive`): the robot stands in a hallway, and
+``exit_room`` takes the deepest opening rather than scanning a room."""
 HALF_HALLWAY_MAX_M = 1.9
 """Driven this far past the door's line, the robot is at or past the middle of any hallway (3.5 m wide
 at most) (:class:`_PassOut`)."""
@@ -365,27 +363,27 @@ class _Pass:
 
 class _PassOut:
     """Out of a room through the door its scan found (:class:`~episodic_air.behavior.door_scan.Door`):
-    drive at it (pulled toward the opening ahead), and from :data:`HOLD_BEFORE_DOOR_M` before it
-    straight on along the door's normal (the pull toward openings would turn the robot along the
-    hallway it comes out into); done at the hallway's middle, once the wall across ahead
-    (:meth:`HeadingTracker.wall_across`) is no farther than the robot has come past the door's
-    line, or :data:`HALF_HALLWAY_MAX_M` past it. Distances along the way are the commands' account."""
+    drive at it (pulled toward the opening ahead), and from the door's line on straight along its
+    normal (the pull toward openings would turn the robot along the hallway it comes out into); done
+    in the hallway's middle: the wall behind (the door's, :meth:`HeadingTracker.wall_across`) within
+    :data:`HALF_HALLWAY_MAX_M` and the wall ahead no farther than it, or the robot
+    :data:`HALF_HALLWAY_MAX_M` past the door's line with the wall behind that near. Distances along the
+    way are the commands' account."""
 
     def __init__(self, heading: HeadingTracker, door: Door) -> None:
         self.heading = heading
         self.normal = door.wall_direction
         self.door_line = heading.travelled + door.distance
-        self.hold_from = self.door_line - HOLD_BEFORE_DOOR_M
 
     def __call__(self, sonar: FloatArray, seen: FloatArray, bumpers: FloatArray) -> tuple[FloatArray, bool]:
-        travelled = self.heading.travelled
-        beyond = travelled - self.door_line
-        if beyond >= ROBOT_RADIUS:
-            ahead = self.heading.wall_across(self.normal)
-            if beyond >= HALF_HALLWAY_MAX_M or (ahead is not None and ahead <= beyond):
-                return np.zeros(2), True
-        if travelled < self.hold_from:
+        beyond = self.heading.travelled - self.door_line
+        if beyond < 0.0:
             return _sum(_PASS, sonar, bumpers), False
+        behind = self.heading.wall_across(self.normal + math.pi)
+        if behind is not None and ROBOT_RADIUS <= behind <= HALF_HALLWAY_MAX_M:
+            ahead = self.heading.wall_across(self.normal)
+            if beyond >= HALF_HALLWAY_MAX_M or (ahead is not None and ahead <= behind):
+                return np.zeros(2), True
         psi = self.heading.measure()
         angle = max(-math.pi / 4, min(math.pi / 4, TURN_GAIN * wrap(self.normal - psi)))
         return np.array([math.cos(angle), math.sin(angle)]) + _sum(_AVOID_ONLY, sonar, bumpers), False
@@ -421,8 +419,8 @@ class ThroughDoor(ManoeuvreRun):
             psi = self.heading.measure()
             if self._scan_start is None:
                 seen_now = perceive(seen)
-                if seen_now.width is not None and seen_now.width <= HALLWAY_MAX_M:
-                    # two parallel walls close on either side: a hallway (or a room as narrow as one), where
+                if seen_now.width is not None and seen_now.width <= HALLWAY_MAX_M and seen_now.end is None:
+                    # two parallel walls close on either side and open along them: a hallway, where
                     # a scan would take a door of the rooms along it for the way out: the deepest opening instead
                     self._go("align")
                     return self.advance(sonar, seen, bumpers)
