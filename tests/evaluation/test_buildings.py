@@ -53,6 +53,9 @@ def test_building_options_land_in_the_spec() -> None:
     assert (spec.trials, spec.first_building, spec.buildings) == (3, 7, range(7, 10))
     assert [spec.building_of(s) for s in spec.seeds] == [7, 8, 9]
     assert _spec("--buildings", "2").first_building == REPORTED_FIRST_BUILDING == 10000
+    from episodic_air.world.buildings import FIRST_REPORTED_SEED
+
+    assert FIRST_REPORTED_SEED == REPORTED_FIRST_BUILDING  # the light copy agrees with the rule's home
     assert _spec().first_building is None and _spec().buildings is None
     assert _spec().controllers == ("air", "switching")
 

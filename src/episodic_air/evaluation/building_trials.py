@@ -20,8 +20,8 @@ from typing import Any
 
 import numpy as np
 
-from episodic_air.evaluation.spec import REPORTED_FIRST_BUILDING
 from episodic_air.planner import hallway_route, junctions, plan_route
+from episodic_air.world.buildings import FIRST_REPORTED_SEED as REPORTED_FIRST_BUILDING
 from episodic_air.world.office_map import OfficeMap
 
 __all__ = ["REPORTED_FIRST_BUILDING", "TUNING_NOTE", "building", "building_rng", "errand_plan", "junction_kind",

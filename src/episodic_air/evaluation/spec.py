@@ -43,7 +43,8 @@ DEFAULT_CONTROLLERS = ("air", "switching")
 """The controllers ``evaluate`` runs unless others are named: AIR and the schemata alone (minutes, not hours)."""
 REPORTED_FIRST_BUILDING = 10000
 """The first generated building of reported figures (``--first-building``'s default); seeds below are for
-tuning (:mod:`episodic_air.evaluation.building_trials`)."""
+tuning. :data:`episodic_air.world.buildings.FIRST_REPORTED_SEED` is the home of the rule; this copy lets
+the command line's defaults load no numpy (``tests/evaluation/test_buildings.py`` checks the two agree)."""
 
 
 SECONDS_PER_LEG = 0.5
