@@ -398,10 +398,10 @@ def default_config() -> AIRConfig:
     * epsilon_m = 0 and a d = 0 stay term of weight 2 (Eq 13): no teleporting between look-alike
       doors, and the belief can wait when the robot is slower than the demonstrations; a manoeuvre
       that reports done weighs the belief toward where its runs end in each episode (weight 0.02
-      elsewhere, chosen on the tuning seeds 100-119: ``docs/tuning/done_weight_seeds100-119.json``);
+      elsewhere, chosen on tuning seeds, never on reported ones: ``docs/tuning/done_weight_seeds100-119.json``);
     * the sensor model as the mean per-sensor log-likelihood at temperature 0.1 (Eq 12), each sensor's
       term truncated as by a Gaussian-outlier mixture with w = 0.18 (``likelihood.outlier``), so that a
-      few sonars an unseen box blocks, or a swerve turns, cannot outvote the rest (w chosen on the
+      few sonars an unseen box blocks, or a swerve turns, cannot outvote the rest (w chosen on
       tuning seeds: ``docs/tuning/outlier.json``);
     * one vote per recalled episode in Eq 20, spread over the next behaviors by belief
       (``selection.rule = "belief"``), so that one episode an event ahead does not decide alone;

@@ -8,8 +8,6 @@ odometry, no pose) and, once they reach :data:`TURN_BACK_LIMIT_RAD` one way, tur
 place until they are within :data:`TURN_BACK_TO_RAD` of where it began. A third time the way on is
 blocked (a dead end, or the behavior run where it has no course to keep, e.g. in a room), and the
 turn round is let be.
-
-Sampling no event while the robot detours was measured and not adopted (``docs/experimental.md``).
 """
 
 from __future__ import annotations

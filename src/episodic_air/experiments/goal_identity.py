@@ -1,4 +1,4 @@
-"""Goals with identity (issue 12, part 1): one memory to two look-alike rooms, keyed by name or by look.
+"""Goals with identity: one memory to two look-alike rooms, keyed by name or by look.
 
 ``python -m episodic_air.experiments.goal_identity --trials 20 --first-seed 5000 --out docs/goal_identity.json``
 

@@ -7,8 +7,8 @@
 (:mod:`~episodic_air.evaluation.conditions`). Where one of those stretches holds a junction, the box
 can stand in the mouth of the side hallway, on its side of the main one. Then the branch shows
 through the gaps beside the box like a door, the robot swerves past the box, and its sonars read as
-if it stood further on; under the Gaussian sensor model the belief left the junction a door ahead
-(traced in the issue notes). Such trials are about one in ten of ``perturbed``'s, too few for a
+if it stood further on; under the Gaussian sensor model the belief left the junction a door ahead.
+Such trials are about one in ten of ``perturbed``'s, too few for a
 20-trial run to measure, so this experiment draws them on purpose:
 
 1. from ``--first-seed`` up, keep the seeds whose ``perturbed`` box (:func:`make_trial` on the main

@@ -138,7 +138,8 @@ def _main(argv: Sequence[str] | None = None) -> int:
 
     p = argparse.ArgumentParser(prog="python -m episodic_air.peers.tuning",
                                 description="each peer's tuning grid on the simulator's tuning seeds")
-    p.add_argument("--first-seed", type=int, default=9000, help="the first tuning seed (evaluate uses 3000-4019)")
+    p.add_argument("--first-seed", type=int, default=9000,
+                   help="the first tuning seed (not one of evaluate's reported seeds, 12000 and up)")
     p.add_argument("--trials", type=int, default=2)
     p.add_argument("--peers", default=None, help="comma-separated (default: every peer)")
     p.add_argument("--out", default="docs/peers/tuning.json")

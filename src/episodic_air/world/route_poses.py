@@ -1,6 +1,6 @@
 """Start poses on the hallway part of a demonstrated route: where a kidnapped robot is put down.
 
-The ``kidnapped`` condition of the evaluation (issue 12, part 4) starts AIR anywhere along a route it
+The ``kidnapped`` condition of the evaluation starts AIR anywhere along a route it
 was taught, facing the way the demonstrations drove there. A route's hallway part is its centre line,
 an ``(N, 2)`` polyline in metres from the start door's hallway point to the goal door's, through the
 junctions it turns at (:func:`episodic_air.planner.hallway_route`). :func:`kidnapped_pose` draws a
