@@ -308,6 +308,24 @@ def manoeuvres_table(rel: str = "docs/manoeuvres.json") -> str:
     return "\n".join(out)
 
 
+def operator_table(rel: str = "docs/buildings/operator.json") -> str:
+    """The operator's planned demonstrations on generated buildings: reached and within 1.5x the shortest
+    path, each with its Wilson 95 % interval and run count, overall, by topology and by start."""
+    d = _load(rel)
+    s = d["summary"]
+    out = [*_caption(d, rel), "| buildings | runs | reached [95% CI] | within 1.5x shortest [95% CI] | median ratio |",
+           "|---|---|---|---|---|"]
+    starts = [(f"{k} starts", v) for k, v in sorted(s["by_start_kind"].items())]
+    groups = [("all", s["overall"]), *sorted(s["by_topology"].items()), *starts]
+    for name, g in groups:
+        reach = [100 * v for v in g["reach_ci95"]]
+        within = [100 * v for v in g["within_1p5_ci95"]]
+        out.append(f"| {name} | {g['runs']} | {g['reached']} ({_pct(g['reach_rate'])}){_ci(reach, '.0f')} | "
+                   f"{g['within_1p5']} ({_pct(g['within_1p5_rate'])}){_ci(within, '.0f')} | "
+                   f"{_num(g['ratio_median'])} |")
+    return "\n".join(out)
+
+
 def outlier_grid_table(rel: str = "docs/tuning/outlier.json") -> str:
     d = _load(rel)
     out = [*_caption(d, rel), "| likelihood.outlier | condition | success [95% CI] (trials) | failed seeds |",
@@ -365,6 +383,8 @@ TABLES: dict[str, Callable[[], str]] = {
     "relocalisation": relocalisation_table,
     "planner": planner_table,
     "manoeuvres": manoeuvres_table,
+    "operator-buildings": operator_table,
+    "evaluation-buildings": lambda: evaluation_table("docs/buildings/evaluation.json"),
     "outlier-grid": outlier_grid_table,
     "box-opposite-doors": lambda: outlier_grid_table("docs/tuning/box_opposite_doors.json"),
     "tuning-perturbed-outlier": lambda: evaluation_table("docs/tuning/perturbed_seeds100-139_outlier.json"),
