@@ -15,6 +15,10 @@ and ``majority`` (the strong memoryless classifier is the peer ``bc-gbt``). With
 leave one training episode out) and the winner replays the held-out log; the grid and the winner
 are in the report.
 
+With ``anticipate`` (``replay --anticipate``; off by default) AIR's choice between its events follows
+the believed episode's own switch ticks (:mod:`~episodic_air.logs.anticipation`) instead of being
+held; ``settings.anticipate`` says which rule gave the figures.
+
 Output (``replay.json``)::
 
     {"log", "memory", "ticks", "events", "switch_ticks", "k", "inputs", "controllers": {NAME: {"kind",
@@ -38,6 +42,7 @@ from episodic_air.config import AIRConfig
 from episodic_air.controller import Controller, Demonstration
 from episodic_air.episodic.goals import Goal, GoalRegistry
 from episodic_air.episodic.subsystem import EpisodicSubsystem
+from episodic_air.logs.anticipation import Plan, plan_at_event
 from episodic_air.logs.importer import (
     DEFAULT_GOAL,
     config_for_log,
@@ -127,11 +132,13 @@ def _majority(train: Sequence[Demonstration] | None, memory: EpisodicMemory) -> 
 def replay_log(log: RobotLog, memory: EpisodicMemory, config: AIRConfig | None = None,
                library: BehaviorLibrary | None = None, labels: Mapping[str, str] | None = None,
                peers: Mapping[str, Controller] | None = None, train: Sequence[Demonstration] | None = None,
-               k: int = SWITCH_K, seed: int = 0) -> dict[str, Any]:
+               k: int = SWITCH_K, seed: int = 0, anticipate: bool = False) -> dict[str, Any]:
     """Feed ``log`` through AIR (and ``peers``) over ``memory`` (not modified); the replay report.
 
     ``train``: the training ticks the majority baseline counts (default: the memory's events);
-    ``k``: the +-k of "near a switch"; ``seed``: the bootstrap's resamples.
+    ``k``: the +-k of "near a switch"; ``seed``: the bootstrap's resamples; ``anticipate``: AIR's
+    choice between events follows the believed episode's switch ticks
+    (:func:`~episodic_air.logs.anticipation.plan_at_event`) instead of being held.
     """
     library = library or default_library()
     peers = dict(peers or {})
@@ -155,6 +162,7 @@ def replay_log(log: RobotLog, memory: EpisodicMemory, config: AIRConfig | None =
     runnable = library_behaviors(library, specs)
     trace: list[dict[str, Any]] = []
     starts = []
+    stored = {int(eid): memory.episode(i) for i, eid in enumerate(memory.episode_ids)} if anticipate else {}
     for seg in log.segments():
         starts.append(seg.start)
         goal = _goal(log, memory, seg.stop)
@@ -164,13 +172,15 @@ def replay_log(log: RobotLog, memory: EpisodicMemory, config: AIRConfig | None =
         for peer in peers.values():
             peer.begin(goal.name)
         reactive = BehaviorSubsystem()  # AIR's choices run on the logged readings: its manoeuvres' reports
+        plan: tuple[int, Plan] | None = None  # (the event's tick, its plan) with anticipate
         for t in range(seg.start, seg.stop + 1):
             o = log.readings[t]
             for name, peer in peers.items():
                 chosen[name].append(int(peer.act(o)))
             if seg.reached and t == seg.stop:  # the arrival: live, the leg ends here without a choice
-                chosen[AIR].append(int(policy.behavior))
+                chosen[AIR].append(plan[1].behavior(t - plan[0]) if plan else int(policy.behavior))
                 continue
+            ran = chosen[AIR][-1] if t > seg.start else int(policy.behavior)  # what AIR's column ran up to t
             # b_tau: AIR's own previous choice (no label given); the report on it from the reactive layer
             d = policy.step(o, reactive.status)
             b = runnable.get(d.behavior)
@@ -178,7 +188,10 @@ def replay_log(log: RobotLog, memory: EpisodicMemory, config: AIRConfig | None =
                 reactive.begin_leg()
             else:
                 reactive.drive(b, np.asarray(o, dtype=np.float64))
-            chosen[AIR].append(int(d.behavior))
+            if anticipate and d.selection is not None:
+                p = plan_at_event(d.matches, d.selection, int(d.behavior), ran, stored)
+                plan = (t, p) if p is not None else None
+            chosen[AIR].append(plan[1].behavior(t - plan[0]) if plan else int(d.behavior))
             if d.selection is None:
                 continue
             trace.append({
@@ -210,7 +223,7 @@ def replay_log(log: RobotLog, memory: EpisodicMemory, config: AIRConfig | None =
             "chosen": chosen, "trace": trace,
             "settings": {"convention": log.convention, "sampling_sensors": list(cfg.sampling.sensors),
                          "sensor_max": sorted(set(cfg.sampling.sensor_max)), "readings": log.m,
-                         "bumper_readings": list(log.bumpers), "fallback": names[fallback],
+                         "bumper_readings": list(log.bumpers), "fallback": names[fallback], "anticipate": anticipate,
                          "majority": names[majority], "bootstrap_seed": seed}}
 
 
