@@ -7,11 +7,14 @@ behaviors switch before the next event, read off the episode that backs it (Eq 1
 * the **believed episode** E is the matched episode of Gamma+(c) (Eq 19: its event after the matched
   one stores AIR's choice c) with the highest posterior peak; its believed event is j, the event
   ticks of E are tau (counted from E's start);
-* the **plan** from AIR's event at tick t on: at tick t + d, E's behavior at tick tau_j + d, where
-  E's behavior from tau_k on is b_k (the label its event k stores, the behavior run from it on) for
-  the events k >= j + 1; before tau_{j+1} (d < tau_{j+1} - tau_j) the behavior AIR's scored choice ran up to t.
-  So AIR switches to c at the tick E switched to it (not at once), and from c to E's next behavior
-  at the tick E did, if that comes before AIR's next event;
+* an event k stores b_k, the behavior that ran *up to* it (b_tau of Eq 13), sampled at the reading
+  of tick tau_k just before the next behavior starts (an operator's switch forces an event on the
+  reading before it); so from tau_j on E ran b_{j+1} (Eq 19: AIR's choice c), and from tau_k on
+  (k > j) it ran b_{k+1};
+* the **plan** from AIR's event at tick t on: c at once, then at tick t + (tau_k - tau_j) E's
+  behavior from tau_k on, b_{k+1}, for every k > j where it changes: AIR switches at the tick E
+  switched, counted from the believed event, when that comes before AIR's next event. (AIR's event
+  at tick t matches the reading of tick t - 1, as E's event k is the reading before E's switch.)
 * the plan holds until AIR's next event with a selection (which makes a new plan) or the episode's
   end; no plan (the held choice, as without the rule) where Eq 20 fell back, where AIR's choice is
   not Eq 20's argmax (a running manoeuvre goes on), or where E's events carry no ticks.
@@ -61,10 +64,10 @@ def believed_episode(matches: Sequence[Match], selection: Selection, chosen: int
     return max(backing, key=lambda m: (m.peak, -m.episode_id))
 
 
-def plan_at_event(matches: Sequence[Match], selection: Selection | None, chosen: int, ran: int,
+def plan_at_event(matches: Sequence[Match], selection: Selection | None, chosen: int,
                   episodes: Mapping[int, Episode]) -> Plan | None:
-    """The plan (module doc) of an event where Eq 20 chose ``chosen`` and ``ran`` ran up to it; None
-    where the rule does not apply. ``episodes`` maps an episode id to the stored episode."""
+    """The plan (module doc) of an event where AIR chose ``chosen``; None where the rule does not
+    apply. ``episodes`` maps an episode id to the stored episode."""
     if selection is None:
         return None
     m = believed_episode(matches, selection, chosen)
@@ -77,10 +80,10 @@ def plan_at_event(matches: Sequence[Match], selection: Selection | None, chosen:
         return None
     behaviors = np.asarray(e.behaviors)
     switches: list[tuple[int, int]] = []
-    last = ran
-    for k in range(j + 1, len(e)):
-        b = int(behaviors[k])
+    last = chosen
+    for k in range(j + 1, len(e) - 1):
+        b = int(behaviors[k + 1])
         if b != last:
             switches.append((int(ticks[k] - ticks[j]), b))
             last = b
-    return Plan(ran, tuple(switches))
+    return Plan(chosen, tuple(switches))

@@ -180,7 +180,6 @@ def replay_log(log: RobotLog, memory: EpisodicMemory, config: AIRConfig | None =
             if seg.reached and t == seg.stop:  # the arrival: live, the leg ends here without a choice
                 chosen[AIR].append(plan[1].behavior(t - plan[0]) if plan else int(policy.behavior))
                 continue
-            ran = chosen[AIR][-1] if t > seg.start else int(policy.behavior)  # what AIR's column ran up to t
             # b_tau: AIR's own previous choice (no label given); the report on it from the reactive layer
             d = policy.step(o, reactive.status)
             b = runnable.get(d.behavior)
@@ -189,7 +188,7 @@ def replay_log(log: RobotLog, memory: EpisodicMemory, config: AIRConfig | None =
             else:
                 reactive.drive(b, np.asarray(o, dtype=np.float64))
             if anticipate and d.selection is not None:
-                p = plan_at_event(d.matches, d.selection, int(d.behavior), ran, stored)
+                p = plan_at_event(d.matches, d.selection, int(d.behavior), stored)
                 plan = (t, p) if p is not None else None
             chosen[AIR].append(plan[1].behavior(t - plan[0]) if plan else int(d.behavior))
             if d.selection is None:
