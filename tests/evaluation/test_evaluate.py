@@ -1,39 +1,15 @@
 import json
 from pathlib import Path
 
-import numpy as np
 import pytest
-import scipy.stats
 
 from episodic_air.evaluation.conditions import make_trial
 from episodic_air.evaluation.controllers import CONTROLLERS, register_controller
 from episodic_air.evaluation.evaluate import evaluate
 from episodic_air.evaluation.spec import SPEED_CONDITIONS, EvaluationSpec
-from episodic_air.evaluation.stats import mean_ci95, wilson_ci95
 from episodic_air.world.maps import load_map
 
 FIELDS = {"success_rate", "path_ratio_mean", "path_ratio_ci95", "time_s_mean", "matching_us_median"}
-
-
-def test_ci_against_scipy() -> None:
-    data = [1.0, 1.2, 0.9, 1.5, 1.1, 1.3]
-    m, ci = mean_ci95(data)
-    ref = scipy.stats.t.interval(0.95, len(data) - 1, loc=np.mean(data), scale=scipy.stats.sem(data))
-    assert m == pytest.approx(np.mean(data))
-    assert ci is not None
-    np.testing.assert_allclose(ci, ref, rtol=1e-12)
-    assert mean_ci95([]) == (None, None)
-    assert mean_ci95([2.0]) == (2.0, (2.0, 2.0))
-
-
-def test_wilson_against_closed_form() -> None:
-    # Wilson interval for 8/10 by hand: centre (p + z^2/2n)/(1 + z^2/n), half z sqrt(p(1-p)/n + z^2/4n^2)/(1 + z^2/n)
-    z = scipy.stats.norm.ppf(0.975)
-    p, n = 0.8, 10
-    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
-    half = z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
-    np.testing.assert_allclose(wilson_ci95(8, 10), (centre - half, centre + half), rtol=1e-12)
-    assert wilson_ci95(0, 5)[0] == 0.0 and wilson_ci95(5, 5)[1] == 1.0
 
 
 def test_trials_share_the_world_across_controllers() -> None:

@@ -3,8 +3,9 @@
 Writes ``evaluation.json``::
 
     {"settings": {..., "controllers": {NAME: effective configuration}}, "conditions": {COND:
-      {"controllers": {NAME: {"success_rate", "success_ci95", "path_ratio_mean", "path_ratio_ci95",
-      "time_s_mean", "time_s_ci95", "matching_us_median", "trials"}}}}, "trials": [...]}
+      {"controllers": {NAME: {"trials", "successes", "success_rate", "success_ci95", "path_ratio_mean",
+      "path_ratio_ci95", "time_s_mean", "time_s_ci95", "matching_us_median", "act_us_median"}}}},
+     "trials": [...]}
 
 and ``evaluation.png``. :func:`evaluate` runs one :class:`~episodic_air.evaluation.spec.EvaluationSpec`
 (what the command line's options build). A trial (one seed) records its demonstrations once and runs
@@ -14,6 +15,8 @@ change the results.
 Path ratio = ground-truth path length over the shortest collision-free path from where the leg
 started (successful legs only); time = simulated seconds to the goal (successful legs only);
 matching time = the median over all event-matching cycles. Under ``errands`` every leg is a row.
+The ``conditions`` block is a pure function of the ``trials`` rows (:func:`summarise`), so
+``python -m episodic_air.evaluation.resummarise FILE`` rewrites it, and the picture, from the stored rows.
 """
 
 from __future__ import annotations
@@ -25,23 +28,44 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from episodic_air.errand_plan import check_plan
 from episodic_air.evaluation.building_trials import TUNING_NOTE
 from episodic_air.evaluation.conditions import ALL_CONDITIONS
 from episodic_air.evaluation.controllers import CONTROLLERS, effective_config
+from episodic_air.evaluation.picture import plot
 from episodic_air.evaluation.spec import EvaluationSpec
-from episodic_air.evaluation.stats import mean_ci95, wilson_ci95
+from episodic_air.evaluation.stats import (
+    BOOTSTRAP_RESAMPLES,
+    BOOTSTRAP_SEED,
+    MIN_SUCCESSES_FOR_CI,
+    bootstrap_mean_ci95,
+    wilson_ci95,
+)
 from episodic_air.evaluation.trial import trial_rows
 from episodic_air.experiments.runner import RayRunner, make_runner
 from episodic_air.progress import Progress
 from episodic_air.world.noisy import NOISE_DROPOUT, NOISE_SIGMA
 from episodic_air.world.shortest_path import shortest_path
 
-__all__ = ["evaluate", "plot", "summarise"]
+__all__ = ["INTERVALS_NOTE", "evaluate", "plot", "summarise"]
 
 
-def summarise(trials: Sequence[dict[str, Any]]) -> dict[str, Any]:
-    """The per-condition, per-controller figures of ``evaluation.json`` (a row is one leg)."""
+def summarise(trials: Sequence[dict[str, Any]], seed: int = BOOTSTRAP_SEED) -> dict[str, Any]:
+    """The per-condition, per-controller figures of ``evaluation.json`` (a row is one leg).
+
+    Per controller and condition: ``trials`` (rows), ``successes``, ``success_rate`` and its Wilson 95 %
+    interval ``success_ci95``; over the successful rows only, ``path_ratio_mean`` (the arithmetic mean of
+    path length / shortest path) and ``time_s_mean`` (seconds to the goal), each with a percentile-bootstrap
+    95 % interval of that mean, ``path_ratio_ci95`` and ``time_s_ci95``
+    (:func:`~episodic_air.evaluation.stats.bootstrap_mean_ci95`: inside the range of the successes' own
+    values, so never below 1 when every ratio is >= 1, never below 0 for times). An interval is ``None``
+    (``null``) with fewer than 5 successes (the mean is still given from 1 success on, ``None`` from 0);
+    ``matching_us_median`` and ``act_us_median`` are medians over every row that timed them. Each cell
+    resamples with a generator seeded with ``seed``, so the summary is a pure function of ``trials`` and
+    ``seed``.
+    """
     out: dict[str, Any] = {}
     for cond in dict.fromkeys(t["condition"] for t in trials):
         ctl: dict[str, Any] = {}
@@ -50,8 +74,10 @@ def summarise(trials: Sequence[dict[str, Any]]) -> dict[str, Any]:
             if not rows:
                 continue
             ok = [t for t in rows if t["success"]]
-            ratio_m, ratio_ci = mean_ci95([t["path_length_m"] / t["shortest_path_m"] for t in ok])
-            time_m, time_ci = mean_ci95([t["time_s"] for t in ok])
+            ratios = [t["path_length_m"] / t["shortest_path_m"] for t in ok]
+            times = [t["time_s"] for t in ok]
+            ratio_ci = bootstrap_mean_ci95(ratios, np.random.default_rng(seed))
+            time_ci = bootstrap_mean_ci95(times, np.random.default_rng(seed))
             match = [t["matching_us_median"] for t in rows if t["matching_us_median"] is not None]
             act = [t["act_us_median"] for t in rows if t.get("act_us_median") is not None]
             ctl[name] = {
@@ -59,10 +85,10 @@ def summarise(trials: Sequence[dict[str, Any]]) -> dict[str, Any]:
                 "successes": len(ok),
                 "success_rate": len(ok) / len(rows),
                 "success_ci95": list(wilson_ci95(len(ok), len(rows))),
-                "path_ratio_mean": ratio_m,
-                "path_ratio_ci95": list(ratio_ci) if ratio_ci else None,
-                "time_s_mean": time_m,
-                "time_s_ci95": list(time_ci) if time_ci else None,
+                "path_ratio_mean": float(np.mean(ratios)) if ratios else None,
+                "path_ratio_ci95": None if ratio_ci is None else list(ratio_ci),
+                "time_s_mean": float(np.mean(times)) if times else None,
+                "time_s_ci95": None if time_ci is None else list(time_ci),
                 "matching_us_median": statistics.median(match) if match else None,
                 "act_us_median": statistics.median(act) if act else None,
             }
@@ -70,6 +96,12 @@ def summarise(trials: Sequence[dict[str, Any]]) -> dict[str, Any]:
                 ctl[name]["by_topology"] = _by_topology(rows)
         out[cond] = {"controllers": ctl}
     return out
+
+
+#: How ``evaluation.json`` states its intervals (its ``settings.intervals``).
+INTERVALS_NOTE = (f"success_ci95: Wilson score 95 %; path_ratio_ci95 and time_s_ci95: percentile bootstrap 95 % "
+                  f"of the mean over the successes ({BOOTSTRAP_RESAMPLES} resamples, seed {BOOTSTRAP_SEED}), "
+                  f"null with fewer than {MIN_SUCCESSES_FOR_CI} successes")
 
 
 def _by_topology(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
@@ -133,7 +165,7 @@ def evaluate(spec: EvaluationSpec, out: Path, *, workers: int = 2, ray_address: 
                      "errands_plan": (list(spec.errands_plan) if spec.drives_errands and spec.first_building is None
                                       else "4-5 rooms drawn from each building's seed" if spec.drives_errands
                                       else None),
-                     "time_limit_s": spec.time_limit_s, "runner": runner.describe(),
+                     "time_limit_s": spec.time_limit_s, "runner": runner.describe(), "intervals": INTERVALS_NOTE,
                      "config": "default" if spec.config is None else "from --config",
                      "controllers": configs, "peers": _peer_settings(rows)}
     if spec.buildings is not None:
@@ -159,9 +191,11 @@ def _building_facts(seeds: range) -> dict[str, Any]:
 def _so_far(rows: Sequence[dict[str, Any]]) -> str:
     """One progress line: each condition's successes so far, per controller."""
     parts = []
-    for cond, block in summarise(rows).items():
-        ctl = ", ".join(f"{n} {int(round(r['success_rate'] * r['trials']))}/{r['trials']}"
-                        for n, r in block["controllers"].items())
+    for cond in dict.fromkeys(t["condition"] for t in rows):
+        mine = [t for t in rows if t["condition"] == cond]
+        ctl = ", ".join(f"{n} {sum(bool(t['success']) for t in mine if t['controller'] == n)}/"
+                        f"{sum(t['controller'] == n for t in mine)}"
+                        for n in dict.fromkeys(t["controller"] for t in mine))
         parts.append(f"{cond}: {ctl}")
     return "; ".join(parts)
 
@@ -173,36 +207,3 @@ def _peer_settings(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
         if r.get("controller_config") is not None:
             out.setdefault(r["controller"], r["controller_config"])
     return out
-
-
-def plot(result: dict[str, Any], path: Path) -> None:
-    """Success rates and path ratios (95 % CIs) per controller, one panel pair per condition."""
-    from matplotlib.figure import Figure
-
-    conds = list(result["conditions"])
-    cols = min(len(conds), 5)  # at most five conditions side by side; more wrap onto further rows
-    rows = -(-len(conds) // cols)
-    fig = Figure(figsize=(4.5 * cols, 6.5 * rows))
-    for j, cond in enumerate(conds):
-        ctl = result["conditions"][cond]["controllers"]
-        names = list(ctl)
-        row, col = divmod(j, cols)
-        ax = fig.add_subplot(2 * rows, cols, 2 * row * cols + col + 1)
-        rates = [ctl[n]["success_rate"] for n in names]
-        err = [[max(0.0, r - ctl[n]["success_ci95"][0]) for n, r in zip(names, rates, strict=True)],
-               [max(0.0, ctl[n]["success_ci95"][1] - r) for n, r in zip(names, rates, strict=True)]]
-        ax.bar(names, rates, yerr=err, color="#4a7ab5", capsize=3)
-        ax.set_ylim(0, 1.05)
-        ax.set_title(f"{cond}: success rate (95% Wilson CI)")
-        ax.tick_params(axis="x", rotation=30)
-        ax2 = fig.add_subplot(2 * rows, cols, (2 * row + 1) * cols + col + 1)
-        for i, n in enumerate(names):
-            m, ci = ctl[n]["path_ratio_mean"], ctl[n]["path_ratio_ci95"]
-            if m is not None and ci is not None:
-                ax2.errorbar([i], [m], yerr=[[max(0.0, m - ci[0])], [max(0.0, ci[1] - m)]], fmt="o",
-                             color="#b5524a", capsize=3)
-        ax2.set_xticks(range(len(names)), names, rotation=30)
-        ax2.axhline(1.0, color="grey", linewidth=0.8)
-        ax2.set_title(f"{cond}: path / shortest path (successes, 95% CI)")
-    fig.tight_layout()
-    fig.savefig(path)
