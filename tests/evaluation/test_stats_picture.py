@@ -83,6 +83,10 @@ def test_resummarise_rewrites_only_the_summary(tmp_path: Path, capsys: pytest.Ca
     assert data["trials"] == rows and data["settings"] == {"trials": 12, "intervals": INTERVALS_NOTE}
     assert data["conditions"] == json.loads(json.dumps(summarise(rows)))
     assert f.with_suffix(".png").exists()
+    g = tmp_path / "tuning_run.json"
+    g.write_text(json.dumps(stale))
+    assert resummarise.main(["--no-picture", str(g)]) == 0
+    assert json.loads(g.read_text()) == data and not g.with_suffix(".png").exists()
     # A row without a field the summary reads: one line naming the row and field, no file touched.
     broken = tmp_path / "broken" / "evaluation.json"
     broken.parent.mkdir()

@@ -4,7 +4,8 @@ An evaluation's ``conditions`` block is a pure function of its ``trials`` rows
 (:func:`~episodic_air.evaluation.evaluate.summarise`), so a change in how rows are summarised reaches a
 committed result without running a trial: ``python -m episodic_air.evaluation.resummarise FILE...``
 rewrites each FILE's ``conditions`` and ``settings.intervals`` (the rows and every other field untouched)
-and draws ``evaluation.png`` beside it (:func:`~episodic_air.evaluation.picture.plot`).
+and draws its picture beside it, FILE with ``.png`` (:func:`~episodic_air.evaluation.picture.plot`;
+``--no-picture`` for a result that has none).
 """
 
 from __future__ import annotations
@@ -47,26 +48,28 @@ def resummarised(result: Any, where: str) -> dict[str, Any]:
     return out
 
 
-def resummarise(path: Path) -> dict[str, Any]:
-    """Rewrite ``path`` (an ``evaluation.json``) with :func:`resummarised` and draw its ``.png`` beside it.
+def resummarise(path: Path, picture: bool = True) -> dict[str, Any]:
+    """Rewrite ``path`` (an ``evaluation.json``) with :func:`resummarised`; with ``picture``, draw its ``.png``.
 
     Nothing is written when the file cannot be read or its rows are incomplete (``OSError``/``ValueError``).
     """
     result = resummarised(json.loads(path.read_text(encoding="utf-8")), str(path))
-    _write(path, result)
+    _write(path, result, picture)
     return result
 
 
-def _write(path: Path, result: dict[str, Any]) -> None:
+def _write(path: Path, result: dict[str, Any], picture: bool) -> None:
     """Write ``result`` to ``path`` as :func:`~episodic_air.evaluation.evaluate.evaluate` does, and its picture."""
     path.write_text(json.dumps(result, indent=2) + "\n", encoding="utf-8")
-    plot(result, path.with_suffix(".png"))
+    if picture:
+        plot(result, path.with_suffix(".png"))
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Re-summarise each FILE in place and redraw its picture; a bad FILE is one line and exit status 2."""
     ap = argparse.ArgumentParser(prog="python -m episodic_air.evaluation.resummarise", description=main.__doc__)
     ap.add_argument("files", type=Path, nargs="+", help="evaluation.json files")
+    ap.add_argument("--no-picture", action="store_true", help="rewrite the JSON only, draw no picture")
     args = ap.parse_args(argv)
     loaded = []
     for f in args.files:  # check every file before writing any
@@ -77,8 +80,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(f"resummarise: {msg if msg.startswith(str(f)) else f'{f}: {msg}'}", file=sys.stderr)
             return 2
     for f, result in loaded:
-        _write(f, result)
-        print(f"wrote {f}, {f.with_suffix('.png')}")
+        _write(f, result, not args.no_picture)
+        print(f"wrote {f}" + ("" if args.no_picture else f", {f.with_suffix('.png')}"))
     return 0
 
 
