@@ -110,6 +110,12 @@ docs: install
 	    --out docs/goal_identity.json
 	$(BIN)/python -m episodic_air.experiments.planner_check --out docs/planner.json
 	$(BIN)/python -m episodic_air.experiments.manoeuvres --trials 20 --seed 0 --out docs/manoeuvres.json
+	$(BIN)/python -m episodic_air.experiments.operator_check --buildings 200 --first-building 10000 --pairs 2 --workers 2 \
+	    --out docs/buildings/operator.json
+	$(BIN)/episodic-air evaluate --buildings 40 --first-building 10000 --controllers air,switching,pfoe-1pct \
+	    --conditions nominal,perturbed,kidnapped --errands --out docs/buildings
+	$(BIN)/python -m episodic_air.experiments.manoeuvres --buildings 40 --first-building 10000 --trials 4 --workers 2 \
+	    --seed 0 --out docs/buildings/manoeuvres.json
 	$(BIN)/python -m episodic_air.experiments.junction_box --trials 20 --first-seed 100 --outlier 0,0.05,0.18 \
 	    --out docs/tuning/outlier.json
 	$(BIN)/python -m episodic_air.experiments.junction_box --trials 20 --first-seed 100 --near 11.8,-0.6 \
@@ -129,6 +135,6 @@ docs: install
 	$(BIN)/episodic-air replay --memory runs/wall_following.sqlite --csv $(LOGS)/wall_following_lap4.csv \
 	    --topics $(LOGS)/wall_following.toml --config configs/9_done_weight.toml --out docs/replay/wall_following_gaussian
 	$(BIN)/episodic-air reproduce all --out docs/results
-	$(BIN)/python -m episodic_air.world.building_summary --out docs/buildings.json
+	$(BIN)/python -m episodic_air.building_summary --out docs/buildings.json
 	$(BIN)/python -m episodic_air.readme_tables
 	for page in $$(grep -rl --include='*.md' '<!-- table: ' docs); do $(BIN)/python -m episodic_air.readme_tables --readme $$page; done

@@ -35,7 +35,7 @@ the one before) and a first stretch along the door's own normal (a door whose ha
 a junction's centre line, so that the robot would leave it straight into the side hallway, or a door
 in a hallway's end wall). Neither arises from the shortest route between two doors that each open
 onto one hallway, in its long walls and clear of the other hallways' mouths, on maps whose hallways
-meet at right angles; :mod:`episodic_air.world.buildings` generates only such maps.
+meet at right angles; :mod:`episodic_air.buildings` generates only such maps.
 
 Only the existing conditions of :mod:`episodic_air.routes` are used; the behaviors are those
 of :func:`~episodic_air.behavior.subsystem.default_library`.

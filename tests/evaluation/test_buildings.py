@@ -53,7 +53,7 @@ def test_building_options_land_in_the_spec() -> None:
     assert (spec.trials, spec.first_building, spec.buildings) == (3, 7, range(7, 10))
     assert [spec.building_of(s) for s in spec.seeds] == [7, 8, 9]
     assert _spec("--buildings", "2").first_building == REPORTED_FIRST_BUILDING == 10000
-    from episodic_air.world.buildings import FIRST_REPORTED_SEED
+    from episodic_air.buildings import FIRST_REPORTED_SEED
 
     assert FIRST_REPORTED_SEED == REPORTED_FIRST_BUILDING  # the light copy agrees with the rule's home
     assert _spec().first_building is None and _spec().buildings is None
@@ -172,7 +172,7 @@ def test_the_evaluation_json_names_the_buildings_with_counts_and_intervals(tmp_p
 
 def test_a_building_trial_is_driven_again_from_its_map_file(tmp_path: Path) -> None:
     """What a row's ``redraw`` says: the building's map file and ``--map/--from/--to`` drive the same trial."""
-    from episodic_air.world.buildings import write_building
+    from episodic_air.buildings import write_building
 
     spec = SMALL._replace(conditions=("nominal", "errands"))
     rows = [r for r in run_trial(0, spec) if r["controller"] == "switching"]

@@ -11,12 +11,8 @@ from typing import Any
 import numpy as np
 import pytest
 
-from episodic_air.planner import junctions, plan_route, straight_across
-from episodic_air.robot import BODY_WIDTH
-from episodic_air.routes import Leg
-from episodic_air.world.building_facts import TOPOLOGY_JUNCTIONS
-from episodic_air.world.building_summary import summarise
-from episodic_air.world.buildings import (
+from episodic_air.building_summary import summarise
+from episodic_air.buildings import (
     MOUTH_CLEARANCE_M,
     TOPOLOGIES,
     building_facts,
@@ -26,6 +22,10 @@ from episodic_air.world.buildings import (
     generate_building,
     write_building,
 )
+from episodic_air.planner import junctions, plan_route, straight_across
+from episodic_air.robot import BODY_WIDTH
+from episodic_air.routes import Leg
+from episodic_air.world.building_facts import TOPOLOGY_JUNCTIONS
 from episodic_air.world.maps import OfficeMap, load_map, map_from_dict
 
 SEEDS = range(50)  # per topology: 300 buildings

@@ -7,9 +7,9 @@ from pathlib import Path
 
 import pytest
 
+from episodic_air.buildings import TOPOLOGIES, generate_building
 from episodic_air.cli import main
 from episodic_air.commands.map_view import TOPOLOGY_NAMES
-from episodic_air.world.buildings import TOPOLOGIES, generate_building
 from tests.test_cli import HEAVY, _probe
 
 

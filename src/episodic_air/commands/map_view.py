@@ -1,7 +1,7 @@
 """``episodic-air map MAP``: where the rooms, doors and hallways are, and a drawing with the frame.
 
 ``episodic-air map generate --seed S [--topology T] --out F.toml`` writes a generated building's map
-TOML instead (:func:`episodic_air.world.buildings.write_building`): ``generate`` is a reserved word
+TOML instead (:func:`episodic_air.buildings.write_building`): ``generate`` is a reserved word
 in the MAP position (a map file of that name is given as ``./generate``)."""
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ __all__ = ["GENERATE", "TOPOLOGY_NAMES", "add_parser", "run"]
 
 GENERATE = "generate"
 TOPOLOGY_NAMES = ("straight", "L", "T", "plus", "U", "H")
-"""The generator's topologies (:data:`episodic_air.world.buildings.TOPOLOGIES`), here so that parsing loads no numpy."""
+"""The generator's topologies (:data:`episodic_air.buildings.TOPOLOGIES`), here so that parsing loads no numpy."""
 
 
 def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -61,7 +61,7 @@ def _generate(args: argparse.Namespace) -> int:
     if out.is_dir():
         raise ValueError(f"--out: {args.out!r} is a folder")
 
-    from episodic_air.world.buildings import building_facts, generate_building, write_building
+    from episodic_air.buildings import building_facts, generate_building, write_building
 
     path = write_building(args.seed, out, args.topology)
     facts = building_facts(generate_building(args.seed, args.topology))
@@ -72,7 +72,7 @@ def _generate(args: argparse.Namespace) -> int:
 
 def run(args: argparse.Namespace) -> int:
     """:func:`episodic_air.world.map_info.describe_map`, printed, and :func:`~episodic_air.world.map_info.map_png`;
-    for ``generate``, :func:`episodic_air.world.buildings.write_building`."""
+    for ``generate``, :func:`episodic_air.buildings.write_building`."""
     if args.map == GENERATE:
         return _generate(args)
     if args.seed is not None or args.topology is not None:

@@ -1,6 +1,6 @@
 """What a trial on a generated building draws from the building's seed: the map, room pairs, an errand plan.
 
-A building seed ``S`` names one generated floor (:func:`episodic_air.world.buildings.building_map`,
+A building seed ``S`` names one generated floor (:func:`episodic_air.buildings.building_map`,
 redrawn by ``episodic-air map generate --seed S``). Everything a trial picks on that floor comes from
 streams of the same seed, independent of the building generator's own draws and of the trial's
 noise and start streams (:class:`~episodic_air.seeding.Seeds`): the room pairs of the operator's
@@ -20,8 +20,8 @@ from typing import Any
 
 import numpy as np
 
+from episodic_air.buildings import FIRST_REPORTED_SEED as REPORTED_FIRST_BUILDING
 from episodic_air.planner import hallway_route, junctions, plan_route
-from episodic_air.world.buildings import FIRST_REPORTED_SEED as REPORTED_FIRST_BUILDING
 from episodic_air.world.office_map import OfficeMap
 
 __all__ = ["REPORTED_FIRST_BUILDING", "TUNING_NOTE", "building", "building_rng", "errand_plan", "junction_kind",
@@ -37,7 +37,7 @@ _STREAM_WORD = 7_000_001  # no stream of episodic_air.seeding.Seeds starts with 
 
 def building(seed: int, topology: str | None = None) -> OfficeMap:
     """The generated building of ``seed`` (``topology``: that hallway topology, else the seed's own)."""
-    from episodic_air.world.buildings import building_map
+    from episodic_air.buildings import building_map
 
     return building_map(seed, topology)
 

@@ -181,9 +181,9 @@ def evaluate(spec: EvaluationSpec, out: Path, *, workers: int = 2, ray_address: 
 
 
 def _building_facts(seeds: range) -> dict[str, Any]:
-    """Each trial's building by seed: its facts (:func:`episodic_air.world.buildings.building_facts`)."""
+    """Each trial's building by seed: its facts (:func:`episodic_air.buildings.building_facts`)."""
+    from episodic_air.buildings import building_facts
     from episodic_air.evaluation.building_trials import building
-    from episodic_air.world.buildings import building_facts
 
     return {str(s): building_facts(building(s)) for s in seeds}
 

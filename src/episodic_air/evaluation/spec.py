@@ -43,7 +43,7 @@ DEFAULT_CONTROLLERS = ("air", "switching")
 """The controllers ``evaluate`` runs unless others are named: AIR and the schemata alone (minutes, not hours)."""
 REPORTED_FIRST_BUILDING = 10000
 """The first generated building of reported figures (``--first-building``'s default); seeds below are for
-tuning. :data:`episodic_air.world.buildings.FIRST_REPORTED_SEED` is the home of the rule; this copy lets
+tuning. :data:`episodic_air.buildings.FIRST_REPORTED_SEED` is the home of the rule; this copy lets
 the command line's defaults load no numpy (``tests/evaluation/test_buildings.py`` checks the two agree)."""
 
 

@@ -161,8 +161,8 @@ def _name_the_building(rows: list[dict[str, Any]], building: int, office: Office
     """Each row gets its building seed (``building``: ``episodic-air map generate --seed S`` redraws the map),
     the map's name and topology, the route its leg drives (``route_start_room``) and that route's geometry
     (:func:`~episodic_air.evaluation.building_trials.route_facts`), so that a failure can be redrawn."""
+    from episodic_air.buildings import building_facts
     from episodic_air.evaluation.building_trials import route_facts
-    from episodic_air.world.buildings import building_facts
 
     topology = building_facts(office)["topology"]
     facts: dict[tuple[int, int], dict[str, Any]] = {}

@@ -274,7 +274,7 @@ def _drive(office: OfficeMap, route: Route, seed: int, kind: str, time_limit_s: 
 
 def _topology(office: OfficeMap, asked: str | None) -> str | None:
     try:
-        from episodic_air.world.buildings import building_facts
+        from episodic_air.buildings import building_facts
 
         return str(building_facts(office).get("topology", asked))
     except (ImportError, KeyError, TypeError, ValueError, AttributeError):
@@ -389,7 +389,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", required=True, metavar="F.json", help="the JSON written")
     args = p.parse_args(argv)
     if args.topology is not None:
-        from episodic_air.world.buildings import TOPOLOGIES
+        from episodic_air.buildings import TOPOLOGIES
 
         if args.topology not in TOPOLOGIES:
             p.error(f"--topology: expected one of {', '.join(TOPOLOGIES)}, got {args.topology!r}")

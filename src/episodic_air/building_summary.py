@@ -1,4 +1,4 @@
-"""The generated buildings' distribution as drawn: ``python -m episodic_air.world.building_summary --out
+"""The generated buildings' distribution as drawn: ``python -m episodic_air.building_summary --out
 docs/buildings.json`` summarises building seeds 0..N-1 (each with the topology its seed draws)."""
 
 from __future__ import annotations
@@ -11,9 +11,9 @@ from typing import Any
 
 import numpy as np
 
+from episodic_air.buildings import DISTRIBUTION, TOPOLOGIES, drawn_topology, generate_with_draws
 from episodic_air.planner import straight_across
 from episodic_air.world.building_facts import building_facts
-from episodic_air.world.buildings import DISTRIBUTION, TOPOLOGIES, drawn_topology, generate_with_draws
 from episodic_air.world.maps import OfficeMap, map_from_dict
 
 __all__ = ["main", "summarise"]
@@ -70,14 +70,14 @@ def summarise(seeds: range) -> dict[str, Any]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``python -m episodic_air.world.building_summary --out docs/buildings.json``: :func:`summarise`, seeds 0..N-1."""
+    """``python -m episodic_air.building_summary --out docs/buildings.json``: :func:`summarise`, seeds 0..N-1."""
     p = argparse.ArgumentParser(description="Summarise the generated buildings of seeds 0..N-1 into a JSON file.")
     p.add_argument("--out", required=True, help="JSON file to write (e.g. docs/buildings.json)")
     p.add_argument("--buildings", type=int, default=600, help="how many seeds, from 0 (default 600)")
     a = p.parse_args(argv)
     t0 = time.process_time()
     summary = summarise(range(a.buildings))
-    result = {"command": "python -m episodic_air.world.building_summary --out " + a.out
+    result = {"command": "python -m episodic_air.building_summary --out " + a.out
               + ("" if a.buildings == 600 else f" --buildings {a.buildings}"), **summary,
               "cpu_s": round(time.process_time() - t0, 1)}
     Path(a.out).write_text(json.dumps(result, indent=1) + "\n", encoding="utf-8")

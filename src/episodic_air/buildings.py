@@ -129,7 +129,7 @@ DISTRIBUTION: dict[str, Any] = {
     "p_boxes": P_BOXES, "p_box_in_room": P_BOX_IN_ROOM, "p_turn": P_TURN,
     "first_reported_seed": FIRST_REPORTED_SEED,
 }
-"""The distribution's parameters (the module docstring), as :mod:`~episodic_air.world.building_summary` records them."""
+"""The distribution's parameters (the module docstring), as :mod:`~episodic_air.building_summary` records them."""
 
 _EPS = 1e-6
 
