@@ -26,7 +26,7 @@ ERRANDS_SPEED = "errands-speed"
 """The errand plan with the robot's drive scaled on every leg by the trial's ``perturbed`` speed factor
 (the demonstrations stay nominal), so that no leg runs at its demonstrations' pace. No box: the main
 route's box can stand in the mouth of the side hallway an errand leg turns into or out of, where
-the ground-truth switcher fails too (tried with the box on seeds 12000-12006: legs 2 -> 9 and 9 -> 5)."""
+the ground-truth switcher fails too."""
 ERRAND_CONDITIONS = (ERRANDS, ERRANDS_SPEED)
 """The conditions that drive the errand plan (success per leg)."""
 CONDITIONS = ("nominal", "perturbed", KIDNAPPED)
