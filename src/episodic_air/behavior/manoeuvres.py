@@ -9,28 +9,23 @@ sequenced in the motor-schema tradition. It reports :class:`~episodic_air.behavi
 done or failed it *holds*: it keeps running its hold schemata (what a plain behavior of the same
 name would do) until the controller picks something else. Sensors only: no map, pose or coordinates.
 
-Registered kinds (``kind`` of :class:`Manoeuvre`):
+Turns are right angles in the building's frame (:class:`~episodic_air.behavior.heading.HeadingTracker`:
+the heading against the walls, from the sonar ring and the commanded turns), so that no threshold
+is fixed to one hallway's width. Registered kinds (``kind`` of :class:`Manoeuvre`):
 
-* ``ThroughDoor`` -- *face the doorway, then pass it*: rotate in place toward an opening (the deepest
-  on the whole ring, ``target = "deepest"``, e.g. leaving a room whatever the robot faces; or the
-  one nearest ahead, ``"ahead"``, e.g. crossing a hallway into the facing room) until it is
-  centred ahead, then drive through it; done when the forward sonars, having looked through it,
-  read the near wall of the space beyond (a hallway's far side) with the doorway behind.
-* ``TurnOntoHallway`` -- rotate toward ``side`` until the two forward sonars, having read a near
-  wall, read far (the hallway's axis) with the +-30 deg sonars not both on a wall across (far
-  between them is a door in the hallway's far side), or one of them reads far and the other a box
-  some way down the hallway, with the hallway behind (the rear sonars far), or -- a box nearer,
-  just past the door -- one far and the other on the box with a wall beside the robot and parallel
-  to it (a side's +-90 deg sonars near, its +-50 and +-130 deg sonars alike); holds by following the
-  hallway.
-* ``TakeSideDoor`` -- *take the side door*: follow the hallway until an opening on ``side`` is
-  level with the robot (both side sonars far beyond the wall), turn toward it until the forward
-  sonars see through it, then pass it as ``ThroughDoor`` does.
-* ``TakeSideHallway`` -- *turn into the side hallway* at a junction: follow the hallway until an
-  opening on ``side`` is level (as ``TakeSideDoor``), or the hallway ends ahead in a T with that
-  side open, then rotate toward it until the forward sonars, having read a wall, read far along
-  the new hallway, at half rate once the forward sonar on that side reads far (near the axis);
-  holds by following it.
+* ``ThroughDoor`` -- *out of a room* (``target = "deepest"``): a whole turn in place scans the room
+  for its door (:class:`~episodic_air.behavior.door_scan.DoorScan`), the robot turns to it, passes
+  it along its normal and stops in the hallway's middle (:class:`_PassOut`); with no door found, or
+  standing in a hallway, it turns to the deepest opening on the ring and passes it (:class:`_Pass`).
+  ``"ahead"``: the opening nearest ahead, centred, then passed (crossing a hallway into the room
+  opposite).
+* ``TurnOntoHallway`` -- a right angle toward ``side`` from the frame direction nearest the heading
+  (out of a door onto the hallway's axis); holds by following the hallway.
+* ``TakeSideDoor`` -- follow the hallway until an opening on ``side`` is level with the robot (both
+  side sonars far beyond the tracked wall), a right angle from the axis followed, pass the door.
+* ``TakeSideHallway`` -- follow the hallway until an opening on ``side`` is level with no wall across
+  the axis close ahead, or until the hallway ends ahead in a T or an L with that side open, then a
+  right angle from the axis followed; holds by following the new hallway.
 """
 
 from __future__ import annotations
@@ -48,10 +43,8 @@ from episodic_air.behavior.behavior import Behavior
 from episodic_air.behavior.door_scan import Door, DoorScan
 from episodic_air.behavior.heading import HeadingTracker, wrap
 from episodic_air.behavior.perception import (
-    FRONT,
     FRONT_SECTOR,
     LEFT_PAIR,
-    REAR,
     RIGHT_PAIR,
     front_range,
     gap,
@@ -104,18 +97,8 @@ SEARCH_TICKS = 50
 searched for again at half the rate (:class:`ThroughDoor`)."""
 ALIGN_TOL_RAD = math.radians(12.0)
 """An opening this close to straight ahead is centred."""
-NEAR_FRONT_M = 2.0
-"""The forward sonars read a wall nearer than this: the turn is under way."""
-FAR_FRONT_M = 2.5
-"""...and then farther than this: facing along a hallway (:class:`TurnOntoHallway`)."""
-CLEAR_AHEAD_M = 1.4
-"""Facing along a hallway, one forward sonar may read something in it (a box) no nearer than this
-(a corner, turning at a junction, reads nearer)..."""
-REAR_ALONG_M = 1.6
-"""...if the rearward sonars read farther than this: the hallway runs on behind too (facing across
-a hallway 2 m wide, they read its near wall, some 1 m off)."""
 THROUGH_FRONT_M = 2.0
-"""...or farther than this: facing through the side door (:class:`TakeSideDoor`)."""
+"""The forward sonars read farther than this: the robot looks through the doorway it passes (:class:`_Pass`)."""
 CLEAR_TICKS = 8
 """Both side pairs read clear of a doorway's jambs this many ticks in a row (some 0.35 m of travel):
 out of the doorway (:class:`ThroughDoor`)."""
@@ -144,20 +127,6 @@ SMOOTHING_TICKS = 3
 included: :meth:`Manoeuvre.start`)."""
 WALL_TRACK_M = 0.25
 """A side reading this much farther than the tracked wall still moves it (the robot drifting away)."""
-BOX_CLEAR_M = 0.6
-"""Facing along a hallway with its walls parallel beside the robot, one forward sonar may read a box
-no nearer than this (:func:`_along_hallway`)."""
-REAR_PAST_BOX_M = 1.2
-"""...with the rearward sonars farther than this (facing across a hallway 2 m wide they read its near
-wall, some 0.8 m off; along it, a hallway's end 1.5 m behind reads farther)..."""
-SIDE_SONARS = ((LEFT_PAIR, (1, 14)), (RIGHT_PAIR, (6, 9)))
-"""Each side's +-90 deg pair and its +-50 / +-130 deg diagonal pair."""
-PARALLEL_WALL_M = 1.5
-"""Both +-90 deg sonars of a side read nearer than this: a wall beside the robot (facing across a
-hallway they read along it, farther)..."""
-PARALLEL_TOL_M = 0.25
-"""...and its two diagonal sonars read within this of each other: the wall is parallel to the robot
-(0.9 m from a wall and 12 deg off it, their 15 deg beams read 0.3 m apart; 25 deg off, 0.75 m)."""
 END_AHEAD_M = 1.0
 """The forward sonars read a wall nearer than this, with the turn's side open beyond it: the robot
 stands in the middle of the hallway that crosses the end of its own (a T, :class:`TakeSideHallway`)."""
@@ -182,58 +151,6 @@ _AVOID_ONLY = _schemata(_AVOID)
 def _rotate(direction: float, sonar: FloatArray, bumpers: FloatArray) -> FloatArray:
     """Turn toward ``direction`` (+1 left, -1 right) nearly in place, pushed off anything close."""
     return np.array([ROTATE_FORWARD_GAIN, direction]) + _sum(_AVOID_ONLY, sonar, bumpers)
-
-
-def _along_hallway(seen: FloatArray, box_ahead: bool = True) -> bool:
-    """Facing along a hallway: both forward sonars read farther than :data:`FAR_FRONT_M` with no wall
-    across; or one does and the other reads something in the hallway (a box), no nearer than
-    :data:`CLEAR_AHEAD_M` with the rearward sonars reading farther than :data:`REAR_ALONG_M` (the
-    hallway behind), or no nearer than :data:`BOX_CLEAR_M` with them farther than
-    :data:`REAR_PAST_BOX_M` and a wall beside the robot, parallel to it (:func:`_parallel_wall`).
-    Without the box forms a box a couple of metres down the hallway turned the robot past its axis,
-    to face the door it had come out of; a box 1-1.4 m ahead of a robot that has just turned out of
-    a door (just past it) did so through the first box form, and a turn some way short of the axis
-    reads the diagonal pairs of :func:`_parallel_wall` far apart. ``box_ahead`` False: the first form
-    only (at a junction, the corner and the hallway behind read the same)."""
-    a, b = (float(seen[i]) for i in FRONT)
-    if min(a, b) >= FAR_FRONT_M:
-        return not _wall_across(seen)
-    if not box_ahead:
-        return False
-    return (_one_far_past_a_box(seen, CLEAR_AHEAD_M, REAR_ALONG_M)
-            or (_one_far_past_a_box(seen, BOX_CLEAR_M, REAR_PAST_BOX_M) and _parallel_wall(seen)))
-
-
-def _one_far_past_a_box(seen: FloatArray, clear_m: float, rear_m: float) -> bool:
-    """One forward sonar reads farther than :data:`FAR_FRONT_M`, the other something no nearer than
-    ``clear_m``; no wall across; the rearward sonars read farther than ``rear_m``."""
-    a, b = (float(seen[i]) for i in FRONT)
-    return (max(a, b) >= FAR_FRONT_M and min(a, b) >= clear_m and not _wall_across(seen)
-            and min(float(seen[i]) for i in REAR) >= rear_m)
-
-
-def _parallel_wall(seen: FloatArray) -> bool:
-    """On one side a wall beside the robot (its +-90 deg sonars nearer than :data:`PARALLEL_WALL_M`)
-    and parallel to it (its +-50 and +-130 deg sonars within :data:`PARALLEL_TOL_M` of each other)."""
-    return any(max(float(seen[front_side]), float(seen[rear_side])) < PARALLEL_WALL_M
-               and abs(float(seen[front_diagonal]) - float(seen[rear_diagonal])) < PARALLEL_TOL_M
-               for (front_side, rear_side), (front_diagonal, rear_diagonal) in SIDE_SONARS)
-
-
-def _nearly_along(seen: FloatArray, direction: float) -> bool:
-    """The forward sonar on the side the robot turns toward (the one that leads) reads farther than
-    :data:`FAR_FRONT_M`: a turn near the new hallway's axis. Both forward sonars read far only
-    within some 6 deg of the axis of a hallway 2 m wide (their 15 deg beams 10 deg off the heading);
-    at a full rate of 7-9 deg a tick that window holds one smoothed reading or none, and at a T the
-    turn went on round to face the way it had come. (The trailing sonar reads far at the turn's
-    start, along the hallway being left.)"""
-    return float(seen[FRONT[0] if direction > 0 else FRONT[1]]) >= FAR_FRONT_M
-
-
-def _wall_across(seen: FloatArray) -> bool:
-    """Both +-30 deg sonars read a wall nearer than :data:`ACROSS_WALL_M`: a wall across ahead (the
-    far side of a hallway 2 m wide or less; facing along one, they read its sides some 2 m off)."""
-    return max(float(seen[i]) for i in ACROSS_SONARS) < ACROSS_WALL_M
 
 
 class ManoeuvreRun:
