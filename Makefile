@@ -134,6 +134,14 @@ docs: install
 	    --out docs/replay/wall_following
 	$(BIN)/episodic-air replay --memory runs/wall_following.sqlite --csv $(LOGS)/wall_following_lap4.csv \
 	    --topics $(LOGS)/wall_following.toml --config configs/9_done_weight.toml --out docs/replay/wall_following_gaussian
+	$(BIN)/episodic-air replay --folds $(LOGS)/tiny_demo_seed1.csv $(LOGS)/tiny_demo_seed2.csv $(LOGS)/tiny_demo_seed3.csv \
+	    --topics $(LOGS)/tiny.toml --peers pfoe,bc-gbt --out docs/replay/folds/tiny
+	$(BIN)/episodic-air replay --folds $(LOGS)/tiny_demo_seed1.csv $(LOGS)/tiny_demo_seed2.csv $(LOGS)/tiny_demo_seed3.csv \
+	    --topics $(LOGS)/tiny.toml --peers pfoe,bc-gbt --out docs/replay/folds/tiny_anticipate --anticipate
+	$(BIN)/episodic-air replay --folds $(LOGS)/wall_following_laps1-3.csv $(LOGS)/wall_following_lap4.csv \
+	    --topics $(LOGS)/wall_following.toml --peers pfoe,bc-gbt --out docs/replay/folds/wall_following
+	$(BIN)/episodic-air replay --folds $(LOGS)/wall_following_laps1-3.csv $(LOGS)/wall_following_lap4.csv \
+	    --topics $(LOGS)/wall_following.toml --out docs/replay/folds/wall_following_anticipate --anticipate
 	$(BIN)/episodic-air reproduce all --out docs/results
 	$(BIN)/python -m episodic_air.building_summary --out docs/buildings.json
 	$(BIN)/python -m episodic_air.readme_tables
