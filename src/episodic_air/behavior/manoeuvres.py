@@ -322,6 +322,7 @@ class ThroughDoor(ManoeuvreRun):
         self._pass: _Pass | _PassOut = _Pass(out_to_hallway=target == "deepest")
         self._scan = DoorScan()
         self._scan_start: float | None = None
+        self._door: Door | None = None  # the door the scan found, faced and then passed
         self._face: _FrameTurn | None = None
 
     def _opening(self, sonar: FloatArray) -> float | None:
@@ -349,6 +350,7 @@ class ThroughDoor(ManoeuvreRun):
             if door is None or door.readings < SCAN_MIN_READINGS:
                 self._go("align")
             else:
+                self._door = door
                 self._face = _FrameTurn(0.0, target=door.bearing)
                 self._go("face")
         if self.phase == "face":
@@ -356,9 +358,8 @@ class ThroughDoor(ManoeuvreRun):
             vec, done = self._face(self.heading, sonar, bumpers)
             if not done:
                 return vec
-            door = self._scan.door()
-            assert door is not None
-            self._pass = _PassOut(self.heading, door)
+            assert self._door is not None
+            self._pass = _PassOut(self.heading, self._door)
             self._go("pass")
         if self.phase == "align":
             heading = self._opening(seen)
