@@ -196,3 +196,29 @@ def test_route_facts_of_an_office_route_by_hand() -> None:
     assert facts["hallway_m"] == pytest.approx(15.0 + 7.0) and facts["junctions"] == ["T"]
     assert facts["hallway_widths_m"] == [2.0, 2.0] and not facts["across"]
     assert facts["start"] == {"door_width_m": 1.0, "door_offset_m": 0.0, "room_width_m": 4.0, "room_depth_m": 4.0}
+
+
+def test_a_peer_that_refuses_the_demonstrations_fails_each_leg_saying_why(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A peer's refusal (here: demonstrations cut to their first tick, one behavior shown) is a failed row
+    per leg naming the reason, not an aborted evaluation; the other controllers still drive."""
+    import dataclasses
+
+    from episodic_air.evaluation import controllers as ctl_mod
+    from episodic_air.evaluation import trial as trial_mod
+
+    real = ctl_mod.CONTROLLERS["pfoe-1pct"]
+
+    def first_tick_only(ctx: ctl_mod.TrialContext) -> object:
+        cut = [[dataclasses.replace(d, observations=d.observations[:1], behaviors=d.behaviors[:1],
+                                    switched=None if d.switched is None else d.switched[:1]) for d in lesson]
+               for lesson in ctx.lessons]
+        return real(dataclasses.replace(ctx, lessons=cut))
+
+    spec = SMALL._replace(controllers=("switching", "pfoe-1pct"))
+    monkeypatch.setattr(trial_mod, "builders", lambda s: [("switching", ctl_mod.CONTROLLERS["switching"]),
+                                                          ("pfoe-1pct", first_tick_only)])
+    rows = run_trial(0, spec)
+    refused = [r for r in rows if r["controller"] == "pfoe-1pct"]
+    assert len(refused) == 1 and not refused[0]["success"] and "single behavior" in refused[0]["refused"]
+    assert refused[0]["shortest_path_m"] > 0 and refused[0]["building"] == 5
+    assert any(r["controller"] == "switching" for r in rows)

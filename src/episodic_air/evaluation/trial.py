@@ -97,6 +97,22 @@ def truth_of(sim: Any) -> Callable[[], GroundTruth]:
     return lambda: sim.truth
 
 
+def _refused_rows(name: str, cond: str, seed: int, plan: TrialPlan, office: OfficeMap,
+                  why: str) -> list[dict[str, Any]]:
+    """Rows of a controller that refused the trial's demonstrations: every leg failed, ``refused`` saying
+    why; the shortest path of leg 0 is from the trial's start pose, of later legs from their room's centre."""
+    rows = []
+    for i, leg in enumerate(plan.legs):
+        start = plan.from_rooms[i]
+        pose = plan.trial.pose if i == 0 or start is None else (*office.rooms[start].center, 0.0)
+        row = TrialResult(name, cond, seed, i, start, leg.goal_room, False, 0.0, leg_floor(office, pose, leg.goal_room),
+                          0.0, 0, 0, None, tuple(float(v) for v in pose)).as_dict()
+        row["controller_config"] = None
+        row["refused"] = why
+        rows.append(row)
+    return rows
+
+
 def _operator_rows(plan: TrialPlan, cond: str, seed: int, office: OfficeMap) -> list[dict[str, Any]]:
     """The ground-truth operator's demonstrations behind ``plan``'s lessons, one row each (the ceiling):
     controller ``operator``, the leg they teach, their demonstration's number."""
@@ -129,7 +145,14 @@ def run_trial(seed: int, spec: EvaluationSpec) -> list[dict[str, Any]]:
         for cond in spec.conditions:
             plan = plans[cond]
             sim = plan.trial.simulation(office)
-            controller = build(TrialContext(office, seeds, list(plan.lessons), plan.routes, truth_of(sim), spec.config))
+            try:
+                controller = build(TrialContext(office, seeds, list(plan.lessons), plan.routes, truth_of(sim),
+                                                spec.config))
+            except ValueError as refused:
+                # a peer that cannot learn from these demonstrations (one goal's show a single behavior:
+                # they never left the room) drives nothing: each leg a failure, saying why
+                rows += _refused_rows(name, cond, seed, plan, office, str(refused))
+                continue
             recs = drive_legs(sim, office, plan.legs, controller, behavior_ids, plan.trial.pose, plan.noise_seeds,
                               time_limit_s=spec.time_limit_s)
             for i, (leg, rec) in enumerate(zip(plan.legs, recs, strict=True)):
