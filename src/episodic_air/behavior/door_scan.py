@@ -40,7 +40,9 @@ WALL_CONE_RAD = math.radians(40.0)
 WALL_TOL_M = 0.08
 """...where many of them agree within this (sonar noise is 0.05 m)..."""
 NEAR_PILE_SHARE = 0.4
-"""...the nearest such pile with at least this share of the best pile's beams (:func:`_mode`)."""
+"""...the nearest such pile with at least this share of the best pile's beams (:func:`_mode`)..."""
+WALL_SHARE = 0.2
+"""...and at least this share of all the beams toward the wall (a pile, not a coincidence of spread ones)."""
 THROUGH_M = 0.6
 """A reading this much beyond the closed room's range looks through a wall."""
 CLUSTER_GAP_M = 0.35
@@ -64,12 +66,16 @@ class Door:
 
 def _mode(values: FloatArray) -> float:
     """The nearest distance that many beams agree on (within :data:`WALL_TOL_M`, at least
-    :data:`NEAR_PILE_SHARE` as many as the best-agreed one): the wall. Beams that meet another wall
-    first spread; beams through a door near the robot (a wide one, or one just behind it) may agree
-    on the space beyond more than on the door's own wall, which the jambs' beams still show nearer."""
+    :data:`NEAR_PILE_SHARE` as many as the best-agreed one, and at least :data:`WALL_SHARE` of all
+    ``values``): the wall; ``inf`` when no pile is that sharp. Beams that meet another wall first
+    spread; beams through a door near the robot (a wide one, or one just behind it) may agree on the
+    space beyond more than on the door's own wall, which the jambs' beams still show nearer. A wall
+    beyond the sonar's range shows no pile of its own: the beams that meet its neighbours spread."""
     v = np.sort(values)
     count = np.searchsorted(v, v + WALL_TOL_M, side="right") - np.searchsorted(v, v - WALL_TOL_M, side="left")
-    i = int(np.flatnonzero(count >= NEAR_PILE_SHARE * count.max())[0])
+    if count.max() < WALL_SHARE * v.size:
+        return math.inf
+    i = int(np.flatnonzero(count >= max(NEAR_PILE_SHARE * count.max(), WALL_SHARE * v.size))[0])
     near = np.abs(v - v[i]) <= WALL_TOL_M
     return float(np.median(v[near]))
 
@@ -95,10 +101,9 @@ class DoorScan:
         """Rings added."""
         return len(self._ranges)
 
-    def door(self) -> Door | None:
-        """The door (see the module doc), or None when no group of readings looks through a wall."""
-        if not self._ranges:
-            return None
+    def _beams(self) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
+        """Every beam of the turn: origin, axis, range; and for each frame direction the axis's offset
+        from it, the angle to the cone's nearest ray, and the origin's projection on it."""
         o = np.concatenate(self._origins)
         ax = np.concatenate(self._axes)
         r = np.concatenate(self._ranges)
@@ -106,14 +111,32 @@ class DoorScan:
         off = (ax[None, :] - normals[:, None] + math.pi) % (2 * math.pi) - math.pi  # (4, n) axis from each normal
         e = np.maximum(np.abs(off) - _HALF_BEAM, 0.0)  # to the cone's nearest ray
         proj = o[None, :, 0] * np.cos(normals)[:, None] + o[None, :, 1] * np.sin(normals)[:, None]
-        echo = r < _FAR
+        return o, ax, r, off, e, proj
+
+    def walls(self) -> FloatArray:
+        """The distance (m) from the turn's centre to the wall across each frame direction 0, 90, 180,
+        270 deg (Eq 1); ``inf`` where no wall shows within the sonar's range."""
         d = np.full(4, np.inf)
+        if not self._ranges:
+            return d
+        _, _, r, off, e, proj = self._beams()
+        echo = r < _FAR
         for k in range(4):
             near = (np.abs(off[k]) <= WALL_CONE_RAD) & echo
             if near.sum() >= 3:
                 d[k] = _mode(proj[k, near] + r[near] * np.cos(e[k, near]))  # Eq 1
+        return d
+
+    def door(self) -> Door | None:
+        """The door (see the module doc), or None when no group of readings looks through a wall."""
+        if not self._ranges:
+            return None
+        d = self.walls()
         if not np.isfinite(d).sum() >= 2:
             return None
+        o, ax, r, off, e, proj = self._beams()
+        normals = np.arange(4) * (math.pi / 2)
+        echo = r < _FAR
         cos_e = np.cos(e)
         with np.errstate(divide="ignore", invalid="ignore"):
             r_k = np.where((cos_e > 0.05) & (np.abs(off) < math.pi / 2 - 0.05), (d[:, None] - proj) / cos_e, np.inf)

@@ -16,7 +16,8 @@ is fixed to one hallway's width. Registered kinds (``kind`` of :class:`Manoeuvre
 * ``ThroughDoor`` -- *out of a room* (``target = "deepest"``): a whole turn in place scans the room
   for its door (:class:`~episodic_air.behavior.door_scan.DoorScan`), the robot turns to it, passes
   it along its normal and stops in the hallway's middle (:class:`_PassOut`); with no door found, or
-  standing in a hallway, it turns to the deepest opening on the ring and passes it (:class:`_Pass`).
+  the scan showing a hallway's walls (:func:`_in_hallway`), it turns to the deepest opening on the
+  ring and passes it (:class:`_Pass`).
   ``"ahead"``: the opening nearest ahead, centred, then passed (crossing a hallway into the room
   opposite).
 * ``TurnOntoHallway`` -- a right angle toward ``side`` from the frame direction nearest the heading
@@ -55,7 +56,6 @@ from episodic_air.behavior.perception import (
 )
 from episodic_air.behavior.schemata import Schema, SchemaError, make_schema
 from episodic_air.behavior.status import Status
-from episodic_air.behavior.structure import perceive
 from episodic_air.registry import Registry
 from episodic_air.robot import ROBOT_RADIUS
 
@@ -106,8 +106,8 @@ SCAN_EXTRA_RAD = math.radians(20.0)
 """A room's scan turns a whole turn and this much more (the first rings' neighbours seen twice)."""
 HALLWAY_MAX_M = 3.6
 """Parallel walls on either side at most this far apart and no wall across their axis within the
-sonar's range (:func:`~episodic_air.behavior.structure.perceive`): the robot stands in a hallway, and
-``exit_room`` takes the deepest opening rather than scanning a room."""
+sonar's range (:func:`_in_hallway`, on the room scan's walls): the robot stands in a hallway, and
+``exit_room`` takes the deepest opening rather than the scan's door."""
 HALF_HALLWAY_MAX_M = 1.9
 """Driven this far past the door's line, the robot is at or past the middle of any hallway (3.5 m wide
 at most) (:class:`_PassOut`)."""
@@ -282,10 +282,11 @@ class _PassOut:
     """Out of a room through the door its scan found (:class:`~episodic_air.behavior.door_scan.Door`):
     drive at it (pulled toward the opening ahead), and from the door's line on straight along its
     normal (the pull toward openings would turn the robot along the hallway it comes out into); done
-    in the hallway's middle: the wall behind (the door's, :meth:`HeadingTracker.wall_across`) within
-    :data:`HALF_HALLWAY_MAX_M` and the wall ahead no farther than it, or the robot
-    :data:`HALF_HALLWAY_MAX_M` past the door's line with the wall behind that near. Distances along the
-    way are the commands' account."""
+    in the hallway's middle: the wall ahead no farther than the door's wall behind (as the sonars read it,
+    :meth:`HeadingTracker.wall_across`, when within :data:`HALF_HALLWAY_MAX_M`; else -- the beams behind
+    looking back into the room through the doorway -- as far as the commands put the door's line), or
+    the robot :data:`HALF_HALLWAY_MAX_M` past the door's line. Distances along the way are the commands'
+    account."""
 
     def __init__(self, heading: HeadingTracker, door: Door) -> None:
         self.heading = heading
@@ -297,13 +298,27 @@ class _PassOut:
         if beyond < 0.0:
             return _sum(_PASS, sonar, bumpers), False
         behind = self.heading.wall_across(self.normal + math.pi)
-        if behind is not None and ROBOT_RADIUS <= behind <= HALF_HALLWAY_MAX_M:
-            ahead = self.heading.wall_across(self.normal)
-            if beyond >= HALF_HALLWAY_MAX_M or (ahead is not None and ahead <= behind):
-                return np.zeros(2), True
+        if behind is None or not ROBOT_RADIUS <= behind <= HALF_HALLWAY_MAX_M:
+            # the wall behind not seen (the beams behind look back through the doorway into the
+            # room): the door's line is where the commands put it
+            behind = beyond
+        ahead = self.heading.wall_across(self.normal)
+        if beyond >= HALF_HALLWAY_MAX_M or (ahead is not None and ahead <= behind):
+            return np.zeros(2), True
         psi = self.heading.measure()
         angle = max(-math.pi / 4, min(math.pi / 4, TURN_GAIN * wrap(self.normal - psi)))
         return np.array([math.cos(angle), math.sin(angle)]) + _sum(_AVOID_ONLY, sonar, bumpers), False
+
+
+def _in_hallway(walls: FloatArray) -> bool:
+    """The scan's walls (:meth:`~episodic_air.behavior.door_scan.DoorScan.walls`) are a hallway's: two
+    opposite ones at most :data:`HALLWAY_MAX_M` apart and none across them within the sonar's range
+    (a room, at most 7 m long, shows a wall at one end or the other within 5 m)."""
+    for k in (0, 1):
+        across = walls[k] + walls[k + 2]
+        if across <= HALLWAY_MAX_M and not np.isfinite(walls[1 - k]) and not np.isfinite(walls[3 - k]):
+            return True
+    return False
 
 
 class ThroughDoor(ManoeuvreRun):
@@ -336,18 +351,13 @@ class ThroughDoor(ManoeuvreRun):
         if self.phase == "scan":
             psi = self.heading.measure()
             if self._scan_start is None:
-                seen_now = perceive(seen)
-                if seen_now.width is not None and seen_now.width <= HALLWAY_MAX_M and seen_now.end is None:
-                    # two parallel walls close on either side and open along them: a hallway, where
-                    # a scan would take a door of the rooms along it for the way out: the deepest opening instead
-                    self._go("align")
-                    return self.advance(sonar, seen, bumpers)
                 self._scan_start = psi
             self._scan.add(sonar, psi)
             if psi - self._scan_start < 2 * math.pi + SCAN_EXTRA_RAD:
                 return _rotate(1.0, sonar, bumpers)
             door = self._scan.door()
-            if door is None or door.readings < SCAN_MIN_READINGS:
+            if _in_hallway(self._scan.walls()) or door is None or door.readings < SCAN_MIN_READINGS:
+                # in a hallway a scan would take a door of the rooms along it for the way out
                 self._go("align")
             else:
                 self._door = door
