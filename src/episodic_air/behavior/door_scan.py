@@ -15,8 +15,9 @@ of :class:`~episodic_air.behavior.heading.HeadingTracker`, the sonar's place on 
    ``r_hat = min_k (d_k - o . n_k) / cos(e_k)``, against what it read; ``r > r_hat +``
    :data:`THROUGH_M` looks through the wall it would have hit.
 3. **The door**: those readings grouped by the wall they pass and where along it they cross
-   (gaps over :data:`CLUSTER_GAP_M` split groups); the door is the group of most readings (ties:
-   deepest). Its bearing from the robot (frame) is that of the group's median crossing point.
+   (gaps over :data:`CLUSTER_GAP_M` split groups; a group spread wider than any door,
+   :data:`DOOR_SPAN_MAX_M`, looks past a nearer face, a box, not through a door); the door is the
+   group of most readings (ties: deepest). Its bearing from the robot (frame) is that of the group's median crossing point.
 
 Sensors and commands only: the frame comes from the sonar ring, the turn from the commands.
 """
@@ -42,11 +43,22 @@ WALL_TOL_M = 0.08
 NEAR_PILE_SHARE = 0.4
 """...the nearest such pile with at least this share of the best pile's beams (:func:`_mode`)..."""
 WALL_SHARE = 0.2
-"""...and at least this share of all the beams toward the wall (a pile, not a coincidence of spread ones)."""
+"""...and at least this share of all the beams toward the wall (a pile, not a coincidence of spread ones)..."""
+WALL_STRADDLE_RAD = math.radians(2.0)
+"""...from directions on both sides of the wall's normal, at least this far from it (the wall runs
+across the robot's line to it; a box's face or a neighbour seen at one angle lies to one side)..."""
+WALL_SIDE_SHARE = 0.1
+"""...with at least this share of the pile's beams on each side."""
 THROUGH_M = 0.6
-"""A reading this much beyond the closed room's range looks through a wall."""
+"""A reading this much beyond the closed room's range looks through a wall (or past a door's jamb:
+a cone whose nearest ray passes the door reads the wall beside it farther on)."""
 CLUSTER_GAP_M = 0.35
 """Crossing points of through-readings farther apart than this along a wall are two openings."""
+DOOR_SPAN_MAX_M = 2.0
+"""Through-readings whose crossings spread wider than this along the wall are not one door."""
+NO_ECHO_SHARE = 0.25
+"""Read as no echo beyond a wall, a door's group holds at least this share of the beams crossing the
+wall where it does (dropouts, 2 % of readings, hold a few per cent)."""
 MIN_READINGS = 2
 """Through-readings a door needs (one alone may be a spurious echo)."""
 _HALF_BEAM = SONAR_BEAM_WIDTH / 2.0
@@ -64,20 +76,25 @@ class Door:
     readings: int
 
 
-def _mode(values: FloatArray) -> float:
+def _mode(values: FloatArray, offsets: FloatArray) -> float:
     """The nearest distance that many beams agree on (within :data:`WALL_TOL_M`, at least
-    :data:`NEAR_PILE_SHARE` as many as the best-agreed one, and at least :data:`WALL_SHARE` of all
-    ``values``): the wall; ``inf`` when no pile is that sharp. Beams that meet another wall first
-    spread; beams through a door near the robot (a wide one, or one just behind it) may agree on the
-    space beyond more than on the door's own wall, which the jambs' beams still show nearer. A wall
-    beyond the sonar's range shows no pile of its own: the beams that meet its neighbours spread."""
-    v = np.sort(values)
+    :data:`NEAR_PILE_SHARE` as many as the best-agreed one and :data:`WALL_SHARE` of all ``values``)
+    from both sides of the normal (``offsets`` from it beyond :data:`WALL_STRADDLE_RAD` either way,
+    :data:`WALL_SIDE_SHARE` of them at least on each):
+    the wall; ``inf`` when no pile is. Beams that meet another wall first spread, except those at
+    one angle, which agree on one side only, as those on a box's face do; beams through a door near
+    the robot (a wide one, or one just behind it) may agree on the space beyond more than on the
+    door's own wall, which the jambs' beams still show nearer. A wall beyond the sonar's range shows
+    no pile of its own."""
+    order = np.argsort(values)
+    v, a = values[order], offsets[order]
     count = np.searchsorted(v, v + WALL_TOL_M, side="right") - np.searchsorted(v, v - WALL_TOL_M, side="left")
-    if count.max() < WALL_SHARE * v.size:
-        return math.inf
-    i = int(np.flatnonzero(count >= max(NEAR_PILE_SHARE * count.max(), WALL_SHARE * v.size))[0])
-    near = np.abs(v - v[i]) <= WALL_TOL_M
-    return float(np.median(v[near]))
+    for i in np.flatnonzero(count >= max(NEAR_PILE_SHARE * count.max(), WALL_SHARE * v.size)):
+        near = np.abs(v - v[i]) <= WALL_TOL_M
+        side = min(int(np.sum(a[near] <= -WALL_STRADDLE_RAD)), int(np.sum(a[near] >= WALL_STRADDLE_RAD)))
+        if side >= WALL_SIDE_SHARE * near.sum():
+            return float(np.median(v[near]))
+    return math.inf
 
 
 class DoorScan:
@@ -124,7 +141,7 @@ class DoorScan:
         for k in range(4):
             near = (np.abs(off[k]) <= WALL_CONE_RAD) & echo
             if near.sum() >= 3:
-                d[k] = _mode(proj[k, near] + r[near] * np.cos(e[k, near]))  # Eq 1
+                d[k] = _mode(proj[k, near] + r[near] * np.cos(e[k, near]), off[k, near])  # Eq 1
         return d
 
     def door(self) -> Door | None:
@@ -144,10 +161,15 @@ class DoorScan:
         k_hit = np.argmin(r_k, axis=0)
         r_hat = r_k[k_hit, np.arange(r.shape[0])]  # Eq 2
         through = np.isfinite(r_hat) & (r > r_hat + THROUGH_M) & echo  # (no echo: more often a dropout than a view)
-        if through.sum() < MIN_READINGS:
+        views_only = through.sum() >= MIN_READINGS
+        if not views_only:
             through = np.isfinite(r_hat) & (r > r_hat + THROUGH_M)
         if through.sum() < MIN_READINGS:
             return None
+        # where every beam's axis crosses the wall it meets, along that wall
+        hit_x = o[:, 0] + np.where(np.isfinite(r_hat), r_hat, 0.0) * np.cos(ax)
+        hit_y = o[:, 1] + np.where(np.isfinite(r_hat), r_hat, 0.0) * np.sin(ax)
+        along_all = -hit_x * np.sin(normals[k_hit]) + hit_y * np.cos(normals[k_hit])
         # where each through-reading crosses the wall it passes, along that wall
         idx = np.flatnonzero(through)
         groups: list[tuple[int, float, list[int]]] = []
@@ -159,13 +181,24 @@ class DoorScan:
             py = o[sel, 1] + r_hat[sel] * np.sin(ax[sel])
             along = -px * math.sin(normals[k]) + py * math.cos(normals[k])
             order = np.argsort(along)
-            current = [int(order[0])]
+            runs: list[list[int]] = [[int(order[0])]]
             for a, b in zip(order[:-1], order[1:], strict=True):
                 if along[b] - along[a] > CLUSTER_GAP_M:
-                    groups.append((k, float(np.median(along[current])), [int(sel[i]) for i in current]))
-                    current = []
-                current.append(int(b))
-            groups.append((k, float(np.median(along[current])), [int(sel[i]) for i in current]))
+                    runs.append([])
+                runs[-1].append(int(b))
+            for run in runs:
+                # a beam that looks through fits its whole cone in the gap: crossings spread wider than
+                # any door are beams past a nearer face (a box, a jog of the wall), not through a door
+                if np.ptp(along[run]) > DOOR_SPAN_MAX_M:
+                    continue
+                if not views_only:
+                    # no echo beyond: a door, or dropouts -- which strike a share of the beams there
+                    # as small as anywhere, where a door takes most of those whose cones fit it
+                    lo, hi = float(along[run].min()), float(along[run].max())
+                    there = np.isfinite(r_hat) & (k_hit == k) & (along_all >= lo) & (along_all <= hi)
+                    if len(run) < NO_ECHO_SHARE * there.sum():
+                        continue
+                groups.append((k, float(np.median(along[run])), [int(sel[i]) for i in run]))
         groups = [g for g in groups if len(g[2]) >= MIN_READINGS]
         if not groups:
             return None

@@ -127,6 +127,13 @@ SMOOTHING_TICKS = 3
 included: :meth:`Manoeuvre.start`)."""
 WALL_TRACK_M = 0.25
 """A side reading this much farther than the tracked wall still moves it (the robot drifting away)."""
+APPROACH_M = 0.7
+"""Leaving a room, the robot first drives to the point this far in front of the door on its normal
+(:class:`_PassOut`): it then goes through square, not obliquely past a jamb."""
+ON_NORMAL_M = 0.15
+"""...unless it is this close to the normal already."""
+ARRIVED_M = 0.15
+"""...and is there when this close to it (by the commands' account)."""
 END_AHEAD_M = 1.0
 """The forward sonars read a wall nearer than this, with the turn's side open beyond it: the robot
 stands in the middle of the hallway that crosses the end of its own (a T, :class:`TakeSideHallway`)."""
@@ -279,35 +286,65 @@ class _Pass:
 
 
 class _PassOut:
-    """Out of a room through the door its scan found (:class:`~episodic_air.behavior.door_scan.Door`):
-    drive at it (pulled toward the opening ahead), and from the door's line on straight along its
-    normal (the pull toward openings would turn the robot along the hallway it comes out into); done
-    in the hallway's middle: the wall ahead no farther than the door's wall behind (as the sonars read it,
-    :meth:`HeadingTracker.wall_across`, when within :data:`HALF_HALLWAY_MAX_M`; else -- the beams behind
-    looking back into the room through the doorway -- as far as the commands put the door's line), or
-    the robot :data:`HALF_HALLWAY_MAX_M` past the door's line. Distances along the way are the commands'
-    account."""
+    """Out of a room through the door its scan found (:class:`~episodic_air.behavior.door_scan.Door`),
+    the door's place kept by the commands (:attr:`HeadingTracker.position`):
+
+    1. **approach** -- drive to the point :data:`APPROACH_M` in front of the door on its normal (skipped
+       when the robot is that close to the door's line already, or within :data:`ON_NORMAL_M` of
+       the normal);
+    2. **square** -- turn in place to face along the door's normal (:class:`_FrameTurn`);
+    3. **out** -- drive along the normal, steered back onto it, through the doorway; done in the
+       hallway's middle: the wall ahead no farther than the door's wall behind (as the sonars read
+       it, :meth:`HeadingTracker.wall_across`, when within :data:`HALF_HALLWAY_MAX_M`; else -- the
+       beams behind looking back into the room through the doorway -- as far as the commands put
+       the door's line), or the robot :data:`HALF_HALLWAY_MAX_M` past the door's line."""
 
     def __init__(self, heading: HeadingTracker, door: Door) -> None:
         self.heading = heading
         self.normal = door.wall_direction
-        self.door_line = heading.travelled + door.distance
+        self.u = np.array([math.cos(self.normal), math.sin(self.normal)])  # out through the door
+        self.v = np.array([-self.u[1], self.u[0]])  # along the door's wall
+        self.door = heading.position + door.distance * np.array([math.cos(door.bearing), math.sin(door.bearing)])
+        rel = heading.position - self.door
+        self.stage = "out"
+        if float(rel @ self.u) < -APPROACH_M - 0.1 and abs(float(rel @ self.v)) > ON_NORMAL_M:
+            self.stage = "approach"
+        elif abs(wrap(self.normal - heading.measure())) > SLOW_TURN_RAD:
+            self.stage = "square"
+        self._square = _FrameTurn(0.0, target=self.normal)
+
+    def _steer(self, heading: float, sonar: FloatArray, bumpers: FloatArray) -> FloatArray:
+        psi = self.heading.measure()
+        angle = max(-math.pi / 4, min(math.pi / 4, TURN_GAIN * wrap(heading - psi)))
+        return np.array([math.cos(angle), math.sin(angle)]) + _sum(_AVOID_ONLY, sonar, bumpers)
 
     def __call__(self, sonar: FloatArray, seen: FloatArray, bumpers: FloatArray) -> tuple[FloatArray, bool]:
-        beyond = self.heading.travelled - self.door_line
-        if beyond < 0.0:
-            return _sum(_PASS, sonar, bumpers), False
-        behind = self.heading.wall_across(self.normal + math.pi)
-        if behind is None or not ROBOT_RADIUS <= behind <= HALF_HALLWAY_MAX_M:
-            # the wall behind not seen (the beams behind look back through the doorway into the
-            # room): the door's line is where the commands put it
-            behind = beyond
-        ahead = self.heading.wall_across(self.normal)
-        if beyond >= HALF_HALLWAY_MAX_M or (ahead is not None and ahead <= behind):
-            return np.zeros(2), True
-        psi = self.heading.measure()
-        angle = max(-math.pi / 4, min(math.pi / 4, TURN_GAIN * wrap(self.normal - psi)))
-        return np.array([math.cos(angle), math.sin(angle)]) + _sum(_AVOID_ONLY, sonar, bumpers), False
+        rel = self.heading.position - self.door
+        beyond, lateral = float(rel @ self.u), float(rel @ self.v)
+        if self.stage == "approach":
+            to = self.door - APPROACH_M * self.u - self.heading.position
+            if float(np.hypot(*to)) > ARRIVED_M and beyond < -APPROACH_M:
+                if abs(wrap(math.atan2(to[1], to[0]) - self.heading.measure())) > math.pi / 2:
+                    return _rotate(math.copysign(1.0, wrap(math.atan2(to[1], to[0]) - self.heading.psi)),
+                                   sonar, bumpers), False
+                return self._steer(math.atan2(to[1], to[0]), sonar, bumpers), False
+            self.stage = "square"
+        if self.stage == "square":
+            vec, squared = self._square(self.heading, sonar, bumpers)
+            if not squared:
+                return vec, False
+            self.stage = "out"
+        if beyond >= ROBOT_RADIUS:
+            behind = self.heading.wall_across(self.normal + math.pi)
+            if behind is None or not ROBOT_RADIUS <= behind <= HALF_HALLWAY_MAX_M:
+                # the wall behind not seen (the beams behind look back through the doorway into the
+                # room): the door's line is where the commands put it
+                behind = beyond
+            ahead = self.heading.wall_across(self.normal)
+            if beyond >= HALF_HALLWAY_MAX_M or (ahead is not None and ahead <= behind):
+                return np.zeros(2), True
+        # back onto the normal: aim at a point on it one metre on
+        return self._steer(self.normal - math.atan2(lateral, 1.0), sonar, bumpers), False
 
 
 def _in_hallway(walls: FloatArray) -> bool:
@@ -331,7 +368,7 @@ class ThroughDoor(ManoeuvreRun):
     def __init__(self, target: str = "deepest") -> None:
         first = "scan" if target == "deepest" else "align"
         super().__init__({first: SEARCH_TICKS + 2 * SEARCH_TICKS + 20, "face": 60, "align": 3 * SEARCH_TICKS + 20,
-                          "pass": 120})
+                          "pass": 250})
         self.target = target
         self.direction = 0.0  # the rotation chosen (+1 left, -1 right), kept once chosen
         self._pass: _Pass | _PassOut = _Pass(out_to_hallway=target == "deepest")
