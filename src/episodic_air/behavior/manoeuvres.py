@@ -112,7 +112,11 @@ HALF_HALLWAY_MAX_M = 1.9
 """Driven this far past the door's line, the robot is at or past the middle of any hallway (3.5 m wide
 at most) (:class:`_PassOut`)."""
 SCAN_MIN_READINGS = 4
-"""Readings through a wall that make the scan's door (fewer: the deepest opening on the ring is taken)."""
+"""Readings through a wall that make the scan's door. Fewer, farther than :data:`CONFIRM_FROM_M`:
+the robot drives that near to it and scans again, taking what the second scan finds; fewer, nearer,
+or nothing: the deepest opening on the ring is taken."""
+CONFIRM_FROM_M = 1.3
+"""...from this far from the faint door (a 0.8 m door fills a sonar's cone from 3 m)."""
 ALIGN_TURN_RAD = math.radians(4.0)
 """A right-angle turn (:class:`_FrameTurn`) is done this close to its target heading."""
 SLOW_TURN_RAD = math.radians(20.0)
@@ -285,6 +289,25 @@ class _Pass:
         return _sum(_PASS, sonar, bumpers), done
 
 
+def _steer(tracker: HeadingTracker, heading: float, sonar: FloatArray, bumpers: FloatArray) -> FloatArray:
+    """Drive on, turning toward the frame heading ``heading`` (rad), pushed off anything close."""
+    angle = max(-math.pi / 4, min(math.pi / 4, TURN_GAIN * wrap(heading - tracker.measure())))
+    return np.array([math.cos(angle), math.sin(angle)]) + _sum(_AVOID_ONLY, sonar, bumpers)
+
+
+def _drive_to(tracker: HeadingTracker, point: FloatArray, sonar: FloatArray,
+              bumpers: FloatArray) -> FloatArray | None:
+    """Toward ``point`` (the frame, by the commands' account): turn in place while it lies behind,
+    else drive on toward it; None once within :data:`ARRIVED_M`."""
+    to = point - tracker.position
+    if float(np.hypot(*to)) <= ARRIVED_M:
+        return None
+    err = wrap(math.atan2(to[1], to[0]) - tracker.measure())
+    if abs(err) > math.pi / 2:
+        return _rotate(math.copysign(1.0, err), sonar, bumpers)
+    return _steer(tracker, math.atan2(to[1], to[0]), sonar, bumpers)
+
+
 class _PassOut:
     """Out of a room through the door its scan found (:class:`~episodic_air.behavior.door_scan.Door`),
     the door's place kept by the commands (:attr:`HeadingTracker.position`):
@@ -313,21 +336,13 @@ class _PassOut:
             self.stage = "square"
         self._square = _FrameTurn(0.0, target=self.normal)
 
-    def _steer(self, heading: float, sonar: FloatArray, bumpers: FloatArray) -> FloatArray:
-        psi = self.heading.measure()
-        angle = max(-math.pi / 4, min(math.pi / 4, TURN_GAIN * wrap(heading - psi)))
-        return np.array([math.cos(angle), math.sin(angle)]) + _sum(_AVOID_ONLY, sonar, bumpers)
-
     def __call__(self, sonar: FloatArray, seen: FloatArray, bumpers: FloatArray) -> tuple[FloatArray, bool]:
         rel = self.heading.position - self.door
         beyond, lateral = float(rel @ self.u), float(rel @ self.v)
         if self.stage == "approach":
-            to = self.door - APPROACH_M * self.u - self.heading.position
-            if float(np.hypot(*to)) > ARRIVED_M and beyond < -APPROACH_M:
-                if abs(wrap(math.atan2(to[1], to[0]) - self.heading.measure())) > math.pi / 2:
-                    return _rotate(math.copysign(1.0, wrap(math.atan2(to[1], to[0]) - self.heading.psi)),
-                                   sonar, bumpers), False
-                return self._steer(math.atan2(to[1], to[0]), sonar, bumpers), False
+            vec = _drive_to(self.heading, self.door - APPROACH_M * self.u, sonar, bumpers)
+            if vec is not None and beyond < -APPROACH_M:
+                return vec, False
             self.stage = "square"
         if self.stage == "square":
             vec, squared = self._square(self.heading, sonar, bumpers)
@@ -344,7 +359,7 @@ class _PassOut:
             if beyond >= HALF_HALLWAY_MAX_M or (ahead is not None and ahead <= behind):
                 return np.zeros(2), True
         # back onto the normal: aim at a point on it one metre on
-        return self._steer(self.normal - math.atan2(lateral, 1.0), sonar, bumpers), False
+        return _steer(self.heading, self.normal - math.atan2(lateral, 1.0), sonar, bumpers), False
 
 
 def _in_hallway(walls: FloatArray) -> bool:
@@ -361,14 +376,15 @@ def _in_hallway(walls: FloatArray) -> bool:
 class ThroughDoor(ManoeuvreRun):
     """Face the doorway, pass it. ``target = "deepest"`` (out of a room): a whole turn in place
     scans the room (:class:`~episodic_air.behavior.door_scan.DoorScan`), then the robot turns to
-    the door it found (:class:`_FrameTurn` to that heading) and passes it; with no door found it
-    turns toward the deepest opening on the ring until it is centred ahead. ``"ahead"`` (across a
+    the door it found (:class:`_FrameTurn` to that heading) and passes it (:class:`_PassOut`); a
+    faint door far off is scanned for again from nearer (:data:`SCAN_MIN_READINGS`); with no door
+    found it turns toward the deepest opening on the ring until it is centred ahead. ``"ahead"`` (across a
     hallway into the facing room): toward the opening nearest ahead until it is centred."""
 
     def __init__(self, target: str = "deepest") -> None:
         first = "scan" if target == "deepest" else "align"
-        super().__init__({first: SEARCH_TICKS + 2 * SEARCH_TICKS + 20, "face": 60, "align": 3 * SEARCH_TICKS + 20,
-                          "pass": 250})
+        super().__init__({first: SEARCH_TICKS + 2 * SEARCH_TICKS + 20, "face": 60, "closer": 120,
+                          "align": 3 * SEARCH_TICKS + 20, "pass": 250})
         self.target = target
         self.direction = 0.0  # the rotation chosen (+1 left, -1 right), kept once chosen
         self._pass: _Pass | _PassOut = _Pass(out_to_hallway=target == "deepest")
@@ -376,6 +392,8 @@ class ThroughDoor(ManoeuvreRun):
         self._scan_start: float | None = None
         self._door: Door | None = None  # the door the scan found, faced and then passed
         self._face: _FrameTurn | None = None
+        self._closer: FloatArray | None = None  # where a second scan is made (a faint door, far off)
+        self._rescanned = False
 
     def _opening(self, sonar: FloatArray) -> float | None:
         ops = openings(sonar, OPENING_DEPTH_M)
@@ -393,13 +411,28 @@ class ThroughDoor(ManoeuvreRun):
             if psi - self._scan_start < 2 * math.pi + SCAN_EXTRA_RAD:
                 return _rotate(1.0, sonar, bumpers)
             door = self._scan.door()
-            if _in_hallway(self._scan.walls()) or door is None or door.readings < SCAN_MIN_READINGS:
+            faint = door is not None and door.readings < SCAN_MIN_READINGS
+            if (not _in_hallway(self._scan.walls()) and faint and not self._rescanned and door is not None
+                    and door.distance > CONFIRM_FROM_M + ARRIVED_M):
+                # a door seen by a few beams only, far off: scan again from nearer to it
+                bearing = np.array([math.cos(door.bearing), math.sin(door.bearing)])
+                self._closer = self.heading.position + (door.distance - CONFIRM_FROM_M) * bearing
+                self._go("closer")
+            elif _in_hallway(self._scan.walls()) or door is None or (faint and not self._rescanned):
                 # in a hallway a scan would take a door of the rooms along it for the way out
                 self._go("align")
             else:
                 self._door = door
                 self._face = _FrameTurn(0.0, target=door.bearing)
                 self._go("face")
+        if self.phase == "closer":
+            assert self._closer is not None
+            vec = _drive_to(self.heading, self._closer, sonar, bumpers)
+            if vec is not None:
+                return vec
+            self._scan, self._scan_start, self._rescanned = DoorScan(), None, True
+            self._go("scan")
+            return _rotate(1.0, sonar, bumpers)
         if self.phase == "face":
             assert self._face is not None
             vec, done = self._face(self.heading, sonar, bumpers)
