@@ -113,8 +113,8 @@ HALF_HALLWAY_MAX_M = 1.9
 at most) (:class:`_PassOut`)."""
 SCAN_MIN_READINGS = 4
 """Readings through a wall that make the scan's door. Fewer, farther than :data:`CONFIRM_FROM_M`:
-the robot drives that near to it and scans again, taking what the second scan finds; fewer, nearer,
-or nothing: the deepest opening on the ring is taken."""
+the robot drives that near to it and scans again once; fewer still, or nothing: the deepest opening
+on the ring is taken."""
 CONFIRM_FROM_M = 1.3
 """...from this far from the faint door (a 0.8 m door fills a sonar's cone from 3 m)."""
 ALIGN_TURN_RAD = math.radians(4.0)
@@ -418,7 +418,7 @@ class ThroughDoor(ManoeuvreRun):
                 bearing = np.array([math.cos(door.bearing), math.sin(door.bearing)])
                 self._closer = self.heading.position + (door.distance - CONFIRM_FROM_M) * bearing
                 self._go("closer")
-            elif _in_hallway(self._scan.walls()) or door is None or (faint and not self._rescanned):
+            elif _in_hallway(self._scan.walls()) or door is None or faint:
                 # in a hallway a scan would take a door of the rooms along it for the way out
                 self._go("align")
             else:
