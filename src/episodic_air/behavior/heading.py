@@ -58,7 +58,9 @@ FINE_OFFSETS = np.radians(np.arange(-2.0, 2.01, 0.25))
 ACROSS_CONE_RAD = math.radians(35.0)
 """Beams within this of a direction measure the distance to a wall across it (:meth:`HeadingTracker.wall_across`)..."""
 ACROSS_MIN_ECHOES = 3
-"""...when at least this many agree on it."""
+"""...when at least this many agree on it..."""
+NEAREST_SHARE = 0.4
+"""...or, asked for the nearest wall, at least this share of the best-agreed distance's echoes."""
 MAX_JUMP_RAD = math.radians(12.0)
 """A fit may move the heading by this much from the commands' account (the fit's own scatter)..."""
 DRIFT_PER_TICK_RAD = math.radians(3.0)
@@ -200,11 +202,13 @@ class HeadingTracker:
         """The frame direction (a multiple of 90 deg) nearest ``psi``."""
         return float(round(psi / (math.pi / 2)) * math.pi / 2)
 
-    def wall_across(self, direction: float) -> float | None:
+    def wall_across(self, direction: float, nearest: bool = False) -> float | None:
         """The distance (m) along the frame direction ``direction`` (rad, the frame of :attr:`psi`) to
         a wall across it, from the remembered rings: the distance most of the echoes within
         :data:`ACROSS_CONE_RAD` of that direction agree on (their cones' nearest rays to it), or
-        None when fewer than :data:`ACROSS_MIN_ECHOES` agree (open that way)."""
+        None when fewer than :data:`ACROSS_MIN_ECHOES` agree (open that way). ``nearest``: the
+        nearest distance that at least :data:`NEAREST_SHARE` as many agree on (a wall with a door
+        in it, whose jambs' echoes are fewer than those of the room seen through it)."""
         if not self._rings:
             return None
         ring = _concat(list(self._rings))
@@ -220,4 +224,7 @@ class HeadingTracker:
         count = np.searchsorted(v, v + WALL_TOL_M, side="right") - np.searchsorted(v, v - WALL_TOL_M, side="left")
         if count.max() < ACROSS_MIN_ECHOES:
             return None
+        if nearest:
+            i = int(np.flatnonzero(count >= max(ACROSS_MIN_ECHOES, NEAREST_SHARE * count.max()))[0])
+            return float(np.median(v[np.abs(v - v[i]) <= WALL_TOL_M]))
         return float(np.median(v[count == count.max()]))

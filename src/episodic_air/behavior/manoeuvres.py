@@ -138,6 +138,9 @@ ON_NORMAL_M = 0.15
 """...unless it is this close to the normal already."""
 ARRIVED_M = 0.15
 """...and is there when this close to it (by the commands' account)."""
+DOOR_LINE_AGREE_M = 0.5
+"""Out of the door, a wall behind read this close to where the commands put the door's line is the
+door's wall (farther or nearer: the room seen back through the doorway, a jamb)."""
 END_AHEAD_M = 1.0
 """The forward sonars read a wall nearer than this, with the turn's side open beyond it: the robot
 stands in the middle of the hallway that crosses the end of its own (a T, :class:`TakeSideHallway`)."""
@@ -318,9 +321,10 @@ class _PassOut:
     2. **square** -- turn in place to face along the door's normal (:class:`_FrameTurn`);
     3. **out** -- drive along the normal, steered back onto it, through the doorway; done in the
        hallway's middle: the wall ahead no farther than the door's wall behind (as the sonars read
-       it, :meth:`HeadingTracker.wall_across`, when within :data:`HALF_HALLWAY_MAX_M`; else -- the
-       beams behind looking back into the room through the doorway -- as far as the commands put
-       the door's line), or the robot :data:`HALF_HALLWAY_MAX_M` past the door's line."""
+       it, :meth:`HeadingTracker.wall_across`, when within :data:`DOOR_LINE_AGREE_M` of the door's
+       line by the commands; else -- the beams behind looking back into the room through the
+       doorway -- as far as the commands put that line), or the robot :data:`HALF_HALLWAY_MAX_M`
+       past the door's line."""
 
     def __init__(self, heading: HeadingTracker, door: Door) -> None:
         self.heading = heading
@@ -351,11 +355,11 @@ class _PassOut:
             self.stage = "out"
         if beyond >= ROBOT_RADIUS:
             behind = self.heading.wall_across(self.normal + math.pi)
-            if behind is None or not ROBOT_RADIUS <= behind <= HALF_HALLWAY_MAX_M:
-                # the wall behind not seen (the beams behind look back through the doorway into the
-                # room): the door's line is where the commands put it
+            if behind is None or abs(behind - beyond) > DOOR_LINE_AGREE_M:
+                # the wall behind not seen where the door's line is (the beams behind look back
+                # through the doorway into the room): the door's line is where the commands put it
                 behind = beyond
-            ahead = self.heading.wall_across(self.normal)
+            ahead = self.heading.wall_across(self.normal, nearest=True)  # a door opposite: its jambs
             if beyond >= HALF_HALLWAY_MAX_M or (ahead is not None and ahead <= behind):
                 return np.zeros(2), True
         # back onto the normal: aim at a point on it one metre on
