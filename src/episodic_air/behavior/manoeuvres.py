@@ -246,9 +246,14 @@ class _FrameTurn:
             return np.zeros(2), True
         if abs(err) > SLOW_TURN_RAD:
             return _rotate(math.copysign(1.0, err), sonar, bumpers), False
-        # a slow vector at the angle that makes the blend turn by about half the error this tick
+        # a slow vector at the angle that makes the blend turn by about half the error this tick; no
+        # push off the walls (the robot is round: turning in place it meets nothing, and near a
+        # jamb the push would outweigh so slow a vector and the heading would never settle)
         angle = max(-math.pi / 2, min(math.pi / 2, TURN_GAIN * err))
-        return FINE_TURN_MAG * np.array([math.cos(angle), math.sin(angle)]) + _sum(_AVOID_ONLY, sonar, bumpers), False
+        vec = FINE_TURN_MAG * np.array([math.cos(angle), math.sin(angle)])
+        if np.any(np.asarray(bumpers) > 0):
+            vec = vec + _sum(_AVOID_ONLY, sonar, bumpers)
+        return vec, False
 
 
 class _Pass:
