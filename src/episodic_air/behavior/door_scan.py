@@ -17,7 +17,7 @@ of :class:`~episodic_air.behavior.heading.HeadingTracker`, the sonar's place on 
 3. **The door**: those readings grouped by the wall they pass and where along it they cross
    (gaps over :data:`CLUSTER_GAP_M` split groups; a group spread wider than any door,
    :data:`DOOR_SPAN_MAX_M`, looks past a nearer face, a box, not through a door); the door is the
-   group of most readings (ties: deepest). Its bearing from the robot (frame) is that of the group's median crossing point.
+   group of most readings deeper than :data:`DEEP_M`, then of most readings (ties: deepest). Its bearing from the robot (frame) is that of the group's median crossing point.
 
 Sensors and commands only: the frame comes from the sonar ring, the turn from the commands.
 """
@@ -54,6 +54,9 @@ THROUGH_M = 0.6
 a cone whose nearest ray passes the door reads the wall beside it farther on)."""
 CLUSTER_GAP_M = 0.35
 """Crossing points of through-readings farther apart than this along a wall are two openings."""
+DEEP_M = 1.2
+"""Through-readings this far beyond the closed room read the space beyond a door (a hallway is wider);
+the group with most of them is the door, before the count of all its readings."""
 DOOR_SPAN_MAX_M = 2.0
 """Through-readings whose crossings spread wider than this along the wall are not one door."""
 NO_ECHO_SHARE = 0.25
@@ -203,7 +206,10 @@ class DoorScan:
         if not groups:
             return None
         depth = r - r_hat
-        k, along_c, members = max(groups, key=lambda g: (len(g[2]), float(np.max(depth[g[2]]))))
+        # a group that reads the space beyond (a hallway) beats one that only reads a little past a
+        # nearer face (a box before the wall, the wall beside a door's jamb)
+        k, along_c, members = max(groups, key=lambda g: (int(np.sum(depth[g[2]] > DEEP_M)), len(g[2]),
+                                                         float(np.max(depth[g[2]]))))
         n = normals[k]
         x = d[k] * math.cos(n) - along_c * math.sin(n)
         y = d[k] * math.sin(n) + along_c * math.cos(n)
