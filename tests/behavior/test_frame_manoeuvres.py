@@ -151,3 +151,67 @@ def test_room_scan_finds_the_door_from_the_centre_and_from_inside_it() -> None:
         scan.add(_read(_room(5.0, 4.0), (2.5, 2.0, yaw), rng), yaw)
     closed = scan.door()
     assert closed is None or closed.readings < 4
+
+
+def _box(cx: float, cy: float, sx: float, sy: float) -> np.ndarray:
+    x0, x1, y0, y1 = cx - sx / 2, cx + sx / 2, cy - sy / 2, cy + sy / 2
+    return np.array([[[x0, y0], [x1, y0]], [[x1, y0], [x1, y1]], [[x1, y1], [x0, y1]], [[x0, y1], [x0, y0]]])
+
+
+def _scan(segs: np.ndarray, pose: tuple[float, float, float], rng: np.random.Generator,
+          dropout: float = 0.02) -> DoorScan:
+    """A whole turn in place (40 rings 9 deg apart) with 2 deg of heading noise."""
+    scan = DoorScan()
+    for t in range(40):
+        yaw = pose[2] + t * math.radians(9.0)
+        r = sonar_scan(segs, (pose[0], pose[1], yaw)) + rng.normal(0.0, 0.05, 16)
+        r[rng.random(16) < dropout] = 5.0
+        scan.add(np.clip(r, 0.05, 5.0), yaw + math.radians(rng.normal(0.0, 2.0)))
+    return scan
+
+
+def test_a_wall_beyond_the_sonars_range_is_unknown_not_a_false_pile() -> None:
+    """A 7 m room seen from near one end: the far wall is beyond the 5 m sonar, the scan leaves it
+    unknown and finds the door; the other walls are where the geometry puts them."""
+    rng = np.random.default_rng(3)
+    for _ in range(8):
+        a, b = 7.0, rng.uniform(3.0, 4.0)
+        c, w = rng.uniform(0.8, 1.6), rng.uniform(0.9, 1.3)
+        x, y = rng.uniform(1.0, 1.4), rng.uniform(1.0, 1.5)
+        segs = np.concatenate([_room(a, b, (c, w)), _hallway(3.0)[:1] - np.array([0.0, 1.5])])
+        scan = _scan(segs, (x, y, rng.uniform(-math.pi, math.pi)), rng)
+        walls = scan.walls()  # east, north, west, south from the turn's centre
+        assert not np.isfinite(walls[0]), walls
+        np.testing.assert_allclose(walls[1:], [b - y, x, y], atol=0.3)
+        door = scan.door()
+        assert door is not None and abs(math.degrees(wrap(door.bearing - math.atan2(-y, c - x)))) < 15.0
+
+
+def test_a_box_before_the_far_wall_makes_no_door() -> None:
+    """A box against the far wall to one side of the robot: the beams past its face read the wall 0.75 m
+    on, which is no door; the door (the room's geometry: the reference) is found."""
+    rng = np.random.default_rng(4)
+    hits = n = 0
+    for _ in range(20):
+        a, b = rng.uniform(3.5, 5.0), rng.uniform(4.5, 5.5)
+        c, w = rng.uniform(1.0, a - 1.0), rng.uniform(0.9, 1.3)
+        x, y = rng.uniform(1.2, a - 1.2), rng.uniform(1.0, 1.6)
+        bx = x + rng.choice([-1.0, 1.0]) * rng.uniform(0.9, 1.3)
+        box = _box(bx, b - 0.55, 0.7, 0.7)  # 0.2 m off the far wall: its face 0.75 m before it
+        segs = np.concatenate([_room(a, b, (c, w)), _hallway(3.0)[:1] - np.array([0.0, 1.5]), box])
+        scan = _scan(segs, (x, y, rng.uniform(-math.pi, math.pi)), rng)
+        door = scan.door()
+        n += 1
+        hits += door is not None and abs(math.degrees(wrap(door.bearing - math.atan2(-y, c - x)))) < 15.0
+    assert hits >= 0.9 * n, (hits, n)  # measured 20 of 20
+
+
+def test_dropouts_make_no_door_in_a_closed_room() -> None:
+    """The simulator's dropouts (2 % of readings at the maximum range): a closed room shows no door with
+    the readings of one, in 30 rooms (at 4 % some do: a known limit)."""
+    for seed in range(30):
+        rng = np.random.default_rng(seed)
+        a, b = rng.uniform(3.0, 6.0), rng.uniform(3.0, 5.0)
+        scan = _scan(_room(a, b), (rng.uniform(1.0, a - 1.0), rng.uniform(1.0, b - 1.0), 0.0), rng, dropout=0.02)
+        door = scan.door()
+        assert door is None or door.readings < 4, (seed, door)
