@@ -10,14 +10,18 @@ of :class:`~episodic_air.behavior.heading.HeadingTracker`, the sonar's place on 
    rectangular room lie across it at a distance ``d_k``. Each beam within :data:`WALL_CONE_RAD`
    of ``n_k`` puts the wall at ``o . n_k + r cos(e)``, ``e`` the angle from ``n_k`` to the cone's
    nearest ray (the cone returns its nearest point), and ``d_k`` is the nearest distance many of
-   them agree on (:func:`_mode`).
+   them agree on from both sides of the robot's line to the wall (:func:`_mode`); ``inf`` where
+   none do (a wall beyond the sonar's range).
 2. **The readings through the walls** (Eq 2): the range a beam would read if the room were closed,
    ``r_hat = min_k (d_k - o . n_k) / cos(e_k)``, against what it read; ``r > r_hat +``
    :data:`THROUGH_M` looks through the wall it would have hit.
 3. **The door**: those readings grouped by the wall they pass and where along it they cross
    (gaps over :data:`CLUSTER_GAP_M` split groups; a group spread wider than any door,
-   :data:`DOOR_SPAN_MAX_M`, looks past a nearer face, a box, not through a door); the door is the
-   group of most readings deeper than :data:`DEEP_M`, then of most readings (ties: deepest). Its bearing from the robot (frame) is that of the group's median crossing point.
+   :data:`DOOR_SPAN_MAX_M`, looks past a nearer face, a box, not through a door; with no echo
+   through any wall, the no-echo readings, a group holding :data:`NO_ECHO_SHARE` of the beams
+   crossing there at least); the door is the group of most readings deeper than :data:`DEEP_M`,
+   then of most readings (ties: deepest). Its bearing from the robot (frame) is that of the
+   group's median crossing point.
 
 Sensors and commands only: the frame comes from the sonar ring, the turn from the commands.
 """

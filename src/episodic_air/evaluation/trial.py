@@ -104,9 +104,10 @@ def _refused_rows(name: str, cond: str, seed: int, plan: TrialPlan, office: Offi
     rows = []
     for i, leg in enumerate(plan.legs):
         start = plan.from_rooms[i]
-        pose = plan.trial.pose if i == 0 or start is None else (*office.rooms[start].center, 0.0)
+        x, y, yaw = plan.trial.pose if i == 0 or start is None else (*office.rooms[start].center, 0.0)
+        pose = (float(x), float(y), float(yaw))
         row = TrialResult(name, cond, seed, i, start, leg.goal_room, False, 0.0, leg_floor(office, pose, leg.goal_room),
-                          0.0, 0, 0, None, tuple(float(v) for v in pose)).as_dict()
+                          0.0, 0, 0, None, pose).as_dict()
         row["controller_config"] = None
         row["refused"] = why
         rows.append(row)
