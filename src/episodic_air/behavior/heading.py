@@ -27,9 +27,9 @@ robot's heading when the tracker was reset, snapped to the frame) advances by ea
 and is then set to the multiple of 90 deg plus the measured frame offset nearest to it, when the
 ring supports a measurement (:data:`MIN_SUPPORT` echoes on walls) and the fit lies within
 :data:`MAX_JUMP_RAD` (plus the drift since the last fit taken) of the commands' account: a fit
-farther off is a mis-fit, not a slip of the commands. The commands also give ``travelled`` (the
-forward travel) and ``position`` (the travel laid along the tracked heading, in the frame): a few
-metres' account of where the robot went, for a manoeuvre that drives to a place it perceived.
+farther off is a mis-fit, not a slip of the commands. The commands also give ``position`` (the commanded
+travel laid along the tracked heading, in the frame): a few metres' account of where the robot went,
+for a manoeuvre that drives to a place it perceived.
 """
 
 from __future__ import annotations
@@ -160,7 +160,6 @@ class HeadingTracker:
         """Forget everything: the heading starts at 0, and the first measurement snaps it to the frame."""
         self.psi = 0.0
         self.measured = False  # whether a ring has yet supported a fit of the frame
-        self.travelled = 0.0  # the forward travel commanded since the reset (m)
         self.position = np.zeros(2)  # where the commands put the robot since the reset (m, the frame of psi)
         self._unfitted = 0  # measurements since the last fit was taken
         self._rings: deque[Ring] = deque(maxlen=MEMORY_TICKS)
@@ -176,7 +175,6 @@ class HeadingTracker:
         mid = self.psi + dyaw / 2.0
         self.position = self.position + v * CONTROL_DT * np.array([math.cos(mid), math.sin(mid)])
         self.psi += dyaw
-        self.travelled += v * CONTROL_DT
 
     def measure(self) -> float:
         """The heading (rad) after fitting the frame to the remembered rings (the commands alone when

@@ -420,14 +420,15 @@ class ThroughDoor(ManoeuvreRun):
             if psi - self._scan_start < 2 * math.pi + SCAN_EXTRA_RAD:
                 return _rotate(1.0, sonar, bumpers)
             door = self._scan.door()
+            hallway = _in_hallway(self._scan.walls())
             faint = door is not None and door.readings < SCAN_MIN_READINGS
-            if (not _in_hallway(self._scan.walls()) and faint and not self._rescanned and door is not None
+            if (not hallway and faint and not self._rescanned and door is not None
                     and door.distance > CONFIRM_FROM_M + ARRIVED_M):
                 # a door seen by a few beams only, far off: scan again from nearer to it
                 bearing = np.array([math.cos(door.bearing), math.sin(door.bearing)])
                 self._closer = self.heading.position + (door.distance - CONFIRM_FROM_M) * bearing
                 self._go("closer")
-            elif _in_hallway(self._scan.walls()) or door is None or faint:
+            elif hallway or door is None or faint:
                 # in a hallway a scan would take a door of the rooms along it for the way out
                 self._go("align")
             else:
