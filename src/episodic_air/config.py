@@ -304,12 +304,25 @@ class RecoveryConfig:
     or no episode is matched (Eq 16: all novel)."""
     lost_events: int = 3
     """Events in a row the lost condition must hold; also the least number of events between two spreads."""
+    relocalise_on_misfit: bool = False
+    """Spread every belief over all events when the readings keep fitting the believed place much worse
+    than the best place anywhere in the recalled episodes: Page's CUSUM over each event's misfit (the
+    median over the recalled episodes of max_q log p(o | e_q) - log sum_q pred(e_q) p(o | e_q), nats),
+    ``S <- max(0, S + misfit - misfit_drift_nats)``, alarmed at ``S > misfit_alarm_nats``."""
+    misfit_drift_nats: float = 1.5
+    """The misfit an event may show without adding to the CUSUM (nats; above the median misfit of
+    runs that stay on the route)."""
+    misfit_alarm_nats: float = 6.0
+    """The CUSUM at which the beliefs are spread (nats)."""
 
     def validate(self, prefix: str = "recovery") -> None:
         _check(f"{prefix}.start_misfit_nats", self.start_misfit_nats > 0.0 and math.isfinite(self.start_misfit_nats),
                "a number > 0", self.start_misfit_nats)
         _check(f"{prefix}.start_events", self.start_events >= 1, "an integer >= 1", self.start_events)
         _check(f"{prefix}.lost_events", self.lost_events >= 1, "an integer >= 1", self.lost_events)
+        for key in ("misfit_drift_nats", "misfit_alarm_nats"):
+            value = getattr(self, key)
+            _check(f"{prefix}.{key}", value > 0.0 and math.isfinite(value), "a number > 0", value)
 
 
 @dataclass(frozen=True)

@@ -1,4 +1,5 @@
-"""Belief-weighted selection (selection.rule = "belief") and recovery (an unknown start, a lost belief)."""
+"""Belief-weighted selection (selection.rule = "belief") and recovery (an unknown start, a lost belief,
+a wrong place held)."""
 
 from __future__ import annotations
 
@@ -8,7 +9,8 @@ import pytest
 from episodic_air.config import AIRConfig, MatchingConfig, SelectionConfig, default_config
 from episodic_air.episodic.likelihood import sigma_vector
 from episodic_air.episodic.matching import Chain, EventMatcher, Match
-from episodic_air.episodic.recovery import Recovery, spread_beliefs, start_misfit
+from episodic_air.episodic.motion import MotionModel
+from episodic_air.episodic.recovery import Recovery, belief_misfit, spread_beliefs, start_misfit
 from episodic_air.episodic.selection import UtilityCache, select_behavior, select_by_belief
 
 
@@ -61,20 +63,20 @@ def test_an_unknown_start_is_spread_and_a_known_one_is_not() -> None:
     m, chains, sigma = _matcher(cfg)
     rec = Recovery(cfg.recovery, cfg.likelihood, sigma)
     middle = np.array([3.0, 3.0])  # the place of e_7: far from the first 5 events' readings
-    assert rec.before_update(m, chains, middle)
+    assert rec.before_update(m, chains, middle, 0)
     assert m.update(middle, 0)[0].argmax == 6  # spread, then the sensor model finds e_7 at once
-    assert not rec.before_update(m, chains, middle)  # only a run's first cycle is a start
+    assert not rec.before_update(m, chains, middle, 0)  # only a run's first cycle is a start
     m, chains, _ = _matcher(cfg)
     rec = Recovery(cfg.recovery, cfg.likelihood, sigma)
-    assert not rec.before_update(m, chains, np.array([0.0, 0.0]))  # the episodes' own start: kept
+    assert not rec.before_update(m, chains, np.array([0.0, 0.0]), 0)  # the episodes' own start: kept
     assert m.belief(0)[0] == 1.0  # still on the virtual event 0
     m, chains, _ = _matcher(cfg)
     rec.reset()
     rec.forget_start()  # the caller says the start is unknown: spread whatever the reading
-    assert rec.before_update(m, chains, np.array([0.0, 0.0])) and m.belief(0)[0] == 0.0
+    assert rec.before_update(m, chains, np.array([0.0, 0.0]), 0) and m.belief(0)[0] == 0.0
     off = Recovery(AIRConfig().recovery, cfg.likelihood, sigma)  # the paper: never
     m, chains, _ = _matcher(cfg)
-    assert not off.before_update(m, chains, middle)
+    assert not off.before_update(m, chains, middle, 0)
 
 
 def test_a_start_the_caller_knows_is_not_spread_by_the_misfit_test_once() -> None:
@@ -83,15 +85,15 @@ def test_a_start_the_caller_knows_is_not_spread_by_the_misfit_test_once() -> Non
     rec = Recovery(cfg.recovery, cfg.likelihood, sigma)
     middle = np.array([3.0, 3.0])  # a misfit to the starts: spread, unless the caller knows the start
     rec.know_start()
-    assert not rec.before_update(m, chains, middle) and m.belief(0)[0] == 1.0
+    assert not rec.before_update(m, chains, middle, 0) and m.belief(0)[0] == 1.0
     m, chains, _ = _matcher(cfg)
     rec.reset()  # the next run: known no longer, the misfit test is back
-    assert rec.before_update(m, chains, middle)
+    assert rec.before_update(m, chains, middle, 0)
     m, chains, _ = _matcher(cfg)
     rec.reset()
     rec.know_start()
     rec.forget_start()  # the later word wins: unknown
-    assert rec.before_update(m, chains, np.array([0.0, 0.0]))
+    assert rec.before_update(m, chains, np.array([0.0, 0.0]), 0)
 
 
 def test_a_belief_at_every_episodes_end_is_spread_after_lost_events() -> None:
@@ -127,3 +129,72 @@ def test_spread_beliefs_by_hand() -> None:
     np.testing.assert_allclose(m.belief(1), [0.0, 0.5, 0.5])
     with pytest.raises(ValueError, match="weight"):
         spread_beliefs(m, 1.5)
+
+
+def test_belief_misfit_by_hand() -> None:
+    # the default's motion: stay 2 f_p(0), f_p(d; 1) = e^-1 / d!; a belief on e_1 predicts e_1, e_2, e_3 as
+    # 2 : 1 : 1/2 (= 4/7, 2/7, 1/7); the reading fits e_3 best (log-likelihood 0, the others -5)
+    motion = MotionModel(default_config().matching)
+    ll = np.array([-5.0, -5.0, 0.0])
+    misfit = belief_misfit(ll, np.array([0.0, 1.0, 0.0, 0.0]), motion, np.zeros(3, np.int32), 0)
+    assert misfit == pytest.approx(-np.log(4 / 7 * np.exp(-5) + 2 / 7 * np.exp(-5) + 1 / 7))
+    # the belief already predicts the best event: no misfit
+    assert belief_misfit(ll, np.array([0.0, 0.0, 0.0, 1.0]), motion, np.zeros(3, np.int32), 0) == pytest.approx(0.0)
+
+
+@pytest.mark.parametrize("cfg", [default_config().matching, MatchingConfig(epsilon_m=0.01, kappa_m=0.3, stay_weight=0.5)])
+def test_belief_misfit_against_the_full_motion_matrix(cfg: MatchingConfig) -> None:
+    # the independent reference: Eq 13-14 built in full (MotionModel.matrix, cut to the window as the
+    # limited transitions are), the prediction b T, and the log of the predicted likelihood summed naively
+    motion = MotionModel(cfg)
+    rng = np.random.default_rng(11)
+    for _ in range(20):
+        n = int(rng.integers(2, 30))
+        behaviors = rng.integers(0, 3, n).astype(np.int32)
+        executed = int(rng.integers(0, 3))
+        belief = rng.dirichlet(np.ones(n + 1)) * (rng.uniform(size=n + 1) < 0.4)
+        belief[1 + int(rng.integers(n))] += 0.1
+        belief /= belief.sum()
+        ll = rng.normal(-3.0, 2.0, n)
+        full = motion.matrix(behaviors, executed)
+        idx = np.arange(n + 1)
+        full[idx[None, :] - idx[:, None] > cfg.window] = cfg.epsilon_m  # the limited transitions: d <= window
+        full[:, 0] = 0.0
+        pred = belief @ full
+        w = pred[1:] / pred[1:].sum()
+        want = ll.max() - np.log(np.sum(w * np.exp(ll)))
+        got = belief_misfit(ll, belief, motion, behaviors, executed)
+        assert got == pytest.approx(want, rel=1e-9, abs=1e-9) and got >= 0.0
+
+
+def test_a_wrong_place_held_is_spread_when_the_misfits_cusum_alarms() -> None:
+    # an alarm high enough that one event's misfit does not reach it: the sum over events does
+    cfg = default_config().with_(recovery__relocalise_on_misfit=True, recovery__misfit_alarm_nats=40.0)
+    m, chains, sigma = _matcher(cfg)
+    rec = Recovery(cfg.recovery, cfg.likelihood, sigma)
+    start = np.array([0.0, 0.0])
+    assert not rec.before_update(m, chains, start, 0)  # the first cycle: the start fits, kept
+    m.update(start, 0)
+    far = np.array([4.5, 4.5])  # the robot now reads e_10's place; the belief is near e_1
+    drift, alarm = cfg.recovery.misfit_drift_nats, cfg.recovery.misfit_alarm_nats
+    cusum, fired_at = 0.0, None
+    for k in range(1, 30):
+        misfits = [belief_misfit(rec._model(chains[eid]).log_likelihood(far), m.belief(i), m.motion,
+                                 chains[eid].behaviors, 0) for i, eid in enumerate(m.episode_ids)]
+        cusum = max(0.0, cusum + float(np.median(misfits)) - drift)  # Page's CUSUM, by hand
+        spread = rec.before_update(m, chains, far, 0)
+        assert spread == (cusum > alarm)
+        if spread:
+            fired_at = k
+            assert np.all(m.belief(0)[1:] == pytest.approx(0.1))  # uniform over e_1..e_10
+            break
+        m.predict(0)  # the belief moves on but no reading pulls it (stays near the start)
+    assert fired_at is not None and fired_at >= 2
+    m.update(far, 0)
+    assert m.matches()[0].argmax == 9  # spread, the sensor model finds e_10
+    # the paper's recovery and the default's (the rule off): never
+    for off in (AIRConfig().recovery, default_config().recovery):
+        m, chains, _ = _matcher(cfg)
+        rec = Recovery(off, cfg.likelihood, sigma)
+        rec.know_start()
+        assert not any(rec.before_update(m, chains, far, 0) for _ in range(30))

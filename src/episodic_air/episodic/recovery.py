@@ -24,7 +24,20 @@ two situations never resolve by filtering alone:
   behavior is backed (Eq 19) and the fallback runs until the time limit. :meth:`Recovery.lost`
   says when to spread every belief again and match the same event once more: on
   ``recovery.lost_events`` events in a row every tracked belief has half its mass or more on its
-  episode's last two events, or no episode is matched at all (Eq 16 novel everywhere).
+  episode's last two events, or no episode is matched at all (Eq 16 novel everywhere);
+* **a wrong place held** -- a belief that sits on a wrong place of its episode (the robot was moved,
+  or the filter locked onto a look-alike) is not at the episode's end, and with epsilon_m = 0 no
+  reading can pull it elsewhere. Each event's reading is scored against the belief's prediction:
+
+      misfit_E = max_q log p(o | e_q) - log sum_q pred_E(e_q) p(o | e_q)          (Eq 11-14, nats)
+
+  where pred_E is the prediction step of Eq 11 (the motion model of Eq 13-14 applied to the last
+  belief, normalised): a log-likelihood ratio of "the robot is at the best event anywhere in E"
+  against "it is where the belief predicts" (>= 0). The median over the recalled episodes drives
+  Page's CUSUM, ``S <- max(0, S + misfit - drift)``; at ``S > alarm`` every belief is spread
+  (:meth:`Recovery.before_update`, ``recovery.relocalise_on_misfit``). A run on its route shows
+  misfits below the drift most of the time, so S stays near 0; a kidnapped robot's readings fit
+  somewhere else event after event, and S climbs.
 
 Nothing here changes the filter between those moments.
 """
@@ -40,8 +53,9 @@ from numpy.typing import NDArray
 from episodic_air.config import LikelihoodConfig, RecoveryConfig
 from episodic_air.episodic.likelihood import SensorModel
 from episodic_air.episodic.matching import Chain, EventMatcher, Match
+from episodic_air.episodic.motion import MotionModel
 
-__all__ = ["END_EVENTS", "Recovery", "spread_beliefs", "start_misfit"]
+__all__ = ["END_EVENTS", "Recovery", "belief_misfit", "spread_beliefs", "start_misfit"]
 
 FloatArray = NDArray[np.float64]
 StartKnowledge = Literal["test", "unknown", "known"]
@@ -75,6 +89,31 @@ def start_misfit(log_likelihood: FloatArray, start_events: int) -> float:
     return max(0.0, float(body.max() - log_likelihood[:start_events].max()))
 
 
+def belief_misfit(log_likelihood: FloatArray, belief: FloatArray, motion: MotionModel, behaviors: NDArray[np.int32],
+                  executed: int) -> float:
+    """``max_q log p(o | e_q) - log sum_q pred(e_q) p(o | e_q)`` (nats, >= 0; see the module doc).
+
+    ``log_likelihood`` (n,) is Eq 12 for each event, ``belief`` (n + 1,) the last belief over (virtual
+    event 0, e_1..e_n), ``behaviors`` (n,) the events' behaviors and ``executed`` b_tau. pred is the
+    motion model of Eq 13-14 applied to the belief (the stay term, the kappa_m factor and the floor
+    epsilon_m as the filter has them), normalised over e_1..e_n. 0 when nothing is predicted anywhere.
+    """
+    b = np.asarray(belief, dtype=np.float64)
+    pred = motion.stay * b
+    for d in range(1, min(motion.window, b.shape[0] - 1) + 1):
+        pred[d:] += motion.band[d] * b[:-d]
+    events = pred[1:] * motion.weight(behaviors, executed)
+    if motion.epsilon_m > 0.0:
+        events += motion.epsilon_m * float(b.sum())
+    total = float(events.sum())
+    if not total > 0.0:
+        return 0.0
+    ll = np.asarray(log_likelihood, dtype=np.float64)
+    held = events > 0.0
+    predicted = float(np.logaddexp.reduce(ll[held] + np.log(events[held] / total)))  # in log space
+    return max(0.0, float(ll.max()) - predicted)
+
+
 class Recovery:
     """The ``recovery`` rules around one :class:`~episodic_air.episodic.matching.EventMatcher` (see the module doc).
 
@@ -93,12 +132,14 @@ class Recovery:
         self._next_start: StartKnowledge = "test"  # what the next run's first cycle knows of its start
         self._streak = 0
         self._since = config.lost_events
+        self._cusum = 0.0  # Page's CUSUM of the misfits since the last spread (nats)
 
     def reset(self) -> None:
         """A new episode: its first matching cycle is a start again (a forgotten start stays forgotten)."""
         self._first = True
         self._streak = 0
         self._since = self.config.lost_events
+        self._cusum = 0.0
 
     def forget_start(self) -> None:
         """The next run's start is unknown (e.g. the last leg did not arrive): its first belief is spread."""
@@ -117,10 +158,12 @@ class Recovery:
             self._models[chain.episode_id] = model
         return model
 
-    def before_update(self, matcher: EventMatcher, chains: Mapping[int, Chain], observation: FloatArray) -> bool:
-        """At a run's first matching cycle, spread every belief if the start is unknown; True if it did."""
+    def before_update(self, matcher: EventMatcher, chains: Mapping[int, Chain], observation: FloatArray,
+                      executed: int) -> bool:
+        """Before a matching cycle: at a run's first, spread every belief if the start is unknown; at
+        the others, if the misfits' CUSUM alarms (see the module doc). True if the beliefs were spread."""
         if not self._first:
-            return False
+            return self._misfit_alarm(matcher, chains, observation, executed)
         self._first = False
         start, self._next_start = self._next_start, "test"
         ids = matcher.episode_ids
@@ -132,9 +175,28 @@ class Recovery:
             misfits = [start_misfit(self._model(chains[eid]).log_likelihood(observation), k) for eid in ids]
             unknown = sum(g > self.config.start_misfit_nats for g in misfits) * 2 > len(misfits)
         if unknown:
-            spread_beliefs(matcher)
-            self.spreads += 1
+            self._spread(matcher)
         return unknown
+
+    def _spread(self, matcher: EventMatcher) -> None:
+        spread_beliefs(matcher)
+        self.spreads += 1
+        self._streak, self._since, self._cusum = 0, 0, 0.0
+
+    def _misfit_alarm(self, matcher: EventMatcher, chains: Mapping[int, Chain], observation: FloatArray,
+                      executed: int) -> bool:
+        """Page's CUSUM of the median misfit over the tracked episodes; at the alarm, spread (True)."""
+        cfg = self.config
+        ids = matcher.episode_ids
+        if not cfg.relocalise_on_misfit or not ids:
+            return False
+        misfits = [belief_misfit(self._model(chains[eid]).log_likelihood(observation), matcher.belief(i),
+                                 matcher.motion, chains[eid].behaviors, executed) for i, eid in enumerate(ids)]
+        self._cusum = max(0.0, self._cusum + float(np.median(misfits)) - cfg.misfit_drift_nats)
+        if self._cusum <= cfg.misfit_alarm_nats:
+            return False
+        self._spread(matcher)
+        return True
 
     def lost(self, matcher: EventMatcher, matches: Sequence[Match]) -> bool:
         """After an update: True when the beliefs should be spread and the event matched again (and
@@ -147,7 +209,5 @@ class Recovery:
         self._streak = self._streak + 1 if at_end else 0
         if self._streak < self.config.lost_events or self._since < self.config.lost_events:
             return False
-        spread_beliefs(matcher)
-        self.spreads += 1
-        self._streak, self._since = 0, 0
+        self._spread(matcher)
         return True

@@ -185,7 +185,7 @@ class EpisodicSubsystem:
         assert sampled is not None  # every other path has returned above
         recalled = self._recollect(goal)  # Eq 9-10
         executed = event_behavior  # b_tau: what ran up to this event
-        spread = self.recovery.before_update(self.matcher, self.recalled_episodes, sampled.observation)
+        spread = self.recovery.before_update(self.matcher, self.recalled_episodes, sampled.observation, executed)
         matches = self.matcher.update(sampled.observation, executed)  # Eq 11-17
         if self.recovery.lost(self.matcher, matches):  # every belief at its episode's end: spread, match again
             matches = self.matcher.update(sampled.observation, executed)
