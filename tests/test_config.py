@@ -22,6 +22,18 @@ def test_roundtrip(tmp_path: Path) -> None:
     assert load_config(tmp_path / "c.toml") == cfg
 
 
+def test_a_file_names_the_preset_it_changes(tmp_path: Path) -> None:
+    # without a preset the file's keys sit on the paper's values; with one, on that preset's
+    (tmp_path / "floor.toml").write_text("[matching]\nepsilon_m = 0.01\n", encoding="utf-8")
+    (tmp_path / "default_floor.toml").write_text('preset = "default"\n[matching]\nepsilon_m = 0.01\n', encoding="utf-8")
+    assert load_config(tmp_path / "floor.toml") == paper_config().with_(matching__epsilon_m=0.01)
+    assert load_config(tmp_path / "default_floor.toml") == default_config().with_(matching__epsilon_m=0.01)
+    (tmp_path / "bad.toml").write_text('preset = "defualt"\n', encoding="utf-8")
+    with pytest.raises(ConfigError, match=r"bad.toml: config key 'preset': expected 'paper' or 'default'") as err:
+        load_config(tmp_path / "bad.toml")
+    assert len(str(err.value).splitlines()) == 1
+
+
 def test_unknown_key_named() -> None:
     with pytest.raises(ConfigError, match="matching.bogus"):
         config_from_dict({"matching": {"bogus": 1}})
@@ -209,7 +221,7 @@ def test_the_core_holds_no_departure_measured_and_not_adopted() -> None:
     assert DEPARTURES == RETIRED_KEYS | moved_to_plugins
     size = config_size()
     assert size["off_by_default_names"] == sorted(f"experimental.{f.name}" for f in fields(ExperimentalConfig))
-    assert size["settings"] == sum(size["sections"].values()) == 40
+    assert size["settings"] == sum(size["sections"].values()) == 43
     for key in DEPARTURES:
         section, name = key.split(".")
         with pytest.raises(ConfigError, match=key):

@@ -420,8 +420,10 @@ def default_config() -> AIRConfig:
       (``selection.rule = "belief"``), so that one episode an event ahead does not decide alone;
     * episodes recalled by their goal's name, not its look (Eq 10), so that look-alike rooms stay
       distinct goals in one memory;
-    * the beliefs spread over every event when the start is unknown or the robot is lost
-      (``recovery``).
+    * the beliefs spread over every event when the start is unknown, the robot is lost, or the
+      readings keep fitting another place than the believed one (``recovery``: the start's misfit
+      at 2 nats, the misfit CUSUM at drift 1.5 and alarm 6 nats, chosen on tuning buildings 0-39 and
+      checked on 40-63: ``docs/tuning/misfit_recovery/``).
     """
     return AIRConfig().with_(
         sampling__sensors=(0, 7, 8, 15),
@@ -437,7 +439,9 @@ def default_config() -> AIRConfig:
         recollection__key="name",
         selection__rule="belief",
         recovery__spread_unknown_start=True,
+        recovery__start_misfit_nats=2.0,
         recovery__relocalise_when_lost=True,
+        recovery__relocalise_on_misfit=True,
     )
 
 
@@ -537,8 +541,23 @@ def _build(cls: Any, data: Any, prefix: str) -> Any:
     return cls(**kwargs)
 
 
+def _overlaid(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
+    """``base`` (tuples read as TOML lists) with ``over``'s keys written over it, table by table."""
+    out = {k: _overlaid(v, {}) if isinstance(v, dict) else list(v) if isinstance(v, tuple) else v
+           for k, v in base.items()}
+    for k, v in over.items():
+        out[k] = _overlaid(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
+    return out
+
+
 def config_from_dict(data: dict[str, Any]) -> AIRConfig:
-    """Build a validated :class:`AIRConfig` from nested dicts (missing keys take defaults)."""
+    """Build a validated :class:`AIRConfig` from nested dicts: missing keys take the paper's values, or
+    those of the preset a top-level ``preset`` key names (``preset = "default"``: the default plus the
+    file's keys)."""
+    if "preset" in data:
+        name = data["preset"]
+        _check("preset", isinstance(name, str) and name in PRESETS, " or ".join(repr(k) for k in PRESETS), name)
+        data = _overlaid(config_to_dict(PRESETS[name]()), {k: v for k, v in data.items() if k != "preset"})
     cfg: AIRConfig = _build(AIRConfig, data, "")
     return cfg
 

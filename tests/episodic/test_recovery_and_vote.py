@@ -169,7 +169,7 @@ def test_belief_misfit_against_the_full_motion_matrix(cfg: MatchingConfig) -> No
 
 def test_a_wrong_place_held_is_spread_when_the_misfits_cusum_alarms() -> None:
     # an alarm high enough that one event's misfit does not reach it: the sum over events does
-    cfg = default_config().with_(recovery__relocalise_on_misfit=True, recovery__misfit_alarm_nats=40.0)
+    cfg = default_config().with_(recovery__misfit_alarm_nats=40.0)
     m, chains, sigma = _matcher(cfg)
     rec = Recovery(cfg.recovery, cfg.likelihood, sigma)
     start = np.array([0.0, 0.0])
@@ -192,8 +192,8 @@ def test_a_wrong_place_held_is_spread_when_the_misfits_cusum_alarms() -> None:
     assert fired_at is not None and fired_at >= 2
     m.update(far, 0)
     assert m.matches()[0].argmax == 9  # spread, the sensor model finds e_10
-    # the paper's recovery and the default's (the rule off): never
-    for off in (AIRConfig().recovery, default_config().recovery):
+    # the paper's recovery, and the default's with the rule off: never
+    for off in (AIRConfig().recovery, default_config().with_(recovery__relocalise_on_misfit=False).recovery):
         m, chains, _ = _matcher(cfg)
         rec = Recovery(off, cfg.likelihood, sigma)
         rec.know_start()
