@@ -114,6 +114,8 @@ docs: install
 	    --out docs/buildings/operator.json
 	$(BIN)/episodic-air evaluate --buildings 40 --first-building 10000 --controllers air,switching,pfoe-1pct \
 	    --conditions nominal,perturbed,kidnapped --errands --out docs/buildings
+	$(BIN)/episodic-air evaluate --buildings 40 --first-building 10000 --controllers wander \
+	    --conditions nominal,perturbed,kidnapped --errands --out docs/buildings/wander
 	$(BIN)/python -m episodic_air.experiments.manoeuvres --buildings 20 --first-building 10000 --trials 2 --workers 2 \
 	    --seed 0 --out docs/buildings/manoeuvres.json
 	$(BIN)/python -m episodic_air.experiments.junction_box --trials 20 --first-seed 100 --outlier 0,0.05,0.18 \

@@ -543,10 +543,11 @@ def _build(cls: Any, data: Any, prefix: str) -> Any:
 
 def _overlaid(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
     """``base`` (tuples read as TOML lists) with ``over``'s keys written over it, table by table."""
-    out = {k: _overlaid(v, {}) if isinstance(v, dict) else list(v) if isinstance(v, tuple) else v
-           for k, v in base.items()}
+    out: dict[str, Any] = {k: _overlaid(v, {}) if isinstance(v, dict) else list(v) if isinstance(v, tuple) else v
+                           for k, v in base.items()}
     for k, v in over.items():
-        out[k] = _overlaid(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
+        old = out.get(k)
+        out[k] = _overlaid(old, v) if isinstance(v, dict) and isinstance(old, dict) else v
     return out
 
 

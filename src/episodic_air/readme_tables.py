@@ -351,6 +351,7 @@ TABLES: dict[str, Callable[[], str]] = {
     "evaluation": evaluation_table,
     "headline": headline_table,
     "baselines": baselines_table,
+    "baselines-buildings": lambda: baselines_table("docs/buildings/wander/evaluation.json"),
     "errand-legs": errand_legs_table,
     "two-halls": lambda: evaluation_table("docs/two_halls/evaluation.json"),
     "two-halls-peers": lambda: evaluation_table("docs/two_halls/peers/evaluation.json"),

@@ -142,7 +142,8 @@ def test_belief_misfit_by_hand() -> None:
     assert belief_misfit(ll, np.array([0.0, 0.0, 0.0, 1.0]), motion, np.zeros(3, np.int32), 0) == pytest.approx(0.0)
 
 
-@pytest.mark.parametrize("cfg", [default_config().matching, MatchingConfig(epsilon_m=0.01, kappa_m=0.3, stay_weight=0.5)])
+@pytest.mark.parametrize("cfg", [default_config().matching,
+                                 MatchingConfig(epsilon_m=0.01, kappa_m=0.3, stay_weight=0.5)])
 def test_belief_misfit_against_the_full_motion_matrix(cfg: MatchingConfig) -> None:
     # the independent reference: Eq 13-14 built in full (MotionModel.matrix, cut to the window as the
     # limited transitions are), the prediction b T, and the log of the predicted likelihood summed naively

@@ -28,7 +28,8 @@ STEPS = {
     "5_stay_weight": "+ stay weight 2 (Eq 13)",
     "6_goal_names": "+ episodes recalled by their goal's name (Eq 10)",
     "7_belief_vote": "+ each behavior weighed by the belief behind it (Eq 20)",
-    "8_recovery": "+ a spread belief where the start is unknown, every belief is at its end or the readings fit elsewhere (Eq 11)",
+    "8_recovery": "+ a spread belief where the start is unknown, every belief is at its end or the readings "
+                  "fit elsewhere (Eq 11)",
     "9_done_weight": "+ a manoeuvre done weighs the belief toward its runs' ends (Eq 11)",
     "10_robust_sensors": "+ each sensor's term truncated, w = 0.18 (Eq 12) = default",
 }
