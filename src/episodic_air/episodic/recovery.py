@@ -95,16 +95,16 @@ def belief_misfit(log_likelihood: FloatArray, belief: FloatArray, motion: Motion
 
     ``log_likelihood`` (n,) is Eq 12 for each event, ``belief`` (n + 1,) the last belief over (virtual
     event 0, e_1..e_n), ``behaviors`` (n,) the events' behaviors and ``executed`` b_tau. pred is the
-    motion model of Eq 13-14 applied to the belief (the stay term, the kappa_m factor and the floor
-    epsilon_m as the filter has them), normalised over e_1..e_n. 0 when nothing is predicted anywhere.
+    motion model of Eq 13-14 applied to the belief (:meth:`MotionModel.predict_banded`, the filter's own
+    limited prediction, on this one episode laid out as the filter lays it: ``window`` zero pads, the
+    virtual event, the events), normalised over e_1..e_n. 0 when nothing is predicted anywhere.
     """
-    b = np.asarray(belief, dtype=np.float64)
-    pred = motion.stay * b
-    for d in range(1, min(motion.window, b.shape[0] - 1) + 1):
-        pred[d:] += motion.band[d] * b[:-d]
-    events = pred[1:] * motion.weight(behaviors, executed)
-    if motion.epsilon_m > 0.0:
-        events += motion.epsilon_m * float(b.sum())
+    pads = motion.window
+    padded = np.concatenate((np.zeros(pads), np.asarray(belief, dtype=np.float64)))
+    stored = np.concatenate((np.full(pads + 1, -1, dtype=np.int32), np.asarray(behaviors, dtype=np.int32)))
+    positions = np.arange(padded.shape[0])
+    events = motion.predict_banded(padded, stored, executed, np.zeros(1, dtype=np.int64), np.zeros_like(positions),
+                                   positions > pads)[pads + 1:]
     total = float(events.sum())
     if not total > 0.0:
         return 0.0
