@@ -314,6 +314,10 @@ class RecoveryConfig:
     runs that stay on the route)."""
     misfit_alarm_nats: float = 6.0
     """The CUSUM at which the beliefs are spread (nats)."""
+    misfit_spread_weight: float = 1.0
+    """How much of each belief the misfit alarm moves to the uniform spread, ``bel <- (1 - w) bel + w
+    U(e_1..e_n)``, in (0, 1]: 1 forgets the believed place; below 1 the next readings choose between it
+    and every other event, so a false alarm on the route costs little."""
 
     def validate(self, prefix: str = "recovery") -> None:
         _check(f"{prefix}.start_misfit_nats", self.start_misfit_nats > 0.0 and math.isfinite(self.start_misfit_nats),
@@ -323,6 +327,8 @@ class RecoveryConfig:
         for key in ("misfit_drift_nats", "misfit_alarm_nats"):
             value = getattr(self, key)
             _check(f"{prefix}.{key}", value > 0.0 and math.isfinite(value), "a number > 0", value)
+        _check(f"{prefix}.misfit_spread_weight", 0.0 < self.misfit_spread_weight <= 1.0, "a number in (0, 1]",
+               self.misfit_spread_weight)
 
 
 @dataclass(frozen=True)

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from episodic_air.config import AIRConfig, MatchingConfig, SelectionConfig, default_config
+from episodic_air.config import AIRConfig, ConfigError, MatchingConfig, SelectionConfig, default_config
 from episodic_air.episodic.likelihood import sigma_vector
 from episodic_air.episodic.matching import Chain, EventMatcher, Match
 from episodic_air.episodic.motion import MotionModel
@@ -199,3 +199,30 @@ def test_a_wrong_place_held_is_spread_when_the_misfits_cusum_alarms() -> None:
         rec = Recovery(off, cfg.likelihood, sigma)
         rec.know_start()
         assert not any(rec.before_update(m, chains, far, 0) for _ in range(30))
+
+
+@pytest.mark.parametrize("weight", [0.3, 0.7])
+def test_a_soft_misfit_spread_keeps_the_rest_of_the_held_belief(weight: float) -> None:
+    cfg = default_config().with_(recovery__misfit_alarm_nats=40.0, recovery__misfit_spread_weight=weight)
+    m, chains, sigma = _matcher(cfg)
+    rec = Recovery(cfg.recovery, cfg.likelihood, sigma)
+    start = np.array([0.0, 0.0])
+    rec.before_update(m, chains, start, 0)
+    m.update(start, 0)
+    far = np.array([4.5, 4.5])
+    held = None
+    for _ in range(30):
+        before = [m.belief(i).copy() for i in range(len(m.episode_ids))]
+        if rec.before_update(m, chains, far, 0):
+            held = before
+            break
+        m.predict(0)
+    assert held is not None
+    for i, old in enumerate(held):  # (1 - w) of the held belief + w / n on each of e_1..e_n, by hand
+        want = (1.0 - weight) * old
+        want[1:] += weight / (old.shape[0] - 1)
+        np.testing.assert_allclose(m.belief(i), want, rtol=1e-12, atol=1e-15)
+        assert m.belief(i).sum() == pytest.approx(1.0) and np.all(m.belief(i) >= 0.0)
+    assert rec.spreads == 1
+    with pytest.raises(ConfigError, match="misfit_spread_weight"):
+        default_config().with_(recovery__misfit_spread_weight=0.0)

@@ -35,7 +35,9 @@ two situations never resolve by filtering alone:
   belief, normalised): a log-likelihood ratio of "the robot is at the best event anywhere in E"
   against "it is where the belief predicts" (>= 0). The median over the recalled episodes drives
   Page's CUSUM, ``S <- max(0, S + misfit - drift)``; at ``S > alarm`` every belief is spread
-  (:meth:`Recovery.before_update`, ``recovery.relocalise_on_misfit``). A run on its route shows
+  (:meth:`Recovery.before_update`, ``recovery.relocalise_on_misfit``), in part if
+  ``recovery.misfit_spread_weight`` < 1 (a mixture of the held belief and the uniform one, so that the
+  next readings choose between the believed place and every other event). A run on its route shows
   misfits below the drift most of the time, so S stays near 0; a kidnapped robot's readings fit
   somewhere else event after event, and S climbs.
 
@@ -178,8 +180,8 @@ class Recovery:
             self._spread(matcher)
         return unknown
 
-    def _spread(self, matcher: EventMatcher) -> None:
-        spread_beliefs(matcher)
+    def _spread(self, matcher: EventMatcher, weight: float = 1.0) -> None:
+        spread_beliefs(matcher, weight)
         self.spreads += 1
         self._streak, self._since, self._cusum = 0, 0, 0.0
 
@@ -195,7 +197,7 @@ class Recovery:
         self._cusum = max(0.0, self._cusum + float(np.median(misfits)) - cfg.misfit_drift_nats)
         if self._cusum <= cfg.misfit_alarm_nats:
             return False
-        self._spread(matcher)
+        self._spread(matcher, cfg.misfit_spread_weight)
         return True
 
     def lost(self, matcher: EventMatcher, matches: Sequence[Match]) -> bool:
