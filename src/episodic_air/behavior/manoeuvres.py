@@ -42,6 +42,7 @@ from numpy.typing import NDArray
 
 from episodic_air.behavior.behavior import Behavior
 from episodic_air.behavior.door_scan import Door, DoorScan
+from episodic_air.behavior.doorway import fit_doorway
 from episodic_air.behavior.heading import HeadingTracker, wrap
 from episodic_air.behavior.perception import (
     FRONT_SECTOR,
@@ -141,6 +142,27 @@ ARRIVED_M = 0.15
 DOOR_LINE_AGREE_M = 0.5
 """Out of the door, a wall behind read this close to where the commands put the door's line is the
 door's wall (farther or nearer: the room seen back through the doorway, a jamb)."""
+FIT_NEAREST_M = 0.4
+"""Leaving a room, the rings kept for the doorway's fit (:func:`~episodic_air.behavior.doorway.fit_doorway`)
+are read this far or more before the door's line (nearer, the forward sonars' cones are wider than
+the gap)..."""
+FIT_FROM_M = 1.6
+"""...and no farther than this (m; farther, a cone's footprint on the wall is wider than a jamb's
+place needs)..."""
+FIT_TURN_RAD = math.radians(3.0)
+"""...each turned this much or moved :data:`FIT_MOVE_M` from the last one kept..."""
+FIT_MOVE_M = 0.04
+"""(m) -- so that the kept rings look at the doorway from spread places and headings..."""
+FIT_RINGS = 8
+"""...the last this many of them..."""
+MIN_FIT_RINGS = 4
+"""...and at least this many new since the last fit; the door is placed again whenever this many new
+rings are kept, on the approach, when the robot has squared up to it and on the way out..."""
+MAX_DOOR_FITS = 12
+"""...at most this many times."""
+MAX_DOOR_SHIFT_M = 0.7
+"""A fit that moves the door farther than this from where the scan put it is not taken (two gaps seen
+as one, a box's edge)."""
 END_AHEAD_M = 1.0
 """The forward sonars read a wall nearer than this, with the turn's side open beyond it: the robot
 stands in the middle of the hallway that crosses the end of its own (a T, :class:`TakeSideHallway`)."""
@@ -329,7 +351,12 @@ class _PassOut:
        it, :meth:`HeadingTracker.wall_across`, when within :data:`DOOR_LINE_AGREE_M` of the door's
        line by the commands; else -- the beams behind looking back into the room through the
        doorway -- as far as the commands put that line), or the robot :data:`HALF_HALLWAY_MAX_M`
-       past the door's line."""
+       past the door's line.
+
+    From :data:`FIT_FROM_M` before the door's line on, the door is placed again along its wall from the
+    rings read on the way (:func:`~episodic_air.behavior.doorway.fit_doorway`: the jambs seen from near)
+    whenever :data:`MIN_FIT_RINGS` new ones are kept, so that the approach's point, the squaring and the
+    way out follow the door's place as the sonars see it."""
 
     def __init__(self, heading: HeadingTracker, door: Door) -> None:
         self.heading = heading
@@ -344,11 +371,47 @@ class _PassOut:
         elif abs(wrap(self.normal - heading.measure())) > SLOW_TURN_RAD:
             self.stage = "square"
         self._square = _FrameTurn(0.0, target=self.normal)
+        self._rings: list[tuple[FloatArray, float, float, float]] = []  # (sonar, phi, u, v) before the door
+        self._fits = 0
+        self._new = 0  # rings kept since the last fit
+
+    def _keep_ring(self, sonar: FloatArray, beyond: float, lateral: float) -> None:
+        """Keep this ring for the doorway's fit if the robot stands before the door and has moved or
+        turned since the last one kept (a spread of views pins the gap down)."""
+        if not -FIT_FROM_M <= beyond <= -FIT_NEAREST_M:
+            return
+        phi = wrap(self.heading.measure() - self.normal)
+        if self._rings:
+            _, phi0, u0, v0 = self._rings[-1]
+            if abs(wrap(phi - phi0)) < FIT_TURN_RAD and math.hypot(beyond - u0, lateral - v0) < FIT_MOVE_M:
+                return
+        self._rings = [*self._rings[-(FIT_RINGS - 1):], (np.array(sonar, dtype=np.float64), phi, beyond, lateral)]
+        self._new += 1
+
+    def _refit(self) -> bool:
+        """Place the door again from the kept rings (:func:`~episodic_air.behavior.doorway.fit_doorway`):
+        True if it moved it. The scan placed it from the room's middle; from here the jambs show."""
+        if self._fits >= MAX_DOOR_FITS or len(self._rings) < MIN_FIT_RINGS or self._new < MIN_FIT_RINGS:
+            return False
+        self._fits += 1
+        fit = fit_doorway(self._rings)
+        self._new = 0
+        if fit is None or abs(fit.centre) > MAX_DOOR_SHIFT_M:
+            return False
+        # along the wall only: how far off the door's line is the commands' to keep (the fit's face is
+        # the nearest face, a jamb's, where the commands' line is the wall's as the scan saw it)
+        self.door = self.door + fit.centre * self.v
+        self._rings = [(r, phi, u, v - fit.centre) for r, phi, u, v in self._rings]  # in the door's new frame
+        return True
 
     def __call__(self, sonar: FloatArray, seen: FloatArray, bumpers: FloatArray) -> tuple[FloatArray, bool]:
         rel = self.heading.position - self.door
         beyond, lateral = float(rel @ self.u), float(rel @ self.v)
+        self._keep_ring(sonar, beyond, lateral)
         if self.stage == "approach":
+            if self._refit():  # the door placed again as the robot nears it: the approach's point moves with it
+                rel = self.heading.position - self.door
+                beyond, lateral = float(rel @ self.u), float(rel @ self.v)
             vec = _drive_to(self.heading, self.door - APPROACH_M * self.u, sonar, bumpers)
             if vec is not None and beyond < -APPROACH_M:
                 return vec, False
@@ -358,6 +421,11 @@ class _PassOut:
             if not squared:
                 return vec, False
             self.stage = "out"
+            if self._refit():
+                lateral = float((self.heading.position - self.door) @ self.v)
+        elif self.stage == "out" and self._refit():
+            # on the way out, placed again from the newest views of the doorway
+            lateral = float((self.heading.position - self.door) @ self.v)
         if beyond >= ROBOT_RADIUS:
             behind = self.heading.wall_across(self.normal + math.pi)
             if behind is None or abs(behind - beyond) > DOOR_LINE_AGREE_M:
