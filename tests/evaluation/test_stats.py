@@ -72,7 +72,9 @@ def test_bootstrap_inside_the_range_and_around_its_mean(ratios: list[float], see
     assert ci is not None
     lo, hi = ci
     m = float(np.mean(ratios))
-    assert 1.0 <= min(ratios) <= lo <= hi <= max(ratios)  # nothing clipped: each bound is a resampled mean
+    # nothing clipped: each bound is a resampled mean, within the range but for the sum's rounding
+    tol = 1e-12 * max(ratios)
+    assert min(ratios) - tol <= lo <= hi <= max(ratios) + tol
     assert lo <= m * (1 + 1e-12) and m <= hi * (1 + 1e-12)
 
 
