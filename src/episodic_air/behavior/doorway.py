@@ -102,10 +102,10 @@ def fit_doorway(rings: Sequence[tuple[FloatArray, float, float, float]]) -> Door
     The fit's ``centre`` and ``distance`` are in that frame: the gap's centre is at ``v = centre`` and the
     wall's face at ``u = distance``. None when the rings do not pin the gap down (see the module doc)."""
     idx = np.array(FORWARD_SONARS)
+    pos = SONAR_POSES[idx, :2]
     ou_l, ov_l, ang_l, r_l = [], [], [], []
     for sonar, phi, u, v in rings:
         c, s = math.cos(phi), math.sin(phi)
-        pos = SONAR_POSES[idx, :2]
         ou_l.append(u + c * pos[:, 0] - s * pos[:, 1])
         ov_l.append(v + s * pos[:, 0] + c * pos[:, 1])
         ang_l.append(SONAR_POSES[idx, 2][:, None] + phi + _RAY_OFFSETS[None, :])

@@ -391,7 +391,7 @@ class _PassOut:
     def _refit(self) -> bool:
         """Place the door again from the kept rings (:func:`~episodic_air.behavior.doorway.fit_doorway`):
         True if it moved it. The scan placed it from the room's middle; from here the jambs show."""
-        if self._fits >= MAX_DOOR_FITS or len(self._rings) < MIN_FIT_RINGS or self._new < MIN_FIT_RINGS:
+        if self._fits >= MAX_DOOR_FITS or self._new < MIN_FIT_RINGS:  # (new rings are kept rings)
             return False
         self._fits += 1
         fit = fit_doorway(self._rings)
@@ -404,14 +404,17 @@ class _PassOut:
         self._rings = [(r, phi, u, v - fit.centre) for r, phi, u, v in self._rings]  # in the door's new frame
         return True
 
-    def __call__(self, sonar: FloatArray, seen: FloatArray, bumpers: FloatArray) -> tuple[FloatArray, bool]:
+    def _place(self) -> tuple[float, float]:
+        """Where the robot is from the door (by the commands): how far beyond its line, how far along its wall."""
         rel = self.heading.position - self.door
-        beyond, lateral = float(rel @ self.u), float(rel @ self.v)
+        return float(rel @ self.u), float(rel @ self.v)
+
+    def __call__(self, sonar: FloatArray, seen: FloatArray, bumpers: FloatArray) -> tuple[FloatArray, bool]:
+        beyond, lateral = self._place()
         self._keep_ring(sonar, beyond, lateral)
         if self.stage == "approach":
             if self._refit():  # the door placed again as the robot nears it: the approach's point moves with it
-                rel = self.heading.position - self.door
-                beyond, lateral = float(rel @ self.u), float(rel @ self.v)
+                beyond, lateral = self._place()
             vec = _drive_to(self.heading, self.door - APPROACH_M * self.u, sonar, bumpers)
             if vec is not None and beyond < -APPROACH_M:
                 return vec, False
@@ -422,10 +425,10 @@ class _PassOut:
                 return vec, False
             self.stage = "out"
             if self._refit():
-                lateral = float((self.heading.position - self.door) @ self.v)
+                lateral = self._place()[1]
         elif self.stage == "out" and self._refit():
             # on the way out, placed again from the newest views of the doorway
-            lateral = float((self.heading.position - self.door) @ self.v)
+            lateral = self._place()[1]
         if beyond >= ROBOT_RADIUS:
             behind = self.heading.wall_across(self.normal + math.pi)
             if behind is None or abs(behind - beyond) > DOOR_LINE_AGREE_M:
