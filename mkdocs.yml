@@ -92,4 +92,5 @@ nav:
   - Development: development.md
   - Research log:
       - 2026-12-24, the manoeuvres and tuning rounds: research-log/2026-12-24.md
+      - 2026-12-25, the frame fit, the follow, the wall search: research-log/2026-12-25.md
       - Measured and not adopted: experimental.md

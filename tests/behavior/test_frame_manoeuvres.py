@@ -215,3 +215,45 @@ def test_dropouts_make_no_door_in_a_closed_room() -> None:
         scan = _scan(_room(a, b), (rng.uniform(1.0, a - 1.0), rng.uniform(1.0, b - 1.0), 0.0), rng, dropout=0.02)
         door = scan.door()
         assert door is None or door.readings < 4, (seed, door)
+
+
+def _crossing(w1: float, w2: float, length: float = 12.0) -> np.ndarray:
+    """Two hallways crossing at the origin (``w1`` wide along y, ``w2`` along x): four corners, no wall between."""
+    segs = []
+    for sx in (-1.0, 1.0):
+        for sy in (-1.0, 1.0):
+            corner = (sx * w1 / 2, sy * w2 / 2)
+            segs.append([corner, (sx * w1 / 2, sy * length)])
+            segs.append([corner, (sx * length, sy * w2 / 2)])
+    return np.array(segs, dtype=float)
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_the_heading_holds_through_a_turn_in_the_open_middle_of_a_crossing(seed: int) -> None:
+    """Driving into a + crossing and turning a right angle in its middle, where every echo is a corner
+    or a far wall: the tracked heading stays on the true one (a corner seen again from a moving robot
+    lines up with other corners along some normal; such a fit must not be taken for the frame)."""
+    rng = np.random.default_rng(seed)
+    worst = []
+    for _ in range(12):
+        w1, w2 = rng.uniform(2.0, 3.5), rng.uniform(1.6, 3.5)
+        segs = _crossing(w1, w2)
+        pose = (rng.uniform(-0.3, 0.3), w2 / 2 + 2.5, -math.pi / 2 + rng.uniform(-0.05, 0.05))
+        tracker = HeadingTracker()
+        tracker.advance(_read(segs, pose, rng))
+        start = tracker.measure() - pose[2]
+        err = 0.0
+        stop_y = rng.uniform(-0.4, 0.4)
+        while pose[1] > stop_y:  # along the hallway into the crossing
+            pose = _move(pose, 0.5, 0.0, 1.0)
+            tracker.advance(_read(segs, pose, rng), 0.5, 0.0)
+            err = max(err, abs(math.degrees(wrap(tracker.measure() - pose[2] - start))))
+        omega = math.radians(72.0) * rng.choice([-1.0, 1.0])
+        for _ in range(13):  # a right angle in place, in the open
+            pose = _move(pose, 0.0, omega, 1.0)
+            tracker.advance(_read(segs, pose, rng), 0.0, omega)
+            err = max(err, abs(math.degrees(wrap(tracker.measure() - pose[2] - start))))
+        worst.append(err)
+    # within the operator's 25 deg tolerance of a turn; a fit taken on the corners' coincidence slips 30-75
+    assert np.median(worst) < 5.0 and max(worst) < 25.0, np.round(worst, 1)
+

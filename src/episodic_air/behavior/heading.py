@@ -25,7 +25,8 @@ sweeps the beams over the walls.
 **Tracking** (:class:`HeadingTracker`). The heading ``psi`` (rad, counter-clockwise, 0 = the
 robot's heading when the tracker was reset, snapped to the frame) advances by each commanded turn
 and is then set to the multiple of 90 deg plus the measured frame offset nearest to it, when the
-ring supports a measurement (:data:`MIN_SUPPORT` echoes on walls) and the fit lies within
+ring supports a measurement (:data:`MIN_SUPPORT` echoes on walls, standing out over the other
+hypotheses by :data:`MIN_CONTRAST`) and the fit lies within
 :data:`MAX_JUMP_RAD` (plus the drift since the last fit taken) of the commands' account: a fit
 farther off is a mis-fit, not a slip of the commands. The commands also give ``position`` (the commanded
 travel laid along the tracked heading, in the frame): a few metres' account of where the robot went,
@@ -50,7 +51,17 @@ FloatArray = NDArray[np.float64]
 WALL_TOL_M = 0.06
 """Echoes within this of one distance along a wall normal are on one wall (sonar noise is 0.05 m)."""
 MIN_SUPPORT = 3.0
-"""Support (pairs of echoes on one wall, at two tolerances) needed for a measurement of the frame."""
+"""Support (pairs of echoes on one wall, at two tolerances) needed for a measurement of the frame..."""
+MIN_CONTRAST = 2.0
+"""...and at least this many times the median support over the coarse hypotheses. In open space (a
+crossing of hallways, the middle of a wide room) every echo is a corner or a far wall's patch, and a
+point seen from a moving robot lines up with other points along some normal whatever the hypothesis:
+the support is spread over all of them, and its best is a coincidence of corners, not a wall. Along a
+hallway or beside a room's wall the best hypothesis stands out. Measured on operator runs of tuning
+buildings 0, 12, 25 and 87, fits within 8 deg of the truth had a best-to-median ratio of 1.76 or more
+in 95 % of rings, fits more than 8 deg off 1.65 or less in 99 %; in ray-cast crossings
+(``tests/behavior/test_frame_manoeuvres.py``) fits with ratios up to 2 were still off by 15-30 deg.
+Below the ratio the commands keep the heading, as they do with too few echoes."""
 COARSE_GRID = np.radians(np.arange(-45.0, 45.0, 2.0))
 """The hypotheses of the frame's angle, first 2 deg apart..."""
 FINE_OFFSETS = np.radians(np.arange(-2.0, 2.01, 0.25))
@@ -125,24 +136,26 @@ def _scores(ring: Ring, grid: FloatArray) -> FloatArray:
     return out / 2.0
 
 
-def _best(ring: Ring, grid: FloatArray) -> tuple[float, float]:
+def _best(ring: Ring, grid: FloatArray) -> tuple[float, float, float]:
+    """The best hypothesis of ``grid`` (refined by a parabola), its support and the median support."""
     s = _scores(ring, grid)
     i = int(np.argmax(s))
     lo, hi = s[i - 1] if i > 0 else s[i], s[i + 1] if i + 1 < s.shape[0] else s[i]
     den = lo - 2.0 * s[i] + hi
     shift = 0.5 * (lo - hi) / den if den < -1e-9 else 0.0
     step = float(grid[1] - grid[0])
-    return float(grid[i]) + max(-0.5, min(0.5, shift)) * step, float(s[i])
+    return float(grid[i]) + max(-0.5, min(0.5, shift)) * step, float(s[i]), float(np.median(s))
 
 
 def frame_angle(ring: Ring) -> tuple[float, float] | None:
     """The angle (rad, in [-45, 45) deg) of the building's frame in the robot frame, and its support
-    (pairs of echoes on one wall); None when that is below :data:`MIN_SUPPORT`."""
+    (pairs of echoes on one wall); None when that is below :data:`MIN_SUPPORT` or does not stand out
+    over the other hypotheses (:data:`MIN_CONTRAST`)."""
     if ring.ranges.shape[0] < 3:
         return None
-    coarse, _ = _best(ring, COARSE_GRID)
-    theta, support = _best(ring, coarse + FINE_OFFSETS)
-    if support < MIN_SUPPORT:
+    coarse, _, median = _best(ring, COARSE_GRID)
+    theta, support, _ = _best(ring, coarse + FINE_OFFSETS)
+    if support < MIN_SUPPORT or support < MIN_CONTRAST * median:
         return None
     return (theta + math.pi / 4) % (math.pi / 2) - math.pi / 4, support
 

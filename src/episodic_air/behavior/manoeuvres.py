@@ -163,6 +163,11 @@ MAX_DOOR_FITS = 12
 MAX_DOOR_SHIFT_M = 0.7
 """A fit that moves the door farther than this from where the scan put it is not taken (two gaps seen
 as one, a box's edge)."""
+FOLLOW_TICKS = 1500
+"""The longest a manoeuvre follows the hallway before its opening is level (:class:`TakeSideDoor`,
+:class:`TakeSideHallway`): the length of the longest generated hallway (36 m,
+:mod:`episodic_air.buildings`) at the follow's speed in the narrowest (about 0.024 m a tick in a 1.65 m
+hallway), so that a phase never runs out of time short of an opening the hallway has."""
 END_AHEAD_M = 1.0
 """The forward sonars read a wall nearer than this, with the turn's side open beyond it: the robot
 stands in the middle of the hallway that crosses the end of its own (a T, :class:`TakeSideHallway`)."""
@@ -598,7 +603,7 @@ class TakeSideDoor(ManoeuvreRun):
     (:class:`_FrameTurn`), pass it."""
 
     def __init__(self, side: str = "right") -> None:
-        super().__init__({"follow": 400, "turn": 60, "pass": 120})
+        super().__init__({"follow": FOLLOW_TICKS, "turn": 60, "pass": 120})
         self.side = side
         self.direction = 1.0 if side == "left" else -1.0
         self._level = _LevelWith(side)
@@ -631,7 +636,7 @@ class TakeSideHallway(TurnOntoHallway):
     turn by a right angle from the axis followed (:class:`_FrameTurn`: not from the heading the turn
     starts at, as a follow may curve into an opening first)."""
 
-    LIMITS = {"follow": 400, "turn": 80}
+    LIMITS = {"follow": FOLLOW_TICKS, "turn": 80}
 
     def __init__(self, side: str = "left") -> None:
         super().__init__(side)
