@@ -17,7 +17,8 @@ is fixed to one hallway's width. Registered kinds (``kind`` of :class:`Manoeuvre
   for its door (:class:`~episodic_air.behavior.door_scan.DoorScan`), the robot turns to it, passes
   it along its normal and stops in the hallway's middle (:class:`_PassOut`); with no door found, or
   the scan showing a hallway's walls (:func:`_in_hallway`), it turns to the deepest opening on the
-  ring and passes it (:class:`_Pass`).
+  ring and passes it (:class:`_Pass`); in a room whose scan shows its walls but no door, it follows
+  the walls until one shows (:class:`_WallSearch`).
   ``"ahead"``: the opening nearest ahead, centred, then passed (crossing a hallway into the room
   opposite).
 * ``TurnOntoHallway`` -- a right angle toward ``side`` from the frame direction nearest the heading
@@ -58,7 +59,7 @@ from episodic_air.behavior.perception import (
 from episodic_air.behavior.schemata import Schema, SchemaError, make_schema
 from episodic_air.behavior.status import Status
 from episodic_air.registry import Registry
-from episodic_air.robot import ROBOT_RADIUS
+from episodic_air.robot import ROBOT_RADIUS, SONAR_MAX_RANGE, SONAR_POSES
 
 __all__ = [
     "MANOEUVRES",
@@ -114,8 +115,9 @@ HALF_HALLWAY_MAX_M = 1.9
 at most) (:class:`_PassOut`)."""
 SCAN_MIN_READINGS = 4
 """Readings through a wall that make the scan's door. Fewer, farther than :data:`CONFIRM_FROM_M`:
-the robot drives that near to it and scans again once; fewer still, or nothing: the deepest opening
-on the ring is taken."""
+the robot drives that near to it and scans again once; fewer still, or nothing: in a room (three
+walls or more seen) the walls are searched (:class:`_WallSearch`), elsewhere the deepest opening on
+the ring is taken."""
 CONFIRM_FROM_M = 1.3
 """...from this far from the faint door (a 0.8 m door fills a sonar's cone from 3 m)."""
 ALIGN_TURN_RAD = math.radians(4.0)
@@ -168,6 +170,27 @@ FOLLOW_TICKS = 1500
 :class:`TakeSideHallway`): the length of the longest generated hallway (36 m,
 :mod:`episodic_air.buildings`) at the follow's speed in the narrowest (about 0.024 m a tick in a 1.65 m
 hallway), so that a phase never runs out of time short of an opening the hallway has."""
+SEARCH_WALL_M = 0.9
+"""Searching a room's walls for a door the scan missed (:class:`_WallSearch`): the robot's centre
+this far from the wall followed (the side sonars' cones 0.2 m wide at the wall)..."""
+SEARCH_DEEP_TICKS = 5
+"""...a door on the right read for at least this many ticks in a row (0.12 m; the smoothed readings
+already outvote one dropout)..."""
+SEARCH_AHEAD_M = 2.2
+"""...a door in a wall ahead looked for where a sonar's axis meets it this near (a 0.8 m gap fits the cones
+seen at 30 deg)..."""
+SEARCH_SONARS = (2, 3, 4, 5, 6)
+"""...by the forward sonars (+30 to -50 deg: the right diagonal ones read the wall followed ahead)..."""
+_CORNER_CLEAR_M = 0.3  # ...where they meet the wall ahead this far from its ends (a cone astride a corner)
+WALL_GAIN = 1.5
+"""...and the heading turned toward the wall by ``atan(WALL_GAIN * error)`` for an error (m) in its distance."""
+SEARCH_TICKS_MAX = 1500
+"""The search's time: a whole round of a 7 x 6 m room at the follow's speed, with its four corner turns."""
+_FRONT_AGREE_M = 0.3  # m, the forward sonars read one wall ahead when this close to each other
+_FRONT_SONAR_X = 0.166  # m, the forward sonars ahead of the robot's centre (robot.SONAR_POSES)
+_SIDE_SONAR_X = 0.069  # m, the front side sonars ahead of the centre...
+_SIDE_SONAR_Y = 0.136  # m, ...and beside it
+
 END_AHEAD_M = 1.0
 """The forward sonars read a wall nearer than this, with the turn's side open beyond it: the robot
 stands in the middle of the hallway that crosses the end of its own (a T, :class:`TakeSideHallway`)."""
@@ -447,6 +470,175 @@ class _PassOut:
         return _steer(self.heading, self.normal - math.atan2(lateral, 1.0), sonar, bumpers), False
 
 
+class _WallSearch:
+    """Along the room's walls, the wall on the right, until a door shows (a door the scan did not see:
+    a narrow one far off or in a corner, whose gap no 15 deg cone fits from the room's middle).
+
+    The room's walls are the scan's (:meth:`~episodic_air.behavior.door_scan.DoorScan.walls`, from
+    ``origin``; kept by the commands). The robot drives to the nearest wall, turns left at it and
+    follows the walls at :data:`SEARCH_WALL_M` (centre to wall; the side sonars' cones are 0.2 m wide
+    there, so a 0.8 m door shows plainly), turning left at each corner. A door is
+
+    * ahead: a forward sonar reading through the wall ahead or the wall followed, ahead of the robot
+      (:meth:`_through_wall`); placed where that sonar's axis meets the wall;
+    * beside: the right side sonar reading :data:`OPENING_DEPTH_M` beyond the wall followed for
+      :data:`SEARCH_DEEP_TICKS` ticks or more; placed at the middle of that stretch (a stretch open
+      from a segment's first tick starts at the corner behind; one that runs into the next corner
+      ends there), and the robot turns about and goes back onto the door's normal.
+
+    The door found is passed as the scan's would be (:class:`_PassOut`, whose refits from near place
+    it along its wall)."""
+
+    def __init__(self, heading: HeadingTracker, walls: FloatArray, origin: FloatArray) -> None:
+        self.heading = heading
+        self.walls = np.where(np.isfinite(walls), walls, np.inf)
+        self.origin = np.array(origin, dtype=np.float64)
+        self.k = int(np.argmin(self.walls)) if np.isfinite(self.walls).any() else 0  # the frame direction driven
+        self.stage = "to_wall"
+        self._turn: _FrameTurn | None = None
+        self._segment_start = 0.0  # along the wall followed, where the robot came off the last corner
+        self._segment_ticks = 0
+        self._wall_m = SEARCH_WALL_M  # the right wall's distance, last read beside a wall
+        self._deep_from: float | None = None
+        self._deep_ticks = 0
+        self._door_at = np.zeros(2)  # a door found on the right (the commands' frame)...
+        self._back_to = np.zeros(2)  # ...and the point on its normal the robot goes back to
+        self._turned_about = False
+        self._through_ticks = 0  # ticks in a row a forward sonar has read through the wall ahead
+
+    def _u(self, k: int) -> FloatArray:
+        a = k * math.pi / 2
+        return np.array([math.cos(a), math.sin(a)])
+
+    def _to_wall(self, k: int) -> float:
+        """How far the wall across frame direction ``k`` is from the robot, by the commands (inf: unseen)."""
+        return float(self.walls[k % 4] - (self.heading.position - self.origin) @ self._u(k))
+
+    def _door(self, point: FloatArray, wall_k: int) -> Door:
+        """The door at ``point`` (the commands' frame) in the wall across frame direction ``wall_k``, from here."""
+        rel = point - self.heading.position
+        return Door(math.atan2(rel[1], rel[0]), wrap(wall_k * math.pi / 2), float(np.hypot(*rel)),
+                    self._deep_ticks)
+
+    def _through_wall(self, seen: FloatArray) -> tuple[FloatArray, int] | None:
+        """Where a forward sonar (:data:`SEARCH_SONARS`) has read through a wall on this tick and the
+        last: :data:`OPENING_DEPTH_M` beyond where its axis meets the nearer of the wall ahead and
+        the one followed on the right, within :data:`SEARCH_AHEAD_M` and clear of the corners:
+        that point (the commands' frame) and the wall's frame direction; else None. The part of a
+        wall between the robot's line and a corner is never beside the robot: the diagonal sonars
+        sweep it on the way to the corner."""
+        psi = self.heading.measure()
+        # the wall ahead where both forward sonars agree on it, else where the commands put the scan's
+        # (one of them may look through a door ahead, or read the wall followed obliquely; the ring
+        # memory's walls are no good here: the wall followed, seen obliquely, piles up ahead)
+        a, b = float(seen[3]), float(seen[4])
+        agree = abs(a - b) < _FRONT_AGREE_M and max(a, b) < SONAR_MAX_RANGE - 0.1
+        ahead = (a + b) / 2 + _FRONT_SONAR_X if agree else self._to_wall(self.k)
+        walls: dict[int, float] = {(self.k - 1) % 4: self._wall_m}
+        if math.isfinite(ahead):
+            walls[self.k % 4] = ahead
+        c, s_ = math.cos(psi), math.sin(psi)
+        hits: list[tuple[int, FloatArray]] = []
+        for i in SEARCH_SONARS:
+            x, y, theta = SONAR_POSES[i]
+            o = np.array([c * x - s_ * y, s_ * x + c * y])
+            axis = np.array([math.cos(psi + theta), math.sin(psi + theta)])
+            best: tuple[float, int] | None = None
+            for j, d in walls.items():
+                cos_j = float(axis @ self._u(j))
+                if cos_j > 0.2:
+                    r = (d - float(o @ self._u(j))) / cos_j
+                    if best is None or r < best[0]:
+                        best = (r, j)
+            if best is None or best[0] > SEARCH_AHEAD_M or float(seen[i]) <= best[0] + OPENING_DEPTH_M:
+                continue
+            point = o + best[0] * axis
+            if all(float(point @ self._u(j)) < d - _CORNER_CLEAR_M for j, d in walls.items() if j != best[1]):
+                hits.append((best[1], point))
+        self._through_ticks = self._through_ticks + 1 if hits else 0
+        if self._through_ticks < 2:
+            return None
+        wall = max({j for j, _ in hits}, key=lambda w: sum(1 for j, _ in hits if j == w))
+        point = np.mean([p for j, p in hits if j == wall], axis=0)
+        return self.heading.position + point, wall
+
+    def _side_door(self, s: float) -> None:
+        """The door on the right ends at ``s`` (along the wall, the side sonar's place): go back onto its normal."""
+        assert self._deep_from is not None
+        centre = self.heading.position + ((self._deep_from + s) / 2 - s) * self._u(self.k)
+        self._door_at = centre + self._wall_m * self._u(self.k - 1)
+        self._back_to = centre
+        self.stage = "back"
+        self._turn = _FrameTurn(0.0, target=self.k * math.pi / 2 + math.pi)
+        self._turned_about = False
+
+    def __call__(self, sonar: FloatArray, seen: FloatArray, bumpers: FloatArray) -> tuple[FloatArray, Door | None]:
+        along = self.k * math.pi / 2
+        if self.stage == "turn":
+            assert self._turn is not None
+            vec, done = self._turn(self.heading, sonar, bumpers)
+            if not done:
+                return vec, None
+            self.k = (self.k + 1) % 4
+            along = self.k * math.pi / 2
+            self.stage = "follow"
+            self._segment_start = float(self.heading.position @ self._u(self.k))
+            self._segment_ticks = 0
+            self._deep_from, self._deep_ticks = None, 0
+        if self.stage == "back":
+            # back along the wall onto the normal of the door just passed (a turn about, then straight
+            # on: a point this near is orbited by a drive toward it); the pass squares up from there
+            assert self._turn is not None
+            if not self._turned_about:
+                vec, self._turned_about = self._turn(self.heading, sonar, bumpers)
+                if not self._turned_about:
+                    return vec, None
+            if float((self.heading.position - self._back_to) @ self._u(self.k)) > 0.0:
+                return _steer(self.heading, along + math.pi, sonar, bumpers), None
+            return np.zeros(2), self._door(self._door_at, self.k - 1)
+        ahead = min(float(seen[3]), float(seen[4])) + _FRONT_SONAR_X
+        if self.stage == "to_wall":
+            ahead = min(ahead, self._to_wall(self.k))
+        if self.stage == "follow":
+            s = float(self.heading.position @ self._u(self.k)) + _SIDE_SONAR_X
+            self._segment_ticks += 1
+            right = float(seen[RIGHT_PAIR[0]]) + _SIDE_SONAR_Y
+            if right > self._wall_m + OPENING_DEPTH_M:
+                if self._deep_from is None:
+                    # open from the segment's first tick: the door may begin right at the corner behind
+                    self._deep_from = (s if self._segment_ticks > 1
+                                       else self._segment_start - SEARCH_WALL_M + _SIDE_SONAR_X)
+                self._deep_ticks += 1
+            else:
+                if self._deep_ticks >= SEARCH_DEEP_TICKS and self._deep_from is not None:
+                    self._side_door(s)
+                    return np.zeros(2), None
+                self._deep_from, self._deep_ticks = None, 0
+                if right < 2 * SEARCH_WALL_M:
+                    self._wall_m = right
+            through = self._through_wall(seen) if self._deep_from is None else None
+            if through is not None:
+                self._deep_ticks = SEARCH_DEEP_TICKS
+                return np.zeros(2), self._door(*through)
+            if ahead <= SEARCH_WALL_M:
+                if self._deep_ticks >= SEARCH_DEEP_TICKS and self._deep_from is not None:
+                    self._side_door(s)  # the door runs into the corner ahead
+                    return np.zeros(2), None
+                self.stage = "turn"
+                self._turn = _FrameTurn(0.0, target=along + math.pi / 2)
+                return self._turn(self.heading, sonar, bumpers)[0], None
+            if self._deep_from is not None or right >= 2 * SEARCH_WALL_M:
+                return _steer(self.heading, along, sonar, bumpers), None  # past an opening: straight on
+            return _steer(self.heading, along - math.atan(WALL_GAIN * (right - SEARCH_WALL_M)), sonar, bumpers), None
+        # to the nearest wall
+        if ahead <= SEARCH_WALL_M:
+            self.stage = "turn"
+            self._turn = _FrameTurn(0.0, target=along + math.pi / 2)
+            return self._turn(self.heading, sonar, bumpers)[0], None
+        toward = _drive_to(self.heading, self.heading.position + self._u(self.k), sonar, bumpers)
+        return (toward if toward is not None else np.zeros(2)), None
+
+
 def _in_hallway(walls: FloatArray) -> bool:
     """The scan's walls (:meth:`~episodic_air.behavior.door_scan.DoorScan.walls`) are a hallway's: two
     opposite ones at most :data:`HALLWAY_MAX_M` apart and none across them within the sonar's range
@@ -469,7 +661,7 @@ class ThroughDoor(ManoeuvreRun):
     def __init__(self, target: str = "deepest") -> None:
         first = "scan" if target == "deepest" else "align"
         super().__init__({first: SEARCH_TICKS + 2 * SEARCH_TICKS + 20, "face": 60, "closer": 120,
-                          "align": 3 * SEARCH_TICKS + 20, "pass": 250})
+                          "align": 3 * SEARCH_TICKS + 20, "search": SEARCH_TICKS_MAX, "pass": 250})
         self.target = target
         self.direction = 0.0  # the rotation chosen (+1 left, -1 right), kept once chosen
         self._pass: _Pass | _PassOut = _Pass(out_to_hallway=target == "deepest")
@@ -479,6 +671,8 @@ class ThroughDoor(ManoeuvreRun):
         self._face: _FrameTurn | None = None
         self._closer: FloatArray | None = None  # where a second scan is made (a faint door, far off)
         self._rescanned = False
+        self._scan_origin = np.zeros(2)  # where the scan turned (the commands' frame)
+        self._search: _WallSearch | None = None
 
     def _opening(self, sonar: FloatArray) -> float | None:
         ops = openings(sonar, OPENING_DEPTH_M)
@@ -492,6 +686,7 @@ class ThroughDoor(ManoeuvreRun):
             psi = self.heading.measure()
             if self._scan_start is None:
                 self._scan_start = psi
+                self._scan_origin = self.heading.position.copy()
             self._scan.add(sonar, psi)
             if psi - self._scan_start < 2 * math.pi + SCAN_EXTRA_RAD:
                 return _rotate(1.0, sonar, bumpers)
@@ -504,6 +699,11 @@ class ThroughDoor(ManoeuvreRun):
                 bearing = np.array([math.cos(door.bearing), math.sin(door.bearing)])
                 self._closer = self.heading.position + (door.distance - CONFIRM_FROM_M) * bearing
                 self._go("closer")
+            elif not hallway and (door is None or faint) and np.isfinite(self._scan.walls()).sum() >= 3:
+                # a room's walls (the fourth may lie beyond the sonar's range) and no door seen through
+                # them: along the walls until one shows
+                self._search = _WallSearch(self.heading, self._scan.walls(), self._scan_origin)
+                self._go("search")
             elif hallway or door is None or faint:
                 # in a hallway a scan would take a door of the rooms along it for the way out
                 self._go("align")
@@ -511,11 +711,18 @@ class ThroughDoor(ManoeuvreRun):
                 self._door = door
                 self._face = _FrameTurn(0.0, target=door.bearing)
                 self._go("face")
+        if self.phase == "search":
+            assert self._search is not None
+            vec, found = self._search(sonar, seen, bumpers)
+            if found is None:
+                return vec
+            self._pass = _PassOut(self.heading, found)
+            self._go("pass")
         if self.phase == "closer":
             assert self._closer is not None
-            vec = _drive_to(self.heading, self._closer, sonar, bumpers)
-            if vec is not None:
-                return vec
+            toward = _drive_to(self.heading, self._closer, sonar, bumpers)
+            if toward is not None and self.ticks < self._limits["closer"]:
+                return toward  # (a point not reached in time, a box or a wall in the way: scanned from here)
             self._scan, self._scan_start, self._rescanned = DoorScan(), None, True
             self._go("scan")
             return _rotate(1.0, sonar, bumpers)
