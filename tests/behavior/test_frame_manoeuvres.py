@@ -296,3 +296,37 @@ def test_exit_finds_a_narrow_door_in_a_corner_that_the_scan_cannot_see(a: float,
         k = int(np.flatnonzero(ys < 0.0)[0])  # where the path crosses the door's line
         assert abs(path[k][0] - c) < w / 2 - 0.15, (trial, path[k])  # through the gap, clear of its jambs
         assert -2.0 + 0.25 < path[-1][1] < 0.0, path[-1]  # in the hallway, not through its far wall
+
+
+
+def _side_hallway(w: float, branch: float) -> np.ndarray:
+    """A hallway ``w`` wide along x, and on its left a side hallway ``branch`` wide from x = 3 running 10 m north."""
+    h = w / 2
+    return np.array([
+        [[-5.0, -h], [20.0, -h]], [[-5.0, -h], [-5.0, h]], [[20.0, -h], [20.0, h]],
+        [[-5.0, h], [3.0, h]], [[3.0 + branch, h], [20.0, h]],
+        [[3.0, h], [3.0, h + 10.0]], [[3.0 + branch, h], [3.0 + branch, h + 10.0]],
+    ], dtype=float)
+
+
+@pytest.mark.parametrize("w, branch", [(1.75, 1.85), (1.6, 1.6), (2.2, 1.7)])
+def test_take_hallway_turns_into_a_side_hallway_approached_near_its_side_and_skewed(w: float, branch: float) -> None:
+    """A robot near the side hallway's side of its hallway and turned toward it by the follow sees the far
+    corner of the side hallway's mouth with one forward sonar: that corner is no wall across the
+    hallway, and the turn is taken in the mouth."""
+    segs = _side_hallway(w, branch)
+    rng = np.random.default_rng(int(100 * w + 10 * branch))
+    lib = default_library()
+    for trial in range(4):
+        bs = BehaviorSubsystem()
+        pose = (0.0, w / 2 - rng.uniform(0.55, 0.65), math.radians(rng.uniform(4, 9)))
+        scale = rng.uniform(0.9, 1.1)
+        for _ in range(600):
+            obs = np.concatenate([_read(segs, pose, rng), np.zeros(16)])
+            v, omega = bs.drive(lib["take_hallway_left"], obs)
+            if bs.status is not Status.RUNNING:
+                break
+            pose = _move(pose, v, omega, scale)
+        assert bs.status is Status.DONE, (trial, pose)
+        assert 3.0 + 0.2 < pose[0] < 3.0 + branch - 0.2, (trial, pose)  # in the side hallway's mouth
+        assert abs(math.degrees(wrap(pose[2] - math.pi / 2))) < 15.0, (trial, pose)

@@ -46,6 +46,7 @@ from episodic_air.behavior.door_scan import Door, DoorScan
 from episodic_air.behavior.doorway import fit_doorway
 from episodic_air.behavior.heading import HeadingTracker, wrap
 from episodic_air.behavior.perception import (
+    FRONT,
     FRONT_SECTOR,
     LEFT_PAIR,
     RIGHT_PAIR,
@@ -191,6 +192,9 @@ _FRONT_SONAR_X = 0.166  # m, the forward sonars ahead of the robot's centre (rob
 _SIDE_SONAR_X = 0.069  # m, the front side sonars ahead of the centre...
 _SIDE_SONAR_Y = 0.136  # m, ...and beside it
 
+ACROSS_BOTH_M = 0.5
+"""A wall across the hallway ahead is read by both forward sonars, each within this of its distance
+(:class:`TakeSideHallway`)."""
 END_AHEAD_M = 1.0
 """The forward sonars read a wall nearer than this, with the turn's side open beyond it: the robot
 stands in the middle of the hallway that crosses the end of its own (a T, :class:`TakeSideHallway`)."""
@@ -838,7 +842,8 @@ class TakeSideDoor(ManoeuvreRun):
 
 class TakeSideHallway(TurnOntoHallway):
     """Follow the hallway until an opening on ``side`` is level with no wall across the axis within
-    :data:`END_AHEAD_M` + :data:`OPENING_DEPTH_M` ahead (:meth:`HeadingTracker.wall_across`), or
+    :data:`END_AHEAD_M` + :data:`OPENING_DEPTH_M` ahead (:meth:`HeadingTracker.wall_across`, read by
+    both forward sonars), or
     until the far wall of a hallway crossing the end of this one is near with ``side`` open; then
     turn by a right angle from the axis followed (:class:`_FrameTurn`: not from the heading the turn
     starts at, as a follow may curve into an opening first)."""
@@ -859,6 +864,10 @@ class TakeSideHallway(TurnOntoHallway):
                 self._axis = HeadingTracker.snapped(psi)
             ahead = front_range(seen)
             across = self.heading.wall_across(self._axis)
+            if across is not None and max(float(seen[i]) for i in FRONT) > across + ACROSS_BOTH_M:
+                # one forward sonar only: the far corner of the opening itself, seen as the follow
+                # curves toward it, not a wall across the hallway
+                across = None
             level = self._level(seen) and (across is None or across >= END_AHEAD_M + OPENING_DEPTH_M)
             end = ahead < END_AHEAD_M and side_range(seen, self.side) >= ahead + OPENING_DEPTH_M / 2
             if not (level or end):
