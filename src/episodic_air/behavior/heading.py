@@ -57,11 +57,10 @@ MIN_CONTRAST = 2.0
 crossing of hallways, the middle of a wide room) every echo is a corner or a far wall's patch, and a
 point seen from a moving robot lines up with other points along some normal whatever the hypothesis:
 the support is spread over all of them, and its best is a coincidence of corners, not a wall. Along a
-hallway or beside a room's wall the best hypothesis stands out. Measured on operator runs of tuning
-buildings 0, 12, 25 and 87, fits within 8 deg of the truth had a best-to-median ratio of 1.76 or more
-in 95 % of rings, fits more than 8 deg off 1.65 or less in 99 %; in ray-cast crossings
-(``tests/behavior/test_frame_manoeuvres.py``) fits with ratios up to 2 were still off by 15-30 deg.
-Below the ratio the commands keep the heading, as they do with too few echoes."""
+hallway or beside a room's wall the best hypothesis stands out. The value is the least at which the
+ray-cast crossing of ``tests/behavior/test_frame_manoeuvres.py`` keeps the heading (checked on the
+operator's runs of tuning buildings, ``docs/tuning/heading_contrast/``). Below the ratio the commands
+keep the heading, as they do with too few echoes."""
 COARSE_GRID = np.radians(np.arange(-45.0, 45.0, 2.0))
 """The hypotheses of the frame's angle, first 2 deg apart..."""
 FINE_OFFSETS = np.radians(np.arange(-2.0, 2.01, 0.25))
