@@ -258,16 +258,17 @@ def test_the_heading_holds_through_a_turn_in_the_open_middle_of_a_crossing(seed:
     assert np.median(worst) < 5.0 and max(worst) < 25.0, np.round(worst, 1)
 
 
-def _exit(segs: np.ndarray, pose: tuple[float, float, float], rng: np.random.Generator,
-          ticks: int = 2500) -> tuple[Status, list[tuple[float, float, float]]]:
-    """``exit_room`` driven from ``pose`` by its own commands (scaled 0.9-1.1): its status and the path."""
+def _drive(segs: np.ndarray, pose: tuple[float, float, float], rng: np.random.Generator, behavior: str,
+           ticks: int) -> tuple[Status, list[tuple[float, float, float]]]:
+    """``behavior`` driven from ``pose`` by its own commands (scaled 0.9-1.1) until it is no longer running:
+    its status and the path."""
     bs = BehaviorSubsystem()
     lib = default_library()
     scale = rng.uniform(0.9, 1.1)
     path = [pose]
     for _ in range(ticks):
         obs = np.concatenate([_read(segs, pose, rng), np.zeros(16)])
-        v, omega = bs.drive(lib["exit_room"], obs)
+        v, omega = bs.drive(lib[behavior], obs)
         if bs.status is not Status.RUNNING:
             break
         pose = _move(pose, v, omega, scale)
@@ -275,28 +276,27 @@ def _exit(segs: np.ndarray, pose: tuple[float, float, float], rng: np.random.Gen
     return bs.status, path
 
 
-@pytest.mark.parametrize("a, b, w, corner", [
+@pytest.mark.parametrize("a, b, w, c", [
     (7.0, 6.0, 0.8, 0.6),   # wide room, narrow door 0.2 m from its west corner
     (6.0, 6.0, 0.8, 5.45),  # 0.15 m from the east corner
     (5.5, 4.5, 0.9, 0.65),
     (3.2, 6.0, 0.8, 2.6),   # a deep narrow room, the door in its corner
 ])
 def test_exit_finds_a_narrow_door_in_a_corner_that_the_scan_cannot_see(a: float, b: float, w: float,
-                                                                           corner: float) -> None:
-    """Class 7: from the room's middle no 15 deg cone fits the gap of a narrow door 3.5-4.6 m off; the
-    exit searches along the walls, passes the door through its gap and ends in the hallway."""
-    c = corner  # the door's centre along the south wall
+                                                                           c: float) -> None:
+    """Class 7: from the room's middle no 15 deg cone fits the gap of a narrow door 3.5-4.6 m off (``c``
+    its centre along the south wall); the exit searches along the walls, passes the door through its
+    gap and ends in the hallway."""
     segs = np.concatenate([_room(a, b, (c, w)), _hallway(2.0)[:1] - np.array([0.0, 1.0])])
     rng = np.random.default_rng(int(10 * a + b))
     for trial in range(2):
         pose = (a / 2 + rng.uniform(-0.3, 0.3), b / 2 + rng.uniform(-0.3, 0.3), rng.uniform(-math.pi, math.pi))
-        status, path = _exit(segs, pose, rng)
+        status, path = _drive(segs, pose, rng, "exit_room", 2500)
         assert status is Status.DONE, (trial, path[-1])
         ys = np.array([p[1] for p in path])
         k = int(np.flatnonzero(ys < 0.0)[0])  # where the path crosses the door's line
         assert abs(path[k][0] - c) < w / 2 - 0.15, (trial, path[k])  # through the gap, clear of its jambs
         assert -2.0 + 0.25 < path[-1][1] < 0.0, path[-1]  # in the hallway, not through its far wall
-
 
 
 def _side_hallway(w: float, branch: float) -> np.ndarray:
@@ -316,17 +316,10 @@ def test_take_hallway_turns_into_a_side_hallway_approached_near_its_side_and_ske
     hallway, and the turn is taken in the mouth."""
     segs = _side_hallway(w, branch)
     rng = np.random.default_rng(int(100 * w + 10 * branch))
-    lib = default_library()
     for trial in range(4):
-        bs = BehaviorSubsystem()
-        pose = (0.0, w / 2 - rng.uniform(0.55, 0.65), math.radians(rng.uniform(4, 9)))
-        scale = rng.uniform(0.9, 1.1)
-        for _ in range(600):
-            obs = np.concatenate([_read(segs, pose, rng), np.zeros(16)])
-            v, omega = bs.drive(lib["take_hallway_left"], obs)
-            if bs.status is not Status.RUNNING:
-                break
-            pose = _move(pose, v, omega, scale)
-        assert bs.status is Status.DONE, (trial, pose)
+        start = (0.0, w / 2 - rng.uniform(0.55, 0.65), math.radians(rng.uniform(4, 9)))
+        status, path = _drive(segs, start, rng, "take_hallway_left", 600)
+        pose = path[-1]
+        assert status is Status.DONE, (trial, pose)
         assert 3.0 + 0.2 < pose[0] < 3.0 + branch - 0.2, (trial, pose)  # in the side hallway's mouth
         assert abs(math.degrees(wrap(pose[2] - math.pi / 2))) < 15.0, (trial, pose)

@@ -188,9 +188,9 @@ WALL_GAIN = 1.5
 SEARCH_TICKS_MAX = 1500
 """The search's time: a whole round of a 7 x 6 m room at the follow's speed, with its four corner turns."""
 _FRONT_AGREE_M = 0.3  # m, the forward sonars read one wall ahead when this close to each other
-_FRONT_SONAR_X = 0.166  # m, the forward sonars ahead of the robot's centre (robot.SONAR_POSES)
-_SIDE_SONAR_X = 0.069  # m, the front side sonars ahead of the centre...
-_SIDE_SONAR_Y = 0.136  # m, ...and beside it
+_FRONT_SONAR_X = float(SONAR_POSES[FRONT[0], 0])  # m, the forward sonars ahead of the robot's centre
+_SIDE_SONAR_X = float(SONAR_POSES[RIGHT_PAIR[0], 0])  # m, the front side sonar ahead of the centre...
+_SIDE_SONAR_Y = abs(float(SONAR_POSES[RIGHT_PAIR[0], 1]))  # m, ...and beside it
 
 ACROSS_BOTH_M = 0.5
 """A wall across the hallway ahead is read by both forward sonars, each within this of its distance
@@ -495,7 +495,7 @@ class _WallSearch:
 
     def __init__(self, heading: HeadingTracker, walls: FloatArray, origin: FloatArray) -> None:
         self.heading = heading
-        self.walls = np.where(np.isfinite(walls), walls, np.inf)
+        self.walls = np.array(walls, dtype=np.float64)  # inf: a wall the scan did not see
         self.origin = np.array(origin, dtype=np.float64)
         self.k = int(np.argmin(self.walls)) if np.isfinite(self.walls).any() else 0  # the frame direction driven
         self.stage = "to_wall"
@@ -510,7 +510,9 @@ class _WallSearch:
         self._turned_about = False
         self._through_ticks = 0  # ticks in a row a forward sonar has read through the wall ahead
 
-    def _u(self, k: int) -> FloatArray:
+    @staticmethod
+    def _u(k: int) -> FloatArray:
+        """The unit vector of frame direction ``k`` (a multiple of 90 deg)."""
         a = k * math.pi / 2
         return np.array([math.cos(a), math.sin(a)])
 
@@ -518,11 +520,11 @@ class _WallSearch:
         """How far the wall across frame direction ``k`` is from the robot, by the commands (inf: unseen)."""
         return float(self.walls[k % 4] - (self.heading.position - self.origin) @ self._u(k))
 
-    def _door(self, point: FloatArray, wall_k: int) -> Door:
-        """The door at ``point`` (the commands' frame) in the wall across frame direction ``wall_k``, from here."""
+    def _door(self, point: FloatArray, wall_k: int, readings: int) -> Door:
+        """The door at ``point`` (the commands' frame) in the wall across frame direction ``wall_k``, from
+        here, seen through by ``readings`` readings."""
         rel = point - self.heading.position
-        return Door(math.atan2(rel[1], rel[0]), wrap(wall_k * math.pi / 2), float(np.hypot(*rel)),
-                    self._deep_ticks)
+        return Door(math.atan2(rel[1], rel[0]), wrap(wall_k * math.pi / 2), float(np.hypot(*rel)), readings)
 
     def _through_wall(self, seen: FloatArray) -> tuple[FloatArray, int] | None:
         """Where a forward sonar (:data:`SEARCH_SONARS`) has read through a wall on this tick and the
@@ -535,7 +537,7 @@ class _WallSearch:
         # the wall ahead where both forward sonars agree on it, else where the commands put the scan's
         # (one of them may look through a door ahead, or read the wall followed obliquely; the ring
         # memory's walls are no good here: the wall followed, seen obliquely, piles up ahead)
-        a, b = float(seen[3]), float(seen[4])
+        a, b = (float(seen[i]) for i in FRONT)
         agree = abs(a - b) < _FRONT_AGREE_M and max(a, b) < SONAR_MAX_RANGE - 0.1
         ahead = (a + b) / 2 + _FRONT_SONAR_X if agree else self._to_wall(self.k)
         walls: dict[int, float] = {(self.k - 1) % 4: self._wall_m}
@@ -565,6 +567,16 @@ class _WallSearch:
         wall = max({j for j, _ in hits}, key=lambda w: sum(1 for j, _ in hits if j == w))
         point = np.mean([p for j, p in hits if j == wall], axis=0)
         return self.heading.position + point, wall
+
+    def _side_run(self) -> bool:
+        """The right side sonar has read through the wall followed long enough for a door."""
+        return self._deep_from is not None and self._deep_ticks >= SEARCH_DEEP_TICKS
+
+    def _corner(self, along: float, sonar: FloatArray, bumpers: FloatArray) -> FloatArray:
+        """Start the left turn at a corner (or at the first wall), from the direction ``along``."""
+        self.stage = "turn"
+        self._turn = _FrameTurn(0.0, target=along + math.pi / 2)
+        return self._turn(self.heading, sonar, bumpers)[0]
 
     def _side_door(self, s: float) -> None:
         """The door on the right ends at ``s`` (along the wall, the side sonar's place): go back onto its normal."""
@@ -599,8 +611,8 @@ class _WallSearch:
                     return vec, None
             if float((self.heading.position - self._back_to) @ self._u(self.k)) > 0.0:
                 return _steer(self.heading, along + math.pi, sonar, bumpers), None
-            return np.zeros(2), self._door(self._door_at, self.k - 1)
-        ahead = min(float(seen[3]), float(seen[4])) + _FRONT_SONAR_X
+            return np.zeros(2), self._door(self._door_at, self.k - 1, self._deep_ticks)
+        ahead = front_range(seen) + _FRONT_SONAR_X
         if self.stage == "to_wall":
             ahead = min(ahead, self._to_wall(self.k))
         if self.stage == "follow":
@@ -614,7 +626,7 @@ class _WallSearch:
                                        else self._segment_start - SEARCH_WALL_M + _SIDE_SONAR_X)
                 self._deep_ticks += 1
             else:
-                if self._deep_ticks >= SEARCH_DEEP_TICKS and self._deep_from is not None:
+                if self._side_run():
                     self._side_door(s)
                     return np.zeros(2), None
                 self._deep_from, self._deep_ticks = None, 0
@@ -622,23 +634,18 @@ class _WallSearch:
                     self._wall_m = right
             through = self._through_wall(seen) if self._deep_from is None else None
             if through is not None:
-                self._deep_ticks = SEARCH_DEEP_TICKS
-                return np.zeros(2), self._door(*through)
+                return np.zeros(2), self._door(*through, SEARCH_DEEP_TICKS)
             if ahead <= SEARCH_WALL_M:
-                if self._deep_ticks >= SEARCH_DEEP_TICKS and self._deep_from is not None:
+                if self._side_run():
                     self._side_door(s)  # the door runs into the corner ahead
                     return np.zeros(2), None
-                self.stage = "turn"
-                self._turn = _FrameTurn(0.0, target=along + math.pi / 2)
-                return self._turn(self.heading, sonar, bumpers)[0], None
+                return self._corner(along, sonar, bumpers), None
             if self._deep_from is not None or right >= 2 * SEARCH_WALL_M:
                 return _steer(self.heading, along, sonar, bumpers), None  # past an opening: straight on
             return _steer(self.heading, along - math.atan(WALL_GAIN * (right - SEARCH_WALL_M)), sonar, bumpers), None
         # to the nearest wall
         if ahead <= SEARCH_WALL_M:
-            self.stage = "turn"
-            self._turn = _FrameTurn(0.0, target=along + math.pi / 2)
-            return self._turn(self.heading, sonar, bumpers)[0], None
+            return self._corner(along, sonar, bumpers), None
         toward = _drive_to(self.heading, self.heading.position + self._u(self.k), sonar, bumpers)
         return (toward if toward is not None else np.zeros(2)), None
 
@@ -695,7 +702,8 @@ class ThroughDoor(ManoeuvreRun):
             if psi - self._scan_start < 2 * math.pi + SCAN_EXTRA_RAD:
                 return _rotate(1.0, sonar, bumpers)
             door = self._scan.door()
-            hallway = _in_hallway(self._scan.walls())
+            walls = self._scan.walls()
+            hallway = _in_hallway(walls)
             faint = door is not None and door.readings < SCAN_MIN_READINGS
             if (not hallway and faint and not self._rescanned and door is not None
                     and door.distance > CONFIRM_FROM_M + ARRIVED_M):
@@ -703,10 +711,10 @@ class ThroughDoor(ManoeuvreRun):
                 bearing = np.array([math.cos(door.bearing), math.sin(door.bearing)])
                 self._closer = self.heading.position + (door.distance - CONFIRM_FROM_M) * bearing
                 self._go("closer")
-            elif not hallway and (door is None or faint) and np.isfinite(self._scan.walls()).sum() >= 3:
+            elif not hallway and (door is None or faint) and np.isfinite(walls).sum() >= 3:
                 # a room's walls (the fourth may lie beyond the sonar's range) and no door seen through
                 # them: along the walls until one shows
-                self._search = _WallSearch(self.heading, self._scan.walls(), self._scan_origin)
+                self._search = _WallSearch(self.heading, walls, self._scan_origin)
                 self._go("search")
             elif hallway or door is None or faint:
                 # in a hallway a scan would take a door of the rooms along it for the way out
