@@ -318,6 +318,11 @@ class RecoveryConfig:
     """How much of each belief the misfit alarm moves to the uniform spread, ``bel <- (1 - w) bel + w
     U(e_1..e_n)``, in (0, 1]: 1 forgets the believed place; below 1 the next readings choose between it
     and every other event, so a false alarm on the route costs little."""
+    redraw_share: float = 0.0
+    """A share of each belief moved to the uniform spread at every matching cycle but a run's first,
+    ``bel <- (1 - s) bel + s U(e_1..e_n)``, in [0, 1): the exact-filter form of PFoE's redraw of a share
+    of its particles anywhere in the episodes every step (0: off). Unlike epsilon_m of Eq 13 (a floor
+    per event, so a total of n epsilon_m), the share is the same whatever the episode's length."""
 
     def validate(self, prefix: str = "recovery") -> None:
         _check(f"{prefix}.start_misfit_nats", self.start_misfit_nats > 0.0 and math.isfinite(self.start_misfit_nats),
@@ -329,6 +334,7 @@ class RecoveryConfig:
             _check(f"{prefix}.{key}", value > 0.0 and math.isfinite(value), "a number > 0", value)
         _check(f"{prefix}.misfit_spread_weight", 0.0 < self.misfit_spread_weight <= 1.0, "a number in (0, 1]",
                self.misfit_spread_weight)
+        _check(f"{prefix}.redraw_share", 0.0 <= self.redraw_share < 1.0, "a number in [0, 1)", self.redraw_share)
 
 
 @dataclass(frozen=True)

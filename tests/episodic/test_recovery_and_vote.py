@@ -226,3 +226,41 @@ def test_a_soft_misfit_spread_keeps_the_rest_of_the_held_belief(weight: float) -
     assert rec.spreads == 1
     with pytest.raises(ConfigError, match="misfit_spread_weight"):
         default_config().with_(recovery__misfit_spread_weight=0.0)
+
+
+@pytest.mark.parametrize("share", [0.05, 0.2])
+def test_the_redraw_moves_a_share_of_each_belief_to_the_uniform_spread_every_cycle_but_the_first(share: float) -> None:
+    cfg = default_config().with_(recovery__redraw_share=share, recovery__relocalise_on_misfit=False)
+    m, chains, sigma = _matcher(cfg)
+    rec = Recovery(cfg.recovery, cfg.likelihood, sigma)
+    start = np.array([0.0, 0.0])
+    first = [m.belief(i).copy() for i in range(len(m.episode_ids))]
+    assert not rec.before_update(m, chains, start, 0)  # a run's first cycle: the start test only
+    for i, old in enumerate(first):
+        np.testing.assert_array_equal(m.belief(i), old)
+    m.update(start, 0)
+    for _ in range(3):
+        before = [m.belief(i).copy() for i in range(len(m.episode_ids))]
+        assert not rec.before_update(m, chains, start, 0)  # a redraw is no relocalisation
+        for i, old in enumerate(before):  # (1 - s) of the belief + s / n on each of e_1..e_n, by hand
+            want = (1.0 - share) * old
+            want[1:] += share / (old.shape[0] - 1)
+            np.testing.assert_allclose(m.belief(i), want, rtol=1e-12, atol=1e-15)
+            assert m.belief(i).sum() == pytest.approx(1.0) and np.all(m.belief(i) >= 0.0)
+        m.update(start, 0)
+    assert rec.spreads == 0
+    # a robot moved to e_10's place: with the redraw the sensor model finds it at the next event;
+    # without it (and without the misfit alarm) the motion model's 5 events from e_1 do not reach it
+    far = np.array([4.5, 4.5])
+    for redraw in (share, 0.0):
+        c = cfg.with_(recovery__redraw_share=redraw)
+        m, chains, sigma = _matcher(c)
+        rec = Recovery(c.recovery, c.likelihood, sigma)
+        rec.know_start()
+        rec.before_update(m, chains, start, 0)
+        m.update(start, 0)
+        rec.before_update(m, chains, far, 0)
+        m.update(far, 0)
+        assert (m.matches()[0].argmax == 9) == (redraw > 0.0)
+    with pytest.raises(ConfigError, match="redraw_share"):
+        default_config().with_(recovery__redraw_share=1.0)
