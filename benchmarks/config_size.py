@@ -25,6 +25,7 @@ DEPARTURES = frozenset({
     "recollection.reached_only", "matching.duration_sigma", "matching.duration_offset", "matching.duration_floor",
     "matching.duration_stay", "matching.elapsed_sigma", "matching.elapsed_floor",
     "matching.relocalise", "matching.relocalise_nats", "matching.relocalise_patience", "selection.combine",
+    "recovery.redraw_share",
 })
 """The departures that were measured and not adopted, by their key before they were retired.
 (``matching.outlier`` was retired, then re-measured and adopted as ``likelihood.outlier``.)"""

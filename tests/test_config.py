@@ -196,7 +196,8 @@ def test_moved_keys_name_the_new_key(text: str, needle: str) -> None:
 
 @pytest.mark.parametrize("key", ["sampling.rms_floor", "sampling.anticipate", "sampling.predict_ticks",
                                  "recollection.reached_only", "matching.duration_sigma", "matching.elapsed_sigma",
-                                 "matching.relocalise", "selection.combine"])
+                                 "matching.relocalise", "selection.combine",
+                                 "recovery.redraw_share"])
 def test_retired_keys_say_so(key: str) -> None:
     section, name = key.split(".")
     with pytest.raises(ConfigError, match=f"config key '{key}': removed .*docs/experimental.md"):
@@ -221,7 +222,7 @@ def test_the_core_holds_no_departure_measured_and_not_adopted() -> None:
     assert DEPARTURES == RETIRED_KEYS | moved_to_plugins
     size = config_size()
     assert size["off_by_default_names"] == sorted(f"experimental.{f.name}" for f in fields(ExperimentalConfig))
-    assert size["settings"] == sum(size["sections"].values()) == 44
+    assert size["settings"] == sum(size["sections"].values()) == 46
     for key in DEPARTURES:
         section, name = key.split(".")
         with pytest.raises(ConfigError, match=key):

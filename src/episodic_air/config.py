@@ -318,11 +318,6 @@ class RecoveryConfig:
     """How much of each belief the misfit alarm moves to the uniform spread, ``bel <- (1 - w) bel + w
     U(e_1..e_n)``, in (0, 1]: 1 forgets the believed place; below 1 the next readings choose between it
     and every other event, so a false alarm on the route costs little."""
-    redraw_share: float = 0.0
-    """A share of each belief moved to the uniform spread at every matching cycle but a run's first,
-    ``bel <- (1 - s) bel + s U(e_1..e_n)``, in [0, 1): the exact-filter form of PFoE's redraw of a share
-    of its particles anywhere in the episodes every step (0: off). Unlike epsilon_m of Eq 13 (a floor
-    per event, so a total of n epsilon_m), the share is the same whatever the episode's length."""
 
     def validate(self, prefix: str = "recovery") -> None:
         _check(f"{prefix}.start_misfit_nats", self.start_misfit_nats > 0.0 and math.isfinite(self.start_misfit_nats),
@@ -334,7 +329,6 @@ class RecoveryConfig:
             _check(f"{prefix}.{key}", value > 0.0 and math.isfinite(value), "a number > 0", value)
         _check(f"{prefix}.misfit_spread_weight", 0.0 < self.misfit_spread_weight <= 1.0, "a number in (0, 1]",
                self.misfit_spread_weight)
-        _check(f"{prefix}.redraw_share", 0.0 <= self.redraw_share < 1.0, "a number in [0, 1)", self.redraw_share)
 
 
 @dataclass(frozen=True)
@@ -368,6 +362,13 @@ class ExperimentalConfig:
     near-constant error does not turn rounding into events."""
     threshold: float = 8.0
     """``robust_peak``: the score (robust standard deviations above the median) a peak must exceed."""
+    open_event: bool = False
+    """A run's first reading is an event whatever the event test says (its episode opens with one), so
+    that a run is matched and its first behavior chosen at once; with the clock of the ``default`` an
+    event comes on the first ticks anyway, with events at places only at the first place."""
+    expect_events: bool = False
+    """After each matching cycle an event is also due where the matched episodes had their next one
+    (:mod:`episodic_air.experimental.expectation`), if no event comes first."""
 
     def validate(self, prefix: str = "experimental") -> None:
         _check(f"{prefix}.event_test", self.event_test in get_args(EventTest), "'eq8' or 'robust_peak'",
@@ -519,6 +520,7 @@ RETIRED_KEYS = frozenset({
     "recollection.reached_only", "matching.duration_sigma", "matching.duration_offset", "matching.duration_floor",
     "matching.duration_stay", "matching.elapsed_sigma", "matching.elapsed_floor",
     "matching.relocalise", "matching.relocalise_nats", "matching.relocalise_patience", "selection.combine",
+    "recovery.redraw_share",
 })
 """Keys of departures that were measured, not adopted and removed (docs/experimental.md)."""
 

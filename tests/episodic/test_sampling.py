@@ -121,3 +121,16 @@ def test_with_gap_equal_to_heartbeat_the_events_are_a_clock() -> None:
     assert s.clock.is_clock and ticks[0] <= 4 and np.all(np.diff(ticks) == 5) and len(ticks) >= 39
     free = EventSampler(SamplingConfig(sensor_max=(5.0,)), 4)
     assert [ev.tick for o in stream if (ev := free.update(o)) is not None] != ticks  # Eq 8 alone: no clock
+
+
+def test_the_open_event_samples_a_runs_first_reading_once_per_run() -> None:
+    steps = [20, 45, 80]
+    stream = stream_with_steps(120, steps)
+    stream[0] = 2.5  # the run's first reading, which Eq 8 cannot sample (nothing before it)
+    off = EventSampler(SamplingConfig(alpha=0.3, lam=0.5), 4)
+    on = EventSampler(SamplingConfig(alpha=0.3, lam=0.5), 4, open_event=True)
+    events = [ev for o in stream if (ev := on.update(o)) is not None]
+    assert [e.tick for e in events] == [0, *run(off, stream)]  # the first reading, then Eq 8's own
+    assert events[0].reason == "forced" and np.all(events[0].observation == 2.5)
+    on.reset()  # a new run opens with an event again
+    assert on.update(stream[5]) is None and on.update(stream[6]).tick == 0

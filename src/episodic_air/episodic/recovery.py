@@ -41,18 +41,7 @@ two situations never resolve by filtering alone:
   misfits below the drift most of the time, so S stays near 0; a kidnapped robot's readings fit
   somewhere else event after event, and S climbs.
 
-* **a place the belief never reaches** -- ``recovery.redraw_share`` s > 0 moves a share of every
-  belief to the uniform spread at each matching cycle but a run's first,
-
-      bel_E <- (1 - s) bel_E + s U(e_1..e_n)                                          (Eq 11, before the prediction)
-
-  the exact-filter form of PFoE's redraw of a share of its particles anywhere in the episodes every
-  step (Ueda et al. 2019): the next reading weighs that share by the sensor model of Eq 12, so a place
-  that fits far better than the believed one gains mass at once. Departure: epsilon_m of Eq 13 is a
-  floor per event (a total of n epsilon_m, which on a long episode outweighs the motion model); the
-  share is the same whatever the episode's length. It is not a relocalisation (the counters stay).
-
-Nothing else here changes the filter between those moments.
+Nothing here changes the filter between those moments.
 """
 
 from __future__ import annotations
@@ -176,11 +165,7 @@ class Recovery:
         """Before a matching cycle: at a run's first, spread every belief if the start is unknown; at
         the others, if the misfits' CUSUM alarms (see the module doc). True if the beliefs were spread."""
         if not self._first:
-            if self._misfit_alarm(matcher, chains, observation, executed):
-                return True
-            if self.config.redraw_share > 0.0:  # PFoE's redraw, on the exact belief (not a relocalisation)
-                spread_beliefs(matcher, self.config.redraw_share)
-            return False
+            return self._misfit_alarm(matcher, chains, observation, executed)
         self._first = False
         start, self._next_start = self._next_start, "test"
         ids = matcher.episode_ids

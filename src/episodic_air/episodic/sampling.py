@@ -59,7 +59,7 @@ class SampledObservation:
     tick: int
     observation: FloatArray
     rms: float
-    reason: str  # "peak" (Eq 8), "heartbeat" or "forced" (departures)
+    reason: str  # "peak" (Eq 8), "heartbeat", "forced" or "expected" (departures)
 
 
 class EventClock:
@@ -95,12 +95,15 @@ class EventSampler:
     """Streaming TD(lambda) over m sensors; :meth:`update` once per control tick (Eq 6-8).
 
     ``test`` replaces the peak test of Eq 8 (:class:`EventTest`; None: Eq 8 itself); ``clock`` is the
-    gap and heartbeat of ``config`` (:class:`EventClock`).
+    gap and heartbeat of ``config`` (:class:`EventClock`); ``open_event`` samples a run's first reading
+    (``experimental.open_event``); :meth:`expect` makes an event due at a tick (``experimental.expect_events``).
     """
 
-    def __init__(self, config: SamplingConfig, m: int, test: EventTest | None = None) -> None:
+    def __init__(self, config: SamplingConfig, m: int, test: EventTest | None = None, *,
+                 open_event: bool = False) -> None:
         self.config = config
         self.test = test
+        self.open_event = open_event
         self.m = m
         scale = np.asarray(config.full_scale, dtype=np.float64)
         if scale.size not in (1, m):
@@ -125,6 +128,7 @@ class EventSampler:
         self.tick = -1
         self.clock.reset()
         self.last_rms = 0.0
+        self._expected: int | None = None
         if self.test is not None:
             self.test.reset()
 
@@ -138,6 +142,11 @@ class EventSampler:
             out: FloatArray = np.maximum(np.minimum(a, b), np.minimum(np.maximum(a, b), c))
             return out
         return np.asarray(np.median(np.stack(self._window), axis=0))
+
+    def expect(self, tick: int | None) -> None:
+        """Sample an event at ``tick`` (a tick of this run) if none comes before it (None: no expectation);
+        the next event, whatever its reason, clears it (``experimental.expect_events``)."""
+        self._expected = tick
 
     def predict(self) -> FloatArray:
         """z'_t = w_t z_{t-1} (Eq 6), in scaled units; zeros before the first reading."""
@@ -166,12 +175,17 @@ class EventSampler:
         else:
             peak = self.test(self.tick, self._rms_prev2, self._rms_prev, rms)
         peak, reason = self.clock.gate(self.tick - 1, peak)  # departures: the gap and the heartbeat
+        if self.open_event and self.clock.last_event_tick < 0:
+            force = True  # experimental.open_event: the run's first reading opens its episode
         if force and self._prev_raw is not None:
             peak, reason = True, "forced"
+        elif not peak and self._expected is not None and self.tick - 1 >= self._expected:
+            peak, reason = True, "expected"  # experimental.expect_events: where the matched episodes had their next
         result = None
         if peak and self._prev_raw is not None:
             result = SampledObservation(self.tick - 1, self._prev_raw, self._rms_prev, reason)
             self.clock.last_event_tick = self.tick - 1
+            self._expected = None
         self._rms_prev2, self._rms_prev = self._rms_prev, rms
         self.last_rms = rms
         self._prev_z = z

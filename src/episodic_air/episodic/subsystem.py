@@ -31,14 +31,28 @@ from episodic_air.episodic.sampling import EventSampler, EventTest, SampledObser
 from episodic_air.episodic.selection import Selection, UtilityCache, select_behavior, select_by_belief
 from episodic_air.errors import EpisodicAirError
 from episodic_air.memory import Episode, EpisodicMemory
+from episodic_air.memory.sqlite_store import UNKNOWN_TICK
 
 __all__ = ["Choice", "Decision", "EpisodicSubsystem", "ObservationError"]
 
 FloatArray = NDArray[np.float64]
 
+Expectation = Callable[[list[Match], dict[int, NDArray[np.int64] | None], int], int | None]
+"""After a matching cycle: (its matches, each recalled episode's event ticks, the event's tick) -> the tick
+the next event is due, or None (:class:`~episodic_air.experimental.ExpectedEvents`)."""
+
 Choice = Callable[[Selection, bool], int]
 """A caller's rule for the behavior to run after a matching cycle: (Eq 19-20's selection, were the
 beliefs spread this cycle) -> the behavior id (:class:`~episodic_air.policy.AIRPolicy` has one)."""
+
+
+def expectation_for(config: AIRConfig) -> Expectation | None:
+    """The experimental expected-event rule if ``experimental.expect_events`` (imported only then), else None."""
+    if not config.experimental.expect_events:
+        return None
+    from episodic_air.experimental import expectation
+
+    return expectation(config.experimental)
 
 
 def event_test_for(config: AIRConfig) -> EventTest | None:
@@ -112,7 +126,9 @@ class EpisodicSubsystem:
         self.sigma = sigma_vector(config.likelihood.sigma, self.m)
         self._inv_sigma = 1.0 / self.sigma
         # The event test is Eq 8's unless an experimental plug-in replaces it (experimental.event_test).
-        self.sampler = EventSampler(config.sampling, self.m, event_test_for(config))
+        self.sampler = EventSampler(config.sampling, self.m, event_test_for(config),
+                                    open_event=config.experimental.open_event)
+        self.expectation = expectation_for(config)  # None unless experimental.expect_events
         self.matcher = EventMatcher.from_config(config, self.sigma)
         self.recovery = Recovery(config.recovery, config.likelihood, self.sigma)  # off in the paper
         self.utilities = UtilityCache(config.matching, config.selection.utility_window)
@@ -128,6 +144,7 @@ class EpisodicSubsystem:
         # Recalled episode id -> its views in the memory, made once per recall (episodes are
         # immutable) instead of once per cycle.
         self.recalled_episodes: dict[int, Chain] = {}
+        self._recalled_ticks: dict[int, NDArray[np.int64] | None] = {}  # each recalled episode's event ticks
         self.recollector = Recollector(config.recollection, self._inv_sigma)
         self._recalled_key: tuple[int, bytes] | None = None
         self._recalled: list[int] = []
@@ -195,6 +212,8 @@ class EpisodicSubsystem:
             matches = condition_on_end(self.matcher, done_behavior, weight)
         selection = self._select(matches)  # Eq 18-20
         self.behavior = selection.behavior if choose is None else choose(selection, spread)
+        if self.expectation is not None:  # experimental: an event due where the matched episodes had their next
+            self.sampler.expect(self.expectation(matches, self._recalled_ticks, sampled.tick))
         return Decision(self.behavior, goal.name, sampled, reward, recalled, matches, selection, relocalised=spread)
 
     def record(
@@ -295,10 +314,13 @@ class EpisodicSubsystem:
         if key == self._recalled_key:  # same memory, same M_rel: the matcher already tracks it
             return self._recalled
         chains = []
-        observations, rewards, behaviors = mem.observations, mem.rewards, mem.behaviors
+        observations, rewards, behaviors, ticks = mem.observations, mem.rewards, mem.behaviors, mem.ticks
+        self._recalled_ticks = {}
         for p in positions:
             sl = mem.episode_slice(int(p))
             chains.append(Chain(int(mem.episode_ids[p]), observations[sl], behaviors[sl], rewards[sl]))
+            tau = ticks[sl]
+            self._recalled_ticks[chains[-1].episode_id] = None if tau.size == 0 or tau[0] == UNKNOWN_TICK else tau
         self.recalled_episodes = {c.episode_id: c for c in chains}
         self.matcher.track(chains)
         self._recalled_key, self._recalled = key, [c.episode_id for c in chains]
