@@ -125,7 +125,8 @@ def test_presets_default_and_paper_keep_eq8_and_salient_uses_the_robust_test() -
     assert event_test(default_config().experimental) is None  # the sampler's own Eq 8 test
     s = salient_events_config()
     assert PRESETS["salient"] is salient_events_config
-    assert (s.experimental.event_test, s.experimental.threshold, s.sampling.heartbeat_ticks) == ("robust_peak", 6.0, 0)
+    assert (s.experimental.event_test, s.experimental.threshold, s.sampling.heartbeat_ticks) == ("robust_peak", 3.0, 0)
+    assert s.experimental.open_event and s.experimental.expect_events
     assert s.matching == default_config().matching and s.likelihood == default_config().likelihood
     assert isinstance(event_test(s.experimental), RobustPeak)
 

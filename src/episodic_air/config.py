@@ -459,13 +459,16 @@ def default_config() -> AIRConfig:
 
 
 def salient_events_config() -> AIRConfig:
-    """The default with events only where the world changes (an experimental plug-in, not adopted).
+    """The default with events only where the world changes (experimental plug-ins, not adopted).
 
-    The noise-adaptive ``robust_peak`` event test (an Eq 8 peak more than 6 robust standard
-    deviations above the median of the last 50 errors, :class:`episodic_air.experimental.RobustPeak`)
-    and no heartbeat. Its measured verdict is in ``docs/experimental.md``.
+    The noise-adaptive ``robust_peak`` event test (an Eq 8 peak more than 3 robust standard
+    deviations above the median of the last 50 errors, :class:`episodic_air.experimental.RobustPeak`),
+    no heartbeat, a run's first reading an event (``experimental.open_event``) and an event due where
+    the matched episodes had their next one (``experimental.expect_events``,
+    :mod:`episodic_air.experimental.expectation`). Its measured verdict is in ``docs/experimental.md``.
     """
-    return default_config().with_(experimental__event_test="robust_peak", experimental__threshold=6.0,
+    return default_config().with_(experimental__event_test="robust_peak", experimental__threshold=3.0,
+                                  experimental__open_event=True, experimental__expect_events=True,
                                   sampling__heartbeat_ticks=0)
 
 

@@ -30,8 +30,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from scipy import stats
 
-from episodic_air.behavior.subsystem import BehaviorSubsystem, default_library
-from episodic_air.demonstration import Demonstrator
+from episodic_air.agent import AIRAgent
 from episodic_air.episodic.sampling import EventSampler
 from episodic_air.experimental import event_test
 from episodic_air.experiments.common import (
@@ -46,6 +45,7 @@ from episodic_air.experiments.common import (
     start_for,
 )
 from episodic_air.experiments.registry import register
+from episodic_air.memory import EpisodicMemory
 from episodic_air.robot import OBS_DIM
 from episodic_air.routes import load_route
 from episodic_air.world.maps import OfficeMap, load_map
@@ -91,33 +91,30 @@ def salient_points(office: OfficeMap) -> dict[str, tuple[float, float]]:
 
 
 def corridor_pass(task: PassTask) -> dict[str, Any]:
-    """Drive the route by ground truth; per tick the pose, the RMS error (Eq 8) and the events.
+    """A demonstration of the route (the operator's planned run, as every lesson is recorded); per tick
+    the pose, and the RMS error (Eq 8) and events of the task's sampler fed the run's readings.
 
-    A pure function of the task (its seed fixes the noise and the start pose).
+    A pure function of the task (its seed fixes the noise and the start pose). The operator's switches
+    are not fed to the sampler (they would force events wherever the operator switched).
     """
-    library = default_library()
-    behavior = BehaviorSubsystem()
-    route = load_route(ROUTE, library)
+    route = load_route(ROUTE)
     office = load_map(route.map)
-    sim = make_sim(office, task.seed, task.noisy)
-    obs = sim.reset(start_for(office, route.start_room, task.seed))
     cfg = config_for(task.config)
+    sim = make_sim(office, task.seed, task.noisy)
+    agent = AIRAgent(EpisodicMemory(OBS_DIM), office, route.goal_room, cfg)
+    start = start_for(office, route.start_room, task.seed)
+    rec = agent.demonstrate(sim, route, start, time_limit_s=task.time_limit_s)
     sampler = EventSampler(cfg.sampling, OBS_DIM, event_test(cfg.experimental))  # salient: robust_peak
-    dem = Demonstrator(route, office)
+    poses = [rec.start_pose, *rec.poses]  # reading t was taken at the pose before tick t
     xs, ys, rms = [], [], []
     events: list[tuple[int, str]] = []
-    for _ in range(int(task.time_limit_s / 0.1)):
-        t = sim.truth
-        xs.append(t.x)
-        ys.append(t.y)
-        s = sampler.update(obs)
+    for t, obs in enumerate(rec.readings):
+        xs.append(float(poses[t][0]))
+        ys.append(float(poses[t][1]))
+        s = sampler.update(np.asarray(obs, dtype=np.float64))
         rms.append(sampler.last_rms)
         if s is not None:
             events.append((s.tick, s.reason))
-        if dem.arrived(t):
-            break
-        name, _switched = dem.behavior(t)
-        obs = sim.step(*behavior.command(library[name], obs))
     return {
         "task": {"config": task.config, "noisy": task.noisy, "seed": task.seed},
         "x": xs,
@@ -125,7 +122,7 @@ def corridor_pass(task: PassTask) -> dict[str, Any]:
         "rms": rms,
         "event_ticks": [e[0] for e in events],
         "event_reasons": [e[1] for e in events],
-        "reached": bool(dem.arrived(sim.truth)),
+        "reached": bool(rec.success),
     }
 
 
