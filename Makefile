@@ -101,8 +101,8 @@ docs: install
 	    --out docs/two_halls/peers
 	$(BIN)/episodic-air evaluate --trials 4 --first-seed 8000 --controllers air --variant air-eq20=configs/default_eq20.toml \
 	    --variant salient=salient --conditions nominal,kidnapped --errands --workers 1 --out docs/selection
-	$(BIN)/episodic-air evaluate --trials 6 --first-seed 12000 --controllers air --variant salient=salient \
-	    --conditions nominal,perturbed,kidnapped --errands --out docs/salient
+	$(BIN)/episodic-air evaluate --trials 50 --first-seed 12000 --controllers air --variant salient=salient \
+	    --conditions nominal,perturbed,kidnapped --faults --errands --out docs/salient
 	$(BIN)/episodic-air evaluate --trials 20 --first-seed 3000 --controllers air,bc-history,replay,switching,wander \
 	    --conditions "" --speeds --out docs/speeds
 	$(BIN)/python -m episodic_air.experiments.ablation --trials 20 --first-seed 1000 --out docs/ablation
@@ -144,6 +144,11 @@ docs: install
 	    --topics $(LOGS)/wall_following.toml --peers pfoe,bc-gbt --out docs/replay/folds/wall_following
 	$(BIN)/episodic-air replay --folds $(LOGS)/wall_following_laps1-3.csv $(LOGS)/wall_following_lap4.csv \
 	    --topics $(LOGS)/wall_following.toml --out docs/replay/folds/wall_following_anticipate --anticipate
+	for log in tiny wall_following; do for rule in "" _anticipate; do \
+	    if [ $$log = tiny ]; then set -- $(LOGS)/tiny_demo_seed1.csv $(LOGS)/tiny_demo_seed2.csv $(LOGS)/tiny_demo_seed3.csv; \
+	    else set -- $(LOGS)/wall_following_laps1-3.csv $(LOGS)/wall_following_lap4.csv; fi; \
+	    $(BIN)/episodic-air replay --folds "$$@" --topics $(LOGS)/$$log.toml --config configs/tuning/salient_open_expect_t3.toml \
+	        --peers '' --out docs/replay/folds/$${log}_salient$$rule $${rule:+--anticipate}; done; done
 	$(BIN)/episodic-air reproduce all --out docs/results
 	$(BIN)/python -m episodic_air.building_summary --out docs/buildings.json
 	$(BIN)/python -m episodic_air.readme_tables
