@@ -6,11 +6,11 @@ from __future__ import annotations
 import numpy as np
 
 from episodic_air.config import AIRConfig, SamplingConfig
-from episodic_air.experimental.expectation import expected_gap
 from episodic_air.episodic.goals import Goal, GoalRegistry
 from episodic_air.episodic.matching import Match
 from episodic_air.episodic.sampling import EventSampler
 from episodic_air.episodic.subsystem import EpisodicSubsystem
+from episodic_air.experimental.expectation import expected_gap
 from episodic_air.memory import EpisodicMemory
 
 
@@ -58,7 +58,7 @@ def test_a_run_with_no_change_in_its_readings_samples_where_its_episode_did() ->
                  force_event=t in (10, 22), select=False)
     assert list(sub.memory.ticks) == stored_at
     events = []
-    for t in range(45):
+    for _ in range(45):
         d = sub.step(flat, 0)
         if d.event is not None:
             events.append((d.event.tick, d.event.reason))

@@ -46,7 +46,8 @@ def expected_gap(matches: Sequence[Match], ticks: Mapping[int, NDArray[np.int64]
 class ExpectedEvents:
     """The extension point the subsystem calls after each matching cycle: the tick the next event is due."""
 
-    def __call__(self, matches: Sequence[Match], ticks: Mapping[int, NDArray[np.int64] | None], tick: int) -> int | None:
+    def __call__(self, matches: Sequence[Match], ticks: Mapping[int, NDArray[np.int64] | None],
+                 tick: int) -> int | None:
         """``tick`` (the cycle's event) plus :func:`expected_gap`, or None where no gap is known."""
         gap = expected_gap(matches, ticks)
         return None if gap is None else tick + gap
