@@ -31,7 +31,6 @@ from episodic_air.episodic.sampling import EventSampler, EventTest, SampledObser
 from episodic_air.episodic.selection import Selection, UtilityCache, select_behavior, select_by_belief
 from episodic_air.errors import EpisodicAirError
 from episodic_air.memory import Episode, EpisodicMemory
-from episodic_air.memory.sqlite_store import UNKNOWN_TICK
 
 __all__ = ["Choice", "Decision", "EpisodicSubsystem", "ObservationError"]
 
@@ -314,13 +313,12 @@ class EpisodicSubsystem:
         if key == self._recalled_key:  # same memory, same M_rel: the matcher already tracks it
             return self._recalled
         chains = []
-        observations, rewards, behaviors, ticks = mem.observations, mem.rewards, mem.behaviors, mem.ticks
+        observations, rewards, behaviors = mem.observations, mem.rewards, mem.behaviors
         self._recalled_ticks = {}
         for p in positions:
             sl = mem.episode_slice(int(p))
             chains.append(Chain(int(mem.episode_ids[p]), observations[sl], behaviors[sl], rewards[sl]))
-            tau = ticks[sl]
-            self._recalled_ticks[chains[-1].episode_id] = None if tau.size == 0 or tau[0] == UNKNOWN_TICK else tau
+            self._recalled_ticks[chains[-1].episode_id] = mem.episode(int(p)).ticks  # None: not stored
         self.recalled_episodes = {c.episode_id: c for c in chains}
         self.matcher.track(chains)
         self._recalled_key, self._recalled = key, [c.episode_id for c in chains]
