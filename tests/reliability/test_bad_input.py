@@ -496,3 +496,29 @@ def test_every_refusal_exits_2_with_one_line_and_leaves_the_folder_byte_identica
     assert code == 2, (case, err)
     assert len(lines) == 1 and "error:" in lines[0] and needle in lines[0], (case, err)
     assert _tree(scratch) == before, case  # no file or folder created or changed, no -wal or -shm
+
+
+def test_a_damaged_schema_text_is_one_error_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """Each byte of the first table's schema text made invalid UTF-8 in turn: ``inspect`` prints valid JSON
+    or one error line naming the file, never an internal error (a damaged schema's text reaches Python
+    as a UnicodeDecodeError, not as an SQLite error)."""
+    clean = tmp_path / "clean.sqlite"
+    _memory(clean, 4)
+    raw = clean.read_bytes()
+    start = raw.index(b"CREATE TABLE")
+    decode_errors = 0
+    for pos in range(start + 13, start + 13 + 120):
+        data = bytearray(raw)
+        data[pos] ^= 0x80  # an ASCII byte with its high bit set: a lone UTF-8 continuation byte
+        path = tmp_path / "flipped.sqlite"
+        path.write_bytes(bytes(data))
+        capsys.readouterr()
+        code = main(["inspect", str(path), "--json"])
+        out, err = capsys.readouterr()
+        if code == 0:
+            json.loads(out)
+            continue
+        assert code == 2 and err.startswith("episodic-air: error:") and len(err.strip().splitlines()) == 1, err
+        assert "flipped.sqlite" in err
+        decode_errors += "codec can't decode" in err
+    assert decode_errors > 0  # the sweep reaches the decoding path

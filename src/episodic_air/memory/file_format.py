@@ -27,6 +27,7 @@ __all__ = [
     "EPISODE_KINDS",
     "FORMAT_NAME",
     "READABLE_VERSIONS",
+    "READ_ERRORS",
     "SCHEMA",
     "SCHEMA_V1",
     "SCHEMA_VERSION",
@@ -39,6 +40,10 @@ __all__ = [
     "pragmas_read_only",
     "writable",
 ]
+
+READ_ERRORS = (sqlite3.Error, UnicodeDecodeError)
+"""What reading a damaged memory file can raise: SQLite's errors, and a ``UnicodeDecodeError`` where
+a damaged schema's text is decoded (``PRAGMA table_info``); each becomes a one-line MemoryFileError."""
 
 APPLICATION_ID = 0x41495231
 """``PRAGMA application_id`` of an episodic-air memory file (the bytes ``b"AIR1"``)."""
@@ -209,7 +214,7 @@ def pragmas_read_only(path: Path) -> tuple[int, int]:
     try:
         app_id = int(conn.execute("PRAGMA application_id").fetchone()[0])
         version = int(conn.execute("PRAGMA user_version").fetchone()[0])
-    except sqlite3.Error as exc:
+    except READ_ERRORS as exc:
         raise MemoryFileError(f"{path}: corrupt memory file ({exc})") from None
     finally:
         conn.close()
@@ -229,7 +234,7 @@ def check_tables(path: Path, version: int = SCHEMA_VERSION) -> int:
                 raise MemoryFileError(f"{path}: not an episodic-air memory (table '{table}' {what})")
         meta = dict(conn.execute("SELECT key, value FROM meta").fetchall())
         conn.execute("COMMIT")
-    except sqlite3.Error as exc:
+    except READ_ERRORS as exc:
         raise MemoryFileError(f"{path}: corrupt memory file ({exc})") from None
     finally:
         conn.close()

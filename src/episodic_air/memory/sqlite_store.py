@@ -55,6 +55,7 @@ from episodic_air.memory.errors import MemoryFileError, MemoryFormatError
 from episodic_air.memory.file_format import (
     APPLICATION_ID,
     FORMAT_NAME,
+    READ_ERRORS,
     SCHEMA,
     SCHEMA_VERSION,
     TABLES,
@@ -239,7 +240,7 @@ class SQLiteStore:
                 return self._read(conn, after_id)
             finally:
                 conn.execute("COMMIT")
-        except sqlite3.Error as exc:
+        except READ_ERRORS as exc:
             raise MemoryFileError(f"{self.path}: corrupt memory file ({exc})") from None
 
     def _read(self, conn: sqlite3.Connection, after_id: int) -> EpisodeBlock:
@@ -285,7 +286,7 @@ class SQLiteStore:
             start = 0
             for i, row in enumerate(rows):
                 start = self._decode_row(row, block, i, start)
-        except sqlite3.Error as exc:
+        except READ_ERRORS as exc:
             raise MemoryFileError(f"{self.path}: corrupt memory file ({exc})") from None
         if sorted(table) != list(range(len(table))):
             raise MemoryFileError(f"{self.path}: corrupt memory file (behavior ids {sorted(table)} not 0..n-1)")
