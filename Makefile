@@ -69,6 +69,8 @@ test-ray: install
 # re-rendered from them. The JSONs that docs/experimental.md cites were written by the make docs of an
 # earlier round (the departures measured there are retired).
 LOGS := src/episodic_air/data/logs
+# the salient preset written out, for replay's --config
+SALIENT := configs/tuning/salient_open_expect_t3.toml
 REPLAY_PEERS := pfoe,pfoe-1pct,pfoe-advance,pfoe-mode,pfoe-replay,bc-gbt,bc-history,bc-knn-memoryless,bc-mlp-1s
 docs: install
 	$(BIN)/episodic-air demo --seed 0 --out runs/demo
@@ -144,11 +146,15 @@ docs: install
 	    --topics $(LOGS)/wall_following.toml --peers pfoe,bc-gbt --out docs/replay/folds/wall_following
 	$(BIN)/episodic-air replay --folds $(LOGS)/wall_following_laps1-3.csv $(LOGS)/wall_following_lap4.csv \
 	    --topics $(LOGS)/wall_following.toml --out docs/replay/folds/wall_following_anticipate --anticipate
-	for log in tiny wall_following; do for rule in "" _anticipate; do \
-	    if [ $$log = tiny ]; then set -- $(LOGS)/tiny_demo_seed1.csv $(LOGS)/tiny_demo_seed2.csv $(LOGS)/tiny_demo_seed3.csv; \
-	    else set -- $(LOGS)/wall_following_laps1-3.csv $(LOGS)/wall_following_lap4.csv; fi; \
-	    $(BIN)/episodic-air replay --folds "$$@" --topics $(LOGS)/$$log.toml --config configs/tuning/salient_open_expect_t3.toml \
-	        --peers '' --out docs/replay/folds/$${log}_salient$$rule $${rule:+--anticipate}; done; done
+	$(BIN)/episodic-air replay --folds $(LOGS)/tiny_demo_seed1.csv $(LOGS)/tiny_demo_seed2.csv $(LOGS)/tiny_demo_seed3.csv \
+	    --topics $(LOGS)/tiny.toml --config $(SALIENT) --peers '' --out docs/replay/folds/tiny_salient
+	$(BIN)/episodic-air replay --folds $(LOGS)/tiny_demo_seed1.csv $(LOGS)/tiny_demo_seed2.csv $(LOGS)/tiny_demo_seed3.csv \
+	    --topics $(LOGS)/tiny.toml --config $(SALIENT) --peers '' --out docs/replay/folds/tiny_salient_anticipate --anticipate
+	$(BIN)/episodic-air replay --folds $(LOGS)/wall_following_laps1-3.csv $(LOGS)/wall_following_lap4.csv \
+	    --topics $(LOGS)/wall_following.toml --config $(SALIENT) --peers '' --out docs/replay/folds/wall_following_salient
+	$(BIN)/episodic-air replay --folds $(LOGS)/wall_following_laps1-3.csv $(LOGS)/wall_following_lap4.csv \
+	    --topics $(LOGS)/wall_following.toml --config $(SALIENT) --peers '' \
+	    --out docs/replay/folds/wall_following_salient_anticipate --anticipate
 	$(BIN)/episodic-air reproduce all --out docs/results
 	$(BIN)/python -m episodic_air.building_summary --out docs/buildings.json
 	$(BIN)/python -m episodic_air.readme_tables

@@ -38,7 +38,7 @@ FloatArray = NDArray[np.float64]
 
 Expectation = Callable[[list[Match], dict[int, NDArray[np.int64] | None], int], int | None]
 """After a matching cycle: (its matches, each recalled episode's event ticks, the event's tick) -> the tick
-the next event is due, or None (:class:`~episodic_air.experimental.ExpectedEvents`)."""
+the next event is due, or None (:func:`~episodic_air.experimental.expectation.next_event_tick`)."""
 
 Choice = Callable[[Selection, bool], int]
 """A caller's rule for the behavior to run after a matching cycle: (Eq 19-20's selection, were the
@@ -314,11 +314,11 @@ class EpisodicSubsystem:
             return self._recalled
         chains = []
         observations, rewards, behaviors = mem.observations, mem.rewards, mem.behaviors
-        self._recalled_ticks = {}
         for p in positions:
             sl = mem.episode_slice(int(p))
             chains.append(Chain(int(mem.episode_ids[p]), observations[sl], behaviors[sl], rewards[sl]))
-            self._recalled_ticks[chains[-1].episode_id] = mem.episode(int(p)).ticks  # None: not stored
+        if self.expectation is not None:  # only the expected-event rule reads the events' ticks
+            self._recalled_ticks = {int(mem.episode_ids[p]): mem.episode(int(p)).ticks for p in positions}
         self.recalled_episodes = {c.episode_id: c for c in chains}
         self.matcher.track(chains)
         self._recalled_key, self._recalled = key, [c.episode_id for c in chains]

@@ -25,7 +25,7 @@ from numpy.typing import NDArray
 
 from episodic_air.episodic.matching import Match
 
-__all__ = ["ExpectedEvents", "expected_gap"]
+__all__ = ["expected_gap", "next_event_tick"]
 
 
 def expected_gap(matches: Sequence[Match], ticks: Mapping[int, NDArray[np.int64] | None]) -> int | None:
@@ -43,11 +43,9 @@ def expected_gap(matches: Sequence[Match], ticks: Mapping[int, NDArray[np.int64]
     return max(1, int(round(float(np.median(gaps)))))
 
 
-class ExpectedEvents:
-    """The extension point the subsystem calls after each matching cycle: the tick the next event is due."""
-
-    def __call__(self, matches: Sequence[Match], ticks: Mapping[int, NDArray[np.int64] | None],
-                 tick: int) -> int | None:
-        """``tick`` (the cycle's event) plus :func:`expected_gap`, or None where no gap is known."""
-        gap = expected_gap(matches, ticks)
-        return None if gap is None else tick + gap
+def next_event_tick(matches: Sequence[Match], ticks: Mapping[int, NDArray[np.int64] | None],
+                    tick: int) -> int | None:
+    """The tick the next event is due after a matching cycle at ``tick``: ``tick`` plus
+    :func:`expected_gap`, or None where no gap is known."""
+    gap = expected_gap(matches, ticks)
+    return None if gap is None else tick + gap

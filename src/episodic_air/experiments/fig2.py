@@ -41,7 +41,6 @@ from episodic_air.experiments.common import (
     config_for,
     derive_seed,
     make_sim,
-    record_demonstration,
     start_for,
 )
 from episodic_air.experiments.registry import register
@@ -71,11 +70,6 @@ class PassTask:
     time_limit_s: float = 300.0
 
 
-def demonstration_events(task: PassTask) -> int:
-    """Events stored by one demonstration (the operator's switches forced in) of the task's config."""
-    return record_demonstration(task.seed, task.config, task.noisy).events
-
-
 def salient_points(office: OfficeMap) -> dict[str, tuple[float, float]]:
     """Door centres of the rooms off the hallways, and the junctions (midpoint of the edge two hallways share)."""
     pts = {f"door{n}": r.door.center for n, r in office.rooms.items()}
@@ -95,7 +89,8 @@ def corridor_pass(task: PassTask) -> dict[str, Any]:
     the pose, and the RMS error (Eq 8) and events of the task's sampler fed the run's readings.
 
     A pure function of the task (its seed fixes the noise and the start pose). The operator's switches
-    are not fed to the sampler (they would force events wherever the operator switched).
+    are not fed to the sampler (they would force events wherever the operator switched);
+    ``demonstration_events`` is what the demonstration stored, switches included.
     """
     route = load_route(ROUTE)
     office = load_map(route.map)
@@ -123,6 +118,7 @@ def corridor_pass(task: PassTask) -> dict[str, Any]:
         "event_ticks": [e[0] for e in events],
         "event_reasons": [e[1] for e in events],
         "reached": bool(rec.success),
+        "demonstration_events": int(rec.log.events),
     }
 
 
@@ -182,11 +178,11 @@ def run(ctx: Context) -> FigureResult:
     tasks = [PassTask(c, noisy, derive_seed(ctx.seed, 2, SEED_STREAM[c] + noisy, k))
              for c, noisy in CONDITIONS for k in range(seeds)]
     results = ctx.runner.map(corridor_pass, tasks)
-    demo_tasks = [t for t in tasks if t.noisy]
-    demo_events = ctx.runner.map(demonstration_events, demo_tasks)
     per_demo: dict[str, list[int]] = {}
-    for t, n in zip(demo_tasks, demo_events, strict=True):
-        per_demo.setdefault(t.config, []).append(int(n))
+    for t, r in zip(tasks, results, strict=True):
+        n = r.pop("demonstration_events")  # the events the pass's demonstration stored (noisy passes reported)
+        if t.noisy:
+            per_demo.setdefault(t.config, []).append(n)
     office = load_map(load_route(ROUTE).map)
     pts = salient_points(office)
     fitted: dict[str, Any] = {}
