@@ -170,7 +170,7 @@ def test_the_ablation_runs_from_the_paper_to_the_default() -> None:
     steps = [load_config(folder / f"{step}.toml") for step in ABLATION_STEPS]
     assert steps[0] == paper_config() and steps[-1] == default_config()
     assert all(_changed(a, b) for a, b in itertools.pairwise(steps))
-    assert _changed(steps[-2], steps[-1]) == {"likelihood.outlier"}
+    assert _changed(steps[-2], steps[-1]) == {"matching.kappa_m"}
 
 
 def test_the_eq20_config_is_the_default_but_for_eq20() -> None:

@@ -425,6 +425,10 @@ def default_config() -> AIRConfig:
       doors, and the belief can wait when the robot is slower than the demonstrations; a manoeuvre
       that reports done weighs the belief toward where its runs end in each episode (weight 0.02
       elsewhere, chosen on tuning seeds, never on reported ones: ``docs/tuning/done_weight_seeds100-119.json``);
+    * kappa_m = 1 (Eq 13): the behavior that ran is AIR's own choice, made from the belief, so it is not
+      weighed as evidence of where the robot is (with kappa_m < 1 a belief behind the demonstrations'
+      switch holds there, the behavior it chose agreeing with it; chosen on tuning buildings 0-39 and
+      office tuning seeds 100-119: ``docs/tuning/kappa_m/``);
     * the sensor model as the mean per-sensor log-likelihood at temperature 0.1 (Eq 12), each sensor's
       term truncated as by a Gaussian-outlier mixture with w = 0.18 (``likelihood.outlier``), so that a
       few sonars an unseen box blocks, or a swerve turns, cannot outvote the rest (w chosen on
@@ -445,6 +449,7 @@ def default_config() -> AIRConfig:
         sampling__min_gap_ticks=5,
         matching__epsilon_m=0.0,
         matching__stay_weight=2.0,
+        matching__kappa_m=1.0,
         matching__done_weight=0.02,
         likelihood__aggregation="mean",
         likelihood__temperature=0.1,

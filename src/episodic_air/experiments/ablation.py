@@ -31,7 +31,8 @@ STEPS = {
     "8_recovery": "+ a spread belief where the start is unknown, every belief is at its end or the readings "
                   "fit elsewhere (Eq 11)",
     "9_done_weight": "+ a manoeuvre done weighs the belief toward its runs' ends (Eq 11)",
-    "10_robust_sensors": "+ each sensor's term truncated, w = 0.18 (Eq 12) = default",
+    "10_robust_sensors": "+ each sensor's term truncated, w = 0.18 (Eq 12)",
+    "11_own_choice": "+ kappa_m = 1: the behavior AIR chose is not evidence of place (Eq 13) = default",
 }
 """The cumulative configurations of ``configs/``, in order; the last is the default (tested)."""
 
