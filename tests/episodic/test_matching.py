@@ -1,3 +1,4 @@
+import dataclasses
 import math
 
 import numpy as np
@@ -229,3 +230,37 @@ def test_belief_invariants(n: int, seed: int, mode: str, eps: float, agg: str, o
         h = -np.sum(bel[bel > 0] * np.log2(bel[bel > 0]))
         assert -1e-12 <= h <= math.log2(n) + 1e-9 if n > 1 else h == pytest.approx(0.0, abs=1e-12)
         assert 0.0 <= match.entropy <= 1.0
+
+
+def _flat_run(matching: MatchingConfig, steps: int) -> np.ndarray:
+    """The belief after ``steps`` updates on an 80-event episode whose readings are all alike (the sensor
+    model says nothing), started on event 8, the robot running behavior 0 throughout; the episode
+    stores behavior 0 up to event 12 and behavior 1 after it (a demonstration's switch)."""
+    n = 80
+    behaviors = np.where(np.arange(1, n + 1) <= 12, 0, 1).astype(np.int32)
+    matcher = EventMatcher(matching, np.ones(4))
+    matcher.track([Chain(0, np.ones((n, 4)), behaviors)])
+    start = np.zeros(n + 1)
+    start[8] = 1.0
+    matcher.set_belief(0, start)
+    for _ in range(steps):
+        matcher.update(np.ones(4), 0)
+    return matcher.belief(0)
+
+
+def test_the_default_does_not_hold_the_belief_at_its_own_behavior() -> None:
+    # Eq 13 with kappa_m = 1 and readings that say nothing is the motion model alone: the belief's mean
+    # moves by the mean of the band d = 0..5 (stay weight 2) per update, past the episode's switch to
+    # another behavior as before it; with kappa_m = 0.5 the behavior that ran holds it short of the switch
+    from episodic_air.config import default_config
+
+    matching = default_config().matching
+    pmf = poisson_pmf(np.arange(6), matching.d_bar)
+    pmf[0] *= matching.stay_weight
+    advance = float(np.dot(np.arange(6), pmf) / pmf.sum())
+    steps = 8
+    bel = _flat_run(matching, steps)
+    assert float(np.dot(np.arange(bel.shape[0]), bel)) == pytest.approx(8 + steps * advance, abs=1e-9)
+    held = _flat_run(dataclasses.replace(matching, kappa_m=0.5), steps)
+    assert held[13:].sum() < 0.5 * bel[13:].sum()
+    assert float(np.dot(np.arange(held.shape[0]), held)) < 12.5 < float(np.dot(np.arange(bel.shape[0]), bel))
