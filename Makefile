@@ -69,7 +69,7 @@ test-ray: install
 # re-rendered from them. The JSONs that docs/experimental.md cites were written by the make docs of an
 # earlier round (the departures measured there are retired).
 LOGS := src/episodic_air/data/logs
-# the salient preset written out, for replay's --config
+# the salient preset as it was before matching.kappa_m = 1, written out, for replay's --config
 SALIENT := configs/tuning/salient_open_expect_t3.toml
 REPLAY_PEERS := pfoe,pfoe-1pct,pfoe-advance,pfoe-mode,pfoe-replay,bc-gbt,bc-history,bc-knn-memoryless,bc-mlp-1s
 docs: install
@@ -114,7 +114,7 @@ docs: install
 	$(BIN)/python -m episodic_air.experiments.manoeuvres --trials 20 --seed 0 --out docs/manoeuvres.json
 	$(BIN)/python -m episodic_air.experiments.operator_check --buildings 200 --first-building 10000 --pairs 2 --workers 2 \
 	    --out docs/buildings/operator.json
-	$(BIN)/episodic-air evaluate --buildings 200 --first-building 10000 --controllers air,switching,pfoe-1pct \
+	$(BIN)/episodic-air evaluate --buildings 80 --first-building 10000 --controllers air,switching,pfoe-1pct \
 	    --conditions nominal,perturbed,kidnapped --errands --out docs/buildings
 	$(BIN)/episodic-air evaluate --buildings 40 --first-building 10000 --controllers wander \
 	    --conditions nominal,perturbed,kidnapped --errands --out docs/buildings/wander
