@@ -114,7 +114,7 @@ docs: install
 	$(BIN)/python -m episodic_air.experiments.manoeuvres --trials 20 --seed 0 --out docs/manoeuvres.json
 	$(BIN)/python -m episodic_air.experiments.operator_check --buildings 200 --first-building 10000 --pairs 2 --workers 2 \
 	    --out docs/buildings/operator.json
-	$(BIN)/episodic-air evaluate --buildings 160 --first-building 10000 --controllers air,switching,pfoe-1pct \
+	$(BIN)/episodic-air evaluate --buildings 200 --first-building 10000 --controllers air,switching,pfoe-1pct \
 	    --conditions nominal,perturbed,kidnapped --errands --out docs/buildings
 	$(BIN)/episodic-air evaluate --buildings 40 --first-building 10000 --controllers wander \
 	    --conditions nominal,perturbed,kidnapped --errands --out docs/buildings/wander
