@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from episodic_air.config import LikelihoodConfig, MatchingConfig
+from episodic_air.config import LikelihoodConfig, MatchingConfig, default_config
 from episodic_air.episodic.matching import Chain, EventMatcher, normalised_entropy
 from episodic_air.episodic.motion import MotionModel, poisson_pmf
 from tests.episodic.synthetic import corridor_readings
@@ -252,8 +252,6 @@ def test_the_default_does_not_hold_the_belief_at_its_own_behavior() -> None:
     # Eq 13 with kappa_m = 1 and readings that say nothing is the motion model alone: the belief's mean
     # moves by the mean of the band d = 0..5 (stay weight 2) per update, past the episode's switch to
     # another behavior as before it; with kappa_m = 0.5 the behavior that ran holds it short of the switch
-    from episodic_air.config import default_config
-
     matching = default_config().matching
     pmf = poisson_pmf(np.arange(6), matching.d_bar)
     pmf[0] *= matching.stay_weight
