@@ -323,3 +323,115 @@ def test_take_hallway_turns_into_a_side_hallway_approached_near_its_side_and_ske
         assert status is Status.DONE, (trial, pose)
         assert 3.0 + 0.2 < pose[0] < 3.0 + branch - 0.2, (trial, pose)  # in the side hallway's mouth
         assert abs(math.degrees(wrap(pose[2] - math.pi / 2))) < 15.0, (trial, pose)
+
+
+def test_beams_along_a_near_wall_make_no_door_in_a_closed_room() -> None:
+    """A robot 0.45-0.7 m from a wall of a closed room (no dropouts): beams nearly along that wall read
+    far past where the closed room's range puts it for their cone's nearest ray; no door is made of them
+    (the geometry, closed, is the reference)."""
+    for seed in range(30):
+        rng = np.random.default_rng(seed)
+        a, b = rng.uniform(3.0, 6.0), rng.uniform(3.0, 5.0)
+        near = rng.uniform(0.45, 0.7)
+        pose = (float(rng.choice([near, a - near])), rng.uniform(1.0, b - 1.0), rng.uniform(-math.pi, math.pi))
+        assert _scan(_room(a, b), pose, rng, dropout=0.0).door() is None, seed
+
+
+@pytest.mark.parametrize("r", [0.8, 1.0, 1.5, 2.0])
+def test_the_readings_a_narrowest_door_gives_match_the_ray_caster(r: float) -> None:
+    """``DoorScan.door_readings`` (a closed form: each sonar once a ring while its cone fits the gap) against
+    the through-readings the ray caster gives a 0.7 m door ``r`` m off, faced square, over six turns."""
+    counts, expected = [], []
+    for seed in range(6):
+        rng = np.random.default_rng(seed)
+        segs = np.concatenate([_room(5.0, 5.0, (2.5, 0.7)), _hallway(3.0)[:1] - np.array([0.0, 1.5])])
+        scan = _scan(segs, (2.5 + rng.uniform(-0.1, 0.1), r, rng.uniform(-math.pi, math.pi)), rng, dropout=0.0)
+        door = scan.door()
+        counts.append(door.readings if door is not None else 0)
+        expected.append(scan.door_readings(r))
+    assert abs(np.mean(counts) - np.mean(expected)) <= 0.25 * np.mean(counts), (counts, np.round(expected, 1))
+
+
+@pytest.mark.parametrize("a, b, off", [(3.3, 5.85, 0.4), (3.0, 6.0, -0.5), (4.0, 6.0, 0.0)])
+def test_exit_scans_again_near_the_far_walls_of_a_deep_room(a: float, b: float, off: float) -> None:
+    """A 0.8 m door in an end wall of a deep narrow room, 2.8-3.3 m from its middle (``off`` from the
+    wall's middle): where the first scan misses it, the exit scans again 1.5 m from each far wall before
+    it searches along the walls. Over eight starts the path to the door's line is on average within
+    1.7x the straight line to the door (a search along the walls from the nearest one, at once,
+    averages 1.8-2.1x on these starts), and never over 3.5x."""
+    c, w = a / 2 + off, 0.8
+    segs = np.concatenate([_room(a, b, (c, w)), _hallway(2.6)[:1] - np.array([0.0, 1.3])])
+    rng = np.random.default_rng(int(10 * a + b))
+    ratios = []
+    for trial in range(8):
+        pose = (a / 2 + rng.uniform(-0.3, 0.3), b / 2 + rng.uniform(-0.3, 0.3), rng.uniform(-math.pi, math.pi))
+        status, path = _drive(segs, pose, rng, "exit_room", 3000)
+        assert status is Status.DONE, (trial, path[-1])
+        xy = np.array([p[:2] for p in path])
+        k = int(np.flatnonzero(xy[:, 1] < 0.0)[0])  # where the path crosses the door's line
+        assert abs(xy[k, 0] - c) < w / 2 - 0.15, (trial, xy[k])
+        ratios.append(float(np.sum(np.hypot(*np.diff(xy[: k + 1], axis=0).T))) / math.hypot(pose[0] - c, pose[1]))
+    assert np.mean(ratios) <= 1.7 and max(ratios) <= 3.5, np.round(ratios, 2)
+
+
+def _hallway_and_room(c: float, w: float, width: float, depth: float, corner: float) -> np.ndarray:
+    """A 2 m hallway along x and, north of it through a door ``w`` wide at x = ``c``, a room ``width`` x
+    ``depth`` whose west wall is ``corner`` m from the door's west jamb."""
+    x0 = c - w / 2 - corner
+    return np.array([
+        [[-5.0, -1.0], [20.0, -1.0]], [[-5.0, 1.0], [c - w / 2, 1.0]], [[c + w / 2, 1.0], [20.0, 1.0]],
+        [[-5.0, -1.0], [-5.0, 1.0]], [[20.0, -1.0], [20.0, 1.0]],
+        [[x0, 1.0], [x0, 1.0 + depth]], [[x0 + width, 1.0], [x0 + width, 1.0 + depth]],
+        [[x0, 1.0 + depth], [x0 + width, 1.0 + depth]],
+    ], dtype=float)
+
+
+@pytest.mark.parametrize("w, width, depth, corner", [(0.9, 5.9, 6.0, 0.1), (1.5, 4.2, 5.5, 1.3), (1.2, 6.0, 6.0, 0.3),
+                                                     (0.8, 3.0, 3.0, 1.1)])
+def test_take_door_is_done_inside_a_deep_room_near_its_door(w: float, width: float, depth: float,
+                                                             corner: float) -> None:
+    """Into a room up to 6 m deep, its door near a corner or not: the side-door manoeuvre is done once the
+    robot is through the doorway and in the room (0.4-2.5 m past the door's line, facing in), not when
+    (if ever, in time) it has crossed the room to its far wall."""
+    c = 6.0
+    segs = _hallway_and_room(c, w, width, depth, corner)
+    rng = np.random.default_rng(int(100 * w + depth))
+    for trial in range(3):
+        start = (c - rng.uniform(1.0, 2.0), rng.uniform(-0.2, 0.2), math.radians(rng.uniform(-8, 8)))
+        status, path = _drive(segs, start, rng, "take_door_left", 1500)
+        x, y, yaw = path[-1]
+        assert status is Status.DONE, (trial, path[-1])
+        assert 1.0 + 0.4 < y < 1.0 + 2.5, (trial, path[-1])
+        assert abs(math.degrees(wrap(yaw - math.pi / 2))) < 30.0, (trial, path[-1])
+
+
+@pytest.mark.parametrize("door_at_east", [True, False])
+def test_leaving_through_a_door_placed_on_a_solid_wall_stops_at_the_wall(door_at_east: bool) -> None:
+    """Out of a 4 x 4 m room whose door is in the south wall: passed out toward a door placed on the
+    solid east wall, the pass meets the wall and reports it blocked (the exit then scans again); toward
+    the real door it is never blocked and ends in the hallway."""
+    from episodic_air.behavior.door_scan import Door
+    from episodic_air.behavior.manoeuvres import _PassOut
+
+    segs = np.concatenate([_room(4.0, 4.0, (2.0, 1.0)), _hallway(2.0)[:1] - np.array([0.0, 1.0])])
+    rng = np.random.default_rng(5)
+    bs = BehaviorSubsystem()
+    pose = (2.0, 2.0, 0.0)
+    tracker = HeadingTracker()
+    tracker.advance(_read(segs, pose, rng))
+    door = Door(0.0, 0.0, 2.0, 20) if door_at_east else Door(-math.pi / 2, 3 * math.pi / 2, 2.0, 20)
+    run = _PassOut(tracker, door)
+    v = omega = 0.0
+    done = False
+    for _ in range(400):
+        sonar = _read(segs, pose, rng)
+        tracker.advance(sonar, v, omega)
+        vec, done = run(sonar, sonar, np.zeros(16))
+        if done or run.blocked:
+            break
+        v, omega = bs.blend(vec)
+        pose = _move(pose, v, omega, 1.0)
+    if door_at_east:
+        assert run.blocked and not done and 2.6 < pose[0] < 4.0 - 0.2, pose
+    else:
+        assert done and not run.blocked and -2.0 < pose[1] < 0.0, pose

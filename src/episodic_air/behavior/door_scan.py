@@ -14,7 +14,8 @@ of :class:`~episodic_air.behavior.heading.HeadingTracker`, the sonar's place on 
    none do (a wall beyond the sonar's range).
 2. **The readings through the walls** (Eq 2): the range a beam would read if the room were closed,
    ``r_hat = min_k (d_k - o . n_k) / cos(e_k)``, against what it read; ``r > r_hat +``
-   :data:`THROUGH_M` looks through the wall it would have hit.
+   :data:`THROUGH_M` looks through the wall it would have hit (a beam more oblique to it than
+   :data:`OBLIQUE_RAD` never does).
 3. **The door**: those readings grouped by the wall they pass and where along it they cross
    (gaps over :data:`CLUSTER_GAP_M` split groups; a group spread wider than any door,
    :data:`DOOR_SPAN_MAX_M`, looks past a nearer face, a box, not through a door; with no echo
@@ -55,7 +56,11 @@ WALL_SIDE_SHARE = 0.1
 """...with at least this share of the pile's beams on each side."""
 THROUGH_M = 0.6
 """A reading this much beyond the closed room's range looks through a wall (or past a door's jamb:
-a cone whose nearest ray passes the door reads the wall beside it farther on)."""
+a cone whose nearest ray passes the door reads the wall beside it farther on)..."""
+OBLIQUE_RAD = math.radians(60.0)
+"""...unless its cone's nearest ray meets that wall more obliquely than this: there a degree of heading
+moves the closed room's range by more than the scan's heading is good for (a beam 80 deg off a wall
+0.5 m away reads it at 2.2 m with its nearest ray at 76 deg, at 2.9 m with it at 80)."""
 CLUSTER_GAP_M = 0.35
 """Crossing points of through-readings farther apart than this along a wall are two openings."""
 DEEP_M = 1.2
@@ -68,6 +73,9 @@ NO_ECHO_SHARE = 0.25
 wall where it does (dropouts, 2 % of readings, hold a few per cent)."""
 MIN_READINGS = 2
 """Through-readings a door needs (one alone may be a spurious echo)."""
+NARROWEST_DOOR_M = 0.7
+"""The narrowest doorway the robot (0.44 m wide) is asked to pass: the gap :meth:`DoorScan.door_readings`
+counts the beams of."""
 _HALF_BEAM = SONAR_BEAM_WIDTH / 2.0
 _FAR = SONAR_MAX_RANGE - 0.05
 
@@ -125,6 +133,16 @@ class DoorScan:
         """Rings added."""
         return len(self._ranges)
 
+    def door_readings(self, distance: float) -> float:
+        """About how many of the turn's readings fit their cone through a doorway :data:`NARROWEST_DOOR_M`
+        wide ``distance`` m off, faced square: each sonar once a ring while its axis sweeps the angle the
+        gap leaves beside the cone's footprint, ``(w - 2 r tan(beam / 2)) / r``."""
+        if len(self._axes) < 2 or distance <= 0.0:
+            return 0.0
+        turn = abs(float(np.median(np.diff([a[0] for a in self._axes]))))
+        window = (NARROWEST_DOOR_M - 2.0 * distance * math.tan(_HALF_BEAM)) / distance
+        return N_SONARS * window / turn if turn > 0.0 and window > 0.0 else 0.0
+
     def _beams(self) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
         """Every beam of the turn: origin, axis, range; and for each frame direction the axis's offset
         from it, the angle to the cone's nearest ray, and the origin's projection on it."""
@@ -166,11 +184,13 @@ class DoorScan:
             r_k = np.where((cos_e > 0.05) & (np.abs(off) < math.pi / 2 - 0.05), (d[:, None] - proj) / cos_e, np.inf)
         r_k = np.where(r_k > 0, r_k, np.inf)
         k_hit = np.argmin(r_k, axis=0)
-        r_hat = r_k[k_hit, np.arange(r.shape[0])]  # Eq 2
-        through = np.isfinite(r_hat) & (r > r_hat + THROUGH_M) & echo  # (no echo: more often a dropout than a view)
+        beam = np.arange(r.shape[0])
+        r_hat = r_k[k_hit, beam]  # Eq 2
+        beyond = np.isfinite(r_hat) & (r > r_hat + THROUGH_M) & (e[k_hit, beam] <= OBLIQUE_RAD)
+        through = beyond & echo  # (no echo: more often a dropout than a view)
         views_only = through.sum() >= MIN_READINGS
         if not views_only:
-            through = np.isfinite(r_hat) & (r > r_hat + THROUGH_M)
+            through = beyond
         if through.sum() < MIN_READINGS:
             return None
         # where every beam's axis crosses the wall it meets, along that wall

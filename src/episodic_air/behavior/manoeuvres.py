@@ -102,6 +102,11 @@ ALIGN_TOL_RAD = math.radians(12.0)
 """An opening this close to straight ahead is centred."""
 THROUGH_FRONT_M = 2.0
 """The forward sonars read farther than this: the robot looks through the doorway it passes (:class:`_Pass`)."""
+INSIDE_M = 1.0
+"""Into a room: the robot's centre this far past the doorway is in the room (a task's arrival is 1 m
+inside its walls, :class:`~episodic_air.task.Task`)..."""
+OPENED_M = 0.3
+"""...with the sides reading this much wider than in the doorway."""
 CLEAR_TICKS = 8
 """Both side pairs read clear of a doorway's jambs this many ticks in a row (some 0.35 m of travel):
 out of the doorway (:class:`ThroughDoor`)."""
@@ -115,12 +120,24 @@ HALF_HALLWAY_MAX_M = 1.9
 """Driven this far past the door's line, the robot is at or past the middle of any hallway (3.5 m wide
 at most) (:class:`_PassOut`)."""
 SCAN_MIN_READINGS = 4
-"""Readings through a wall that make the scan's door. Fewer, farther than :data:`CONFIRM_FROM_M`:
-the robot drives that near to it and scans again once; fewer still, or nothing: in a room (three
-walls or more seen) the walls are searched (:class:`_WallSearch`), elsewhere the deepest opening on
-the ring is taken."""
+"""Readings through a wall that make the scan's door, at least..."""
+FAINT_SHARE = 0.2
+"""...and at least this share of the readings the narrowest doorway would give at the door's distance
+(:meth:`~episodic_air.behavior.door_scan.DoorScan.door_readings`: a door near the robot shows through
+dozens of beams; a few there are dropouts or echoes). A fainter door in a wall farther than
+:data:`NEAR_WALL_M`, farther off than :data:`CONFIRM_FROM_M`: the robot drives that near to it and
+scans again once; otherwise, or with no door found, in a room (three walls or more seen) the far
+walls are scanned again from near (:data:`NEAR_SCAN_M`) and then the walls are searched
+(:class:`_WallSearch`); elsewhere the deepest opening on the ring is taken."""
 CONFIRM_FROM_M = 1.3
 """...from this far from the faint door (a 0.8 m door fills a sonar's cone from 3 m)."""
+NEAR_WALL_M = 2.0
+"""A room's scan that found no door saw the walls this near closely enough: a 15 deg cone is 0.53 m
+wide at 2 m and fits a 0.8 m door for some 8 deg of the turn. Each wall farther off is scanned again..."""
+NEAR_SCAN_M = 1.5
+"""...from this far from it (two neighbouring far walls from one place, this far from both), the nearest
+first, before the walls are searched (:class:`_WallSearch`, for a door in a corner, seen from
+no place in the room's middle)."""
 ALIGN_TURN_RAD = math.radians(4.0)
 """A right-angle turn (:class:`_FrameTurn`) is done this close to its target heading."""
 SLOW_TURN_RAD = math.radians(20.0)
@@ -161,6 +178,15 @@ FIT_RINGS = 8
 MIN_FIT_RINGS = 4
 """...and at least this many new since the last fit; the door is placed again whenever this many new
 rings are kept, on the approach, when the robot has squared up to it and on the way out..."""
+WALLED_FROM_M = 1.2
+"""Leaving a room, within this of the door's line (the forward cones, 0.3 m wide there, fit any door)
+and facing out, both forward sonars reading no farther than :data:`WALL_AHEAD_M` past that line
+(past it: than that) for :data:`WALLED_TICKS` ticks in a row: a wall stands where the door was
+placed (a wrong door, or one placed a metre off), and the room is scanned again from there..."""
+WALL_AHEAD_M = 0.5
+WALLED_TICKS = 5
+"""...(0.5 s); at most :data:`MAX_WALLED` times, then the exit fails."""
+MAX_WALLED = 2
 MAX_DOOR_FITS = 12
 """...at most this many times."""
 MAX_DOOR_SHIFT_M = 0.7
@@ -316,16 +342,20 @@ class _Pass:
     its far side near, the sides are not those of the doorway
     (:func:`~episodic_air.behavior.perception.gap`), and either both side sonars of one side read far
     along it, or the robot has come through the doorway (the sides closed in to its width) and both
-    side pairs have read clear of its jambs for :data:`CLEAR_TICKS` ticks. Into a room, done when
-    the forward sonars all read its far wall nearer than :data:`BEYOND_WALL_M`."""
+    side pairs have read clear of its jambs for :data:`CLEAR_TICKS` ticks. Into a room, done once the
+    robot is :data:`INSIDE_M` past the doorway (``position``, the commands' account: the place where the
+    sides read narrowest, now :data:`OPENED_M` wider), or when the forward sonars all read its far
+    wall nearer than :data:`BEYOND_WALL_M`."""
 
     def __init__(self, out_to_hallway: bool) -> None:
         self.seen_through = False
         self.in_doorway = False  # the sides have closed in to a doorway's width since it was seen through
         self.clear_ticks = 0  # ticks in a row, since, that both side pairs read clear of the jambs
         self.out_to_hallway = out_to_hallway  # passing out of a room: a hallway seen along its axis ends it too
+        self._narrowest: tuple[float, FloatArray] | None = None  # into a room: the doorway's gap and place
 
-    def __call__(self, sonar: FloatArray, seen: FloatArray, bumpers: FloatArray) -> tuple[FloatArray, bool]:
+    def __call__(self, sonar: FloatArray, seen: FloatArray, bumpers: FloatArray,
+                 position: FloatArray | None = None) -> tuple[FloatArray, bool]:
         ahead = front_range(seen)
         if ahead >= THROUGH_FRONT_M:
             self.seen_through = True
@@ -346,8 +376,15 @@ class _Pass:
             done = (self.seen_through and width >= DOORWAY_WIDTH_M and out
                     and (across or self.clear_ticks >= CLEAR_TICKS))
         else:
-            # into a room: the forward sonars all read its far wall near
-            done = self.seen_through and float(np.max(seen[list(FRONT_SECTOR)])) < BEYOND_WALL_M
+            # into a room: INSIDE_M past the doorway (where the sides read narrowest, by the commands)
+            # with the sides wider again (one of them may run on along a wall that a jamb begins), or
+            # the forward sonars all read the room's far wall near
+            here = np.zeros(2) if position is None else np.asarray(position, dtype=np.float64)
+            if position is not None and self.seen_through and (self._narrowest is None or width < self._narrowest[0]):
+                self._narrowest = (width, here.copy())
+            inside = (self._narrowest is not None and width >= self._narrowest[0] + OPENED_M
+                      and float(np.hypot(*(here - self._narrowest[1]))) >= INSIDE_M)
+            done = self.seen_through and (inside or float(np.max(seen[list(FRONT_SECTOR)])) < BEYOND_WALL_M)
         return _sum(_PASS, sonar, bumpers), done
 
 
@@ -404,6 +441,8 @@ class _PassOut:
             self.stage = "square"
         self._square = _FrameTurn(0.0, target=self.normal)
         self._rings: list[tuple[FloatArray, float, float, float]] = []  # (sonar, phi, u, v) before the door
+        self._walled = 0  # ticks in a row that a wall has stood right ahead on the way out
+        self.blocked = False  # no doorway where the door was placed: a wall ahead (scan again)
         self._fits = 0
         self._new = 0  # rings kept since the last fit
 
@@ -441,7 +480,9 @@ class _PassOut:
         rel = self.heading.position - self.door
         return float(rel @ self.u), float(rel @ self.v)
 
-    def __call__(self, sonar: FloatArray, seen: FloatArray, bumpers: FloatArray) -> tuple[FloatArray, bool]:
+    def __call__(self, sonar: FloatArray, seen: FloatArray, bumpers: FloatArray,
+                 position: FloatArray | None = None) -> tuple[FloatArray, bool]:
+        """One tick of the pass (``position``: unused, the door's place is kept by the commands already)."""
         beyond, lateral = self._place()
         self._keep_ring(sonar, beyond, lateral)
         if self.stage == "approach":
@@ -461,6 +502,17 @@ class _PassOut:
         elif self.stage == "out" and self._refit():
             # on the way out, placed again from the newest views of the doorway
             lateral = self._place()[1]
+        if self.stage == "out":
+            # near the door's line and facing out, both forward sonars end about where that line is
+            # (or short of a hallway's far side, once past it): a wall stands there, not a doorway
+            line = max(-beyond - _FRONT_SONAR_X, 0.0)  # the door's line ahead of the forward sonars
+            facing = abs(wrap(self.normal - self.heading.measure())) < SLOW_TURN_RAD
+            walled = (facing and -beyond <= WALLED_FROM_M
+                      and max(float(seen[i]) for i in FRONT) < line + WALL_AHEAD_M)
+            self._walled = self._walled + 1 if walled else 0
+            if self._walled >= WALLED_TICKS:
+                self.blocked = True
+                return np.zeros(2), False
         if beyond >= ROBOT_RADIUS:
             behind = self.heading.wall_across(self.normal + math.pi)
             if behind is None or abs(behind - beyond) > DOOR_LINE_AGREE_M:
@@ -684,6 +736,25 @@ class ThroughDoor(ManoeuvreRun):
         self._rescanned = False
         self._scan_origin = np.zeros(2)  # where the scan turned (the commands' frame)
         self._search: _WallSearch | None = None
+        self._checked: set[int] = set()  # frame directions whose wall a scan has seen from near
+        self._touring = False  # driving to scan again nearer a far wall
+        self._walled = 0  # passes that met a wall where the door was placed
+
+    def _nearer_scan_point(self, walls: FloatArray) -> FloatArray | None:
+        """Where to scan the room again (the commands' frame): :data:`NEAR_SCAN_M` from the nearest wall
+        farther than :data:`NEAR_WALL_M` not yet scanned from near, and from the nearer such neighbour of
+        it (a wall beyond the sonar's range taken at the range); None once every wall has been."""
+        far = [k for k in range(4) if k not in self._checked and walls[k] > NEAR_WALL_M]
+        if not far:
+            return None
+        k = min(far, key=lambda j: walls[j])
+        chosen = [k, *sorted((j for j in ((k + 1) % 4, (k + 3) % 4) if j in far), key=lambda j: walls[j])[:1]]
+        self._checked |= set(chosen)
+        shift = np.zeros(2)
+        for j in chosen:
+            a = j * math.pi / 2
+            shift += (min(float(walls[j]), SONAR_MAX_RANGE) - NEAR_SCAN_M) * np.array([math.cos(a), math.sin(a)])
+        return self.heading.position + shift
 
     def _opening(self, sonar: FloatArray) -> float | None:
         ops = openings(sonar, OPENING_DEPTH_M)
@@ -704,18 +775,27 @@ class ThroughDoor(ManoeuvreRun):
             door = self._scan.door()
             walls = self._scan.walls()
             hallway = _in_hallway(walls)
-            faint = door is not None and door.readings < SCAN_MIN_READINGS
+            faint = door is not None and door.readings < max(
+                SCAN_MIN_READINGS, FAINT_SHARE * self._scan.door_readings(door.distance))
             if (not hallway and faint and not self._rescanned and door is not None
-                    and door.distance > CONFIRM_FROM_M + ARRIVED_M):
-                # a door seen by a few beams only, far off: scan again from nearer to it
+                    and door.distance > CONFIRM_FROM_M + ARRIVED_M
+                    and walls[round(door.wall_direction / (math.pi / 2)) % 4] > NEAR_WALL_M):
+                # a door seen by a few beams only, far off in a far wall, is scanned for again from
+                # nearer to it (one in a wall within NEAR_WALL_M shows through many: a few are echoes)
                 bearing = np.array([math.cos(door.bearing), math.sin(door.bearing)])
                 self._closer = self.heading.position + (door.distance - CONFIRM_FROM_M) * bearing
                 self._go("closer")
             elif not hallway and (door is None or faint) and np.isfinite(walls).sum() >= 3:
                 # a room's walls (the fourth may lie beyond the sonar's range) and no door seen through
-                # them: along the walls until one shows
-                self._search = _WallSearch(self.heading, walls, self._scan_origin)
-                self._go("search")
+                # them: scanned again nearer the far walls, then along the walls until one shows
+                self._checked |= {k for k in range(4) if walls[k] <= NEAR_WALL_M}
+                nearer = self._nearer_scan_point(walls)
+                if nearer is not None:
+                    self._closer, self._touring = nearer, True
+                    self._go("closer")
+                else:
+                    self._search = _WallSearch(self.heading, walls, self._scan_origin)
+                    self._go("search")
             elif hallway or door is None or faint:
                 # in a hallway a scan would take a door of the rooms along it for the way out
                 self._go("align")
@@ -735,7 +815,9 @@ class ThroughDoor(ManoeuvreRun):
             toward = _drive_to(self.heading, self._closer, sonar, bumpers)
             if toward is not None and self.ticks < self._limits["closer"]:
                 return toward  # (a point not reached in time, a box or a wall in the way: scanned from here)
-            self._scan, self._scan_start, self._rescanned = DoorScan(), None, True
+            self._scan, self._scan_start = DoorScan(), None
+            self._rescanned = self._rescanned or not self._touring  # (a faint door's one closer look)
+            self._touring = False
             self._go("scan")
             return _rotate(1.0, sonar, bumpers)
         if self.phase == "face":
@@ -760,7 +842,17 @@ class ThroughDoor(ManoeuvreRun):
                     # for less than a tick of a turn at full rate; search again at half the rate
                     return _sum(_AVOID_ONLY, sonar, bumpers)
                 return _rotate(self.direction or 1.0, sonar, bumpers)
-        vec, done = self._pass(sonar, seen, bumpers)
+        vec, done = self._pass(sonar, seen, bumpers, self.heading.position)
+        if isinstance(self._pass, _PassOut) and self._pass.blocked:
+            # a wall where the door should be: scan the room again from here
+            self._walled += 1
+            if self._walled > MAX_WALLED:
+                self.status = Status.FAILED
+                return vec
+            self._scan, self._scan_start = DoorScan(), None
+            self._pass = _Pass(out_to_hallway=True)
+            self._go("scan")
+            return _rotate(1.0, sonar, bumpers)
         if done:
             self.status = Status.DONE
         return vec
@@ -842,7 +934,7 @@ class TakeSideDoor(ManoeuvreRun):
             if not done:
                 return vec
             self._go("pass")
-        vec, done = self._pass(sonar, seen, bumpers)
+        vec, done = self._pass(sonar, seen, bumpers, self.heading.position)
         if done:
             self.status = Status.DONE
         return vec

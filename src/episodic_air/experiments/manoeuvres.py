@@ -66,7 +66,7 @@ from episodic_air.world.simulation import OfficeSimulation, Pose, start_pose
 
 __all__ = ["drive_manoeuvre", "main", "measure_map"]
 
-FAR_TICKS = 400  # 40 s: far longer than any manoeuvre takes
+FAR_TICKS = 3000  # 300 s, a demonstration's time limit: a room's wall search alone may take 150 s
 
 
 def _wrap(a: float) -> float:
