@@ -90,8 +90,8 @@ def _exits_with_the_scan_off(fits: int, shift: float, rooms: int = 8) -> list[bo
 
     scanned = DoorScan.door
 
-    def off_door(self: DoorScan) -> Door | None:
-        d = scanned(self)
+    def off_door(self: DoorScan, walls: np.ndarray | None = None) -> Door | None:
+        d = scanned(self, walls)
         if d is None:
             return None
         p = d.distance * np.array([math.cos(d.bearing), math.sin(d.bearing)])

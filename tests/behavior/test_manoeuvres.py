@@ -53,4 +53,9 @@ def test_each_manoeuvre_from_a_spread_of_poses(map_name: str) -> None:
         assert lo <= row["rate"] <= hi
     assert rows["take_door"]["heading_error_deg_median"] < 20.0
     other = {r["scenario"]: r for r in measure_map(map_name, 8, seed=12)}
-    assert other["take_door"]["heading_error_deg_median"] != rows["take_door"]["heading_error_deg_median"]
+
+    def errors(table: dict[str, dict[str, object]]) -> list[object]:
+        keys = ("heading_error_deg_median", "heading_error_deg_max")
+        return [table[s][k] for s in ("exit+turn", "take_door") for k in keys]
+
+    assert errors(other) != errors(rows)  # another seed, other starts

@@ -169,11 +169,12 @@ class DoorScan:
                 d[k] = _mode(proj[k, near] + r[near] * np.cos(e[k, near]), off[k, near])  # Eq 1
         return d
 
-    def door(self) -> Door | None:
-        """The door (see the module doc), or None when no group of readings looks through a wall."""
+    def door(self, walls: FloatArray | None = None) -> Door | None:
+        """The door (see the module doc), or None when no group of readings looks through a wall;
+        ``walls``: the room's walls as :meth:`walls` gives them, if known better (an earlier scan's)."""
         if not self._ranges:
             return None
-        d = self.walls()
+        d = self.walls() if walls is None else np.asarray(walls, dtype=np.float64)
         if not np.isfinite(d).sum() >= 2:
             return None
         o, ax, r, off, e, proj = self._beams()

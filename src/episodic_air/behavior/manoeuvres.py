@@ -124,11 +124,11 @@ SCAN_MIN_READINGS = 4
 FAINT_SHARE = 0.2
 """...and at least this share of the readings the narrowest doorway would give at the door's distance
 (:meth:`~episodic_air.behavior.door_scan.DoorScan.door_readings`: a door near the robot shows through
-dozens of beams; a few there are dropouts or echoes). A fainter door in a wall farther than
-:data:`NEAR_WALL_M`, farther off than :data:`CONFIRM_FROM_M`: the robot drives that near to it and
-scans again once; otherwise, or with no door found, in a room (three walls or more seen) the far
-walls are scanned again from near (:data:`NEAR_SCAN_M`) and then the walls are searched
-(:class:`_WallSearch`); elsewhere the deepest opening on the ring is taken."""
+dozens of beams; a few there are dropouts or echoes). Fewer than :data:`SCAN_MIN_READINGS` but that
+share, farther off than :data:`CONFIRM_FROM_M`: the robot drives that near to it and scans again
+once; otherwise, or with no door found, in a room (three walls or more seen) the far walls are
+scanned again from near (:data:`NEAR_SCAN_M`) and then the walls are searched (:class:`_WallSearch`);
+elsewhere the deepest opening on the ring is taken."""
 CONFIRM_FROM_M = 1.3
 """...from this far from the faint door (a 0.8 m door fills a sonar's cone from 3 m)."""
 NEAR_WALL_M = 2.0
@@ -702,6 +702,9 @@ class _WallSearch:
         return (toward if toward is not None else np.zeros(2)), None
 
 
+_FRAME_UNITS = np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]])  # frame directions 0, 90, 180, 270 deg
+
+
 def _in_hallway(walls: FloatArray) -> bool:
     """The scan's walls (:meth:`~episodic_air.behavior.door_scan.DoorScan.walls`) are a hallway's: two
     opposite ones at most :data:`HALLWAY_MAX_M` apart and none across them within the sonar's range
@@ -739,6 +742,7 @@ class ThroughDoor(ManoeuvreRun):
         self._checked: set[int] = set()  # frame directions whose wall a scan has seen from near
         self._touring = False  # driving to scan again nearer a far wall
         self._walled = 0  # passes that met a wall where the door was placed
+        self._last_scan: tuple[FloatArray, FloatArray] | None = None  # its walls and where it turned
 
     def _nearer_scan_point(self, walls: FloatArray) -> FloatArray | None:
         """Where to scan the room again (the commands' frame): :data:`NEAR_SCAN_M` from the nearest wall
@@ -772,16 +776,22 @@ class ThroughDoor(ManoeuvreRun):
             self._scan.add(sonar, psi)
             if psi - self._scan_start < 2 * math.pi + SCAN_EXTRA_RAD:
                 return _rotate(1.0, sonar, bumpers)
-            door = self._scan.door()
             walls = self._scan.walls()
+            if self._last_scan is not None:
+                # a wall this scan did not see where the last one did (near a door, most beams toward
+                # its wall look through it): where the last scan put it, moved by the commands
+                last_walls, last_origin = self._last_scan
+                moved = (self._scan_origin - last_origin) @ _FRAME_UNITS.T
+                walls = np.where(np.isfinite(walls), walls, last_walls - moved)
+            self._last_scan = (walls, self._scan_origin.copy())
+            door = self._scan.door(walls)
             hallway = _in_hallway(walls)
-            faint = door is not None and door.readings < max(
-                SCAN_MIN_READINGS, FAINT_SHARE * self._scan.door_readings(door.distance))
-            if (not hallway and faint and not self._rescanned and door is not None
-                    and door.distance > CONFIRM_FROM_M + ARRIVED_M
-                    and walls[round(door.wall_direction / (math.pi / 2)) % 4] > NEAR_WALL_M):
-                # a door seen by a few beams only, far off in a far wall, is scanned for again from
-                # nearer to it (one in a wall within NEAR_WALL_M shows through many: a few are echoes)
+            # a door near the robot shows through dozens of beams: a few there are dropouts or echoes
+            plausible = door is not None and door.readings >= FAINT_SHARE * self._scan.door_readings(door.distance)
+            faint = door is not None and (door.readings < SCAN_MIN_READINGS or not plausible)
+            if (not hallway and faint and plausible and not self._rescanned and door is not None
+                    and door.distance > CONFIRM_FROM_M + ARRIVED_M):
+                # a door seen by a few beams only, as a narrow one far off is: scanned for again from nearer
                 bearing = np.array([math.cos(door.bearing), math.sin(door.bearing)])
                 self._closer = self.heading.position + (door.distance - CONFIRM_FROM_M) * bearing
                 self._go("closer")
