@@ -20,7 +20,8 @@ shipped map (sonar noise and dropouts as in ``evaluate``):
   no other opening on the door's side in between), the side-door manoeuvre; success: done (or
   arrived 1 m inside the room) with the heading error against the door's inward normal reported;
 * ``take_hallway`` -- at a junction, from where the planner starts the side-hallway manoeuvre
-  (:func:`~episodic_air.planner.opening_lead`) to 1 m before it or 0.3 m past it (+-0.25 m across,
+  (:func:`~episodic_air.planner.opening_lead`) to 1 m before it or 0.3 m past it, never before the
+  end of an opening on the turn's side that the planner's start is past (+-0.25 m across,
   heading along the hallway +-10 deg), every junction turn of every planned route of the map;
   success: done, then 4 s of ``follow_hallway`` carry the robot at least 0.8 m along the new
   hallway, heading within 25 deg of its axis (the error reported is at done);
@@ -57,7 +58,7 @@ from episodic_air.behavior.status import Status
 from episodic_air.behavior.subsystem import BehaviorSubsystem, default_library
 from episodic_air.evaluation.stats import wilson_ci95
 from episodic_air.experiments.common import write_with_rows
-from episodic_air.planner import hallway_route, plan_route
+from episodic_air.planner import hallway_route, plan_route, side_openings
 from episodic_air.teaching import arrival_pose
 from episodic_air.world.maps import MAPS, OfficeMap, load_map
 from episodic_air.world.noisy import simulation_with_noise
@@ -66,6 +67,7 @@ from episodic_air.world.simulation import OfficeSimulation, Pose, start_pose
 
 __all__ = ["drive_manoeuvre", "main", "measure_map"]
 
+OPENING_CLEAR_M = 0.2  # a take_hallway start put past an opening before the planner's start is this far past it
 FAR_TICKS = 3000  # 300 s, a demonstration's time limit: a room's wall search alone may take 150 s
 
 
@@ -116,15 +118,35 @@ def junction_approaches(office: OfficeMap) -> list[tuple[tuple[float, float], tu
     return [(c, bf, af, lead) for (c, bf, af), lead in sorted(out.items())]  # type: ignore[misc]
 
 
+def _after_last_opening(office: OfficeMap, centre: tuple[float, float], before: tuple[int, int], side: str,
+                        along: float, lead: float) -> float:
+    """``along`` (the start's coordinate on the travel axis), moved past any opening on ``side`` between it
+    and ``lead``: the manoeuvre takes the first opening on its side, so a start before a door takes the
+    door (the planner starts it after the last one, :func:`~episodic_air.planner.opening_lead`)."""
+    axis = 0 if before[0] else 1
+    sign = before[axis]
+    point = (lead, centre[1]) if axis == 0 else (centre[0], lead)
+    hallways = [h for h in office.hallways if h.contains(*point)
+                and ((h.xmax - h.xmin >= h.ymax - h.ymin) == (axis == 0))]
+    if not hallways:
+        return along
+    for lo, hi in side_openings(office, hallways[0], before, side):
+        near, far = (lo, hi) if sign > 0 else (hi, lo)
+        if (far - along) * sign > 0 and (lead - near) * sign > 0:  # the opening's end lies ahead, before the lead
+            along = far + sign * OPENING_CLEAR_M
+    return along
+
+
 def _take_hallway(office: OfficeMap, sim: OfficeSimulation, rng: np.random.Generator,
                   approaches: list[Any]) -> tuple[bool, float, tuple[Any, Any, Any, Any]]:
     centre, before, after, lead = approaches[int(rng.integers(len(approaches)))]
     axis = 0 if before[0] else 1
     along = lead - before[axis] * float(rng.uniform(-0.3, 1.0))
     across = centre[1 - axis] + float(rng.uniform(-0.25, 0.25))
+    side = "left" if before[0] * after[1] - before[1] * after[0] > 0 else "right"
+    along = _after_last_opening(office, centre, before, side, along, lead)
     x, y = (along, across) if axis == 0 else (across, along)
     yaw = math.atan2(before[1], before[0]) + math.radians(float(rng.uniform(-10, 10)))
-    side = "left" if before[0] * after[1] - before[1] * after[0] > 0 else "right"
     status = drive_manoeuvre(sim, f"take_hallway_{side}", (x, y, yaw))
     t = sim.truth
     err = abs(math.degrees(_wrap(t.yaw - math.atan2(after[1], after[0]))))
