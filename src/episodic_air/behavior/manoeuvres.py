@@ -953,8 +953,7 @@ class TakeSideDoor(ManoeuvreRun):
 class TakeSideHallway(TurnOntoHallway):
     """Follow the hallway until an opening on ``side`` is level with no wall across the axis within
     :data:`END_AHEAD_M` + :data:`OPENING_DEPTH_M` ahead (:meth:`HeadingTracker.wall_across`, read by
-    both forward sonars) -- with a wall across farther ahead (the hallway ends in a crossing one, a T
-    or an L), on until that wall is half as far as when the side opened, the crossing's middle --, or
+    both forward sonars), or
     until the far wall of a hallway crossing the end of this one is near with ``side`` open; then
     turn by a right angle from the axis followed (:class:`_FrameTurn`: not from the heading the turn
     starts at, as a follow may curve into an opening first)."""
@@ -966,7 +965,6 @@ class TakeSideHallway(TurnOntoHallway):
         self.side = side
         self._level = _LevelWith(side)
         self._axis = 0.0
-        self._crossing: float | None = None  # the wall across ahead when the side opened (m)
 
     def advance(self, sonar: FloatArray, seen: FloatArray, bumpers: FloatArray) -> FloatArray:
         if self.phase == "follow":
@@ -975,23 +973,14 @@ class TakeSideHallway(TurnOntoHallway):
                 self._turn.base_on(psi)
                 self._axis = HeadingTracker.snapped(psi)
             ahead = front_range(seen)
-            across = wall = self.heading.wall_across(self._axis)
+            across = self.heading.wall_across(self._axis)
             if across is not None and max(float(seen[i]) for i in FRONT) > across + ACROSS_BOTH_M:
                 # one forward sonar only: the far corner of the opening itself, seen as the follow
                 # curves toward it, not a wall across the hallway
                 across = None
             level = self._level(seen) and (across is None or across >= END_AHEAD_M + OPENING_DEPTH_M)
             end = ahead < END_AHEAD_M and side_range(seen, self.side) >= ahead + OPENING_DEPTH_M / 2
-            if level and wall is not None and self._crossing is None:
-                # a wall across ahead (seen by one forward sonar or both): this hallway ends in one
-                # about this wide (a T, an L); a mouth's far corner passes to the side and is gone
-                self._crossing = wall
-            if self._crossing is not None and not end:
-                if not self._level.level:
-                    self._crossing = None  # the side closed again: a door, not the crossing
-                if self._crossing is None or (wall is not None and wall > self._crossing / 2):
-                    return _sum(_FOLLOW, sonar, bumpers)  # on to the crossing's middle
-            elif not (level or end):
+            if not (level or end):
                 return _sum(_FOLLOW, sonar, bumpers)
             self._go("turn")
         return super().advance(sonar, seen, bumpers)
