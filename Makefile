@@ -118,7 +118,7 @@ docs: install
 	    --conditions nominal,perturbed,kidnapped --errands --out docs/buildings
 	$(BIN)/episodic-air evaluate --buildings 40 --first-building 10000 --controllers wander \
 	    --conditions nominal,perturbed,kidnapped --errands --out docs/buildings/wander
-	$(BIN)/python -m episodic_air.experiments.manoeuvres --buildings 20 --first-building 10000 --trials 2 --workers 2 \
+	$(BIN)/python -m episodic_air.experiments.manoeuvres --buildings 100 --first-building 10000 --trials 2 --workers 2 \
 	    --seed 0 --out docs/buildings/manoeuvres.json
 	$(BIN)/python -m episodic_air.experiments.junction_box --trials 20 --first-seed 100 --outlier 0,0.05,0.18 \
 	    --out docs/tuning/outlier.json

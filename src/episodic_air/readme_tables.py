@@ -385,6 +385,7 @@ TABLES: dict[str, Callable[[], str]] = {
     "planner": planner_table,
     "manoeuvres": manoeuvres_table,
     "operator-buildings": operator_table,
+    "manoeuvres-buildings": lambda: manoeuvres_table("docs/buildings/manoeuvres.json"),
     "evaluation-buildings": lambda: evaluation_table("docs/buildings/evaluation.json"),
     "outlier-grid": outlier_grid_table,
     "box-opposite-doors": lambda: outlier_grid_table("docs/tuning/box_opposite_doors.json"),
