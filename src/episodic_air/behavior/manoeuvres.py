@@ -17,8 +17,8 @@ is fixed to one hallway's width. Registered kinds (``kind`` of :class:`Manoeuvre
   for its door (:class:`~episodic_air.behavior.door_scan.DoorScan`), the robot turns to it, passes
   it along its normal and stops in the hallway's middle (:class:`_PassOut`); with no door found, or
   the scan showing a hallway's walls (:func:`_in_hallway`), it turns to the deepest opening on the
-  ring and passes it (:class:`_Pass`); in a room whose scan shows its walls but no door, it follows
-  the walls until one shows (:class:`_WallSearch`).
+  ring and passes it (:class:`_Pass`); in a room whose scan shows its walls but no door, it scans
+  again near the far walls, then follows the walls until one shows (:class:`_WallSearch`).
   ``"ahead"``: the opening nearest ahead, centred, then passed (crossing a hallway into the room
   opposite).
 * ``TurnOntoHallway`` -- a right angle toward ``side`` from the frame direction nearest the heading
@@ -184,9 +184,11 @@ and facing out, both forward sonars reading no farther than :data:`WALL_AHEAD_M`
 (past it: than that) for :data:`WALLED_TICKS` ticks in a row: a wall stands where the door was
 placed (a wrong door, or one placed a metre off), and the room is scanned again from there..."""
 WALL_AHEAD_M = 0.5
+"""...(m: the forward sonars' readings past the door's line that make a wall there)..."""
 WALLED_TICKS = 5
-"""...(0.5 s); at most :data:`MAX_WALLED` times, then the exit fails."""
+"""...(0.5 s)..."""
 MAX_WALLED = 2
+"""...at most this many times, then the exit fails."""
 MAX_DOOR_FITS = 12
 """...at most this many times."""
 MAX_DOOR_SHIFT_M = 0.7
@@ -526,6 +528,10 @@ class _PassOut:
         return _steer(self.heading, self.normal - math.atan2(lateral, 1.0), sonar, bumpers), False
 
 
+_FRAME_UNITS = np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]])
+"""The unit vectors of the frame directions 0, 90, 180 and 270 deg (the commands' frame), as rows."""
+
+
 class _WallSearch:
     """Along the room's walls, the wall on the right, until a door shows (a door the scan did not see:
     a narrow one far off or in a corner, whose gap no 15 deg cone fits from the room's middle).
@@ -702,9 +708,6 @@ class _WallSearch:
         return (toward if toward is not None else np.zeros(2)), None
 
 
-_FRAME_UNITS = np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]])  # frame directions 0, 90, 180, 270 deg
-
-
 def _in_hallway(walls: FloatArray) -> bool:
     """The scan's walls (:meth:`~episodic_air.behavior.door_scan.DoorScan.walls`) are a hallway's: two
     opposite ones at most :data:`HALLWAY_MAX_M` apart and none across them within the sonar's range
@@ -720,9 +723,12 @@ class ThroughDoor(ManoeuvreRun):
     """Face the doorway, pass it. ``target = "deepest"`` (out of a room): a whole turn in place
     scans the room (:class:`~episodic_air.behavior.door_scan.DoorScan`), then the robot turns to
     the door it found (:class:`_FrameTurn` to that heading) and passes it (:class:`_PassOut`); a
-    faint door far off is scanned for again from nearer (:data:`SCAN_MIN_READINGS`); with no door
-    found it turns toward the deepest opening on the ring until it is centred ahead. ``"ahead"`` (across a
-    hallway into the facing room): toward the opening nearest ahead until it is centred."""
+    faint door far off is scanned for again from nearer (:data:`SCAN_MIN_READINGS`); in a room with
+    no door found the room is scanned again near its far walls (:data:`NEAR_SCAN_M`), then its walls
+    are searched (:class:`_WallSearch`); a wall met where the door was placed starts a new scan
+    (:data:`WALLED_FROM_M`); elsewhere with no door found it turns toward the deepest opening on the
+    ring until it is centred ahead. ``"ahead"`` (across a hallway into the facing room): toward the
+    opening nearest ahead until it is centred."""
 
     def __init__(self, target: str = "deepest") -> None:
         first = "scan" if target == "deepest" else "align"
@@ -756,8 +762,7 @@ class ThroughDoor(ManoeuvreRun):
         self._checked |= set(chosen)
         shift = np.zeros(2)
         for j in chosen:
-            a = j * math.pi / 2
-            shift += (min(float(walls[j]), SONAR_MAX_RANGE) - NEAR_SCAN_M) * np.array([math.cos(a), math.sin(a)])
+            shift += (min(float(walls[j]), SONAR_MAX_RANGE) - NEAR_SCAN_M) * _WallSearch._u(j)
         return self.heading.position + shift
 
     def _opening(self, sonar: FloatArray) -> float | None:
