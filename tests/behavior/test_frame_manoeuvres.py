@@ -426,7 +426,7 @@ def test_leaving_through_a_door_placed_on_a_solid_wall_stops_at_the_wall(door_at
     for _ in range(400):
         sonar = _read(segs, pose, rng)
         tracker.advance(sonar, v, omega)
-        vec, done = run(sonar, sonar, np.zeros(16))
+        vec, done = run(sonar, sonar, np.zeros(16), tracker.position)
         if done or run.blocked:
             break
         v, omega = bs.blend(vec)

@@ -357,7 +357,7 @@ class _Pass:
         self._narrowest: tuple[float, FloatArray] | None = None  # into a room: the doorway's gap and place
 
     def __call__(self, sonar: FloatArray, seen: FloatArray, bumpers: FloatArray,
-                 position: FloatArray | None = None) -> tuple[FloatArray, bool]:
+                 position: FloatArray) -> tuple[FloatArray, bool]:
         ahead = front_range(seen)
         if ahead >= THROUGH_FRONT_M:
             self.seen_through = True
@@ -381,8 +381,8 @@ class _Pass:
             # into a room: INSIDE_M past the doorway (where the sides read narrowest, by the commands)
             # with the sides wider again (one of them may run on along a wall that a jamb begins), or
             # the forward sonars all read the room's far wall near
-            here = np.zeros(2) if position is None else np.asarray(position, dtype=np.float64)
-            if position is not None and self.seen_through and (self._narrowest is None or width < self._narrowest[0]):
+            here = np.asarray(position, dtype=np.float64)
+            if self.seen_through and (self._narrowest is None or width < self._narrowest[0]):
                 self._narrowest = (width, here.copy())
             inside = (self._narrowest is not None and width >= self._narrowest[0] + OPENED_M
                       and float(np.hypot(*(here - self._narrowest[1]))) >= INSIDE_M)
@@ -483,7 +483,7 @@ class _PassOut:
         return float(rel @ self.u), float(rel @ self.v)
 
     def __call__(self, sonar: FloatArray, seen: FloatArray, bumpers: FloatArray,
-                 position: FloatArray | None = None) -> tuple[FloatArray, bool]:
+                 position: FloatArray) -> tuple[FloatArray, bool]:
         """One tick of the pass (``position``: unused, the door's place is kept by the commands already)."""
         beyond, lateral = self._place()
         self._keep_ring(sonar, beyond, lateral)
@@ -528,8 +528,10 @@ class _PassOut:
         return _steer(self.heading, self.normal - math.atan2(lateral, 1.0), sonar, bumpers), False
 
 
-_FRAME_UNITS = np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]])
-"""The unit vectors of the frame directions 0, 90, 180 and 270 deg (the commands' frame), as rows."""
+def _frame_unit(k: int) -> FloatArray:
+    """The unit vector of frame direction ``k`` (a multiple of 90 deg; the commands' frame)."""
+    a = k * math.pi / 2
+    return np.array([math.cos(a), math.sin(a)])
 
 
 class _WallSearch:
@@ -568,15 +570,9 @@ class _WallSearch:
         self._turned_about = False
         self._through_ticks = 0  # ticks in a row a forward sonar has read through the wall ahead
 
-    @staticmethod
-    def _u(k: int) -> FloatArray:
-        """The unit vector of frame direction ``k`` (a multiple of 90 deg)."""
-        a = k * math.pi / 2
-        return np.array([math.cos(a), math.sin(a)])
-
     def _to_wall(self, k: int) -> float:
         """How far the wall across frame direction ``k`` is from the robot, by the commands (inf: unseen)."""
-        return float(self.walls[k % 4] - (self.heading.position - self.origin) @ self._u(k))
+        return float(self.walls[k % 4] - (self.heading.position - self.origin) @ _frame_unit(k))
 
     def _door(self, point: FloatArray, wall_k: int, readings: int) -> Door:
         """The door at ``point`` (the commands' frame) in the wall across frame direction ``wall_k``, from
@@ -609,15 +605,15 @@ class _WallSearch:
             axis = np.array([math.cos(psi + theta), math.sin(psi + theta)])
             best: tuple[float, int] | None = None
             for j, d in walls.items():
-                cos_j = float(axis @ self._u(j))
+                cos_j = float(axis @ _frame_unit(j))
                 if cos_j > 0.2:
-                    r = (d - float(o @ self._u(j))) / cos_j
+                    r = (d - float(o @ _frame_unit(j))) / cos_j
                     if best is None or r < best[0]:
                         best = (r, j)
             if best is None or best[0] > SEARCH_AHEAD_M or float(seen[i]) <= best[0] + OPENING_DEPTH_M:
                 continue
             point = o + best[0] * axis
-            if all(float(point @ self._u(j)) < d - _CORNER_CLEAR_M for j, d in walls.items() if j != best[1]):
+            if all(float(point @ _frame_unit(j)) < d - _CORNER_CLEAR_M for j, d in walls.items() if j != best[1]):
                 hits.append((best[1], point))
         self._through_ticks = self._through_ticks + 1 if hits else 0
         if self._through_ticks < 2:
@@ -639,8 +635,8 @@ class _WallSearch:
     def _side_door(self, s: float) -> None:
         """The door on the right ends at ``s`` (along the wall, the side sonar's place): go back onto its normal."""
         assert self._deep_from is not None
-        centre = self.heading.position + ((self._deep_from + s) / 2 - s) * self._u(self.k)
-        self._door_at = centre + self._wall_m * self._u(self.k - 1)
+        centre = self.heading.position + ((self._deep_from + s) / 2 - s) * _frame_unit(self.k)
+        self._door_at = centre + self._wall_m * _frame_unit(self.k - 1)
         self._back_to = centre
         self.stage = "back"
         self._turn = _FrameTurn(0.0, target=self.k * math.pi / 2 + math.pi)
@@ -656,7 +652,7 @@ class _WallSearch:
             self.k = (self.k + 1) % 4
             along = self.k * math.pi / 2
             self.stage = "follow"
-            self._segment_start = float(self.heading.position @ self._u(self.k))
+            self._segment_start = float(self.heading.position @ _frame_unit(self.k))
             self._segment_ticks = 0
             self._deep_from, self._deep_ticks = None, 0
         if self.stage == "back":
@@ -667,14 +663,14 @@ class _WallSearch:
                 vec, self._turned_about = self._turn(self.heading, sonar, bumpers)
                 if not self._turned_about:
                     return vec, None
-            if float((self.heading.position - self._back_to) @ self._u(self.k)) > 0.0:
+            if float((self.heading.position - self._back_to) @ _frame_unit(self.k)) > 0.0:
                 return _steer(self.heading, along + math.pi, sonar, bumpers), None
             return np.zeros(2), self._door(self._door_at, self.k - 1, self._deep_ticks)
         ahead = front_range(seen) + _FRONT_SONAR_X
         if self.stage == "to_wall":
             ahead = min(ahead, self._to_wall(self.k))
         if self.stage == "follow":
-            s = float(self.heading.position @ self._u(self.k)) + _SIDE_SONAR_X
+            s = float(self.heading.position @ _frame_unit(self.k)) + _SIDE_SONAR_X
             self._segment_ticks += 1
             right = float(seen[RIGHT_PAIR[0]]) + _SIDE_SONAR_Y
             if right > self._wall_m + OPENING_DEPTH_M:
@@ -704,7 +700,7 @@ class _WallSearch:
         # to the nearest wall
         if ahead <= SEARCH_WALL_M:
             return self._corner(along, sonar, bumpers), None
-        toward = _drive_to(self.heading, self.heading.position + self._u(self.k), sonar, bumpers)
+        toward = _drive_to(self.heading, self.heading.position + _frame_unit(self.k), sonar, bumpers)
         return (toward if toward is not None else np.zeros(2)), None
 
 
@@ -747,7 +743,7 @@ class ThroughDoor(ManoeuvreRun):
         self._search: _WallSearch | None = None
         self._checked: set[int] = set()  # frame directions whose wall a scan has seen from near
         self._touring = False  # driving to scan again nearer a far wall
-        self._walled = 0  # passes that met a wall where the door was placed
+        self._blocked_passes = 0  # passes that met a wall where the door was placed
         self._last_scan: tuple[FloatArray, FloatArray] | None = None  # its walls and where it turned
 
     def _nearer_scan_point(self, walls: FloatArray) -> FloatArray | None:
@@ -762,7 +758,7 @@ class ThroughDoor(ManoeuvreRun):
         self._checked |= set(chosen)
         shift = np.zeros(2)
         for j in chosen:
-            shift += (min(float(walls[j]), SONAR_MAX_RANGE) - NEAR_SCAN_M) * _WallSearch._u(j)
+            shift += (min(float(walls[j]), SONAR_MAX_RANGE) - NEAR_SCAN_M) * _frame_unit(j)
         return self.heading.position + shift
 
     def _opening(self, sonar: FloatArray) -> float | None:
@@ -786,7 +782,7 @@ class ThroughDoor(ManoeuvreRun):
                 # a wall this scan did not see where the last one did (near a door, most beams toward
                 # its wall look through it): where the last scan put it, moved by the commands
                 last_walls, last_origin = self._last_scan
-                moved = (self._scan_origin - last_origin) @ _FRAME_UNITS.T
+                moved = np.array([(self._scan_origin - last_origin) @ _frame_unit(k) for k in range(4)])
                 walls = np.where(np.isfinite(walls), walls, last_walls - moved)
             self._last_scan = (walls, self._scan_origin.copy())
             door = self._scan.door(walls)
@@ -860,8 +856,8 @@ class ThroughDoor(ManoeuvreRun):
         vec, done = self._pass(sonar, seen, bumpers, self.heading.position)
         if isinstance(self._pass, _PassOut) and self._pass.blocked:
             # a wall where the door should be: scan the room again from here
-            self._walled += 1
-            if self._walled > MAX_WALLED:
+            self._blocked_passes += 1
+            if self._blocked_passes > MAX_WALLED:
                 self.status = Status.FAILED
                 return vec
             self._scan, self._scan_start = DoorScan(), None
