@@ -20,7 +20,7 @@ from numpy.typing import NDArray
 
 from episodic_air.errors import EpisodicAirError
 from episodic_air.registry import Registry
-from episodic_air.robot import BUMPER_ANGLES, N_SONARS, SONAR_ANGLES
+from episodic_air.robot import BUMPER_ANGLES, N_SONARS, ROBOT_RADIUS, SONAR_ANGLES, SONAR_BEAM_WIDTH, SONAR_POSES
 
 __all__ = [
     "SCHEMATA",
@@ -36,6 +36,27 @@ FloatArray = NDArray[np.float64]
 # SONAR_ANGLES (sonar headings) and BUMPER_ANGLES (sector centres) come from the robot description.
 _UNIT = np.stack([np.cos(SONAR_ANGLES), np.sin(SONAR_ANGLES)], axis=1)
 _BUMP_UNIT = np.stack([np.cos(BUMPER_ANGLES), np.sin(BUMPER_ANGLES)], axis=1)
+
+BESIDE_MARGIN_M = 0.1
+"""An echo whose lateral offset from the robot's axis exceeds the robot's radius by this (or more) is
+beside its straight path (AvoidObstacle ``beside = "lateral"``)."""
+
+# The echo's point nearest the robot's axis within each cone: the cone's ray nearest straight ahead
+# (behind the robot, nearest straight back), from the sonar's mount.
+_INNER_ANGLE = np.where(np.abs(SONAR_ANGLES) <= math.pi / 2,
+                        np.sign(SONAR_ANGLES) * np.maximum(np.abs(SONAR_ANGLES) - SONAR_BEAM_WIDTH / 2, 0.0),
+                        SONAR_ANGLES)
+_AHEAD = np.cos(SONAR_ANGLES) > 1e-9  # the sonars whose echoes lie ahead of the mount
+
+
+def beside_path(sonar: FloatArray) -> FloatArray:
+    """Per sonar, how far its echo lies beside the robot's straight path ahead: 0 for an echo the robot
+    would hit driving straight on (lateral offset under the robot's radius), rising to 1 at
+    :data:`BESIDE_MARGIN_M` more; 0 for the sonars that look back."""
+    lateral = np.abs(SONAR_POSES[:, 1] + sonar * np.sin(_INNER_ANGLE))
+    out: FloatArray = np.clip((lateral - ROBOT_RADIUS) / BESIDE_MARGIN_M, 0.0, 1.0) * _AHEAD
+    return out
+
 
 SIDES: dict[str, tuple[int, ...]] = {
     "front": (2, 3, 4, 5),
@@ -130,10 +151,16 @@ def turn_right(gain: float = 1.0) -> Callable[[FloatArray, FloatArray], FloatArr
 
 @register_schema("AvoidObstacle")
 def avoid_obstacle(
-    gain: float = 1.0, safety: float = 0.3, influence: float = 0.9, sector: str = "all"
+    gain: float = 1.0, safety: float = 0.3, influence: float = 0.9, sector: str = "all", beside: str = "push"
 ) -> Callable[[FloatArray, FloatArray], FloatArray]:
     """Repulsion from every echo closer than ``influence`` (m), growing linearly to 1 at ``safety``
     and beyond 1 inside it; a fired bumper pushes straight away from its sector with magnitude 2.
+
+    ``beside = "lateral"``: an echo beside the robot's straight path (:func:`beside_path`) pushes it
+    sideways only, not back; an echo on the path, radially. A box and the hallway's wall at either side
+    of a gap the robot fits through then centre it in the gap instead of summing into a push back that
+    holds it before the gap (the narrow-passage trap of potential fields; Arkin's radial repulsion
+    everywhere is ``"push"``).
 
     ``sector = "diagonal"`` listens only to the four front diagonal sonars (+-30, +-50 deg): between
     two walls their imbalance grows with the heading error as much as with the offset, so a wide
@@ -145,11 +172,19 @@ def avoid_obstacle(
         raise SchemaError("schema 'AvoidObstacle': parameter 'influence' must exceed 'safety'")
     if sector not in ("all", "diagonal"):
         raise SchemaError(f"schema 'AvoidObstacle': parameter 'sector' expected 'all' or 'diagonal', got {sector!r}")
+    if beside not in ("push", "lateral"):
+        raise SchemaError(f"schema 'AvoidObstacle': parameter 'beside' expected 'push' or 'lateral', got {beside!r}")
     mask = np.ones(N_SONARS) if sector == "all" else np.isin(np.arange(N_SONARS), (1, 2, 5, 6)).astype(float)
+    lateral = beside == "lateral"
 
     def fn(sonar: FloatArray, bumpers: FloatArray) -> FloatArray:
         mag = np.clip((inf - sonar) / (inf - s), 0.0, None) * mask
-        vec = -(mag @ _UNIT)
+        if lateral and np.any(mag > 0):
+            units = _UNIT.copy()
+            units[:, 0] *= 1.0 - beside_path(sonar)
+            vec = -(mag @ units)
+        else:
+            vec = -(mag @ _UNIT)
         if np.any(bumpers > 0.5):
             vec -= 2.0 * ((bumpers > 0.5).astype(np.float64) @ _BUMP_UNIT)
         out: FloatArray = g * vec

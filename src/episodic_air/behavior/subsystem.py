@@ -68,7 +68,8 @@ def default_library() -> BehaviorLibrary:
     center = ["AvoidObstacle", {"gain": 0.3, "influence": 2.0, "safety": 0.3, "sector": "diagonal"}]
     swirl = ["SwirlObstacle", {"gain": 0.6}]
     fwd = ["MoveForward", {"gain": 1.0}]
-    plain: dict[str, list[list[Any]]] = {"wander": [fwd, avoid, swirl], "follow_hallway": [fwd, avoid, center]}
+    beside = ["AvoidObstacle", {"gain": 1.0, "influence": 0.6, "safety": 0.3, "beside": "lateral"}]
+    plain: dict[str, list[list[Any]]] = {"wander": [fwd, avoid, swirl], "follow_hallway": [fwd, beside, center]}
     behaviors: list[Behavior] = [Behavior.from_spec(name, s, keeps_course=name == "follow_hallway")
                                  for name, s in plain.items()]
     behaviors += [

@@ -27,7 +27,8 @@ shipped map (sonar noise and dropouts as in ``evaluate``):
   hallway, heading within 25 deg of its axis (the error reported is at done);
 * ``pass_box`` -- ``follow_hallway`` (a plain behavior) past a 0.4 m box standing 0.3 hallway widths off
   the hallway's centre line between two neighbouring doors, within a quarter of the way from
-  half-way (as ``evaluate``'s ``perturbed`` places it), from 2.5-3.5 m before it (+-0.3 m
+  half-way (as ``evaluate``'s ``perturbed`` places it), where the hallway runs on at least 2.5 m past
+  it, from 2.5-3.5 m before it (+-0.3 m
   across, heading along the hallway +-15 deg), the drive's speed scaled by 0.7-1.3; success:
   within 60 s the robot is 1.5 m past the box, in the hallway, heading within 45 deg of the way
   it was going (the error reported).
@@ -68,6 +69,7 @@ from episodic_air.world.simulation import OfficeSimulation, Pose, start_pose
 __all__ = ["drive_manoeuvre", "main", "measure_map"]
 
 OPENING_CLEAR_M = 0.2  # a take_hallway start put past an opening before the planner's start is this far past it
+PASSED_M = 1.5  # pass_box ends this far past the box
 FAR_TICKS = 3000  # 300 s, a demonstration's time limit: a room's wall search alone may take 150 s
 
 
@@ -195,8 +197,9 @@ def _pass_box(office: OfficeMap, seed: int, rng: np.random.Generator,
     bx, by = cx + side * off * nx, cy + side * off * ny
     back, across = float(rng.uniform(2.5, 3.5)), float(rng.uniform(-0.3, 0.3))
     x, y = cx - back * ux + across * nx, cy - back * uy + across * ny
-    if not (office.in_hallway(x, y) and office.in_hallway(cx + 1.5 * ux, cy + 1.5 * uy)):
-        return None, width  # the hallway does not run on 3 m before and 1.5 m past the box here
+    beyond = PASSED_M + 1.0  # the pass's end and a metre more: follow_hallway keeps its avoidance's reach off a wall ahead
+    if not (office.in_hallway(x, y) and office.in_hallway(cx + beyond * ux, cy + beyond * uy)):
+        return None, width  # the hallway does not run on from 3 m before the box to past where the pass ends
     box = Obstacle(center=(bx, by), size=(0.4, 0.4), yaw=float(rng.uniform(0, math.pi / 2)))
     sim = simulation_with_noise(office, seed, speed_scale=float(rng.uniform(0.7, 1.3)), extra_obstacles=(box,))
     travel = math.atan2(uy, ux)
@@ -205,11 +208,11 @@ def _pass_box(office: OfficeMap, seed: int, rng: np.random.Generator,
     for _ in range(600):  # 60 s
         obs = sim.step(*bs.drive(lib["follow_hallway"], bs.sense(obs)))
         t = sim.truth
-        if (t.x - cx) * ux + (t.y - cy) * uy >= 1.5:
+        if (t.x - cx) * ux + (t.y - cy) * uy >= PASSED_M:
             break
     t = sim.truth
     err = abs(math.degrees(_wrap(t.yaw - travel)))
-    past = (t.x - cx) * ux + (t.y - cy) * uy >= 1.5
+    past = (t.x - cx) * ux + (t.y - cy) * uy >= PASSED_M
     return (past and office.in_hallway(t.x, t.y) and err < 45.0, err), width
 
 
