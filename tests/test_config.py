@@ -222,7 +222,7 @@ def test_the_core_holds_no_departure_measured_and_not_adopted() -> None:
     assert DEPARTURES == RETIRED_KEYS | moved_to_plugins
     size = config_size()
     assert size["off_by_default_names"] == sorted(f"experimental.{f.name}" for f in fields(ExperimentalConfig))
-    assert size["settings"] == sum(size["sections"].values()) == 46
+    assert size["settings"] == sum(size["sections"].values()) == 47
     for key in DEPARTURES:
         section, name = key.split(".")
         with pytest.raises(ConfigError, match=key):

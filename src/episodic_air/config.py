@@ -369,6 +369,11 @@ class ExperimentalConfig:
     expect_events: bool = False
     """After each matching cycle an event is also due where the matched episodes had their next one
     (:mod:`episodic_air.experimental.expectation`), if no event comes first."""
+    twin_sensors: tuple[int, ...] = ()
+    """Pairs of sensors that look the same way (a flat list ``a1, b1, a2, b2, ...``; the Pioneer's side
+    sonars: :data:`episodic_air.robot.TWIN_SONARS`): the event test reads the nearer of each pair, so a
+    dropout on one (no echo: full range) is no jump while its twin still hears the wall, and an opening
+    passed counts once both see it. The stored observations are the readings themselves."""
 
     def validate(self, prefix: str = "experimental") -> None:
         _check(f"{prefix}.event_test", self.event_test in get_args(EventTest), "'eq8' or 'robust_peak'",
@@ -377,6 +382,10 @@ class ExperimentalConfig:
         _check(f"{prefix}.spread_floor", self.spread_floor > 0.0, "a number > 0", self.spread_floor)
         _check(f"{prefix}.threshold", self.threshold > 0.0 and math.isfinite(self.threshold), "a number > 0",
                self.threshold)
+        _check(f"{prefix}.twin_sensors",
+               len(self.twin_sensors) % 2 == 0 and all(i >= 0 for i in self.twin_sensors)
+               and len(set(self.twin_sensors)) == len(self.twin_sensors),
+               "pairs of distinct non-negative sensor indices", self.twin_sensors)
 
 
 @dataclass(frozen=True)

@@ -36,6 +36,7 @@ __all__ = [
     "SONAR_HEIGHT",
     "SONAR_MAX_RANGE",
     "SONAR_POSES",
+    "TWIN_SONARS",
     "SONAR_RAYS",
     "ticks_in",
 ]
@@ -84,6 +85,12 @@ SONAR_POSES.setflags(write=False)
 SONAR_ANGLES: np.ndarray = np.ascontiguousarray(SONAR_POSES[:, 2])
 """``(16,)``: the heading (rad) of each sonar, robot frame; index = reading index."""
 SONAR_ANGLES.setflags(write=False)
+
+TWIN_SONARS: tuple[int, ...] = tuple(
+    int(k) for i in range(N_SONARS) for j in range(i + 1, N_SONARS)
+    if abs(SONAR_ANGLES[i] - SONAR_ANGLES[j]) < 1e-9 for k in (i, j))
+"""The sonars that look the same way, pairwise (flat ``a1, b1, ...``): the side sonars fore and aft of
+the axle, 0 and 15 (+90 deg), 7 and 8 (-90 deg)."""
 
 BUMPER_ANGLES: np.ndarray = np.arange(N_BUMPERS) * (2.0 * math.pi / N_BUMPERS)
 """Centre bearing (rad, robot frame, CCW from forward) of each of the 16 bumper sectors; sector k

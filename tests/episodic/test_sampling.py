@@ -1,4 +1,5 @@
 import numpy as np
+import pytest
 
 from episodic_air.config import SamplingConfig
 from episodic_air.episodic.sampling import EventSampler
@@ -134,3 +135,28 @@ def test_the_open_event_samples_a_runs_first_reading_once_per_run() -> None:
     assert events[0].reason == "forced" and np.all(events[0].observation == 2.5)
     on.reset()  # a new run opens with an event again
     assert on.update(stream[5]) is None and on.update(stream[6]).tick == 0
+
+
+def test_twin_sensors_read_the_nearer_of_each_pair() -> None:
+    """Two sensors that look the same way (0 and 1; 2 and 3 alone): a dropout burst on one (full range
+    while its twin still reads the wall) is no event with the pair, an event without it; an opening
+    passed (both go far, the second 4 ticks after the first) is one event either way, with the pair at
+    the tick the second sees it."""
+    cfg = SamplingConfig(alpha=0.3, lam=0.5, sensor_max=(5.0,), sensors=(0, 1))
+    wall = np.full((120, 4), 1.0)
+    burst = wall.copy()
+    burst[30:36, 0] = 5.0  # sensor 0 hears no echo for 6 ticks
+    opening = wall.copy()
+    opening[60:, 0], opening[64:, 1] = 4.5, 4.0  # the twin behind sees the opening 4 ticks later
+    alone, paired = EventSampler(cfg, 4), EventSampler(cfg, 4, twins=(0, 1))
+    assert 30 in run(alone, burst) and run(paired, burst) == []
+    alone.reset()
+    paired.reset()
+    assert run(alone, opening) == [60, 64]
+    events = [ev for o in opening if (ev := paired.update(o)) is not None]
+    assert [ev.tick for ev in events] == [64]
+    np.testing.assert_array_equal(events[0].observation, [4.5, 4.0, 1.0, 1.0])  # stored as read, not paired
+    with pytest.raises(ValueError, match="twin_sensors"):
+        EventSampler(cfg, 4, twins=(0, 4))
+    with pytest.raises(ValueError, match="twin_sensors"):
+        EventSampler(cfg, 4, twins=(0,))

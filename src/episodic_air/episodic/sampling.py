@@ -96,15 +96,22 @@ class EventSampler:
 
     ``test`` replaces the peak test of Eq 8 (:class:`EventTest`; None: Eq 8 itself); ``clock`` is the
     gap and heartbeat of ``config`` (:class:`EventClock`); ``open_event`` samples a run's first reading
-    (``experimental.open_event``); :meth:`expect` makes an event due at a tick (``experimental.expect_events``).
+    (``experimental.open_event``); :meth:`expect` makes an event due at a tick (``experimental.expect_events``);
+    ``twins`` (``experimental.twin_sensors``) pairs sensors whose nearer reading both carry.
     """
 
     def __init__(self, config: SamplingConfig, m: int, test: EventTest | None = None, *,
-                 open_event: bool = False) -> None:
+                 open_event: bool = False, twins: tuple[int, ...] = ()) -> None:
         self.config = config
         self.test = test
         self.open_event = open_event
         self.m = m
+        if len(twins) % 2 or any(not 0 <= i < m for i in twins):
+            raise ValueError(f"experimental.twin_sensors: expected pairs of indices below m={m}, got {list(twins)}")
+        self._twin: NDArray[np.int64] | None = None  # each sensor's twin (itself when it has none)
+        if twins:
+            self._twin = np.arange(m)
+            self._twin[list(twins[0::2])], self._twin[list(twins[1::2])] = twins[1::2], twins[0::2]
         scale = np.asarray(config.full_scale, dtype=np.float64)
         if scale.size not in (1, m):
             raise ValueError(f"sampling.sensor_max: expected 1 or m={m} values, got {scale.size}")
@@ -162,6 +169,8 @@ class EventSampler:
         """
         self.tick += 1
         z = self._filtered(observation * self._inv_scale)
+        if self._twin is not None:
+            z = np.minimum(z, z[self._twin])  # experimental.twin_sensors: the nearer of each pair
         if self._prev_z is None:
             rms = 0.0
         else:

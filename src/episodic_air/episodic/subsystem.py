@@ -126,7 +126,8 @@ class EpisodicSubsystem:
         self._inv_sigma = 1.0 / self.sigma
         # The event test is Eq 8's unless an experimental plug-in replaces it (experimental.event_test).
         self.sampler = EventSampler(config.sampling, self.m, event_test_for(config),
-                                    open_event=config.experimental.open_event)
+                                    open_event=config.experimental.open_event,
+                                    twins=config.experimental.twin_sensors)
         self.expectation = expectation_for(config)  # None unless experimental.expect_events
         self.matcher = EventMatcher.from_config(config, self.sigma)
         self.recovery = Recovery(config.recovery, config.likelihood, self.sigma)  # off in the paper
