@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from episodic_air.behavior.behavior import Behavior
-from episodic_air.behavior.schemata import beside_path
+from episodic_air.behavior.schemata import SchemaError, beside_path, make_schema
 from episodic_air.behavior.subsystem import BehaviorSubsystem, default_library
 from episodic_air.robot import ROBOT_RADIUS, SONAR_ANGLES, SONAR_POSES
 from episodic_air.world.maps import Obstacle, map_from_dict
@@ -67,6 +67,8 @@ def test_an_echo_beside_the_path_against_a_wall_parallel_to_it() -> None:
         got = beside_path(sonar)[[1, 2, 5, 6]]
         assert np.all(got == 1.0) if beside else np.all(got == 0.0), (d, got)
     assert np.all(beside_path(np.full(16, 0.3))[8:] == 0.0)
+    with pytest.raises(SchemaError, match="'beside' expected 'push' or 'lateral'"):
+        make_schema("AvoidObstacle", beside="sideways")
 
 
 @pytest.mark.parametrize("width", [1.6, 1.7, 2.0])
