@@ -435,3 +435,37 @@ def test_leaving_through_a_door_placed_on_a_solid_wall_stops_at_the_wall(door_at
         assert run.blocked and not done and 2.6 < pose[0] < 4.0 - 0.2, pose
     else:
         assert done and not run.blocked and -2.0 < pose[1] < 0.0, pose
+
+
+@pytest.mark.parametrize("x", [0.7, 0.9, 3.1, 3.3])
+def test_leaving_from_beside_the_door_near_its_wall_is_never_blocked(x: float) -> None:
+    """From 0.6-0.7 m off the door's wall and 1.1-1.3 m along it from the door's middle (a 1 m door
+    in a 4 x 4 m room), too near the wall for the approach: the pass steers back onto the door's normal
+    facing the wall beside the door, which is not a wall where the door was placed; it ends in the
+    hallway. (The door is placed where it is, in the frame the tracker fitted to the room.)"""
+    from episodic_air.behavior.door_scan import Door
+    from episodic_air.behavior.manoeuvres import _PassOut
+
+    segs = np.concatenate([_room(4.0, 4.0, (2.0, 1.0)), _hallway(2.0)[:1] - np.array([0.0, 1.0])])
+    rng = np.random.default_rng(int(x * 10))
+    for _ in range(3):
+        pose = (x, rng.uniform(0.6, 0.7), rng.uniform(-math.pi, math.pi))
+        bs = BehaviorSubsystem()
+        tracker = HeadingTracker()
+        tracker.advance(_read(segs, pose, rng))
+        frame = pose[2] - tracker.measure()  # the frame's 0 in the room (a multiple of 90 deg, as fitted)
+        south = round((3 * math.pi / 2 - frame) / (math.pi / 2)) * math.pi / 2  # the door's wall's direction
+        bearing = math.atan2(-pose[1], 2.0 - pose[0]) - frame
+        run = _PassOut(tracker, Door(bearing, south, math.hypot(2.0 - pose[0], pose[1]), 20))
+        v = omega = 0.0
+        done = False
+        for _ in range(600):
+            sonar = _read(segs, pose, rng)
+            tracker.advance(sonar, v, omega)
+            vec, done = run(sonar, sonar, np.zeros(16), tracker.position)
+            assert not run.blocked, pose
+            if done:
+                break
+            v, omega = bs.blend(vec)
+            pose = _move(pose, v, omega, 1.0)
+        assert done and -2.0 < pose[1] < 0.0 and 1.4 < pose[0] < 2.6, pose

@@ -179,10 +179,16 @@ MIN_FIT_RINGS = 4
 """...and at least this many new since the last fit; the door is placed again whenever this many new
 rings are kept, on the approach, when the robot has squared up to it and on the way out..."""
 WALLED_FROM_M = 1.2
-"""Leaving a room, within this of the door's line (the forward cones, 0.3 m wide there, fit any door)
-and facing out, both forward sonars reading no farther than :data:`WALL_AHEAD_M` past that line
+"""Leaving a room, within this of the door's line (the forward cones, 0.3 m wide there, fit any door),
+within :data:`WALLED_ON_NORMAL_M` of its normal (as placed now, or as the scan placed it) and facing
+out, both forward sonars reading no farther
+than :data:`WALL_AHEAD_M` past that line
 (past it: than that) for :data:`WALLED_TICKS` ticks in a row: a wall stands where the door was
 placed (a wrong door, or one placed a metre off), and the room is scanned again from there..."""
+WALLED_ON_NORMAL_M = 0.3
+"""...(m: the forward cones span some 0.35 m at the line, so from within this of the normal one of them
+looks through the narrowest door if it is there; from farther off, on the way back onto the normal
+from beside the door, they look at the wall beside it)..."""
 WALL_AHEAD_M = 0.5
 """...(m: the forward sonars' readings past the door's line that make a wall there)..."""
 WALLED_TICKS = 5
@@ -435,6 +441,7 @@ class _PassOut:
         self.u = np.array([math.cos(self.normal), math.sin(self.normal)])  # out through the door
         self.v = np.array([-self.u[1], self.u[0]])  # along the door's wall
         self.door = heading.position + door.distance * np.array([math.cos(door.bearing), math.sin(door.bearing)])
+        self._scanned = self.door.copy()  # where the scan placed it (the refits move self.door)
         rel = heading.position - self.door
         self.stage = "out"
         if float(rel @ self.u) < -APPROACH_M - 0.1 and abs(float(rel @ self.v)) > ON_NORMAL_M:
@@ -509,7 +516,8 @@ class _PassOut:
             # (or short of a hallway's far side, once past it): a wall stands there, not a doorway
             line = max(-beyond - _FRONT_SONAR_X, 0.0)  # the door's line ahead of the forward sonars
             facing = abs(wrap(self.normal - self.heading.measure())) < SLOW_TURN_RAD
-            walled = (facing and -beyond <= WALLED_FROM_M
+            off_normal = min(abs(lateral), abs(float((self.heading.position - self._scanned) @ self.v)))
+            walled = (facing and -beyond <= WALLED_FROM_M and off_normal <= WALLED_ON_NORMAL_M
                       and max(float(seen[i]) for i in FRONT) < line + WALL_AHEAD_M)
             self._walled = self._walled + 1 if walled else 0
             if self._walled >= WALLED_TICKS:
