@@ -54,6 +54,8 @@ def test_unknown_key_named() -> None:
         ("likelihood", "temperature", 0.0),
         ("experimental", "threshold", -1.0),
         ("experimental", "event_test", "cusum"),
+        ("experimental", "twin_sensors", [0, 15, 7]),
+        ("experimental", "twin_sensors", [0, 0]),
     ],
 )
 def test_out_of_range_named(section: str, key: str, value: object) -> None:

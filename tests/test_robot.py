@@ -48,3 +48,12 @@ def test_robot_is_a_leaf() -> None:
     imported = [a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names]
     imported += [n.module or "" for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)]
     assert not [m for m in imported if m.startswith("episodic_air")]
+
+
+def test_twin_sonars_are_the_pairs_of_one_heading() -> None:
+    """By hand from the ARIA table: 0 and 15 look left (+90 deg), 7 and 8 right; no other two sonars
+    share a heading (a naive loop over every pair)."""
+    assert robot.TWIN_SONARS == (0, 15, 7, 8)
+    same = {(i, j) for i in range(16) for j in range(i + 1, 16)
+            if math.isclose(math.degrees(robot.SONAR_ANGLES[i]), math.degrees(robot.SONAR_ANGLES[j]))}
+    assert same == {(0, 15), (7, 8)}

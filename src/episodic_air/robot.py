@@ -36,8 +36,8 @@ __all__ = [
     "SONAR_HEIGHT",
     "SONAR_MAX_RANGE",
     "SONAR_POSES",
-    "TWIN_SONARS",
     "SONAR_RAYS",
+    "TWIN_SONARS",
     "ticks_in",
 ]
 
