@@ -197,7 +197,7 @@ def _pass_box(office: OfficeMap, seed: int, rng: np.random.Generator,
     bx, by = cx + side * off * nx, cy + side * off * ny
     back, across = float(rng.uniform(2.5, 3.5)), float(rng.uniform(-0.3, 0.3))
     x, y = cx - back * ux + across * nx, cy - back * uy + across * ny
-    beyond = PASSED_M + 1.0  # the pass's end and a metre more: follow_hallway keeps its avoidance's reach off a wall ahead
+    beyond = PASSED_M + 1.0  # the pass's end and a metre more: the avoidance keeps the robot off a wall ahead
     if not (office.in_hallway(x, y) and office.in_hallway(cx + beyond * ux, cy + beyond * uy)):
         return None, width  # the hallway does not run on from 3 m before the box to past where the pass ends
     box = Obstacle(center=(bx, by), size=(0.4, 0.4), yaw=float(rng.uniform(0, math.pi / 2)))
