@@ -387,6 +387,7 @@ TABLES: dict[str, Callable[[], str]] = {
     "operator-buildings": operator_table,
     "manoeuvres-buildings": lambda: manoeuvres_table("docs/buildings/manoeuvres.json"),
     "evaluation-buildings": lambda: evaluation_table("docs/buildings/evaluation.json"),
+    "evaluation-buildings-today": lambda: evaluation_table("docs/buildings/beside_path/evaluation.json"),
     "outlier-grid": outlier_grid_table,
     "box-opposite-doors": lambda: outlier_grid_table("docs/tuning/box_opposite_doors.json"),
     "tuning-perturbed-outlier": lambda: evaluation_table("docs/tuning/perturbed_seeds100-139_outlier.json"),
