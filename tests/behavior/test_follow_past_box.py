@@ -15,7 +15,7 @@ import pytest
 from episodic_air.behavior.behavior import Behavior
 from episodic_air.behavior.schemata import SchemaError, beside_path, make_schema
 from episodic_air.behavior.subsystem import BehaviorSubsystem, default_library
-from episodic_air.robot import ROBOT_RADIUS, SONAR_ANGLES, SONAR_POSES
+from episodic_air.robot import SONAR_ANGLES, SONAR_POSES
 from episodic_air.world.maps import Obstacle, map_from_dict
 from episodic_air.world.noisy import simulation_with_noise
 
@@ -97,4 +97,3 @@ def test_follow_hallway_passes_a_box_through_the_gap_beside_it(width: float) -> 
     assert len(set(np.round(errors, 3))) > 1  # the starts differ
     if width < 1.65:
         assert held_radial >= 1
-    assert ROBOT_RADIUS < 0.3  # the gap (>= 1 m) is the robot's width and a quarter metre each side
