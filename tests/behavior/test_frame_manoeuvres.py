@@ -8,6 +8,7 @@ references are the true poses the test itself integrates.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 import pytest
@@ -405,6 +406,27 @@ def test_take_door_is_done_inside_a_deep_room_near_its_door(w: float, width: flo
         assert abs(math.degrees(wrap(yaw - math.pi / 2))) < 30.0, (trial, path[-1])
 
 
+_DOOR_ROOM = np.concatenate([_room(4.0, 4.0, (2.0, 1.0)), _hallway(2.0)[:1] - np.array([0.0, 1.0])])
+"""A 4 x 4 m room with a 1 m door in the middle of its south wall, onto a 2 m hallway."""
+
+
+def _drive_pass(run: Any, tracker: HeadingTracker, segs: np.ndarray, pose: tuple[float, float, float],
+                rng: np.random.Generator, ticks: int) -> tuple[bool, tuple[float, float, float]]:
+    """Drive the pass ``run`` from ``pose`` until it is done or blocked (at most ``ticks``): (done, pose)."""
+    bs = BehaviorSubsystem()
+    v = omega = 0.0
+    done = False
+    for _ in range(ticks):
+        sonar = _read(segs, pose, rng)
+        tracker.advance(sonar, v, omega)
+        vec, done = run(sonar, sonar, np.zeros(16), tracker.position)
+        if done or run.blocked:
+            break
+        v, omega = bs.blend(vec)
+        pose = _move(pose, v, omega, 1.0)
+    return done, pose
+
+
 @pytest.mark.parametrize("door_at_east", [True, False])
 def test_leaving_through_a_door_placed_on_a_solid_wall_stops_at_the_wall(door_at_east: bool) -> None:
     """Out of a 4 x 4 m room whose door is in the south wall: passed out toward a door placed on the
@@ -413,24 +435,14 @@ def test_leaving_through_a_door_placed_on_a_solid_wall_stops_at_the_wall(door_at
     from episodic_air.behavior.door_scan import Door
     from episodic_air.behavior.manoeuvres import _PassOut
 
-    segs = np.concatenate([_room(4.0, 4.0, (2.0, 1.0)), _hallway(2.0)[:1] - np.array([0.0, 1.0])])
+    segs = _DOOR_ROOM
     rng = np.random.default_rng(5)
-    bs = BehaviorSubsystem()
     pose = (2.0, 2.0, 0.0)
     tracker = HeadingTracker()
     tracker.advance(_read(segs, pose, rng))
     door = Door(0.0, 0.0, 2.0, 20) if door_at_east else Door(-math.pi / 2, 3 * math.pi / 2, 2.0, 20)
     run = _PassOut(tracker, door)
-    v = omega = 0.0
-    done = False
-    for _ in range(400):
-        sonar = _read(segs, pose, rng)
-        tracker.advance(sonar, v, omega)
-        vec, done = run(sonar, sonar, np.zeros(16), tracker.position)
-        if done or run.blocked:
-            break
-        v, omega = bs.blend(vec)
-        pose = _move(pose, v, omega, 1.0)
+    done, pose = _drive_pass(run, tracker, segs, pose, rng, 400)
     if door_at_east:
         assert run.blocked and not done and 2.6 < pose[0] < 4.0 - 0.2, pose
     else:
@@ -446,26 +458,16 @@ def test_leaving_from_beside_the_door_near_its_wall_is_never_blocked(x: float) -
     from episodic_air.behavior.door_scan import Door
     from episodic_air.behavior.manoeuvres import _PassOut
 
-    segs = np.concatenate([_room(4.0, 4.0, (2.0, 1.0)), _hallway(2.0)[:1] - np.array([0.0, 1.0])])
+    segs = _DOOR_ROOM
     rng = np.random.default_rng(int(x * 10))
     for _ in range(3):
         pose = (x, rng.uniform(0.6, 0.7), rng.uniform(-math.pi, math.pi))
-        bs = BehaviorSubsystem()
         tracker = HeadingTracker()
         tracker.advance(_read(segs, pose, rng))
         frame = pose[2] - tracker.measure()  # the frame's 0 in the room (a multiple of 90 deg, as fitted)
         south = round((3 * math.pi / 2 - frame) / (math.pi / 2)) * math.pi / 2  # the door's wall's direction
         bearing = math.atan2(-pose[1], 2.0 - pose[0]) - frame
         run = _PassOut(tracker, Door(bearing, south, math.hypot(2.0 - pose[0], pose[1]), 20))
-        v = omega = 0.0
-        done = False
-        for _ in range(600):
-            sonar = _read(segs, pose, rng)
-            tracker.advance(sonar, v, omega)
-            vec, done = run(sonar, sonar, np.zeros(16), tracker.position)
-            assert not run.blocked, pose
-            if done:
-                break
-            v, omega = bs.blend(vec)
-            pose = _move(pose, v, omega, 1.0)
+        done, pose = _drive_pass(run, tracker, segs, pose, rng, 600)
+        assert not run.blocked, pose
         assert done and -2.0 < pose[1] < 0.0 and 1.4 < pose[0] < 2.6, pose
